@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.25)
+# C is required: Debian's VTK links VTK::mpi -> MPI::MPI_C.
+project(radiosity_sandbox VERSION 0.1 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(RAD_BUILD_TESTS "Build the tests" ON)
+option(RAD_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(RAD_BUILD_SANDBOX "Build the windowed sandbox (VTK, ImGui, GLFW)" ON)
+
+find_package(glm REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(embree 3 REQUIRED)
+
+add_compile_options(-Wall -Wextra)
+
+add_subdirectory(kernels)
+add_subdirectory(sandbox)
+if(RAD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(RAD_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,9 @@
+# The core library: data types, registries, the driver and one file per kernel.
+# An OBJECT library, so that every kernel's one-line registration survives linking:
+# its objects go into each program directly, never through an archive that the linker
+# may skip. A new kernel file in a stage folder is picked up when CMake re-runs.
+file(GLOB_RECURSE RAD_KERNEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(rad_kernels OBJECT ${RAD_KERNEL_SOURCES})
+target_include_directories(rad_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rad_kernels PUBLIC glm::glm Eigen3::Eigen TBB::tbb
+  nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader embree)

@@ -1,0 +1,265 @@
+#include "core/driver.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <unistd.h>
+
+#include "core/occlusion.h"
+
+namespace rad {
+
+template <class Interface>
+std::string StageChoice<Interface>::spec() const {
+    if (!entry) return "";
+    std::string out = entry->name;
+    bool first = true;
+    for (const ParamSpec& s : entry->params) {
+        out += (first ? ":" : ",") + s.name + "=" + toString(params.value(s.name));
+        first = false;
+    }
+    return out;
+}
+
+template <class Interface>
+StageChoice<Interface> chooseKernel(const std::string& text, const std::string& context) {
+    const KernelChoice choice = parseKernelChoice(text);
+    StageChoice<Interface> out;
+    out.entry = &registry<Interface>().get(choice.name, context);
+    out.params = resolveParams(out.entry->params, choice, context);
+    return out;
+}
+
+template struct StageChoice<Mesher>;
+template struct StageChoice<FormFactorKernel>;
+template struct StageChoice<Solver>;
+template StageChoice<Mesher> chooseKernel<Mesher>(const std::string&, const std::string&);
+template StageChoice<FormFactorKernel> chooseKernel<FormFactorKernel>(const std::string&, const std::string&);
+template StageChoice<Solver> chooseKernel<Solver>(const std::string&, const std::string&);
+
+double physicalMemoryBytes() {
+    const long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGE_SIZE);
+    return pages > 0 && size > 0 ? double(pages) * double(size) : 8e9;
+}
+
+double peakMemoryBytes() {
+    std::ifstream status("/proc/self/status");
+    std::string line;
+    while (std::getline(status, line)) {
+        if (line.rfind("VmHWM:", 0) == 0) {
+            std::istringstream in(line.substr(6));
+            double kb = 0;
+            in >> kb;
+            return kb * 1024.0;
+        }
+    }
+    return 0.0;
+}
+
+Driver::Driver(std::shared_ptr<const Scene> scene, DriverOptions options, RunContext context)
+    : scene_(std::move(scene)), options_(options), context_(std::move(context)) {
+    context_.seed = options_.seed;
+    context_.threads = options_.threads;
+    arena_ = options_.threads > 0 ? std::make_unique<tbb::task_arena>(options_.threads)
+                                  : std::make_unique<tbb::task_arena>();
+    mesher_ = chooseKernel<Mesher>(Mesher::kReference, "default mesher");
+    form_factors_ = chooseKernel<FormFactorKernel>(FormFactorKernel::kReference, "default form factors");
+    solver_ = chooseKernel<Solver>("southwell", "default solver");
+}
+
+double Driver::memoryBudget() const {
+    return options_.memory_budget_bytes > 0 ? options_.memory_budget_bytes : 0.5 * physicalMemoryBytes();
+}
+
+void Driver::setMesher(StageChoice<Mesher> choice) {
+    mesher_ = std::move(choice);
+    mesh_.reset();
+    ff_matrix_.reset();
+    ff_kernel_.reset();
+    finished_ = true;
+}
+
+void Driver::setFormFactors(StageChoice<FormFactorKernel> choice) {
+    form_factors_ = std::move(choice);
+    ff_matrix_.reset();
+    ff_kernel_.reset();
+    finished_ = true;
+}
+
+void Driver::setSolver(StageChoice<Solver> choice) {
+    solver_ = std::move(choice);
+    finished_ = true;
+}
+
+const Mesh& Driver::mesh() {
+    if (!mesh_) {
+        const auto start = std::chrono::steady_clock::now();
+        auto mesher = mesher_.entry->create(mesher_.params);
+        context_.report("mesh", 0.0);
+        Mesh built = arena_->execute([&] { return mesher->build(*scene_, context_); });
+        if (built.elements.empty()) throw UserError(scene_->path + ": the mesh has no elements");
+        mesh_ = std::move(built);
+        context_.report("mesh", 1.0);
+        times_.mesh_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
+    return *mesh_;
+}
+
+void Driver::checkMemory(std::size_t n) const {
+    // A dense F of doubles, and for a direct solver one more matrix per LU in flight.
+    const double factor = solver_.entry && solver_.entry->create(solver_.params)->isDirect() ? 3.0 : 1.0;
+    const double bytes = factor * FormFactorMatrix::denseBytes(n);
+    if (bytes > memoryBudget()) {
+        std::ostringstream msg;
+        msg.precision(3);
+        msg << scene_->path << ": " << n << " elements need " << bytes / 1e9
+            << " GB for a dense form-factor matrix, over the memory budget of " << memoryBudget() / 1e9
+            << " GB; use a coarser mesh (a larger uniform max_edge) or raise --memory-budget";
+        throw UserError(msg.str());
+    }
+}
+
+FormFactorMatrix& Driver::formFactors() {
+    const Mesh& m = mesh();
+    if (!ff_matrix_) {
+        checkMemory(m.size());
+        ff_kernel_ = std::shared_ptr<FormFactorKernel>(form_factors_.entry->create(form_factors_.params));
+        const auto start = std::chrono::steady_clock::now();
+        arena_->execute([&] { ff_kernel_->prepare(m, context_); });
+        ff_matrix_ = std::make_unique<FormFactorMatrix>(ff_kernel_, m, context_);
+        times_.form_factors_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        all_rows_ = false;
+        if (!ff_kernel_->accountsForOcclusion()) {
+            const OcclusionSummary occlusion = analyseOcclusion(m);
+            if (occlusion.possibly_blocked > 0)
+                context_.warning("form factors '" + form_factors_.entry->name + "' ignore occlusion, and " +
+                                 std::to_string(occlusion.possibly_blocked) + " of " +
+                                 std::to_string(occlusion.facing_pairs) +
+                                 " facing element pairs may be blocked in this scene; use a kernel that "
+                                 "traces visibility (montecarlo or hemicube) for correct shadows");
+        }
+    }
+    return *ff_matrix_;
+}
+
+SolveSummary Driver::solve() {
+    beginSolve();
+    while (advance(1 << 30)) {
+    }
+    return summary_;
+}
+
+void Driver::beginSolve() {
+    FormFactorMatrix& f = formFactors();
+    solver_instance_ = solver_.entry->create(solver_.params);
+    const bool direct = solver_instance_->isDirect();
+    const auto& values = solver_.params.values();
+    summary_ = {};
+    summary_.tolerance = values.count("tolerance") ? solver_.params.real("tolerance") : 0.0;
+    summary_.max_iterations = direct ? 1 : values.count("max_iterations") ? solver_.params.integer("max_iterations") : 1000;
+    if (solver_instance_->needsAllRows() && !all_rows_) {
+        const double before = f.secondsComputing();
+        arena_->execute([&] { f.computeAll(); });
+        times_.form_factors_s += f.secondsComputing() - before;
+        all_rows_ = true;
+    }
+    ff_seconds_before_solve_ = f.secondsComputing();
+    system_ = std::make_unique<RadiositySystem>(RadiositySystem{*mesh_, f});
+    state_ = SolverState{};
+    iteration_ = 0;
+    convergence_.clear();
+    {
+        std::lock_guard<std::mutex> lock(history_mutex_);
+        history_.clear();
+        history_stride_ = std::max<long>(1, options_.snapshot_every);
+    }
+    solve_start_ = std::chrono::steady_clock::now();
+    arena_->execute([&] { solver_instance_->init(*system_, state_); });
+    initial_residual_ = state_.residual_norm;
+    finished_ = false;
+    const bool done = state_.residual_norm <= summary_.tolerance && !direct;
+    record(true);
+    if (done) {
+        finished_ = true;
+        summary_.converged = true;
+    }
+}
+
+bool Driver::advance(long steps) {
+    for (long s = 0; s < steps && !finished_; ++s) {
+        context_.throwIfCancelled();
+        arena_->execute([&] { solver_instance_->step(*system_, state_); });
+        ++iteration_;
+        for (const Rgb& b : state_.radiosity)
+            if (!std::isfinite(b.r) || !std::isfinite(b.g) || !std::isfinite(b.b))
+                throw NumericalError("solver '" + solver_.entry->name + "' produced a non-finite radiosity at iteration " +
+                                     std::to_string(iteration_));
+        if (!std::isfinite(state_.residual_norm))
+            throw NumericalError("solver '" + solver_.entry->name + "': the residual is not finite at iteration " +
+                                 std::to_string(iteration_));
+        if (state_.residual_norm > 1e8 * std::max(initial_residual_, 1.0))
+            throw NumericalError("solver '" + solver_.entry->name + "' diverged: residual " +
+                                 std::to_string(state_.residual_norm) + " at iteration " + std::to_string(iteration_));
+        const bool converged = solver_instance_->isDirect() || state_.residual_norm <= summary_.tolerance;
+        const bool out_of_steps = iteration_ >= summary_.max_iterations;
+        finished_ = converged || out_of_steps;
+        if (finished_) summary_.converged = converged;
+        record(finished_);
+        if (summary_.max_iterations > 0 && (iteration_ % 64 == 0 || finished_))
+            context_.report("solve", std::min(1.0, double(iteration_) / double(summary_.max_iterations)));
+    }
+    summary_.iterations = iteration_;
+    summary_.residual = state_.residual_norm;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start_).count();
+    const double ff_during = ff_matrix_->secondsComputing() - ff_seconds_before_solve_;
+    times_.solve_s = elapsed - ff_during;
+    times_.form_factors_s += ff_during;
+    ff_seconds_before_solve_ = ff_matrix_->secondsComputing();
+    return !finished_;
+}
+
+void Driver::record(bool force_snapshot) {
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start_).count();
+    convergence_.push_back({iteration_, t, state_.residual_norm, state_.unshot_power});
+    // Every K-th iteration, or (K = 0) iterations 0, 1, 2, 4, 8, ...
+    const long k = options_.snapshot_every;
+    const bool due = k > 0 ? iteration_ % k == 0 : (iteration_ & (iteration_ - 1)) == 0;
+    if (!due && !force_snapshot) return;
+    auto snapshot = std::make_shared<Snapshot>();
+    snapshot->iteration = iteration_;
+    snapshot->time_s = t;
+    snapshot->residual = state_.residual_norm;
+    snapshot->unshot_power = state_.unshot_power;
+    snapshot->last_element = state_.last_element;
+    snapshot->radiosity = state_.radiosity;
+    snapshot->unshot = state_.unshot;
+    snapshot->residual_per_element = state_.residual;
+    std::shared_ptr<const Snapshot> frozen = std::move(snapshot);
+    {
+        std::lock_guard<std::mutex> lock(history_mutex_);
+        latest_ = frozen;
+        if (iteration_ % history_stride_ == 0 || force_snapshot || k == 0) history_.push_back(frozen);
+        if (history_.size() > options_.history_capacity) {
+            // Thin out: keep every other snapshot (and the first), double the stride.
+            std::deque<std::shared_ptr<const Snapshot>> kept;
+            for (std::size_t k = 0; k < history_.size(); ++k)
+                if (k % 2 == 0 || k + 1 == history_.size()) kept.push_back(history_[k]);
+            history_.swap(kept);
+            history_stride_ *= 2;
+        }
+    }
+    for (const Observer& observer : observers_) observer(frozen);
+}
+
+std::shared_ptr<const Snapshot> Driver::latest() const {
+    std::lock_guard<std::mutex> lock(history_mutex_);
+    return latest_;
+}
+
+std::vector<std::shared_ptr<const Snapshot>> Driver::history() const {
+    std::lock_guard<std::mutex> lock(history_mutex_);
+    return {history_.begin(), history_.end()};
+}
+
+}  // namespace rad

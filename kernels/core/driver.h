@@ -1,0 +1,154 @@
+// The driver runs the pipeline: mesh -> form factors -> solve. It owns the iteration loop,
+// the tolerance, the timing and the snapshot history, so a solver kernel only says how to
+// take one step. It caches: changing the solver keeps the mesh and the form factors;
+// changing the form-factor kernel keeps the mesh.
+//
+// Snapshots are immutable and shared: observers receive each one on the solver's thread,
+// and any other thread may read latest() or history() at any time without blocking the
+// solver for longer than a pointer copy.
+#pragma once
+
+#include <chrono>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <tbb/task_arena.h>
+
+#include "core/stages.h"
+
+namespace rad {
+
+struct Snapshot {
+    long iteration = 0;
+    double time_s = 0.0;  // since the solve began
+    double residual = 0.0;
+    double unshot_power = std::numeric_limits<double>::quiet_NaN();
+    long last_element = -1;
+    std::vector<Rgb> radiosity;
+    std::vector<Rgb> unshot;    // shooting solvers
+    std::vector<Rgb> residual_per_element;  // where the solver keeps it
+};
+
+struct ConvergenceRecord {
+    long iteration;
+    double time_s;
+    double residual;
+    double unshot_power;  // NaN for gathering solvers
+};
+
+// A kernel chosen for a stage: its registry entry and its checked parameters.
+template <class Interface>
+struct StageChoice {
+    const KernelEntry<Interface>* entry = nullptr;
+    Params params;
+    std::string spec() const;  // NAME:key=value,... with every parameter
+};
+
+struct DriverOptions {
+    std::uint64_t seed = 1;
+    int threads = 0;              // 0: every core
+    long snapshot_every = 1;      // keep iterations 0, K, 2K, ... and the last
+    std::size_t history_capacity = 512;  // snapshots kept in memory (thinned when full)
+    double memory_budget_bytes = 0;      // 0: half the physical memory
+};
+
+struct StageTimes {
+    double mesh_s = 0, form_factors_s = 0, solve_s = 0;
+};
+
+struct SolveSummary {
+    long iterations = 0;
+    bool converged = false;
+    double residual = 0;
+    double tolerance = 0;
+    long max_iterations = 0;
+};
+
+// Parse and check "NAME:key=value,..." against a stage's registry; `context` names where
+// the text came from for error messages.
+template <class Interface>
+StageChoice<Interface> chooseKernel(const std::string& text, const std::string& context);
+
+class Driver {
+public:
+    using Observer = std::function<void(const std::shared_ptr<const Snapshot>&)>;
+
+    Driver(std::shared_ptr<const Scene> scene, DriverOptions options, RunContext context);
+
+    void setMesher(StageChoice<Mesher> choice);
+    void setFormFactors(StageChoice<FormFactorKernel> choice);
+    void setSolver(StageChoice<Solver> choice);
+    const StageChoice<Mesher>& mesher() const { return mesher_; }
+    const StageChoice<FormFactorKernel>& formFactorKernel() const { return form_factors_; }
+    const StageChoice<Solver>& solver() const { return solver_; }
+
+    // Each runs its stage (and those before it) if not cached.
+    const Mesh& mesh();
+    FormFactorMatrix& formFactors();
+
+    // Whole solve: init, then steps until converged or max_iterations. Throws
+    // NumericalError on non-finite values or divergence, Cancelled on cancel.
+    SolveSummary solve();
+    // Stepwise control (the sandbox's Step button): begin, then advance.
+    void beginSolve();
+    bool advance(long steps);  // false once finished
+    bool finished() const { return finished_; }
+    SolveSummary summary() const { return summary_; }
+
+    void addObserver(Observer observer) { observers_.push_back(std::move(observer)); }
+    std::shared_ptr<const Snapshot> latest() const;
+    std::vector<std::shared_ptr<const Snapshot>> history() const;
+    const std::vector<ConvergenceRecord>& convergence() const { return convergence_; }
+
+    const StageTimes& times() const { return times_; }
+    const Scene& scene() const { return *scene_; }
+    const DriverOptions& options() const { return options_; }
+    RunContext& context() { return context_; }
+    double memoryBudget() const;
+
+private:
+    void checkMemory(std::size_t n) const;
+    void record(bool force_snapshot);
+
+    std::shared_ptr<const Scene> scene_;
+    DriverOptions options_;
+    RunContext context_;
+    StageChoice<Mesher> mesher_;
+    StageChoice<FormFactorKernel> form_factors_;
+    StageChoice<Solver> solver_;
+
+    std::optional<Mesh> mesh_;
+    std::shared_ptr<FormFactorKernel> ff_kernel_;
+    std::unique_ptr<FormFactorMatrix> ff_matrix_;
+    bool all_rows_ = false;
+
+    std::unique_ptr<Solver> solver_instance_;
+    std::unique_ptr<RadiositySystem> system_;
+    SolverState state_;
+    long iteration_ = 0;
+    double initial_residual_ = 0;
+    bool finished_ = true;
+    SolveSummary summary_;
+    std::chrono::steady_clock::time_point solve_start_;
+    double ff_seconds_before_solve_ = 0;
+
+    std::vector<Observer> observers_;
+    std::vector<ConvergenceRecord> convergence_;
+    mutable std::mutex history_mutex_;
+    std::deque<std::shared_ptr<const Snapshot>> history_;
+    long history_stride_ = 1;
+    std::shared_ptr<const Snapshot> latest_;
+    StageTimes times_;
+    std::unique_ptr<tbb::task_arena> arena_;
+};
+
+// Peak resident memory of this process, bytes (VmHWM).
+double peakMemoryBytes();
+double physicalMemoryBytes();
+
+}  // namespace rad

@@ -1,0 +1,25 @@
+// Which pairs of elements might hide each other behind a third surface? A conservative
+// test on the input polygons the elements were cut from: polygon R can block a segment
+// from polygon P to polygon Q only if
+//   - P and Q are not both on one side of R's plane (a segment cannot cross it), and
+//   - some part of R lies strictly in front of both P's and Q's planes (every segment
+//     between their front sides does), inside the box around P and Q.
+// A convex room has no possibly blocked pairs at all; the Cornell box's blocks make many.
+// Used to warn when an occlusion-blind kernel (`exact`) meets a scene with occluders,
+// and by scene analysis to skip visibility where nothing can block.
+#pragma once
+
+#include <cstddef>
+
+#include "core/types.h"
+
+namespace rad {
+
+struct OcclusionSummary {
+    std::size_t facing_pairs = 0;    // ordered element pairs (i, j) whose fronts face each other
+    std::size_t possibly_blocked = 0;  // of those, pairs some third surface might block
+};
+
+OcclusionSummary analyseOcclusion(const Mesh& mesh);
+
+}  // namespace rad

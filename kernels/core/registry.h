@@ -1,0 +1,84 @@
+// Kernels registered by name, one registry per stage. A kernel file ends with one line,
+//
+//     RAD_REGISTER_SOLVER(Southwell, "southwell", "progressive shooting ...", specs());
+//
+// and the kernel exists: `radiosity kernels` lists it, the command line and the scene
+// files accept it, the sandbox shows it and the conformance tests run it. The kernels are
+// compiled into an OBJECT library, so these registrations are never dropped by the linker.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/errors.h"
+#include "core/params.h"
+
+namespace rad {
+
+template <class Interface>
+struct KernelEntry {
+    std::string name;
+    std::string summary;  // one line
+    std::vector<ParamSpec> params;
+    std::function<std::unique_ptr<Interface>(const Params&)> create;
+};
+
+// Stage traits: each interface says what its stage is called and which kernel is its
+// reference (the one a student's kernel is compared with).
+template <class Interface>
+class Registry {
+public:
+    static Registry& instance() {
+        static Registry registry;
+        return registry;
+    }
+
+    bool add(KernelEntry<Interface> entry) {
+        const std::string name = entry.name;
+        entries_[name] = std::move(entry);
+        return true;
+    }
+
+    const KernelEntry<Interface>* find(const std::string& name) const {
+        auto it = entries_.find(name);
+        return it == entries_.end() ? nullptr : &it->second;
+    }
+
+    // The entry, or a UserError naming the valid kernels.
+    const KernelEntry<Interface>& get(const std::string& name, const std::string& context) const {
+        if (const auto* entry = find(name)) return *entry;
+        std::string valid;
+        for (const auto& [n, e] : entries_) valid += (valid.empty() ? "" : ", ") + n;
+        throw UserError(context + ": unknown " + std::string(Interface::kStage) + " kernel '" +
+                        name + "'; valid kernels: " + valid);
+    }
+
+    std::vector<std::string> names() const {
+        std::vector<std::string> out;
+        for (const auto& [n, e] : entries_) out.push_back(n);
+        return out;
+    }
+    const std::map<std::string, KernelEntry<Interface>>& entries() const { return entries_; }
+
+private:
+    std::map<std::string, KernelEntry<Interface>> entries_;
+};
+
+template <class Interface>
+Registry<Interface>& registry() {
+    return Registry<Interface>::instance();
+}
+
+}  // namespace rad
+
+#define RAD_REGISTER_KERNEL_(Interface, Class, Name, Summary, ...)                        \
+    namespace {                                                                             \
+    [[maybe_unused]] const bool registered_kernel_ = ::rad::registry<Interface>().add(       \
+        {Name, Summary, __VA_ARGS__,                                                              \
+         [](const ::rad::Params& p) -> std::unique_ptr<Interface> {                         \
+             return std::make_unique<Class>(p);                                             \
+         }});                                                                               \
+    }

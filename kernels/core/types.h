@@ -1,0 +1,98 @@
+// Core data types of the radiosity sandbox: scenes as read from files, meshes of
+// elements, and the RGB triples that radiosity is measured in.
+//
+// Units: positions in scene units (metres for the Cornell box), radiosity and emission
+// in W/m^2. Polygons are one-sided and face where their counter-clockwise vertex order
+// points (right-hand rule).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace rad {
+
+using Vec3 = glm::dvec3;
+using Rgb = glm::dvec3;  // one value per colour channel (r, g, b)
+
+// Where in which file something came from, for error messages: "file:line: what".
+struct SourceLocation {
+    std::string file;
+    int line = 0;  // 0: no line
+    std::string str() const {
+        return line > 0 ? file + ":" + std::to_string(line) : file;
+    }
+};
+
+// A named surface with its diffuse material. Every face of a scene belongs to one.
+struct Surface {
+    std::string name;
+    Rgb reflectance{0.0};         // rho, each channel in [0, 1]
+    Rgb emitted_radiosity{0.0};   // B_e = pi * L_e, W/m^2
+};
+
+// One planar convex polygon of the input, as loaded (non-planar and non-convex input
+// polygons are split into triangles by the loader, with a warning).
+struct InputPolygon {
+    std::vector<Vec3> vertices;  // counter-clockwise seen from the front
+    int surface = 0;             // index into Scene::surfaces
+    SourceLocation where;        // the face's line in its file
+};
+
+struct Camera {
+    Vec3 position{0.0};
+    Vec3 look_at{0.0, 0.0, 1.0};
+    Vec3 up{0.0, 1.0, 0.0};
+    double vertical_fov_degrees = 40.0;
+};
+
+// A kernel chosen in a scene file's `pipeline` block, already in the NAME:key=value form.
+struct PipelineDefaults {
+    std::optional<std::string> mesher, form_factors, solver;
+};
+
+struct Scene {
+    std::string name;             // file stem
+    std::string path;             // the file it was read from
+    std::vector<Surface> surfaces;
+    std::vector<InputPolygon> polygons;
+    std::optional<Camera> camera;
+    PipelineDefaults pipeline;
+    std::vector<std::string> warnings;
+};
+
+// A planar convex element of the mesh: the unknowns of the radiosity system.
+struct Element {
+    std::vector<int> vertex_ids;  // into Mesh::points, counter-clockwise
+    int surface = 0;              // index into Mesh::surfaces (same as the scene's)
+    int polygon = 0;              // index of the input polygon it was cut from
+    int parent = -1;              // parent element id for hierarchical / adaptive meshes
+    Vec3 normal{0.0};             // unit normal (front side)
+    Vec3 centroid{0.0};
+    double area = 0.0;
+    Rgb reflectance{0.0};
+    Rgb emission{0.0};            // emitted radiosity B_e
+};
+
+// The elements of a scene. Points are shared between elements of one surface, so that
+// vertex averaging (Gouraud display) smooths within a surface but not across corners.
+struct Mesh {
+    std::vector<Surface> surfaces;
+    std::vector<InputPolygon> polygons;  // the input polygons the elements were cut from
+    std::vector<Vec3> points;
+    std::vector<Element> elements;
+
+    std::size_t size() const { return elements.size(); }
+    // The element's vertices as positions.
+    std::vector<Vec3> polygon(std::size_t id) const {
+        std::vector<Vec3> out;
+        for (int v : elements[id].vertex_ids) out.push_back(points[v]);
+        return out;
+    }
+};
+
+}  // namespace rad

@@ -1,0 +1,80 @@
+// uniform: a conforming grid on each input polygon, no element edge longer than
+// max_edge (scene units). The lecture's uniform meshing (section 4): halving max_edge
+// gives 4x the elements and 16x the form factors.
+//
+//   quadrilateral:  nu x nv bilinear grid of quads, nu = ceil(max(|e0|, |e2|) / max_edge),
+//                   nv = ceil(max(|e1|, |e3|) / max_edge) (planar convex quads stay so)
+//   triangle:       n^2 triangles on the barycentric grid, n = ceil(longest edge / max_edge)
+//   other polygons: a fan of triangles from vertex 0, all with the same n, so the fan's
+//                   inner edges conform
+// Elements are ordered by input polygon, then row by row (v outer, u inner).
+// Parameter: max_edge.
+#include <algorithm>
+#include <cmath>
+
+#include "meshers/mesh_builder.h"
+
+namespace rad {
+
+class UniformMeshing final : public Mesher {
+public:
+    explicit UniformMeshing(const Params& params) : max_edge_(params.real("max_edge")) {}
+
+    Mesh build(const Scene& scene, const RunContext& context) override {
+        MeshBuilder builder(scene);
+        for (std::size_t p = 0; p < scene.polygons.size(); ++p) {
+            const InputPolygon& polygon = scene.polygons[p];
+            if (polygon.vertices.size() == 4) quad(builder, polygon, int(p));
+            else fan(builder, polygon, int(p));
+            context.throwIfCancelled();
+        }
+        return builder.finish();
+    }
+
+private:
+    int divisions(double length) const {
+        return std::max(1, int(std::ceil(length / max_edge_ - 1e-9)));
+    }
+
+    void quad(MeshBuilder& builder, const InputPolygon& polygon, int index) const {
+        const auto& v = polygon.vertices;
+        const int nu = divisions(std::max(glm::length(v[1] - v[0]), glm::length(v[2] - v[3])));
+        const int nv = divisions(std::max(glm::length(v[3] - v[0]), glm::length(v[2] - v[1])));
+        auto at = [&](int iu, int iv) {  // bilinear P(u, v)
+            const double u = double(iu) / nu, w = double(iv) / nv;
+            const Vec3 position = (1 - u) * (1 - w) * v[0] + u * (1 - w) * v[1] + u * w * v[2] + (1 - u) * w * v[3];
+            return builder.point(polygon.surface, position);
+        };
+        for (int iv = 0; iv < nv; ++iv)
+            for (int iu = 0; iu < nu; ++iu)
+                builder.element({at(iu, iv), at(iu + 1, iv), at(iu + 1, iv + 1), at(iu, iv + 1)}, index);
+    }
+
+    void fan(MeshBuilder& builder, const InputPolygon& polygon, int index) const {
+        const auto& v = polygon.vertices;
+        double longest = 0.0;
+        for (std::size_t k = 0; k < v.size(); ++k) longest = std::max(longest, glm::length(v[(k + 1) % v.size()] - v[k]));
+        for (std::size_t k = 2; k < v.size(); ++k) longest = std::max(longest, glm::length(v[k] - v[0]));
+        const int n = divisions(longest);
+        for (std::size_t k = 1; k + 1 < v.size(); ++k) triangle(builder, polygon.surface, v[0], v[k], v[k + 1], n, index);
+    }
+
+    // Barycentric grid: point (a, b) = A + (B - A) a / n + (C - A) b / n, with a + b <= n.
+    static void triangle(MeshBuilder& builder, int surface, const Vec3& A, const Vec3& B, const Vec3& C, int n,
+                         int index) {
+        auto at = [&](int a, int b) { return builder.point(surface, A + (B - A) * (double(a) / n) + (C - A) * (double(b) / n)); };
+        for (int b = 0; b < n; ++b) {
+            for (int a = 0; a + b < n; ++a) {
+                builder.element({at(a, b), at(a + 1, b), at(a, b + 1)}, index);                       // upright
+                if (a + b + 1 < n) builder.element({at(a + 1, b), at(a + 1, b + 1), at(a, b + 1)}, index);  // inverted
+            }
+        }
+    }
+
+    double max_edge_;
+};
+
+}  // namespace rad
+
+RAD_REGISTER_MESHER(rad::UniformMeshing, "uniform", "conforming grid per polygon, edges at most max_edge",
+                    {rad::ParamSpec::real("max_edge", 0.1, 1e-9, 1e12, "longest element edge, scene units")})

@@ -1,0 +1,394 @@
+// Wavefront OBJ + MTL reading. tinyobjloader parses the files (faces, materials, which
+// material each face uses); a small line scanner of our own reads the same lines again to
+// know each face's line number, the group/object it is in, and the positions, Kd and Ke
+// in double precision (the packaged tinyobjloader stores float), and to check everything
+// with file:line messages before tinyobjloader sees it. The two are cross-checked face by
+// face. Naming and material rules: see scene_loader.h.
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <set>
+#include <utility>
+
+#include <glm/gtc/constants.hpp>
+#include <tiny_obj_loader.h>
+
+#include "core/errors.h"
+#include "scene/scene_loader.h"
+
+namespace rad::scene_detail {
+namespace {
+
+// One line of text split into whitespace-separated tokens.
+struct Line {
+    int number = 0;
+    std::string text;
+    std::vector<std::string> tokens;
+};
+
+// Splits at "\n", "\r\n" and a lone "\r", as tinyobjloader does.
+std::vector<Line> splitLines(const std::string& text) {
+    std::vector<Line> lines;
+    std::string current;
+    int number = 1;
+    auto finish = [&] {
+        Line line;
+        line.number = number++;
+        line.text = current;
+        std::size_t i = 0;
+        while (i < current.size()) {
+            while (i < current.size() && (current[i] == ' ' || current[i] == '\t')) ++i;
+            std::size_t j = i;
+            while (j < current.size() && current[j] != ' ' && current[j] != '\t') ++j;
+            if (j > i) line.tokens.push_back(current.substr(i, j - i));
+            i = j;
+        }
+        lines.push_back(std::move(line));
+        current.clear();
+    };
+    for (std::size_t i = 0; i < text.size(); ++i) {
+        const char c = text[i];
+        if (c == '\n') {
+            finish();
+        } else if (c == '\r') {
+            if (i + 1 < text.size() && text[i + 1] == '\n') ++i;
+            finish();
+        } else {
+            current += c;
+        }
+    }
+    if (!current.empty()) finish();
+    return lines;
+}
+
+bool parseDouble(const std::string& token, double& value) {
+    const char* begin = token.c_str();
+    char* end = nullptr;
+    value = std::strtod(begin, &end);
+    return end != begin && *end == '\0';
+}
+
+bool parseInt(const std::string& token, long& value) {
+    const char* begin = token.c_str();
+    char* end = nullptr;
+    value = std::strtol(begin, &end, 10);
+    return end != begin && *end == '\0';
+}
+
+std::string joinTokens(const std::vector<std::string>& tokens, std::size_t from) {
+    std::string out;
+    for (std::size_t i = from; i < tokens.size(); ++i) out += (out.empty() ? "" : " ") + tokens[i];
+    return out;
+}
+
+// Reads "KEY r g b" (exactly three finite numbers) from an MTL line.
+Rgb readRgb(const Line& line, const SourceLocation& where) {
+    const std::string& key = line.tokens[0];
+    if (line.tokens.size() != 4)
+        fail(where, key + " needs three numbers r g b (got " +
+                        std::to_string(line.tokens.size() - 1) + " values)");
+    Rgb c;
+    for (int i = 0; i < 3; ++i) {
+        if (!parseDouble(line.tokens[1 + i], c[i]))
+            fail(where, key + ": '" + line.tokens[1 + i] + "' is not a number");
+        if (!std::isfinite(c[i])) fail(where, key + ": non-finite value '" + line.tokens[1 + i] + "'");
+    }
+    return c;
+}
+
+const char* channelName(int i) { return i == 0 ? "red" : i == 1 ? "green" : "blue"; }
+
+struct Material {
+    SourceLocation defined;  // the newmtl line
+    bool has_kd = false;
+    Rgb kd{0.5};
+    Rgb ke{0.0};
+};
+
+// Scans one MTL file: checks newmtl/Kd/Ke lines and records their values (first
+// definition of a name wins, as in tinyobjloader).
+void scanMtl(const std::string& path, std::map<std::string, Material>& materials) {
+    const std::string text = readTextFile(path);
+    std::string current;  // name of the material being read; "" before the first newmtl
+    std::map<std::string, Material> local;
+    std::vector<std::string> order;
+    for (const Line& line : splitLines(text)) {
+        if (line.tokens.empty() || line.tokens[0][0] == '#') continue;
+        const SourceLocation where{path, line.number};
+        const std::string& key = line.tokens[0];
+        if (key == "newmtl") {
+            if (line.tokens.size() != 2)
+                fail(where, "newmtl needs one material name (one word)");
+            // tinyobjloader takes the rest of the line verbatim as the name.
+            const std::size_t at = line.text.find("newmtl") + 7;
+            if (line.text.substr(at) != line.tokens[1])
+                fail(where, "newmtl '" + line.tokens[1] +
+                                "': write the name after a single space, with nothing after it");
+            current = line.tokens[1];
+            if (!local.count(current)) {
+                local[current].defined = where;
+                order.push_back(current);
+            }
+        } else if (key == "Kd" || key == "Ke") {
+            if (current.empty()) fail(where, key + " before any newmtl");
+            const Rgb value = readRgb(line, where);
+            Material& m = local[current];
+            for (int i = 0; i < 3; ++i) {
+                if (key == "Kd" && (value[i] < 0.0 || value[i] > 1.0))
+                    fail(where, "Kd " + std::string(channelName(i)) + " reflectance " +
+                                    line.tokens[1 + i] + " of material '" + current +
+                                    "' is outside [0, 1]");
+                if (key == "Ke" && value[i] < 0.0)
+                    fail(where, "Ke " + std::string(channelName(i)) + " radiance " +
+                                    line.tokens[1 + i] + " of material '" + current +
+                                    "' is negative");
+            }
+            if (key == "Kd") {
+                m.kd = value;
+                m.has_kd = true;
+            } else {
+                m.ke = value;
+            }
+        }
+    }
+    for (const std::string& name : order) materials.emplace(name, local[name]);
+}
+
+struct ScannedFace {
+    int line = 0;
+    std::vector<int> vertices;  // 0-based
+    std::string surface;        // group, else object, else "default"
+    std::string material;       // "" when no usemtl came before
+};
+
+struct ObjScan {
+    std::vector<Vec3> positions;
+    std::vector<ScannedFace> faces;
+    std::map<std::string, Material> materials;
+    std::vector<std::string> material_files;
+    int ignored_elements = 0, first_ignored_line = 0;
+};
+
+// Resolves one index of a face corner ("3", "-1"); `count` is how many were defined so far.
+int resolveIndex(const std::string& token, const std::string& part, int count,
+                 const SourceLocation& where, const char* what) {
+    long index = 0;
+    if (!parseInt(part, index) || index == 0)
+        fail(where, "bad vertex reference '" + token + "' (" + what +
+                        " index must be a non-zero integer)");
+    if (index < 0) {
+        if (count + index < 0)
+            fail(where, "vertex reference '" + token + "' points before the first " + what);
+        return int(count + index);
+    }
+    return int(index - 1);
+}
+
+ObjScan scanObj(const std::string& path) {
+    const std::string text = readTextFile(path);
+    ObjScan scan;
+    std::string group, object, material;
+    int texcoords = 0, normals = 0;
+    std::set<std::string> libraries_seen;
+    for (const Line& line : splitLines(text)) {
+        if (line.tokens.empty() || line.tokens[0][0] == '#') continue;
+        const SourceLocation where{path, line.number};
+        const std::string& key = line.tokens[0];
+        const std::size_t values = line.tokens.size() - 1;
+        if (key == "v") {
+            if (values != 3 && values != 4 && values != 6)
+                fail(where, "vertex needs 3 coordinates x y z (got " + std::to_string(values) +
+                                " values)");
+            Vec3 p;
+            for (std::size_t i = 0; i < values; ++i) {
+                double value = 0.0;
+                if (!parseDouble(line.tokens[1 + i], value))
+                    fail(where, "vertex coordinate '" + line.tokens[1 + i] + "' is not a number");
+                if (!std::isfinite(value))
+                    fail(where, "vertex coordinate '" + line.tokens[1 + i] + "' is not finite");
+                if (i < 3) p[int(i)] = value;
+            }
+            scan.positions.push_back(p);
+        } else if (key == "vt") {
+            ++texcoords;
+        } else if (key == "vn") {
+            ++normals;
+        } else if (key == "f") {
+            if (values < 3)
+                fail(where, "face has " + std::to_string(values) +
+                                " vertex references; a face needs at least 3");
+            if (values > 255)
+                fail(where, "face has " + std::to_string(values) +
+                                " vertices; at most 255 are supported");
+            ScannedFace face;
+            face.line = line.number;
+            face.surface = !group.empty() ? group : !object.empty() ? object : "default";
+            face.material = material;
+            for (std::size_t i = 1; i < line.tokens.size(); ++i) {
+                const std::string& token = line.tokens[i];
+                std::vector<std::string> parts{""};
+                for (char c : token) {
+                    if (c == '/') parts.emplace_back();
+                    else parts.back() += c;
+                }
+                if (parts.size() > 3)
+                    fail(where, "bad vertex reference '" + token + "' (expected v, v/vt, "
+                                "v//vn or v/vt/vn)");
+                face.vertices.push_back(
+                    resolveIndex(token, parts[0], int(scan.positions.size()), where, "vertex"));
+                if (parts.size() > 1 && !parts[1].empty())
+                    resolveIndex(token, parts[1], texcoords, where, "texture coordinate");
+                if (parts.size() > 2 && !parts[2].empty())
+                    resolveIndex(token, parts[2], normals, where, "normal");
+            }
+            scan.faces.push_back(std::move(face));
+        } else if (key == "g") {
+            group = joinTokens(line.tokens, 1);
+        } else if (key == "o") {
+            object = joinTokens(line.tokens, 1);
+            group.clear();
+        } else if (key == "usemtl") {
+            if (values != 1) fail(where, "usemtl needs one material name (one word)");
+            material = line.tokens[1];
+            if (!scan.materials.count(material)) {
+                std::string libraries;
+                for (const std::string& f : scan.material_files)
+                    libraries += (libraries.empty() ? "" : ", ") + f;
+                fail(where, "usemtl '" + material + "': no such material" +
+                                (libraries.empty() ? std::string(" (no mtllib before it)")
+                                                   : " in " + libraries));
+            }
+        } else if (key == "mtllib") {
+            if (values == 0) fail(where, "mtllib needs a file name");
+            // Like tinyobjloader: the first of the listed files that can be read is used.
+            bool found = false;
+            for (std::size_t i = 1; i < line.tokens.size() && !found; ++i) {
+                const std::string file = joinPath(directoryOf(path), line.tokens[i]);
+                if (libraries_seen.count(line.tokens[i])) {
+                    found = true;
+                    break;
+                }
+                std::ifstream probe(file);
+                if (!probe) continue;
+                libraries_seen.insert(line.tokens[i]);
+                scanMtl(file, scan.materials);
+                scan.material_files.push_back(file);
+                found = true;
+            }
+            if (!found)
+                fail(where, "cannot open material library '" + joinTokens(line.tokens, 1) +
+                                "' (looked in '" + directoryOf(path) + "')");
+        } else if (key == "l" || key == "p") {
+            if (scan.ignored_elements++ == 0) scan.first_ignored_line = line.number;
+        }
+        // Other statements (s, vp, curves, ...) do not matter for radiosity.
+    }
+    for (const ScannedFace& face : scan.faces)
+        for (int v : face.vertices)
+            if (v >= int(scan.positions.size()))
+                fail({path, face.line}, "face refers to vertex " + std::to_string(v + 1) +
+                                            ", but the file has only " +
+                                            std::to_string(scan.positions.size()) + " vertices");
+    return scan;
+}
+
+std::string firstLine(const std::string& text) {
+    const std::size_t end = text.find('\n');
+    return end == std::string::npos ? text : text.substr(0, end);
+}
+
+}  // namespace
+
+Scene loadObjScene(const std::string& path) {
+    const ObjScan scan = scanObj(path);
+
+    tinyobj::attrib_t attrib;
+    std::vector<tinyobj::shape_t> shapes;
+    std::vector<tinyobj::material_t> tiny_materials;
+    std::string warn, err;
+    std::string base = directoryOf(path);
+    if (base.empty()) base = ".";
+    if (!tinyobj::LoadObj(&attrib, &shapes, &tiny_materials, &warn, &err, path.c_str(),
+                          base.c_str(), /*triangulate=*/false))
+        fail({path, 0}, "tinyobjloader: " + firstLine(err));
+
+    // tinyobjloader's faces in file order, with the name of their material.
+    struct TinyFace {
+        std::vector<int> vertices;
+        std::string material;
+    };
+    std::vector<TinyFace> tiny_faces;
+    for (const tinyobj::shape_t& shape : shapes) {
+        std::size_t offset = 0;
+        for (std::size_t f = 0; f < shape.mesh.num_face_vertices.size(); ++f) {
+            TinyFace face;
+            const std::size_t n = shape.mesh.num_face_vertices[f];
+            for (std::size_t k = 0; k < n; ++k)
+                face.vertices.push_back(shape.mesh.indices[offset + k].vertex_index);
+            offset += n;
+            const int id = f < shape.mesh.material_ids.size() ? shape.mesh.material_ids[f] : -1;
+            if (id >= 0 && id < int(tiny_materials.size())) face.material = tiny_materials[id].name;
+            tiny_faces.push_back(std::move(face));
+        }
+    }
+    if (tiny_faces.size() != scan.faces.size() ||
+        attrib.vertices.size() != 3 * scan.positions.size())
+        fail({path, 0}, "tinyobjloader read " + std::to_string(tiny_faces.size()) +
+                            " faces, the line scan " + std::to_string(scan.faces.size()) +
+                            "; cannot match faces to lines");
+
+    Scene scene;
+    std::map<std::pair<std::string, std::string>, int> surface_ids;  // (name, material)
+    std::set<std::string> names_used;
+    int faces_without_material = 0, first_without_material = 0;
+    for (std::size_t i = 0; i < scan.faces.size(); ++i) {
+        const ScannedFace& face = scan.faces[i];
+        const SourceLocation where{path, face.line};
+        if (tiny_faces[i].vertices != face.vertices || tiny_faces[i].material != face.material)
+            fail(where, "tinyobjloader read this face differently from the line scan");
+
+        const auto key = std::make_pair(face.surface, face.material);
+        auto found = surface_ids.find(key);
+        if (found == surface_ids.end()) {
+            Surface surface;
+            surface.name = face.surface;
+            if (names_used.count(face.surface))
+                surface.name += "/" + (face.material.empty() ? std::string("default") : face.material);
+            names_used.insert(face.surface);
+            if (face.material.empty()) {
+                surface.reflectance = Rgb(0.5);
+            } else {
+                const Material& m = scan.materials.at(face.material);
+                surface.reflectance = m.kd;
+                surface.emitted_radiosity = glm::pi<double>() * m.ke;
+                if (!m.has_kd)
+                    scene.warnings.push_back(m.defined.str() + ": material '" + face.material +
+                                             "' has no Kd; using 0.5 grey");
+            }
+            found = surface_ids.emplace(key, int(scene.surfaces.size())).first;
+            scene.surfaces.push_back(surface);
+        }
+        if (face.material.empty() && faces_without_material++ == 0)
+            first_without_material = face.line;
+
+        std::vector<Vec3> vertices;
+        for (int v : face.vertices) vertices.push_back(scan.positions[v]);
+        addInputPolygon(scene, std::move(vertices), found->second, where);
+    }
+    if (faces_without_material > 0)
+        scene.warnings.push_back(
+            SourceLocation{path, first_without_material}.str() + ": " +
+            std::to_string(faces_without_material) +
+            " face(s) have no material (no usemtl before them); they get Kd 0.5 grey and "
+            "no emission");
+    if (scan.ignored_elements > 0)
+        scene.warnings.push_back(SourceLocation{path, scan.first_ignored_line}.str() + ": " +
+                                 std::to_string(scan.ignored_elements) +
+                                 " line/point element(s) (l, p) ignored");
+    scene.name = fileStem(path);
+    scene.path = path;
+    return scene;
+}
+
+}  // namespace rad::scene_detail

@@ -1,0 +1,95 @@
+// Scene loading: Wavefront OBJ (+ MTL) files and JSON scene files into a rad::Scene.
+//
+// Every problem with the input is a UserError with ONE line of text, "FILE:LINE: what is
+// wrong", or "FILE: what is wrong" where no line applies. Things the loader repairs on its
+// own (a non-planar face split into triangles, faces without a material) become
+// Scene::warnings, each naming the file and line too.
+//
+// ---- Polygons (both formats) -------------------------------------------------------------
+// Polygons are one-sided and face where their counter-clockwise vertex order points
+// (right-hand rule). For each input polygon the loader
+//   * rejects non-finite coordinates,
+//   * removes repeated consecutive vertices (also the last one repeating the first),
+//   * rejects it if fewer than 3 distinct vertices are left or its area is zero,
+//   * splits it into triangles, with a warning, if it is not planar (nonPlanarity() above
+//     1e-5 of its diameter),
+//   * splits a planar non-convex polygon into triangles by ear clipping (no warning).
+// Every resulting InputPolygon keeps the file and line of the face it came from.
+//
+// ---- OBJ + MTL -----------------------------------------------------------------------------
+// Read with tinyobjloader. The surface of a face is its group name (`g`), else its object
+// name (`o`; a new `o` ends the current group), else "default". A surface name used with
+// several materials becomes one Surface per (name, material): the first material met keeps
+// the plain name, the others are called "name/material" ("name/default" for faces that
+// have no material). From the MTL: `Kd` r g b is the diffuse reflectance (each channel in
+// [0, 1]); `Ke` r g b is the emitted RADIANCE, as in path-tracing OBJ files, so
+// Surface::emitted_radiosity = pi * Ke. A material without Kd gets 0.5 grey (warning).
+// Faces before any `usemtl` get Kd = 0.5 grey and no emission, with one warning.
+// `usemtl` of a material that no `mtllib` defines, or a missing `mtllib` file, is an
+// error. `l` and `p` elements are ignored with a warning.
+// (The packaged tinyobjloader stores float; positions, Kd and Ke are re-read in double by
+// a small line scanner that also supplies the line numbers for messages.)
+//
+// ---- JSON scene files ----------------------------------------------------------------------
+// One object. Unknown keys anywhere are errors that list the valid keys; duplicate keys
+// are errors; syntax errors give the line.
+//   {
+//     "description": "what the scene shows and what is known exactly about it",  (optional)
+//     "obj": "relative/path.obj",        -- EITHER geometry and materials from an OBJ file,
+//                                           relative to the JSON file's folder
+//     "surfaces": [                      -- OR surfaces listed inline
+//       { "name": "floor",                         (required, unique, non-empty)
+//         "reflectance": [0.5, 0.5, 0.5],          (required; a number means grey; [0, 1])
+//         "emitted_radiance": [1, 1, 1],           (optional, >= 0: B_e = pi * this)
+//         "emitted_radiosity": 1,                  (optional, >= 0: B_e itself)
+//                                                   -- never both of these two
+//         "polygons": [ [[x,y,z], [x,y,z], [x,y,z], ...], ... ] }   (required, non-empty)
+//     ],
+//     "camera": {                                  (optional)
+//       "position": [x,y,z], "look_at": [x,y,z],   (required)
+//       "up": [0,1,0],                             (optional, default +y)
+//       "vertical_fov_degrees": 39.3 },            (optional, default 40, in (0, 180))
+//     "pipeline": {                                (optional; each entry optional)
+//       "mesher": SPEC, "form_factors": SPEC, "solver": SPEC }
+//   }
+// SPEC is a string "NAME" or "NAME:key=value,key=value", or an object
+// {"kernel": "NAME", "key": value, ...} whose values are numbers, booleans or single words;
+// the object form is turned into the string form, keys in file order:
+// {"kernel": "uniform", "max_edge": 0.05} -> "uniform:max_edge=0.05".
+//
+// Scene::name is the file stem of the path given, Scene::path the path given (for a JSON
+// file that references an OBJ: the JSON file's; the polygons' `where` name the OBJ file).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/types.h"
+
+namespace rad {
+
+// Loads a .obj (with its .mtl) or a .json scene; throws UserError on bad input.
+Scene loadScene(const std::string& path);
+
+namespace scene_detail {
+
+// Shared by the OBJ and the JSON readers (scene_loader.cpp).
+// Checks, cleans and (if needed) triangulates one input polygon, appending the result to
+// scene.polygons; throws UserError naming `where` for a degenerate polygon.
+void addInputPolygon(Scene& scene, std::vector<Vec3> vertices, int surface,
+                     const SourceLocation& where);
+// The whole file as text; UserError "PATH: cannot open file" if it cannot be read.
+std::string readTextFile(const std::string& path);
+// "FILE:LINE: what" (or "FILE: what" for line 0) as a UserError.
+[[noreturn]] void fail(const SourceLocation& where, const std::string& what);
+// The folder part of a path ("" for none), and joining a relative path onto a folder.
+std::string directoryOf(const std::string& path);
+std::string joinPath(const std::string& folder, const std::string& relative);
+// The file stem: "scenes/a/box.obj" -> "box".
+std::string fileStem(const std::string& path);
+
+Scene loadObjScene(const std::string& path);   // obj_loader.cpp
+Scene loadJsonScene(const std::string& path);  // json_scene.cpp
+
+}  // namespace scene_detail
+}  // namespace rad

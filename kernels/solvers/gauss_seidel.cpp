@@ -1,0 +1,49 @@
+// gauss_seidel: gathering with the values already updated in this sweep (lecture, 6).
+//
+//   B_i <- E_i + rho_i * sum_j F_ij B_j      for i = 0, 1, ..., N-1, in place
+//
+// Parameters: tolerance, max_iterations, step = sweep (every element per iteration) or
+// row (one element per iteration: the lecture's figure at iterations 1, 2, 24, 100).
+// Converges for the same reason as Jacobi, in about half as many sweeps
+// (Cohen & Wallace, Radiosity and Realistic Image Synthesis, 5.3.2).
+#include "solvers/solver_support.h"
+
+namespace rad {
+
+class GaussSeidel final : public Solver {
+public:
+    explicit GaussSeidel(const Params& params) : by_row_(params.word("step") == "row") {}
+
+    void init(RadiositySystem& system, SolverState& state) override {
+        for (std::size_t i = 0; i < system.size(); ++i) state.radiosity.push_back(system.emission(i));
+        next_row_ = 0;
+        computeResidual(system, state);
+        state.residual_norm = relativeNorm(system, state.residual);
+    }
+
+    void step(RadiositySystem& system, SolverState& state) override {
+        const std::size_t n = system.size();
+        if (by_row_) {
+            const std::size_t i = next_row_;
+            const Rgb updated = system.emission(i) + system.reflectance(i) * gather(system, i, state.radiosity);
+            updateResidual(system, state, i, updated - state.radiosity[i]);
+            state.radiosity[i] = updated;
+            state.last_element = long(i);
+            next_row_ = (next_row_ + 1) % n;
+        } else {
+            for (std::size_t i = 0; i < n; ++i)
+                state.radiosity[i] = system.emission(i) + system.reflectance(i) * gather(system, i, state.radiosity);
+            computeResidual(system, state);  // one more product F B, for an exact residual
+        }
+        state.residual_norm = relativeNorm(system, state.residual);
+    }
+
+private:
+    bool by_row_;
+    std::size_t next_row_ = 0;
+};
+
+}  // namespace rad
+
+RAD_REGISTER_SOLVER(rad::GaussSeidel, "gauss_seidel",
+                    "gathering in place, B_i <- E_i + rho_i sum_j F_ij B_j", rad::gatheringSolverParams())

@@ -1,0 +1,54 @@
+// jacobi: gathering with the previous sweep's values (lecture, section 6).
+//
+//   B_i^(k+1) = E_i + rho_i * sum_j F_ij B_j^(k)      for every element i
+//
+// Parameters: tolerance, max_iterations, step = sweep (every element per iteration) or
+// row (one element per iteration, cycling i = 0, 1, ..., N-1; the values gathered are
+// those of the previous complete sweep).
+// Converges because the spectral radius of diag(rho) F is at most max rho < 1; needs about
+// ln(tol) / ln(rho) sweeps (Cohen & Wallace, Radiosity and Realistic Image Synthesis, 5.3).
+#include "solvers/solver_support.h"
+
+namespace rad {
+
+class Jacobi final : public Solver {
+public:
+    explicit Jacobi(const Params& params) : by_row_(params.word("step") == "row") {}
+
+    void init(RadiositySystem& system, SolverState& state) override {
+        for (std::size_t i = 0; i < system.size(); ++i) state.radiosity.push_back(system.emission(i));
+        previous_ = state.radiosity;
+        next_row_ = 0;
+        computeResidual(system, state);
+        state.residual_norm = relativeNorm(system, state.residual);
+    }
+
+    void step(RadiositySystem& system, SolverState& state) override {
+        const std::size_t n = system.size();
+        if (by_row_) {
+            if (next_row_ == 0) previous_ = state.radiosity;  // a new sweep starts
+            const std::size_t i = next_row_;
+            const Rgb updated = system.emission(i) + system.reflectance(i) * gather(system, i, previous_);
+            updateResidual(system, state, i, updated - state.radiosity[i]);
+            state.radiosity[i] = updated;
+            state.last_element = long(i);
+            next_row_ = (next_row_ + 1) % n;
+        } else {
+            previous_ = state.radiosity;
+            for (std::size_t i = 0; i < n; ++i)
+                state.radiosity[i] = system.emission(i) + system.reflectance(i) * gather(system, i, previous_);
+            computeResidual(system, state);  // one more product F B, for an exact residual
+        }
+        state.residual_norm = relativeNorm(system, state.residual);
+    }
+
+private:
+    bool by_row_;
+    std::vector<Rgb> previous_;  // B^(k)
+    std::size_t next_row_ = 0;
+};
+
+}  // namespace rad
+
+RAD_REGISTER_SOLVER(rad::Jacobi, "jacobi", "gathering, B^(k+1) = E + rho F B^(k)",
+                    rad::gatheringSolverParams())

@@ -1,0 +1,573 @@
+// Tests of the scene loader (kernels/scene): every shipped scene under scenes/ loads with
+// the geometry, materials, orientations and camera its description states, and a corpus
+// of bad inputs (written to a temporary folder) fails with one-line "file:line: what"
+// messages.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <unistd.h>
+
+#include "core/errors.h"
+#include "core/geometry.h"
+#include "scene/scene_loader.h"
+
+namespace {
+
+using rad::Rgb;
+using rad::Scene;
+using rad::Vec3;
+
+const double kPi = 3.14159265358979323846;
+
+std::string scenePath(const std::string& name) {
+    return std::string(RAD_SOURCE_DIR) + "/scenes/" + name + "/" + name + ".json";
+}
+
+int surfaceId(const Scene& scene, const std::string& name) {
+    for (std::size_t i = 0; i < scene.surfaces.size(); ++i)
+        if (scene.surfaces[i].name == name) return int(i);
+    ADD_FAILURE() << "no surface " << name;
+    return -1;
+}
+
+double surfaceArea(const Scene& scene, const std::string& name) {
+    const int id = surfaceId(scene, name);
+    double area = 0.0;
+    for (const auto& p : scene.polygons)
+        if (p.surface == id) area += rad::polygonArea(p.vertices);
+    return area;
+}
+
+std::vector<const rad::InputPolygon*> polygonsOf(const Scene& scene, const std::string& name) {
+    const int id = surfaceId(scene, name);
+    std::vector<const rad::InputPolygon*> out;
+    for (const auto& p : scene.polygons)
+        if (p.surface == id) out.push_back(&p);
+    return out;
+}
+
+void expectRgb(const Rgb& actual, const Rgb& expected, double tolerance = 1e-12) {
+    EXPECT_NEAR(actual.r, expected.r, tolerance);
+    EXPECT_NEAR(actual.g, expected.g, tolerance);
+    EXPECT_NEAR(actual.b, expected.b, tolerance);
+}
+
+// The text of line `line` (1-based) of a file.
+std::string lineOfFile(const std::string& file, int line) {
+    std::ifstream in(file);
+    std::string text;
+    for (int i = 0; i < line && std::getline(in, text); ++i) {
+    }
+    return text;
+}
+
+const std::vector<std::string> kShipped = {"cornell_box",   "cornell_box_empty",
+                                           "parallel_squares", "perpendicular_squares",
+                                           "furnace_cube",  "cube_room",
+                                           "shadow_plates"};
+
+TEST(SceneLoader, EveryShippedSceneLoads) {
+    for (const std::string& name : kShipped) {
+        SCOPED_TRACE(name);
+        const std::string path = scenePath(name);
+        Scene scene;
+        ASSERT_NO_THROW(scene = rad::loadScene(path));
+        EXPECT_EQ(scene.name, name);
+        EXPECT_EQ(scene.path, path);
+        EXPECT_FALSE(scene.polygons.empty());
+        EXPECT_FALSE(scene.surfaces.empty());
+        EXPECT_TRUE(scene.camera.has_value());
+        for (const auto& p : scene.polygons) {
+            EXPECT_GE(p.vertices.size(), 3u);
+            EXPECT_GT(rad::polygonArea(p.vertices), 0.0);
+            EXPECT_LE(rad::nonPlanarity(p.vertices), 1e-5);
+            EXPECT_TRUE(rad::isConvex(p.vertices));
+            EXPECT_GT(p.where.line, 0);
+            EXPECT_GE(p.surface, 0);
+            EXPECT_LT(p.surface, int(scene.surfaces.size()));
+        }
+        for (const auto& s : scene.surfaces) {
+            for (int c = 0; c < 3; ++c) {
+                EXPECT_GE(s.reflectance[c], 0.0);
+                EXPECT_LE(s.reflectance[c], 1.0);
+                EXPECT_GE(s.emitted_radiosity[c], 0.0);
+            }
+        }
+    }
+}
+
+TEST(SceneLoader, CornellBoxGeometryAndMaterials) {
+    const Scene scene = rad::loadScene(scenePath("cornell_box"));
+    std::set<std::string> names;
+    for (const auto& s : scene.surfaces) names.insert(s.name);
+    EXPECT_EQ(names, (std::set<std::string>{"floor", "ceiling", "back_wall", "red_wall",
+                                            "green_wall", "light", "short_block",
+                                            "tall_block"}));
+    // Areas in square metres.
+    EXPECT_NEAR(surfaceArea(scene, "floor"), 0.5592 * (0.5528 + 0.5496) / 2, 1e-12);
+    EXPECT_NEAR(surfaceArea(scene, "light"), 0.130 * 0.105, 1e-12);
+    EXPECT_NEAR(surfaceArea(scene, "ceiling"), 0.556 * 0.5592 - 0.130 * 0.105, 1e-12);
+    EXPECT_NEAR(surfaceArea(scene, "back_wall"), 0.5488 * (0.5496 + 0.556) / 2, 1e-12);
+    EXPECT_NEAR(surfaceArea(scene, "green_wall"), 0.5488 * 0.5592, 1e-12);
+    EXPECT_EQ(polygonsOf(scene, "ceiling").size(), 4u);
+    EXPECT_EQ(polygonsOf(scene, "short_block").size(), 5u);
+    EXPECT_EQ(polygonsOf(scene, "tall_block").size(), 5u);
+
+    // Materials.
+    const Rgb white(0.725, 0.71, 0.68), red(0.63, 0.065, 0.05), green(0.14, 0.45, 0.091);
+    for (const char* n : {"floor", "ceiling", "back_wall", "short_block", "tall_block"}) {
+        expectRgb(scene.surfaces[surfaceId(scene, n)].reflectance, white);
+        expectRgb(scene.surfaces[surfaceId(scene, n)].emitted_radiosity, Rgb(0.0));
+    }
+    expectRgb(scene.surfaces[surfaceId(scene, "red_wall")].reflectance, red);
+    expectRgb(scene.surfaces[surfaceId(scene, "green_wall")].reflectance, green);
+    const auto& light = scene.surfaces[surfaceId(scene, "light")];
+    expectRgb(light.reflectance, Rgb(0.78));
+    expectRgb(light.emitted_radiosity, kPi * Rgb(17.0, 12.0, 4.0), 1e-11);
+
+    // Camera and pipeline from the JSON file.
+    ASSERT_TRUE(scene.camera.has_value());
+    const Vec3 position = scene.camera->position, look_at = scene.camera->look_at;
+    EXPECT_NEAR(position.x, 0.278, 1e-12);
+    EXPECT_NEAR(position.y, 0.273, 1e-12);
+    EXPECT_NEAR(position.z, -0.8, 1e-12);
+    EXPECT_NEAR(glm::length(glm::normalize(look_at - position) - Vec3(0, 0, 1)), 0.0, 1e-12);
+    EXPECT_NEAR(glm::length(scene.camera->up - Vec3(0, 1, 0)), 0.0, 1e-12);
+    EXPECT_NEAR(scene.camera->vertical_fov_degrees, 39.3077, 1e-12);
+    EXPECT_EQ(scene.pipeline.mesher.value_or(""), "uniform:max_edge=0.05");
+    EXPECT_EQ(scene.pipeline.form_factors.value_or(""), "exact");
+    EXPECT_EQ(scene.pipeline.solver.value_or(""), "southwell");
+
+    // Every polygon names a face line of the OBJ file.
+    for (const auto& p : scene.polygons) {
+        EXPECT_NE(p.where.file.find("cornell_box.obj"), std::string::npos);
+        EXPECT_EQ(lineOfFile(p.where.file, p.where.line).substr(0, 2), "f ") << p.where.str();
+    }
+}
+
+TEST(SceneLoader, CornellBoxRedWallIsSplitWithAWarning) {
+    const Scene scene = rad::loadScene(scenePath("cornell_box"));
+    const auto red = polygonsOf(scene, "red_wall");
+    ASSERT_EQ(red.size(), 2u);
+    for (const auto* p : red) EXPECT_EQ(p->vertices.size(), 3u);
+    EXPECT_NEAR(rad::polygonArea(red[0]->vertices) + rad::polygonArea(red[1]->vertices),
+                0.5592 * 0.5488, 2e-4);  // a slightly skewed 559.2 x 548.8 mm wall
+    const std::string expected = red[0]->where.str() + ":";
+    int matching = 0;
+    for (const std::string& w : scene.warnings)
+        if (w.find(expected) == 0 && w.find("not planar") != std::string::npos) ++matching;
+    EXPECT_EQ(matching, 1) << "expected one warning starting with " << expected;
+    EXPECT_EQ(scene.warnings.size(), 1u);  // nothing else is repaired
+}
+
+TEST(SceneLoader, CornellBoxOrientations) {
+    for (const char* name : {"cornell_box", "cornell_box_empty"}) {
+        SCOPED_TRACE(name);
+        const Scene scene = rad::loadScene(scenePath(name));
+        const Vec3 room_centre(0.278, 0.2744, 0.2796);
+        std::map<int, Vec3> block_centre;
+        std::map<int, int> block_count;
+        for (const auto& p : scene.polygons)
+            for (const Vec3& v : p.vertices) {
+                block_centre[p.surface] += v;
+                block_count[p.surface] += 1;
+            }
+        for (const auto& p : scene.polygons) {
+            const std::string& s = scene.surfaces[p.surface].name;
+            const Vec3 n = rad::polygonUnitNormal(p.vertices);
+            const Vec3 c = rad::polygonCentroid(p.vertices);
+            if (s == "short_block" || s == "tall_block") {
+                const Vec3 centre = block_centre[p.surface] / double(block_count[p.surface]);
+                EXPECT_GT(glm::dot(n, c - centre), 0.0) << s << " at " << p.where.str();
+            } else {
+                EXPECT_GT(glm::dot(n, room_centre - c), 0.0) << s << " at " << p.where.str();
+            }
+            if (s == "light" || s == "ceiling") {
+                EXPECT_NEAR(glm::length(n - Vec3(0, -1, 0)), 0.0, 1e-12) << s;
+            }
+            if (s == "floor") {
+                EXPECT_NEAR(glm::length(n - Vec3(0, 1, 0)), 0.0, 1e-12);
+            }
+        }
+    }
+}
+
+TEST(SceneLoader, CornellBoxEmptyHasNoBlocks) {
+    const Scene scene = rad::loadScene(scenePath("cornell_box_empty"));
+    EXPECT_EQ(scene.surfaces.size(), 6u);
+    for (const auto& s : scene.surfaces) EXPECT_EQ(s.name.find("block"), std::string::npos);
+    EXPECT_NEAR(surfaceArea(scene, "ceiling"), 0.556 * 0.5592 - 0.130 * 0.105, 1e-12);
+}
+
+TEST(SceneLoader, ObjLoadsDirectly) {
+    const std::string path = std::string(RAD_SOURCE_DIR) + "/scenes/cornell_box/cornell_box.obj";
+    const Scene scene = rad::loadScene(path);
+    EXPECT_EQ(scene.name, "cornell_box");
+    EXPECT_EQ(scene.path, path);
+    EXPECT_FALSE(scene.camera.has_value());
+    EXPECT_FALSE(scene.pipeline.mesher.has_value());
+    EXPECT_EQ(scene.surfaces.size(), 8u);
+}
+
+// Surfaces, areas, unit normals and emitters of the small analytic scenes.
+TEST(SceneLoader, AnalyticScenes) {
+    {
+        const Scene s = rad::loadScene(scenePath("parallel_squares"));
+        ASSERT_EQ(s.polygons.size(), 2u);
+        expectRgb(s.surfaces[surfaceId(s, "emitter")].emitted_radiosity, Rgb(1.0));
+        expectRgb(s.surfaces[surfaceId(s, "receiver")].emitted_radiosity, Rgb(0.0));
+        for (const auto& surf : s.surfaces) expectRgb(surf.reflectance, Rgb(0.5));
+        const auto e = polygonsOf(s, "emitter")[0], r = polygonsOf(s, "receiver")[0];
+        EXPECT_DOUBLE_EQ(rad::polygonArea(e->vertices), 1.0);
+        EXPECT_DOUBLE_EQ(rad::polygonArea(r->vertices), 1.0);
+        EXPECT_EQ(rad::polygonUnitNormal(e->vertices), Vec3(0, 0, 1));
+        EXPECT_EQ(rad::polygonUnitNormal(r->vertices), Vec3(0, 0, -1));
+    }
+    {
+        const Scene s = rad::loadScene(scenePath("perpendicular_squares"));
+        ASSERT_EQ(s.polygons.size(), 2u);
+        expectRgb(s.surfaces[surfaceId(s, "floor")].emitted_radiosity, Rgb(1.0));
+        expectRgb(s.surfaces[surfaceId(s, "wall")].emitted_radiosity, Rgb(0.0));
+        EXPECT_EQ(rad::polygonUnitNormal(polygonsOf(s, "floor")[0]->vertices), Vec3(0, 1, 0));
+        EXPECT_EQ(rad::polygonUnitNormal(polygonsOf(s, "wall")[0]->vertices), Vec3(0, 0, 1));
+    }
+    for (const char* name : {"furnace_cube", "cube_room"}) {
+        SCOPED_TRACE(name);
+        const Scene s = rad::loadScene(scenePath(name));
+        ASSERT_EQ(s.surfaces.size(), 6u);
+        ASSERT_EQ(s.polygons.size(), 6u);
+        double total = 0.0;
+        for (const auto& p : s.polygons) {
+            total += rad::polygonArea(p.vertices);
+            const Vec3 n = rad::polygonUnitNormal(p.vertices);
+            const Vec3 c = rad::polygonCentroid(p.vertices);
+            EXPECT_NEAR(glm::dot(n, Vec3(0.5) - c), 0.5, 1e-15);  // faces the centre
+            const auto& surf = s.surfaces[p.surface];
+            expectRgb(surf.reflectance, Rgb(0.5));
+            const bool emits = std::string(name) == "furnace_cube" || surf.name == "floor";
+            expectRgb(surf.emitted_radiosity, Rgb(emits ? 1.0 : 0.0));
+        }
+        EXPECT_DOUBLE_EQ(total, 6.0);
+    }
+    {
+        const Scene s = rad::loadScene(scenePath("shadow_plates"));
+        ASSERT_EQ(s.polygons.size(), 4u);
+        const auto e = polygonsOf(s, "emitter"), b = polygonsOf(s, "blocker"),
+                   r = polygonsOf(s, "receiver");
+        ASSERT_EQ(b.size(), 2u);
+        EXPECT_EQ(rad::polygonUnitNormal(e[0]->vertices), Vec3(0, -1, 0));
+        EXPECT_EQ(rad::polygonUnitNormal(r[0]->vertices), Vec3(0, 1, 0));
+        EXPECT_EQ(rad::polygonUnitNormal(b[0]->vertices), -rad::polygonUnitNormal(b[1]->vertices));
+        EXPECT_NEAR(rad::polygonArea(b[0]->vertices), 0.36, 1e-15);
+        EXPECT_NEAR(rad::polygonArea(e[0]->vertices), 1.0, 1e-15);
+        expectRgb(s.surfaces[surfaceId(s, "emitter")].emitted_radiosity, Rgb(1.0));
+        expectRgb(s.surfaces[surfaceId(s, "receiver")].reflectance, Rgb(0.5));
+        expectRgb(s.surfaces[surfaceId(s, "blocker")].reflectance, Rgb(0.0));
+    }
+}
+
+// ---- Small files written to a temporary folder ---------------------------------------
+
+class SceneLoaderFiles : public ::testing::Test {
+protected:
+    void SetUp() override {
+        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+        dir_ = std::filesystem::temp_directory_path() /
+               ("rad_scene_loader_" + std::to_string(::getpid()) + "_" + info->name());
+        std::filesystem::remove_all(dir_);
+        std::filesystem::create_directories(dir_);
+    }
+    void TearDown() override { std::filesystem::remove_all(dir_); }
+
+    std::string write(const std::string& name, const std::string& text) {
+        const std::string path = (dir_ / name).string();
+        std::ofstream(path) << text;
+        return path;
+    }
+    // The UserError message of loading `path` ("" if it loads).
+    static std::string errorOf(const std::string& path) {
+        try {
+            rad::loadScene(path);
+        } catch (const rad::UserError& e) {
+            const std::string message = e.what();
+            EXPECT_EQ(message.find('\n'), std::string::npos) << "not one line: " << message;
+            return message;
+        }
+        return "";
+    }
+    std::filesystem::path dir_;
+};
+
+#define EXPECT_CONTAINS(text, part) \
+    EXPECT_NE(std::string(text).find(part), std::string::npos) << "in: " << (text)
+
+const char* kSquareObj =
+    "v 0 0 0\n"
+    "v 1 0 0\n"
+    "v 1 1 0\n"
+    "v 0 1 0\n";
+
+TEST_F(SceneLoaderFiles, MissingFile) {
+    const std::string path = (dir_ / "nope.json").string();
+    const std::string message = errorOf(path);
+    EXPECT_CONTAINS(message, path + ": cannot open");
+    EXPECT_CONTAINS(errorOf((dir_ / "nope.obj").string()), "nope.obj: cannot open");
+}
+
+TEST_F(SceneLoaderFiles, UnknownExtension) {
+    EXPECT_CONTAINS(errorOf(write("scene.txt", "hello\n")), "scene.txt: unknown scene file type");
+}
+
+TEST_F(SceneLoaderFiles, KdAboveOneNamesTheMtlLine) {
+    write("bad_kd.mtl", "# materials\nnewmtl white\nKd 0.5 1.2 0.5\n");
+    const std::string path =
+        write("bad_kd.obj", std::string("mtllib bad_kd.mtl\n") + kSquareObj + "usemtl white\nf 1 2 3 4\n");
+    const std::string message = errorOf(path);
+    EXPECT_CONTAINS(message, "bad_kd.mtl:3:");
+    EXPECT_CONTAINS(message, "outside [0, 1]");
+}
+
+TEST_F(SceneLoaderFiles, BadMtlLines) {
+    write("a.mtl", "newmtl a\nKe -1 0 0\n");
+    EXPECT_CONTAINS(errorOf(write("a.obj", std::string("mtllib a.mtl\n") + kSquareObj +
+                                               "usemtl a\nf 1 2 3 4\n")),
+                    "a.mtl:2:");
+    write("b.mtl", "newmtl b\nKd 0.5 0.5\n");
+    EXPECT_CONTAINS(errorOf(write("b.obj", std::string("mtllib b.mtl\n") + kSquareObj +
+                                               "usemtl b\nf 1 2 3 4\n")),
+                    "b.mtl:2: Kd needs three numbers");
+}
+
+TEST_F(SceneLoaderFiles, MalformedFaces) {
+    EXPECT_CONTAINS(errorOf(write("f1.obj", std::string(kSquareObj) + "f 1 2 x\n")), "f1.obj:5:");
+    EXPECT_CONTAINS(errorOf(write("f2.obj", std::string(kSquareObj) + "\nf 1 2\n")), "f2.obj:6:");
+    EXPECT_CONTAINS(errorOf(write("f3.obj", std::string(kSquareObj) + "f 1 2 9\n")),
+                    "f3.obj:5: face refers to vertex 9");
+    EXPECT_CONTAINS(errorOf(write("f4.obj", std::string(kSquareObj) + "f 1 0 2\n")), "f4.obj:5:");
+    EXPECT_CONTAINS(errorOf(write("v1.obj", "v 0 0\n")), "v1.obj:1:");
+    EXPECT_CONTAINS(errorOf(write("v2.obj", "v 0 nan 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")),
+                    "v2.obj:1:");
+}
+
+TEST_F(SceneLoaderFiles, DegenerateFaces) {
+    const std::string collinear = errorOf(write("d1.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n"));
+    EXPECT_CONTAINS(collinear, "d1.obj:4:");
+    EXPECT_CONTAINS(collinear, "zero area");
+    const std::string repeated = errorOf(write("d2.obj", std::string(kSquareObj) + "f 1 1 2 2\n"));
+    EXPECT_CONTAINS(repeated, "d2.obj:5:");
+    EXPECT_CONTAINS(repeated, "fewer than 3 distinct");
+    // Same point twice under different indices counts as a repeat too.
+    EXPECT_CONTAINS(errorOf(write("d3.obj", "v 0 0 0\nv 0 0 0\nv 1 0 0\nf 1 2 3\n")),
+                    "d3.obj:4: face has fewer than 3 distinct");
+}
+
+TEST_F(SceneLoaderFiles, MaterialReferences) {
+    EXPECT_CONTAINS(errorOf(write("m1.obj", std::string("mtllib missing.mtl\n") + kSquareObj +
+                                                "f 1 2 3 4\n")),
+                    "m1.obj:1: cannot open material library");
+    write("m2.mtl", "newmtl a\nKd 0.5 0.5 0.5\n");
+    EXPECT_CONTAINS(errorOf(write("m2.obj", std::string("mtllib m2.mtl\n") + kSquareObj +
+                                                "usemtl b\nf 1 2 3 4\n")),
+                    "m2.obj:6: usemtl 'b': no such material");
+}
+
+TEST_F(SceneLoaderFiles, NoPolygons) {
+    EXPECT_CONTAINS(errorOf(write("empty.obj", kSquareObj)), "empty.obj: the scene has no polygons");
+}
+
+TEST_F(SceneLoaderFiles, SurfaceNamingAndDefaults) {
+    write("n.mtl", "newmtl a\nKd 0.1 0.2 0.3\nKe 1 2 3\nnewmtl b\nKd 0.4 0.4 0.4\n");
+    const std::string obj = std::string("mtllib n.mtl\n") + kSquareObj +
+                            "f 1 2 3\n"           // line 6: no group, object or material
+                            "o thing\n"
+                            "usemtl a\n"
+                            "f 1 3 4\n"           // line 9: object name
+                            "g wall\n"
+                            "f -4 -3 -2\n"        // line 11: group name, negative indices
+                            "usemtl b\n"
+                            "f 1 3 4\n"           // line 13: same group, other material
+                            "g wall\n"
+                            "usemtl a\n"
+                            "f 2 3 4\n";          // line 16: back to (wall, a)
+    const Scene s = rad::loadScene(write("n.obj", obj));
+    ASSERT_EQ(s.surfaces.size(), 4u);
+    EXPECT_EQ(s.surfaces[0].name, "default");
+    EXPECT_EQ(s.surfaces[1].name, "thing");
+    EXPECT_EQ(s.surfaces[2].name, "wall");
+    EXPECT_EQ(s.surfaces[3].name, "wall/b");
+    expectRgb(s.surfaces[0].reflectance, Rgb(0.5));
+    expectRgb(s.surfaces[0].emitted_radiosity, Rgb(0.0));
+    expectRgb(s.surfaces[1].reflectance, Rgb(0.1, 0.2, 0.3));
+    expectRgb(s.surfaces[1].emitted_radiosity, kPi * Rgb(1, 2, 3), 1e-12);
+    expectRgb(s.surfaces[3].reflectance, Rgb(0.4));
+    ASSERT_EQ(s.polygons.size(), 5u);
+    const int lines[] = {6, 9, 11, 13, 16};
+    const int surfaces[] = {0, 1, 2, 3, 2};
+    for (int i = 0; i < 5; ++i) {
+        EXPECT_EQ(s.polygons[i].where.line, lines[i]);
+        EXPECT_EQ(s.polygons[i].surface, surfaces[i]);
+    }
+    EXPECT_EQ(s.polygons[2].vertices, (std::vector<Vec3>{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}}));
+    ASSERT_EQ(s.warnings.size(), 1u);  // the face without material, once
+    EXPECT_CONTAINS(s.warnings[0], "n.obj:6:");
+}
+
+TEST_F(SceneLoaderFiles, NonConvexAndRepeatedVertices) {
+    const std::string path = write("shapes.json", R"({
+  "surfaces": [
+    { "name": "L", "reflectance": [0.2, 0.3, 0.4],
+      "polygons": [ [[0,0,0], [2,0,0], [2,1,0], [1,1,0], [1,2,0], [0,2,0]],
+                    [[0,0,1], [1,0,1], [1,0,1], [1,1,1], [0,1,1], [0,0,1]] ] }
+  ]
+})");
+    const Scene s = rad::loadScene(path);
+    EXPECT_EQ(s.name, "shapes");
+    ASSERT_EQ(s.polygons.size(), 5u);  // the L in 4 triangles, the square kept whole
+    double l_area = 0.0;
+    for (int i = 0; i < 4; ++i) {
+        EXPECT_EQ(s.polygons[i].vertices.size(), 3u);
+        EXPECT_EQ(rad::polygonUnitNormal(s.polygons[i].vertices), Vec3(0, 0, 1));
+        EXPECT_EQ(s.polygons[i].where.line, 4);
+        l_area += rad::polygonArea(s.polygons[i].vertices);
+    }
+    EXPECT_DOUBLE_EQ(l_area, 3.0);
+    EXPECT_EQ(s.polygons[4].vertices.size(), 4u);
+    EXPECT_EQ(s.polygons[4].where.line, 5);
+    EXPECT_TRUE(s.warnings.empty());
+    EXPECT_FALSE(s.camera.has_value());
+}
+
+const char* kGoodSurface =
+    R"({ "name": "a", "reflectance": 0.5, "polygons": [ [[0,0,0],[1,0,0],[0,1,0]] ] })";
+
+TEST_F(SceneLoaderFiles, JsonUnknownKey) {
+    const std::string message = errorOf(write("unknown.json", std::string("{\n") +
+                                                                  "  \"description\": \"x\",\n"
+                                                                  "  \"colour\": 1,\n"
+                                                                  "  \"surfaces\": [" +
+                                                                  kGoodSurface + "]\n}\n"));
+    EXPECT_CONTAINS(message, "unknown.json:3:");
+    EXPECT_CONTAINS(message, "\"colour\"");
+    EXPECT_CONTAINS(message, "valid keys: description, obj, surfaces, camera, pipeline");
+    // Inside a surface and the camera too.
+    EXPECT_CONTAINS(errorOf(write("u2.json", "{ \"surfaces\": [\n { \"name\": \"a\", \"rho\": 1,\n"
+                                             "   \"reflectance\": 0.5, \"polygons\": [] } ] }")),
+                    "u2.json:2: unknown key \"rho\" in a surface; valid keys: name, reflectance");
+    EXPECT_CONTAINS(errorOf(write("u3.json", std::string("{ \"surfaces\": [") + kGoodSurface +
+                                                 "],\n \"camera\": { \"position\": [0,0,0],\n"
+                                                 " \"look_at\": [0,0,1], \"fov\": 3 } }")),
+                    "u3.json:3: unknown key \"fov\" in camera");
+}
+
+TEST_F(SceneLoaderFiles, JsonSyntaxErrorGivesTheLine) {
+    const std::string message = errorOf(write("syntax.json", "{\n"
+                                                             "  \"description\": \"x\"\n"
+                                                             "  \"surfaces\": []\n"
+                                                             "}\n"));
+    EXPECT_CONTAINS(message, "syntax.json:3:");
+    EXPECT_CONTAINS(message, "JSON syntax error");
+    EXPECT_CONTAINS(errorOf(write("trunc.json", "{\n  \"surfaces\": [\n")), "trunc.json:3:");
+    EXPECT_CONTAINS(errorOf(write("dup.json", "{\n \"obj\": \"a.obj\",\n \"obj\": \"b.obj\" }")),
+                    "dup.json:3: duplicate key \"obj\"");
+}
+
+TEST_F(SceneLoaderFiles, JsonBothEmissionKeys) {
+    const std::string message = errorOf(write("both.json", R"({ "surfaces": [
+  { "name": "lamp", "reflectance": 0.5,
+    "emitted_radiance": 1,
+    "emitted_radiosity": 3.14,
+    "polygons": [ [[0,0,0],[1,0,0],[0,1,0]] ] } ] })"));
+    EXPECT_CONTAINS(message, "both.json:4:");
+    EXPECT_CONTAINS(message, "not both");
+}
+
+TEST_F(SceneLoaderFiles, JsonValueErrors) {
+    auto surface = [](const std::string& inner) {
+        return "{ \"surfaces\": [\n{ \"name\": \"a\", " + inner + " } ] }";
+    };
+    const std::string tri = "\"polygons\": [ [[0,0,0],[1,0,0],[0,1,0]] ]";
+    EXPECT_CONTAINS(errorOf(write("r1.json", surface("\"reflectance\": [0.5, 1.5, 0],\n" + tri))),
+                    "r1.json:2: surface \"a\": green reflectance 1.5 is outside [0, 1]");
+    EXPECT_CONTAINS(errorOf(write("r2.json", surface("\"reflectance\": \"grey\", " + tri))),
+                    "r2.json:2: surface \"a\" reflectance must be a number or an array");
+    EXPECT_CONTAINS(errorOf(write("r3.json", surface("\"reflectance\": 0.5,\n\"emitted_radiosity\": 1e999, " + tri))),
+                    "r3.json:3: bad JSON value: number overflow");
+    EXPECT_CONTAINS(errorOf(write("r4.json", surface("\"reflectance\": 0.5,\n\"polygons\": [\n"
+                                                    "[[0,0,0],[1,0,0],[2,0,0]] ]"))),
+                    "r4.json:4: face has zero area");
+    EXPECT_CONTAINS(errorOf(write("r5.json", surface("\"reflectance\": 0.5,\n\"polygons\": [\n"
+                                                    "[[0,0,0],[1,0],[2,0,0]] ]"))),
+                    "r5.json:4:");
+    EXPECT_CONTAINS(errorOf(write("r6.json", surface(tri))), "r6.json:2: surfaces[0] needs \"reflectance\"");
+    EXPECT_CONTAINS(errorOf(write("r7.json", "{ \"description\": \"only words\" }")),
+                    "r7.json: the scene needs");
+    EXPECT_CONTAINS(errorOf(write("r8.json", "[1, 2]")), "r8.json:1: a scene file must hold one JSON object");
+    EXPECT_CONTAINS(errorOf(write("r9.json", "{\n\"obj\": \"missing.obj\" }")),
+                    "r9.json:2: cannot open OBJ file 'missing.obj'");
+    EXPECT_CONTAINS(errorOf(write("r10.json", std::string("{ \"surfaces\": [") + kGoodSurface + ", " +
+                                                  kGoodSurface + "] }")),
+                    "surface name \"a\" is used twice");
+}
+
+TEST_F(SceneLoaderFiles, JsonCameraAndPipeline) {
+    const std::string path = write("full.json", std::string("{\n") +
+        "  \"description\": \"test\",\n"
+        "  \"surfaces\": [" + kGoodSurface + "],\n"
+        "  \"camera\": { \"position\": [1, 2, 3], \"look_at\": [1, 2, 4] },\n"
+        "  \"pipeline\": {\n"
+        "    \"mesher\": { \"kernel\": \"uniform\", \"max_edge\": 0.05, \"adaptive\": true,"
+        " \"order\": \"hilbert\", \"levels\": 3 },\n"
+        "    \"solver\": \"jacobi:tolerance=1e-6,max_iterations=100\"\n"
+        "  }\n}\n");
+    const Scene s = rad::loadScene(path);
+    ASSERT_TRUE(s.camera.has_value());
+    EXPECT_EQ(s.camera->position, Vec3(1, 2, 3));
+    EXPECT_EQ(s.camera->look_at, Vec3(1, 2, 4));
+    EXPECT_EQ(s.camera->up, Vec3(0, 1, 0));
+    EXPECT_DOUBLE_EQ(s.camera->vertical_fov_degrees, rad::Camera{}.vertical_fov_degrees);
+    EXPECT_EQ(s.pipeline.mesher.value_or(""), "uniform:max_edge=0.05,adaptive=true,order=hilbert,levels=3");
+    EXPECT_EQ(s.pipeline.solver.value_or(""), "jacobi:tolerance=1e-6,max_iterations=100");
+    EXPECT_FALSE(s.pipeline.form_factors.has_value());
+
+    auto withPipeline = [&](const std::string& name, const std::string& pipeline) {
+        return write(name, std::string("{ \"surfaces\": [") + kGoodSurface + "],\n \"pipeline\": {\n" +
+                               pipeline + " } }");
+    };
+    EXPECT_CONTAINS(errorOf(withPipeline("p1.json", "\"solver\": \"jacobi:tolerance\"")),
+                    "p1.json:3: pipeline.solver \"jacobi:tolerance\" is not of the form");
+    EXPECT_CONTAINS(errorOf(withPipeline("p2.json", "\"mesher\": { \"max_edge\": 1 }")),
+                    "p2.json:3: pipeline.mesher needs \"kernel\"");
+    EXPECT_CONTAINS(errorOf(withPipeline("p3.json", "\"mesher\": { \"kernel\": \"u\",\n \"x\": [1] }")),
+                    "p3.json:4: pipeline.mesher.x must be a number, a boolean or one word");
+    EXPECT_CONTAINS(errorOf(withPipeline("p4.json", "\"renderer\": \"x\"")),
+                    "p4.json:3: unknown key \"renderer\" in pipeline; valid keys: mesher, form_factors, solver");
+    EXPECT_CONTAINS(errorOf(write("c1.json", std::string("{ \"surfaces\": [") + kGoodSurface +
+                                                 "],\n \"camera\": { \"position\": [0,0,0],\n"
+                                                 " \"look_at\": [0,1,0] } }")),
+                    "c1.json:2: camera.up must not be zero or parallel");
+    EXPECT_CONTAINS(errorOf(write("c2.json", std::string("{ \"surfaces\": [") + kGoodSurface +
+                                                 "],\n \"camera\": { \"position\": [0,0],\n"
+                                                 " \"look_at\": [0,1,0] } }")),
+                    "c2.json:2: camera.position must be an array of three numbers");
+}
+
+TEST_F(SceneLoaderFiles, JsonReferencingObjKeepsObjLines) {
+    write("room.obj", std::string("g floor\n") + kSquareObj + "f 1 2 3 4\n");
+    const Scene s = rad::loadScene(write("room.json", "{ \"obj\": \"room.obj\" }"));
+    EXPECT_EQ(s.name, "room");
+    ASSERT_EQ(s.polygons.size(), 1u);
+    EXPECT_CONTAINS(s.polygons[0].where.file, "room.obj");
+    EXPECT_EQ(s.polygons[0].where.line, 6);
+    EXPECT_EQ(s.surfaces[0].name, "floor");
+    // An error inside the OBJ names the OBJ's line.
+    write("bad.obj", std::string(kSquareObj) + "f 1 2\n");
+    EXPECT_CONTAINS(errorOf(write("bad.json", "{ \"obj\": \"bad.obj\" }")), "bad.obj:5:");
+}
+
+}  // namespace

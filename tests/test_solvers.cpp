@@ -1,0 +1,161 @@
+// Conformance of every registered solver on analytic scenes: the furnace (B = E / (1 - rho)
+// for any mesh), the cube room of REFERENCE.md, agreement with the direct solver, and the
+// energy identity of closed scenes with uniform reflectance.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "scene_builders.h"
+#include "solvers/solver_support.h"
+
+namespace rad {
+namespace {
+
+// The error of B is at most |r| / (1 - rho_max); the residual is relative to sum A E,
+// i.e. relative to B's own scale here. Tolerance for an error of `error` at reflectance rho:
+double toleranceFor(double error, double rho) { return error * (1.0 - rho) * 0.5; }
+
+class EverySolver : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(EverySolver, FurnaceGivesEOverOneMinusRho) {
+    for (double rho : {0.5, 0.9, 0.99}) {
+        const Scene scene = test::boxRoom(rho, 1.0, 1.0);
+        std::string spec = GetParam();
+        // Set the tolerance from the error bound: 1e-6 relative needs tol ~ 1e-6 (1 - rho).
+        const auto choice = chooseKernel<Solver>(spec, "test");
+        if (choice.params.values().count("tolerance")) {
+            const std::string tol = test::num(toleranceFor(1e-6, rho));
+            spec = choice.entry->name + ":tolerance=" + tol + ",max_iterations=10000000";
+            if (choice.params.values().count("step")) spec += ",step=" + choice.params.word("step");
+        }
+        for (const char* mesher : {"none", "uniform:max_edge=0.25"}) {
+            auto driver = test::makeDriver(scene, mesher, "exact", spec);
+            const SolveSummary summary = driver->solve();
+            ASSERT_TRUE(summary.converged) << spec << " rho=" << rho;
+            const double expected = 1.0 / (1.0 - rho);
+            for (const Rgb& b : driver->latest()->radiosity)
+                for (int c = 0; c < 3; ++c) ASSERT_NEAR(b[c], expected, 1e-6 * expected) << spec << " rho=" << rho << " " << mesher;
+        }
+    }
+}
+
+TEST_P(EverySolver, CubeRoomMatchesReference) {
+    struct Case { double rho, floor, ceiling, wall; };
+    for (const Case& c : {Case{0.5, 1.0909090981, 0.1817458261, 0.1818362689},
+                          Case{0.9, 2.3728813748, 1.5253105511, 1.5254520185}}) {
+        auto choice = chooseKernel<Solver>(GetParam(), "test");
+        std::string spec = GetParam();
+        if (choice.params.values().count("tolerance")) {
+            spec = choice.entry->name + ":tolerance=1e-11,max_iterations=10000000";
+            if (choice.params.values().count("step")) spec += ",step=" + choice.params.word("step");
+        }
+        auto driver = test::makeDriver(test::boxRoom(c.rho, 1.0, 0.0), "none", "exact", spec);
+        ASSERT_TRUE(driver->solve().converged);
+        const auto& b = driver->latest()->radiosity;
+        EXPECT_NEAR(b[0].r, c.floor, 2e-8) << spec;
+        EXPECT_NEAR(b[1].g, c.ceiling, 2e-8) << spec;
+        for (int w = 2; w < 6; ++w) EXPECT_NEAR(b[std::size_t(w)].b, c.wall, 2e-8) << spec;
+    }
+}
+
+TEST_P(EverySolver, AgreesWithDirectWithinTheResidualBound) {
+    // An uneven room: 2 x 1 x 1.5, meshed, coloured reflectance per surface, one emitter.
+    Scene scene = test::boxRoom(0.5, 0.0, 0.0, Vec3(2.0, 1.0, 1.5));
+    scene.surfaces[1].emitted_radiosity = Rgb(3.0, 2.0, 1.0);
+    scene.surfaces[2].reflectance = Rgb(0.8, 0.1, 0.1);
+    scene.surfaces[3].reflectance = Rgb(0.1, 0.7, 0.1);
+    const double tolerance = 1e-9;
+    std::string spec = GetParam();
+    auto choice = chooseKernel<Solver>(spec, "test");
+    if (choice.params.values().count("tolerance")) {
+        spec = choice.entry->name + ":tolerance=1e-9,max_iterations=10000000";
+        if (choice.params.values().count("step")) spec += ",step=" + choice.params.word("step");
+    }
+    auto reference = test::makeDriver(scene, "uniform:max_edge=0.5", "exact", "direct");
+    reference->solve();
+    auto driver = test::makeDriver(scene, "uniform:max_edge=0.5", "exact", spec);
+    ASSERT_TRUE(driver->solve().converged);
+    const auto& expected = reference->latest()->radiosity;
+    const auto& got = driver->latest()->radiosity;
+    // |error| <= |r| / (1 - rho_max), in the area-weighted L1 norm relative to sum A E.
+    RadiositySystem system{reference->mesh(), reference->formFactors()};
+    std::vector<Rgb> difference(got.size());
+    for (std::size_t i = 0; i < got.size(); ++i) difference[i] = got[i] - expected[i];
+    EXPECT_LE(relativeNorm(system, difference), tolerance / (1.0 - 0.8) * 1.01) << spec;
+}
+
+TEST_P(EverySolver, ClosedRoomEnergyIdentity) {
+    // sum A_i B_i = sum A_i E_i / (1 - rho) for a closed scene with uniform rho.
+    Scene scene = test::boxRoom(0.7, 0.0, 0.0, Vec3(1.0, 2.0, 3.0));
+    scene.surfaces[4].emitted_radiosity = Rgb(1.0, 0.5, 0.25);
+    auto choice = chooseKernel<Solver>(GetParam(), "test");
+    std::string spec = GetParam();
+    if (choice.params.values().count("tolerance")) {
+        spec = choice.entry->name + ":tolerance=1e-10,max_iterations=10000000";
+        if (choice.params.values().count("step")) spec += ",step=" + choice.params.word("step");
+    }
+    auto driver = test::makeDriver(scene, "uniform:max_edge=0.6", "exact", spec);
+    ASSERT_TRUE(driver->solve().converged);
+    RadiositySystem system{driver->mesh(), driver->formFactors()};
+    std::vector<Rgb> emission;
+    for (const Element& e : driver->mesh().elements) emission.push_back(e.emission);
+    const double emitted = power(system, emission);
+    EXPECT_NEAR(power(system, driver->latest()->radiosity), emitted / (1.0 - 0.7), 1e-7 * emitted / 0.3) << spec;
+}
+
+TEST_P(EverySolver, IterationZeroIsEmissionAndResidualFalls) {
+    auto driver = test::makeDriver(test::boxRoom(0.5, 1.0, 0.0), "uniform:max_edge=0.5", "exact", GetParam());
+    driver->solve();
+    const auto history = driver->history();
+    ASSERT_FALSE(history.empty());
+    EXPECT_EQ(history.front()->iteration, 0);
+    const auto& mesh = driver->mesh();
+    for (std::size_t i = 0; i < mesh.size(); ++i) EXPECT_EQ(history.front()->radiosity[i], mesh.elements[i].emission);
+    const auto& curve = driver->convergence();
+    EXPECT_LT(curve.back().residual, curve.front().residual);
+}
+
+std::string name(const ::testing::TestParamInfo<std::string>& info) {
+    std::string out;
+    for (char c : info.param) out += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+    return out;
+}
+
+INSTANTIATE_TEST_SUITE_P(Registered, EverySolver, ::testing::ValuesIn(test::solverSpecs(1e-8)), name);
+
+TEST(Solvers, JacobiNeedsAboutTwiceTheSweepsOfGaussSeidel) {
+    // REFERENCE.md: Jacobi needs ln(tol)/ln(rho) sweeps in a closed uniform room.
+    const Scene scene = test::boxRoom(0.9, 1.0, 0.0);
+    auto jacobi = test::makeDriver(scene, "uniform:max_edge=0.5", "exact", "jacobi:tolerance=1e-6");
+    auto gauss = test::makeDriver(scene, "uniform:max_edge=0.5", "exact", "gauss_seidel:tolerance=1e-6");
+    const long j = jacobi->solve().iterations, g = gauss->solve().iterations;
+    EXPECT_NEAR(double(j), std::log(1e-6) / std::log(0.9), 25.0);
+    EXPECT_LT(double(g), 0.75 * double(j));
+}
+
+TEST(Solvers, MaxIterationsStopsWithoutConverging) {
+    auto driver = test::makeDriver(test::boxRoom(0.9, 1.0, 0.0), "none", "exact", "jacobi:tolerance=1e-12,max_iterations=3");
+    const SolveSummary summary = driver->solve();
+    EXPECT_FALSE(summary.converged);
+    EXPECT_EQ(summary.iterations, 3);
+}
+
+TEST(Solvers, DivergenceIsANumericalError) {
+    // rho = 1.5 in a closed room (impossible input, built in code): Jacobi grows without bound.
+    auto driver = test::makeDriver(test::boxRoom(1.5, 1.0, 0.0), "none", "exact", "jacobi:tolerance=1e-9,max_iterations=100000");
+    EXPECT_THROW(driver->solve(), NumericalError);
+}
+
+TEST(Solvers, SouthwellShootsTheMostUnshotPowerAndComputesOnlyThoseRows) {
+    auto driver = test::makeDriver(test::boxRoom(0.5, 1.0, 0.0), "uniform:max_edge=0.25", "exact", "southwell:max_iterations=5,tolerance=0");
+    driver->solve();
+    EXPECT_LE(driver->formFactors().rowsComputed(), 5u);
+    // The first shot is from a floor element (the only emitters), all of equal power.
+    const auto history = driver->history();
+    ASSERT_GE(history.size(), 2u);
+    EXPECT_EQ(driver->mesh().elements[std::size_t(history[1]->last_element)].surface, 0);
+    EXPECT_FALSE(std::isnan(driver->convergence().back().unshot_power));
+}
+
+}  // namespace
+}  // namespace rad
