@@ -246,6 +246,7 @@ int listKernels() {
 int info(const std::string& path, const std::string& mesher_spec) {
     const Scene scene = loadScene(path);
     std::cout << "scene " << scene.name << " (" << scene.path << ")\n";
+    if (!scene.description.empty()) std::cout << scene.description << "\n";
     std::vector<double> area(scene.surfaces.size(), 0.0);
     std::vector<int> count(scene.surfaces.size(), 0);
     for (const InputPolygon& p : scene.polygons) {

@@ -1,5 +1,6 @@
 #include "core/driver.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -206,8 +207,15 @@ bool Driver::advance(long steps) {
         finished_ = converged || out_of_steps;
         if (finished_) summary_.converged = converged;
         record(finished_);
-        if (summary_.max_iterations > 0 && (iteration_ % 64 == 0 || finished_))
-            context_.report("solve", std::min(1.0, double(iteration_) / double(summary_.max_iterations)));
+        if (iteration_ % 64 == 0 || finished_) {
+            // Progress: how far the residual has come, on a log scale, toward the tolerance
+            // (or the share of max_iterations used, whichever is further).
+            double fraction = double(iteration_) / double(std::max<long>(summary_.max_iterations, 1));
+            if (summary_.tolerance > 0 && initial_residual_ > summary_.tolerance && state_.residual_norm > 0)
+                fraction = std::max(fraction, std::log(initial_residual_ / state_.residual_norm) /
+                                                  std::log(initial_residual_ / summary_.tolerance));
+            context_.report("solve", finished_ ? 1.0 : std::clamp(fraction, 0.0, 0.99));
+        }
     }
     summary_.iterations = iteration_;
     summary_.residual = state_.residual_norm;

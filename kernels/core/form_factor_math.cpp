@@ -47,11 +47,15 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846264338327950288;
 
-// Method selection and tolerances (tuned in tests/test_form_factor_math.cpp).
+// Method selection and tolerances (tuned on a meshed Cornell box and the tests' pairs).
 constexpr double kSeparation = 1.5;      // area cubature when D > kSeparation (R_s + R_t)
 constexpr int kLowOrder = 3;             // Gauss-Legendre points per direction, estimate
 constexpr int kHighOrder = 5;            // ... and result
-constexpr double kAreaRelTol = 1e-10;    // |Q_high - Q_low| summed, relative to the total
+// Accept when sum |Q_high - Q_low| <= kAreaRelTol |total|: that difference estimates the
+// error of the low-order rule; the high-order value returned is typically 1e3-1e5 times
+// better (worst 1e-12 relative over all pairs of a meshed Cornell box, against 7/10-point
+// rules at 1e-14).
+constexpr double kAreaRelTol = 3e-8;
 constexpr double kContourRelTol = 1e-11; // |K15 - G7| summed, relative to the total
 constexpr int kMaxSplits = 4000;         // per pair: cap on adaptive subdivisions
 

@@ -49,7 +49,11 @@ OcclusionSummary analyseOcclusion(const Mesh& mesh) {
 
     Vec3 lo(INFINITY), hi(-INFINITY);
     for (const Patch& p : patches) { lo = glm::min(lo, p.lo); hi = glm::max(hi, p.hi); }
-    const double eps = 1e-9 * std::max(glm::length(hi - lo), 1e-300);
+    const double extent = std::max(glm::length(hi - lo), 1e-300);
+    const double eps = 1e-9 * extent;
+    // A surface that reaches less than this across another's plane (the measured Cornell
+    // box's red wall is 3.2 mm out of plane, split in two) only grazes: not a blocker.
+    const double graze = 5e-3 * extent;
 
     OcclusionSummary summary;
     for (std::size_t a = 0; a < patches.size(); ++a) {
@@ -65,7 +69,7 @@ OcclusionSummary analyseOcclusion(const Mesh& mesh) {
             for (std::size_t c = 0; c < patches.size(); ++c) {
                 if (c == a || c == b) continue;
                 const Patch& R = patches[c];
-                if (allOnOneSide(P.points, Q.points, R.normal, R.anchor, eps)) continue;
+                if (allOnOneSide(P.points, Q.points, R.normal, R.anchor, graze)) continue;
                 // The part of R strictly in front of both planes, inside the box.
                 std::vector<Vec3> hull = clipToHalfSpace(R.points, P.anchor + P.normal * eps, P.normal);
                 hull = clipToHalfSpace(hull, Q.anchor + Q.normal * eps, Q.normal);

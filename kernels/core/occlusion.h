@@ -1,7 +1,8 @@
 // Which pairs of elements might hide each other behind a third surface? A conservative
 // test on the input polygons the elements were cut from: polygon R can block a segment
 // from polygon P to polygon Q only if
-//   - P and Q are not both on one side of R's plane (a segment cannot cross it), and
+//   - P and Q are not both on one side of R's plane (a segment cannot cross it; reaching
+//     less than 0.5% of the scene's size across it counts as one side), and
 //   - some part of R lies strictly in front of both P's and Q's planes (every segment
 //     between their front sides does), inside the box around P and Q.
 // A convex room has no possibly blocked pairs at all; the Cornell box's blocks make many.

@@ -58,6 +58,7 @@ struct PipelineDefaults {
 struct Scene {
     std::string name;             // file stem
     std::string path;             // the file it was read from
+    std::string description;      // what it shows and what is known exactly about it
     std::vector<Surface> surfaces;
     std::vector<InputPolygon> polygons;
     std::optional<Camera> camera;

@@ -458,8 +458,6 @@ Scene loadJsonScene(const std::string& path) {
     check.keys(root, "", "the scene file",
                {"description", "obj", "surfaces", "camera", "pipeline"});
 
-    if (root.contains("description")) check.string(root["description"], "/description", "description");
-
     Scene scene;
     const bool has_obj = root.contains("obj"), has_surfaces = root.contains("surfaces");
     if (has_obj && has_surfaces) {
@@ -481,6 +479,8 @@ Scene loadJsonScene(const std::string& path) {
         readSurfaces(check, root["surfaces"], "/surfaces", scene);
     }
 
+    if (root.contains("description"))
+        scene.description = check.string(root["description"], "/description", "description");
     if (root.contains("camera")) scene.camera = readCamera(check, root["camera"], "/camera");
 
     if (root.contains("pipeline")) {

@@ -1,0 +1,251 @@
+// The Embree scene of a mesh and the shared sampling helpers (see embree_scene.h).
+#include "formfactors/embree_scene.h"
+
+#include <pmmintrin.h>
+#include <xmmintrin.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "core/errors.h"
+#include "core/geometry.h"
+
+namespace rad {
+
+FlushDenormalsGuard::FlushDenormalsGuard()
+    : flush_zero_(_MM_GET_FLUSH_ZERO_MODE()), denormals_zero_(_MM_GET_DENORMALS_ZERO_MODE()) {
+    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+}
+
+FlushDenormalsGuard::~FlushDenormalsGuard() {
+    _MM_SET_FLUSH_ZERO_MODE(flush_zero_);
+    _MM_SET_DENORMALS_ZERO_MODE(denormals_zero_);
+}
+
+namespace {
+
+std::string embreeErrorText(RTCError code) {
+    switch (code) {
+        case RTC_ERROR_NONE: return "no error";
+        case RTC_ERROR_INVALID_ARGUMENT: return "invalid argument";
+        case RTC_ERROR_INVALID_OPERATION: return "invalid operation";
+        case RTC_ERROR_OUT_OF_MEMORY: return "out of memory";
+        case RTC_ERROR_UNSUPPORTED_CPU: return "unsupported CPU";
+        case RTC_ERROR_CANCELLED: return "cancelled";
+        default: return "unknown error";
+    }
+}
+
+void check(RTCDevice device, const char* what) {
+    const RTCError code = rtcGetDeviceError(device);
+    if (code != RTC_ERROR_NONE)
+        throw NumericalError(std::string("Embree: ") + what + " failed: " + embreeErrorText(code));
+}
+
+}  // namespace
+
+EmbreeScene::EmbreeScene(const Mesh& mesh) {
+    // Bounding box of the points the elements use.
+    Vec3 lo(INFINITY), hi(-INFINITY);
+    for (const Element& e : mesh.elements)
+        for (int v : e.vertex_ids) {
+            lo = glm::min(lo, mesh.points[std::size_t(v)]);
+            hi = glm::max(hi, mesh.points[std::size_t(v)]);
+        }
+    if (mesh.elements.empty()) lo = hi = Vec3(0.0);
+    centre_ = 0.5 * (lo + hi);
+    diameter_ = std::max(glm::length(hi - lo), 1e-30);
+    offset_ = 1e-5 * diameter_;
+
+    device_ = rtcNewDevice(nullptr);
+    if (!device_) throw NumericalError("Embree: cannot create a device: " + embreeErrorText(rtcGetDeviceError(nullptr)));
+
+    // Vertices (recentred, float) and quads (fans; a triangle repeats its last index).
+    std::vector<float> vertices;
+    vertices.reserve(mesh.points.size() * 3);
+    for (const Vec3& p : mesh.points) {
+        const auto local = toLocal(p);
+        vertices.insert(vertices.end(), local.begin(), local.end());
+    }
+    std::vector<unsigned> quads;
+    for (std::size_t id = 0; id < mesh.size(); ++id) {
+        const auto& ids = mesh.elements[id].vertex_ids;
+        for (std::size_t k = 1; k + 1 < ids.size(); k += 2) {
+            const unsigned a = unsigned(ids[0]), b = unsigned(ids[k]), c = unsigned(ids[k + 1]);
+            const unsigned d = k + 2 < ids.size() ? unsigned(ids[k + 2]) : c;
+            quads.insert(quads.end(), {a, b, c, d});
+            prim_to_element_.push_back(int(id));
+        }
+    }
+
+    scene_ = rtcNewScene(device_);
+    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+    if (!quads.empty()) {
+        RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_QUAD);
+        // (Embree allocates these buffers itself, with the padding its SIMD loads need.)
+        float* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                                3 * sizeof(float), mesh.points.size()));
+        check(device_, "vertex buffer");
+        std::copy(vertices.begin(), vertices.end(), vb);
+        unsigned* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT4,
+                                                                      4 * sizeof(unsigned), quads.size() / 4));
+        check(device_, "index buffer");
+        std::copy(quads.begin(), quads.end(), ib);
+        rtcSetGeometryBuildQuality(geometry, RTC_BUILD_QUALITY_HIGH);
+        rtcCommitGeometry(geometry);
+        rtcAttachGeometryByID(scene_, geometry, 0);
+        rtcReleaseGeometry(geometry);
+    }
+    rtcCommitScene(scene_);
+    check(device_, "scene build");
+}
+
+EmbreeScene::~EmbreeScene() {
+    if (scene_) rtcReleaseScene(scene_);
+    if (device_) rtcReleaseDevice(device_);
+}
+
+ElementSampler::ElementSampler(const std::vector<Vec3>& polygon) {
+    apex_ = polygon.front();
+    double total = 0.0;
+    for (std::size_t k = 1; k + 1 < polygon.size(); ++k) {
+        edge_a_.push_back(polygon[k] - apex_);
+        edge_b_.push_back(polygon[k + 1] - apex_);
+        total += 0.5 * glm::length(glm::cross(edge_a_.back(), edge_b_.back()));
+        cdf_.push_back(total);
+    }
+    for (double& c : cdf_) c = total > 0.0 ? c / total : 1.0;
+    if (!cdf_.empty()) cdf_.back() = 1.0;
+}
+
+Vec3 ElementSampler::sample(double u1, double u2) const {
+    std::size_t k = 0;
+    const std::size_t last = cdf_.size() - 1;
+    while (k < last && u1 >= cdf_[k]) ++k;
+    if (last > 0) {  // reuse u1 within the chosen triangle
+        const double below = k > 0 ? cdf_[k - 1] : 0.0;
+        u1 = std::clamp((u1 - below) / (cdf_[k] - below), 0.0, 1.0);
+    }
+    // Uniform in the triangle (apex, apex + a, apex + b): s = sqrt(u1).
+    const double s = std::sqrt(u1);
+    return apex_ + edge_a_[k] * (s * (1.0 - u2)) + edge_b_[k] * (s * u2);
+}
+
+Frame::Frame(const Vec3& normal) : n(normal) {
+    const double sign = std::copysign(1.0, n.z);
+    const double a = -1.0 / (sign + n.z);
+    const double c = n.x * n.y * a;
+    t = Vec3(1.0 + sign * n.x * n.x * a, sign * c, -sign * n.x);
+    b = Vec3(c, sign + n.y * n.y * a, -n.y);
+}
+
+Vec3 cosineDirection(const Frame& frame, double u1, double u2) {
+    const double r = std::sqrt(u1);
+    const double phi = 2.0 * std::numbers::pi * u2;
+    const double x = r * std::cos(phi), y = r * std::sin(phi);
+    const double z = std::sqrt(std::max(0.0, 1.0 - u1));
+    return frame.toWorld(x, y, z);
+}
+
+double pointPairKernel(const Vec3& x, const Vec3& nx, const Vec3& y, const Vec3& ny) {
+    const Vec3 d = y - x;
+    const double r2 = glm::dot(d, d);
+    const double cx = glm::dot(nx, d), cy = -glm::dot(ny, d);
+    if (cx <= 0.0 || cy <= 0.0 || r2 <= 0.0) return 0.0;
+    return cx * cy / (std::numbers::pi * r2 * r2);  // cos cos / (pi r^2), d unnormalised
+}
+
+// ---------------------------------------------------------------------------------------
+// Conservative blocker analysis on the input polygons.
+namespace {
+
+struct Outline {
+    const std::vector<Vec3>* points = nullptr;
+    Vec3 normal{0.0}, anchor{0.0}, lo{INFINITY}, hi{-INFINITY};
+    bool used = false;  // kept at least one element
+};
+
+// Largest signed distance of the points from the plane (n, p).
+double maxDistance(const std::vector<Vec3>& points, const Vec3& n, const Vec3& p) {
+    double m = -INFINITY;
+    for (const Vec3& v : points) m = std::max(m, glm::dot(n, v - p));
+    return m;
+}
+
+double minDistance(const std::vector<Vec3>& points, const Vec3& n, const Vec3& p) {
+    double m = INFINITY;
+    for (const Vec3& v : points) m = std::min(m, glm::dot(n, v - p));
+    return m;
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> possiblyBlockedPolygonPairs(const Mesh& mesh, std::size_t max_polygons) {
+    const std::size_t n = mesh.polygons.size();
+    std::vector<std::uint8_t> blocked(n * n, 1);
+    if (n > max_polygons) return blocked;
+
+    std::vector<Outline> outlines(n);
+    for (std::size_t p = 0; p < n; ++p) {
+        Outline& o = outlines[p];
+        o.points = &mesh.polygons[p].vertices;
+        o.normal = polygonUnitNormal(*o.points);
+        o.anchor = o.points->front();
+        for (const Vec3& v : *o.points) {
+            o.lo = glm::min(o.lo, v);
+            o.hi = glm::max(o.hi, v);
+        }
+    }
+    Vec3 lo(INFINITY), hi(-INFINITY);
+    for (const Element& e : mesh.elements) {
+        Outline& o = outlines[std::size_t(e.polygon)];
+        o.used = true;
+        lo = glm::min(lo, o.lo);
+        hi = glm::max(hi, o.hi);
+    }
+    const double eps = 1e-9 * std::max(glm::length(hi - lo), 1e-300);
+
+    for (std::size_t a = 0; a < n; ++a) {
+        const Outline& P = outlines[a];
+        for (std::size_t b = 0; b < n; ++b) {
+            const Outline& Q = outlines[b];
+            // Segments between front sides lie strictly in front of both planes, inside the
+            // box around P and Q. Pairs that do not face each other never need rays.
+            if (a == b || maxDistance(*Q.points, P.normal, P.anchor) <= eps ||
+                maxDistance(*P.points, Q.normal, Q.anchor) <= eps) {
+                blocked[a * n + b] = 0;
+                continue;
+            }
+            const Vec3 box_lo = glm::min(P.lo, Q.lo) - eps, box_hi = glm::max(P.hi, Q.hi) + eps;
+            bool any = false;
+            for (std::size_t c = 0; c < n && !any; ++c) {
+                const Outline& R = outlines[c];
+                if (c == a || c == b || !R.used) continue;
+                // A segment can only pass through R if its ends lie on opposite sides of R's plane.
+                const double front = std::max(maxDistance(*P.points, R.normal, R.anchor),
+                                              maxDistance(*Q.points, R.normal, R.anchor));
+                const double back = std::min(minDistance(*P.points, R.normal, R.anchor),
+                                             minDistance(*Q.points, R.normal, R.anchor));
+                if (front <= eps || back >= -eps) continue;
+                // The part of R in front of both planes; does its box meet the pair's box?
+                std::vector<Vec3> part = clipToHalfSpace(*R.points, P.anchor, P.normal);
+                if (!part.empty()) part = clipToHalfSpace(part, Q.anchor, Q.normal);
+                if (part.empty()) continue;
+                Vec3 rlo(INFINITY), rhi(-INFINITY);
+                for (const Vec3& v : part) {
+                    rlo = glm::min(rlo, v);
+                    rhi = glm::max(rhi, v);
+                }
+                any = glm::all(glm::lessThanEqual(rlo, box_hi)) && glm::all(glm::greaterThanEqual(rhi, box_lo));
+            }
+            blocked[a * n + b] = any ? 1 : 0;
+        }
+    }
+    return blocked;
+}
+
+}  // namespace rad

@@ -1,0 +1,111 @@
+// An Embree 3 scene of a mesh's elements, and the sampling helpers that Monte Carlo
+// form-factor and stochastic-radiosity kernels share.
+//
+// EmbreeScene: one Embree device and one static scene per instance (no global state: two
+// kernels may hold two scenes side by side). All elements go into ONE quad geometry: an
+// element with n vertices (convex, counter-clockwise) becomes a fan of quads
+// (v0, v1, v2, v3), (v0, v3, v4, v5), ..., a last triangle stored as the quad (a, b, c, c),
+// so that primID -> element id is one table lookup. Embree works in single precision, so
+// vertices are stored relative to the centre of the scene's bounding box: toLocal() maps a
+// world point into that frame. Ray origins leave a surface at offset() = 1e-5 x the scene's
+// diameter along the surface normal, which keeps them off the surface they start on
+// without a measurable bias (1e-5 relative in the form factors near shared edges).
+//
+// Which side was hit is decided with the element's double-precision normal (the hit's
+// front side is the one the ray comes from when dot(direction, normal) < 0), not with
+// Embree's own Ng convention.
+//
+// Call traceGuard() (or set FTZ/DAZ yourself) on every thread that traces: Embree expects
+// denormals flushed to zero for speed.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <embree3/rtcore.h>
+
+#include "core/types.h"
+
+namespace rad {
+
+// Sets the MXCSR flush-to-zero and denormals-are-zero bits for its lifetime, then
+// restores what the thread had before.
+class FlushDenormalsGuard {
+public:
+    FlushDenormalsGuard();
+    ~FlushDenormalsGuard();
+    FlushDenormalsGuard(const FlushDenormalsGuard&) = delete;
+    FlushDenormalsGuard& operator=(const FlushDenormalsGuard&) = delete;
+
+private:
+    unsigned flush_zero_, denormals_zero_;
+};
+
+class EmbreeScene {
+public:
+    explicit EmbreeScene(const Mesh& mesh);
+    ~EmbreeScene();
+    EmbreeScene(const EmbreeScene&) = delete;
+    EmbreeScene& operator=(const EmbreeScene&) = delete;
+
+    RTCScene handle() const { return scene_; }
+    const Vec3& centre() const { return centre_; }
+    double diameter() const { return diameter_; }
+    double offset() const { return offset_; }  // ray origin offset along the normal
+    // The element a hit primitive belongs to.
+    int elementOf(unsigned prim_id) const { return prim_to_element_[prim_id]; }
+    std::size_t primitiveCount() const { return prim_to_element_.size(); }
+
+    // World point -> the scene's (recentred) frame, single precision.
+    std::array<float, 3> toLocal(const Vec3& p) const {
+        return {float(p.x - centre_.x), float(p.y - centre_.y), float(p.z - centre_.z)};
+    }
+
+private:
+    RTCDevice device_ = nullptr;
+    RTCScene scene_ = nullptr;
+    Vec3 centre_{0.0};
+    double diameter_ = 0.0, offset_ = 0.0;
+    std::vector<int> prim_to_element_;
+};
+
+// Uniform-by-area points on one planar convex element, from two uniforms in [0, 1):
+// the first picks a triangle of the element's fan (by area) and is then rescaled for reuse,
+// the square-root warp puts the point uniformly in that triangle.
+class ElementSampler {
+public:
+    ElementSampler() = default;
+    explicit ElementSampler(const std::vector<Vec3>& polygon);
+    Vec3 sample(double u1, double u2) const;
+
+private:
+    Vec3 apex_{0.0};
+    std::vector<Vec3> edge_a_, edge_b_;   // per fan triangle: v_k - v0, v_k+1 - v0
+    std::vector<double> cdf_;             // cumulative area fraction, last = 1
+};
+
+// An orthonormal frame (t, b, n) around a unit normal n (Duff et al. 2017, branchless).
+struct Frame {
+    Vec3 t, b, n;
+    explicit Frame(const Vec3& normal);
+    Vec3 toWorld(double x, double y, double z) const { return t * x + b * y + n * z; }
+};
+
+// Cosine-weighted direction on the hemisphere around frame.n (Malley's method: a uniform
+// point on the unit disc, lifted), pdf cos(theta) / pi.
+Vec3 cosineDirection(const Frame& frame, double u1, double u2);
+
+// The point-pair integrand of the form factor, per unit area of the target:
+// cos(theta_x) cos(theta_y) / (pi r^2), 0 where either cosine is not positive.
+double pointPairKernel(const Vec3& x, const Vec3& nx, const Vec3& y, const Vec3& ny);
+
+// For the elements' input polygons P, Q: can some third input polygon block a segment
+// between the front sides of P and Q? Conservative (true when unsure): false means every
+// element pair cut from (P, Q) sees each other wherever they face each other, so no shadow
+// rays are needed. Result: polygons x polygons, row-major. Polygons that kept no element
+// are ignored as blockers. Above `max_polygons` input polygons the analysis (cubic in the
+// polygon count) is skipped and every pair is reported as possibly blocked.
+std::vector<std::uint8_t> possiblyBlockedPolygonPairs(const Mesh& mesh, std::size_t max_polygons = 400);
+
+}  // namespace rad

@@ -1,0 +1,598 @@
+// hemicube: form factors with occlusion by z-buffer rasterisation onto a hemicube
+// (Cohen & Greenberg, "The hemi-cube: a radiosity solution for complex environments",
+// SIGGRAPH 1985; Cohen & Wallace, "Radiosity and Realistic Image Synthesis", 1993, ch. 4).
+//
+// What: row i of F, F_ij = the part of the hemisphere above element i's centroid, weighted
+// by cos(theta) / pi, in which element j is the nearest surface. Occluders are seen.
+//
+// Parameter: resolution N (even, [8, 4096], default 128): the top face has N x N pixels,
+// each of the four side faces N x N/2 (3 N^2 pixels in all, 12 bytes each per thread).
+//
+// Method, per row i:
+//  * a unit hemicube at the centroid c of i, aligned with its normal n and a stable tangent
+//    frame (u = the normalised cross product of n with the coordinate axis least aligned
+//    with it, v = n x u);
+//  * every other element is taken to that frame (each mesh point once per row); groups of up
+//    to 64 consecutive elements of one input polygon are culled first with a bounding
+//    sphere (below the horizon, or outside a face's frustum), and a whole group lying in
+//    the plane of c is skipped;
+//  * per element and face: outcodes against the face's frustum (four side planes and a
+//    near plane at 1e-9 of i's size) reject the face or say which planes to clip against
+//    (Sutherland-Hodgman in 3D, each intersection computed from the inside vertex, so two
+//    elements sharing an edge get bit-identical clipped vertices);
+//  * projection to the face, vertices snapped to 1/256 pixel, and a watertight rasteriser:
+//    integer edge functions stepped incrementally, sampled at pixel centres, ties resolved
+//    by a top-left rule (a pixel centre on an edge shared by two elements is drawn by
+//    exactly one);
+//  * z-buffer on 1/depth, which is affine in screen space and computed from the element's
+//    plane (perspective-correct, not interpolated from clipped vertices);
+//  * one-sidedness: an element whose front faces c is drawn with its id; one whose back faces
+//    c is drawn as an occluder with id kHemicubeBackFace: it hides what lies behind it but
+//    its pixels count for no F_ij (the light that reaches the back of a one-sided surface is
+//    absorbed). A closed scene shows no back faces; an open plate seen from behind blocks;
+//    elements seen edge-on (c in their plane) are not drawn;
+//  * F_ij = sum of the delta form factors of the pixels showing j. The delta form factors
+//    are the exact integrals of cos(theta) / (pi r^2) over each pixel (closed forms of the
+//    differential-area-to-rectangle form factor at the pixel corners, differenced), so they
+//    sum to 1 over the five faces; the classical midpoint values dA / (pi (x^2+y^2+1)^2)
+//    (top) and z dA / (pi (y^2+z^2+1)^2) (sides) are their first-order approximation
+//    (hemicubeMidpointDeltaFormFactor).
+// Rows are independent; each call takes its own buffers from a pool (thread-safe, no
+// allocation per row once warm). Results do not depend on the thread count.
+//
+// Assumptions and errors (Cohen & Wallace 4.9 and 4.10):
+//  * proximity: F_ij is the form factor from the centroid of i (point-to-area), not the
+//    area average. For opposed unit squares at distance 1 it converges to 0.2394564705,
+//    not the area-to-area 0.1998248957 (+19.8%); elements must be small against their
+//    distances (mesh finer near contact, e.g. where walls meet). Hence A_i F_ij = A_j F_ji
+//    only approximately;
+//  * visibility is sampled from the centroid only: a blocker that hides j from c but not
+//    from the rest of i gives an all-or-nothing shadow;
+//  * aliasing: an element smaller than a pixel in projection can get F_ij = 0 or a whole
+//    pixel too much; errors fall roughly as 1/N per element, and cancel in sums;
+//  * rows sum to 1 in a closed scene up to pixels that fall in cracks between elements
+//    that do not share vertices (T-junctions).
+#include "formfactors/hemicube.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <mutex>
+
+#include "core/errors.h"
+
+namespace rad {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kSubpixelBits = 8;
+constexpr std::int64_t kSubpixel = std::int64_t(1) << kSubpixelBits;
+constexpr std::size_t kGroupSize = 64;
+
+// The five faces in the element's frame (x, y, z) = (u, v, n): face coordinates
+// (a, b, w) = (sa x[ia], sb x[ib], sw x[iw]); w is the depth along the face's axis.
+struct FaceAxes {
+    int ia, ib, iw;
+    double sa, sb, sw;
+    bool top;
+};
+constexpr FaceAxes kFaces[5] = {
+    {0, 1, 2, 1.0, 1.0, 1.0, true},     // top: w = z
+    {1, 2, 0, 1.0, 1.0, 1.0, false},    // u = +1
+    {1, 2, 0, -1.0, 1.0, -1.0, false},  // u = -1
+    {0, 2, 1, -1.0, 1.0, 1.0, false},   // v = +1
+    {0, 2, 1, 1.0, 1.0, -1.0, false},   // v = -1
+};
+
+struct P3 {
+    double a, b, w;
+};
+
+// The five frustum planes of a face, as values >= 0 inside: w - a, w + a, w - b,
+// (top: w + b | side: b), w - near.
+inline double planeValue(int plane, bool top, const P3& p, double near) {
+    switch (plane) {
+        case 0: return p.w - p.a;
+        case 1: return p.w + p.a;
+        case 2: return p.w - p.b;
+        case 3: return top ? p.w + p.b : p.b;
+        default: return p.w - near;
+    }
+}
+
+inline unsigned outcode(bool top, const P3& p, double near) {
+    unsigned code = 0;
+    for (int k = 0; k < 5; ++k)
+        if (planeValue(k, top, p, near) < 0.0) code |= 1u << k;
+    return code;
+}
+
+inline P3 toFace(const FaceAxes& f, const double* x) {
+    return {f.sa * x[f.ia], f.sb * x[f.ib], f.sw * x[f.iw]};
+}
+
+// Differential area at the origin facing +z to the rectangle [0, x] x [0, y] at z = 1
+// (odd in x and in y).
+double topCorner(double x, double y) {
+    const double sx = std::sqrt(1.0 + x * x), sy = std::sqrt(1.0 + y * y);
+    return (x / sx * std::atan(y / sx) + y / sy * std::atan(x / sy)) / (2.0 * kPi);
+}
+// Differential area at the origin facing +z to the rectangle y' in [0, y], z' in [0, z] of
+// the plane x = 1 (odd in y, z >= 0).
+double sideCorner(double y, double z) {
+    const double sz = std::sqrt(1.0 + z * z);
+    return (std::atan(y) - std::atan(y / sz) / sz) / (2.0 * kPi);
+}
+
+std::shared_ptr<const HemicubeDeltaTable> buildDeltaTable(int n) {
+    auto table = std::make_shared<HemicubeDeltaTable>();
+    table->resolution = n;
+    const int half = n / 2;
+    std::vector<double> coord(n + 1);  // pixel edges over [-1, 1]
+    for (int k = 0; k <= n; ++k) coord[k] = double(k - half) / half;
+    {
+        std::vector<double> g(std::size_t(n + 1) * (n + 1));
+        for (int r = 0; r <= n; ++r)
+            for (int c = 0; c <= n; ++c) g[std::size_t(r) * (n + 1) + c] = topCorner(coord[c], coord[r]);
+        std::vector<float>& out = table->face[0];
+        out.resize(std::size_t(n) * n);
+        for (int r = 0; r < n; ++r)
+            for (int c = 0; c < n; ++c) {
+                const auto at = [&](int rr, int cc) { return g[std::size_t(rr) * (n + 1) + cc]; };
+                out[std::size_t(r) * n + c] = float(at(r + 1, c + 1) - at(r + 1, c) - at(r, c + 1) + at(r, c));
+            }
+    }
+    {
+        std::vector<double> g(std::size_t(half + 1) * (n + 1));
+        for (int r = 0; r <= half; ++r)
+            for (int c = 0; c <= n; ++c) g[std::size_t(r) * (n + 1) + c] = sideCorner(coord[c], double(r) / half);
+        std::vector<float> side(std::size_t(half) * n);
+        for (int r = 0; r < half; ++r)
+            for (int c = 0; c < n; ++c) {
+                const auto at = [&](int rr, int cc) { return g[std::size_t(rr) * (n + 1) + cc]; };
+                side[std::size_t(r) * n + c] = float(at(r + 1, c + 1) - at(r + 1, c) - at(r, c + 1) + at(r, c));
+            }
+        for (int f = 1; f < 5; ++f) table->face[f] = side;
+    }
+    return table;
+}
+
+void checkResolution(std::int64_t n) {
+    if (n < 8 || n > 4096 || n % 2 != 0)
+        throw UserError("hemicube: resolution must be an even integer in [8, 4096], not " + std::to_string(n));
+}
+
+std::int64_t floorDiv(std::int64_t a, std::int64_t b) {  // b > 0
+    return a >= 0 ? a / b : -((-a + b - 1) / b);
+}
+
+}  // namespace
+
+std::shared_ptr<const HemicubeDeltaTable> hemicubeDeltaTable(int resolution) {
+    checkResolution(resolution);
+    static std::mutex mutex;
+    static std::map<int, std::weak_ptr<const HemicubeDeltaTable>> cache;
+    std::lock_guard<std::mutex> lock(mutex);
+    if (auto existing = cache[resolution].lock()) return existing;
+    auto table = buildDeltaTable(resolution);
+    cache[resolution] = table;
+    return table;
+}
+
+double hemicubeMidpointDeltaFormFactor(int face, int col, int row, int resolution) {
+    const double half = resolution / 2;
+    const double dA = 1.0 / (half * half);
+    const double a = (col + 0.5) / half - 1.0;
+    if (face == 0) {
+        const double b = (row + 0.5) / half - 1.0, s = a * a + b * b + 1.0;
+        return dA / (kPi * s * s);
+    }
+    const double z = (row + 0.5) / half, s = a * a + z * z + 1.0;
+    return z * dA / (kPi * s * s);
+}
+
+// ------------------------------------------------------------------------------------------
+struct HemicubeFormFactors::Impl {
+    struct Group {
+        std::vector<int> elements, points;
+        Vec3 center{0.0};
+        double radius = 0.0;
+        bool planar = false;
+        Vec3 normal{0.0};
+        double offset = 0.0;  // plane: dot(normal, x) = offset
+    };
+
+    // Per-call buffers: transformed points, clip buffers, z-buffer and item buffer per face.
+    struct Scratch {
+        std::vector<double> local;  // 3 per mesh point
+        std::vector<P3> clip_a, clip_b;
+        std::vector<std::int64_t> ints;  // snapped vertices and edge functions (6 per vertex)
+        std::array<std::vector<float>, 5> depth;
+        std::array<std::vector<int>, 5> item;
+    };
+
+    int n = 0;
+    std::shared_ptr<const HemicubeDeltaTable> table;
+    std::vector<Vec3> points;
+    std::vector<int> vertex_offset, vertex_ids;  // element k: vertex_ids[offset[k] .. offset[k+1])
+    std::vector<Vec3> normals, centroids;
+    std::vector<double> sizes;                   // sqrt(area)
+    std::vector<Group> groups;
+    std::size_t max_vertices = 0;
+    double plane_tolerance = 0.0;
+
+    mutable std::mutex pool_mutex;
+    mutable std::vector<std::unique_ptr<Scratch>> pool;
+
+    mutable std::atomic<long> rows{0}, draws{0};
+    mutable std::atomic<double> back_face_fraction{0.0}, covered_fraction{0.0};
+
+    int faceWidth(int) const { return n; }
+    int faceHeight(int f) const { return f == 0 ? n : n / 2; }
+
+    std::unique_ptr<Scratch> acquire() const {
+        {
+            std::lock_guard<std::mutex> lock(pool_mutex);
+            if (!pool.empty()) {
+                auto s = std::move(pool.back());
+                pool.pop_back();
+                return s;
+            }
+        }
+        auto s = std::make_unique<Scratch>();
+        s->local.resize(points.size() * 3);
+        s->clip_a.resize(max_vertices + 8);
+        s->clip_b.resize(max_vertices + 8);
+        s->ints.resize(7 * (max_vertices + 8));
+        for (int f = 0; f < 5; ++f) {
+            s->depth[f].resize(std::size_t(faceWidth(f)) * faceHeight(f));
+            s->item[f].resize(std::size_t(faceWidth(f)) * faceHeight(f));
+        }
+        return s;
+    }
+    void release(std::unique_ptr<Scratch> s) const {
+        std::lock_guard<std::mutex> lock(pool_mutex);
+        pool.push_back(std::move(s));
+    }
+
+    static void frame(const Vec3& normal, Vec3& u, Vec3& v) {
+        const Vec3 a = std::abs(normal.x) <= std::abs(normal.y) && std::abs(normal.x) <= std::abs(normal.z)
+                           ? Vec3(1, 0, 0)
+                           : std::abs(normal.y) <= std::abs(normal.z) ? Vec3(0, 1, 0) : Vec3(0, 0, 1);
+        u = glm::normalize(glm::cross(normal, a));
+        v = glm::cross(normal, u);
+    }
+
+    void prepare(const Mesh& mesh) {
+        points = mesh.points;
+        const std::size_t count = mesh.size();
+        vertex_offset.assign(1, 0);
+        vertex_ids.clear();
+        normals.clear();
+        centroids.clear();
+        sizes.clear();
+        max_vertices = 0;
+        Vec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
+        for (const Vec3& p : points) {
+            lo = glm::min(lo, p);
+            hi = glm::max(hi, p);
+        }
+        const double extent = points.empty() ? 1.0 : glm::length(hi - lo);
+        plane_tolerance = 1e-12 * extent;
+        for (const Element& e : mesh.elements) {
+            for (int id : e.vertex_ids) vertex_ids.push_back(id);
+            vertex_offset.push_back(int(vertex_ids.size()));
+            max_vertices = std::max(max_vertices, e.vertex_ids.size());
+            normals.push_back(e.normal);
+            centroids.push_back(e.centroid);
+            sizes.push_back(std::sqrt(std::max(e.area, 0.0)));
+        }
+        // Groups: runs of at most kGroupSize consecutive elements of one input polygon.
+        groups.clear();
+        for (std::size_t k = 0; k < count;) {
+            Group g;
+            const int polygon = mesh.elements[k].polygon;
+            while (k < count && mesh.elements[k].polygon == polygon && g.elements.size() < kGroupSize)
+                g.elements.push_back(int(k++));
+            std::vector<int> ids;
+            for (int e : g.elements)
+                for (int v = vertex_offset[e]; v < vertex_offset[e + 1]; ++v) ids.push_back(vertex_ids[v]);
+            std::sort(ids.begin(), ids.end());
+            ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+            g.points = ids;
+            Vec3 glo(std::numeric_limits<double>::max()), ghi(-std::numeric_limits<double>::max());
+            for (int id : ids) {
+                glo = glm::min(glo, points[id]);
+                ghi = glm::max(ghi, points[id]);
+            }
+            g.center = 0.5 * (glo + ghi);
+            for (int id : ids) g.radius = std::max(g.radius, glm::length(points[id] - g.center));
+            g.radius *= 1.0 + 1e-9;
+            g.normal = mesh.elements[g.elements.front()].normal;
+            g.offset = glm::dot(g.normal, points[ids.front()]);
+            g.planar = true;
+            for (int e : g.elements)
+                if (glm::length(mesh.elements[e].normal - g.normal) > 1e-12) g.planar = false;
+            for (int id : ids)
+                if (std::abs(glm::dot(g.normal, points[id]) - g.offset) > plane_tolerance) g.planar = false;
+            groups.push_back(std::move(g));
+        }
+        table = hemicubeDeltaTable(n);
+    }
+
+    // Rasterise one convex polygon (face coordinates, already clipped) into face f.
+    void draw(const P3* poly, int count, int f, int id, const P3& plane_normal, double h, Scratch& s) const {
+        const FaceAxes& axes = kFaces[f];
+        const int width = faceWidth(f), height = faceHeight(f);
+        const double half = n / 2;
+        const double off = axes.top ? 1.0 : 0.0;
+        const std::size_t cap = max_vertices + 8;
+        std::int64_t* X = s.ints.data();
+        std::int64_t* Y = X + cap;
+        std::int64_t* e_row = Y + cap;
+        std::int64_t* step_x = e_row + cap;
+        std::int64_t* step_y = step_x + cap;
+        std::int64_t* e = step_y + cap;
+        int m = 0;
+        for (int k = 0; k < count; ++k) {
+            const double iw = 1.0 / poly[k].w;
+            const std::int64_t x = std::llround((poly[k].a * iw + 1.0) * half * double(kSubpixel));
+            const std::int64_t y = std::llround((poly[k].b * iw + off) * half * double(kSubpixel));
+            if (m > 0 && X[m - 1] == x && Y[m - 1] == y) continue;
+            X[m] = x;
+            Y[m] = y;
+            ++m;
+        }
+        while (m > 1 && X[m - 1] == X[0] && Y[m - 1] == Y[0]) --m;
+        if (m < 3) return;
+        std::int64_t area2 = 0;
+        for (int k = 0; k < m; ++k) {
+            const int k1 = k + 1 == m ? 0 : k + 1;
+            area2 += X[k] * Y[k1] - X[k1] * Y[k];
+        }
+        if (area2 == 0) return;
+        if (area2 < 0) {
+            std::reverse(X, X + m);
+            std::reverse(Y, Y + m);
+        }
+        std::int64_t xmin = X[0], xmax = X[0], ymin = Y[0], ymax = Y[0];
+        for (int k = 1; k < m; ++k) {
+            xmin = std::min(xmin, X[k]);
+            xmax = std::max(xmax, X[k]);
+            ymin = std::min(ymin, Y[k]);
+            ymax = std::max(ymax, Y[k]);
+        }
+        const std::int64_t c = kSubpixel / 2;  // pixel centre offset
+        const int col0 = int(std::max<std::int64_t>(0, floorDiv(xmin - c + kSubpixel - 1, kSubpixel)));
+        const int col1 = int(std::min<std::int64_t>(width - 1, floorDiv(xmax - c, kSubpixel)));
+        const int row0 = int(std::max<std::int64_t>(0, floorDiv(ymin - c + kSubpixel - 1, kSubpixel)));
+        const int row1 = int(std::min<std::int64_t>(height - 1, floorDiv(ymax - c, kSubpixel)));
+        if (col0 > col1 || row0 > row1) return;
+        // Edge functions E_k(p) = dx (py - Y_k) - dy (px - X_k) > 0 inside (counter-clockwise);
+        // a centre on an edge is inside iff dy < 0 or (dy == 0 and dx > 0), i.e. as if sampled
+        // at p + delta (1, epsilon): consistent for every pair of neighbours.
+        const std::int64_t px0 = std::int64_t(col0) * kSubpixel + c, py0 = std::int64_t(row0) * kSubpixel + c;
+        for (int k = 0; k < m; ++k) {
+            const int k1 = k + 1 == m ? 0 : k + 1;
+            const std::int64_t dx = X[k1] - X[k], dy = Y[k1] - Y[k];
+            const bool owned = dy < 0 || (dy == 0 && dx > 0);
+            e_row[k] = dx * (py0 - Y[k]) - dy * (px0 - X[k]) - (owned ? 0 : 1);  // inside: >= 0
+            step_x[k] = -dy * kSubpixel;
+            step_y[k] = dx * kSubpixel;
+        }
+        // 1/depth = (n . (a', b', 1)) / h with a' = sx / half - 1, b' = sy / half - off.
+        const double ih = 1.0 / h;
+        const double da = plane_normal.a * ih / half, db = plane_normal.b * ih / half;
+        const double d0 = (plane_normal.w - plane_normal.a - plane_normal.b * off) * ih;
+        float* depth = s.depth[f].data();
+        int* item = s.item[f].data();
+        for (int row = row0; row <= row1; ++row) {
+            for (int k = 0; k < m; ++k) e[k] = e_row[k];
+            const double sy = row + 0.5;
+            double inv = d0 + db * sy + da * (col0 + 0.5);
+            bool entered = false;
+            const std::size_t base = std::size_t(row) * width;
+            for (int col = col0; col <= col1; ++col) {
+                bool inside = true;
+                for (int k = 0; k < m; ++k) inside &= e[k] >= 0;
+                if (inside) {
+                    entered = true;
+                    const float z = float(inv);
+                    if (z > depth[base + col]) {
+                        depth[base + col] = z;
+                        item[base + col] = id;
+                    }
+                } else if (entered) {
+                    break;  // convex: the span is over
+                }
+                for (int k = 0; k < m; ++k) e[k] += step_x[k];
+                inv += da;
+            }
+            for (int k = 0; k < m; ++k) e_row[k] += step_y[k];
+        }
+    }
+
+    // Fills s.depth / s.item for element i.
+    void rasterise(std::size_t i, Scratch& s) const {
+        for (int f = 0; f < 5; ++f) {
+            std::fill(s.depth[f].begin(), s.depth[f].end(), 0.0f);
+            std::fill(s.item[f].begin(), s.item[f].end(), kHemicubeNothing);
+        }
+        const Vec3 c = centroids[i], nz = normals[i];
+        Vec3 u, v;
+        frame(nz, u, v);
+        const double near = 1e-9 * std::max(sizes[i], 1e-300);
+        const double inv_sqrt2 = 1.0 / std::sqrt(2.0);
+        long drawn = 0;
+        for (const Group& g : groups) {
+            if (g.planar && std::abs(glm::dot(g.normal, c) - g.offset) <= plane_tolerance) continue;
+            const Vec3 gc = g.center - c;
+            const double gl[3] = {glm::dot(gc, u), glm::dot(gc, v), glm::dot(gc, nz)};
+            if (gl[2] < -g.radius) continue;  // below the horizon
+            unsigned faces = 0;
+            for (int f = 0; f < 5; ++f) {
+                const P3 p = toFace(kFaces[f], gl);
+                bool out = false;
+                for (int k = 0; k < 4 && !out; ++k) {
+                    const double scale = (k == 3 && !kFaces[f].top) ? 1.0 : inv_sqrt2;
+                    out = planeValue(k, kFaces[f].top, p, 0.0) * scale < -g.radius;
+                }
+                if (!out) faces |= 1u << f;
+            }
+            if (!faces) continue;
+            for (int id : g.points) {
+                const Vec3 d = points[id] - c;
+                s.local[3 * id] = glm::dot(d, u);
+                s.local[3 * id + 1] = glm::dot(d, v);
+                s.local[3 * id + 2] = glm::dot(d, nz);
+            }
+            for (int j : g.elements) {
+                if (std::size_t(j) == i) continue;
+                const Vec3& nj = normals[j];
+                const double h = glm::dot(nj, centroids[j] - c);  // < 0: j's front faces c
+                if (std::abs(h) <= plane_tolerance) continue;
+                const int id = h < 0.0 ? j : kHemicubeBackFace;
+                const double nl[3] = {glm::dot(nj, u), glm::dot(nj, v), glm::dot(nj, nz)};
+                const int begin = vertex_offset[j], end = vertex_offset[j + 1];
+                const int count = end - begin;
+                for (int f = 0; f < 5; ++f) {
+                    if (!(faces & (1u << f))) continue;
+                    const FaceAxes& axes = kFaces[f];
+                    unsigned all = 31u, any = 0u;
+                    P3* poly = s.clip_a.data();
+                    for (int k = 0; k < count; ++k) {
+                        poly[k] = toFace(axes, &s.local[3 * std::size_t(vertex_ids[begin + k])]);
+                        const unsigned code = outcode(axes.top, poly[k], near);
+                        all &= code;
+                        any |= code;
+                    }
+                    if (all) continue;
+                    int m = count;
+                    P3* other = s.clip_b.data();
+                    for (int plane = 0; plane < 5 && any; ++plane) {
+                        if (!(any & (1u << plane))) continue;
+                        int out = 0;
+                        for (int k = 0; k < m; ++k) {
+                            const P3& p = poly[k];
+                            const P3& q = poly[k + 1 == m ? 0 : k + 1];
+                            const double dp = planeValue(plane, axes.top, p, near);
+                            const double dq = planeValue(plane, axes.top, q, near);
+                            if (dp >= 0.0) other[out++] = p;
+                            if ((dp >= 0.0) != (dq >= 0.0)) {
+                                // From the inside vertex towards the outside one.
+                                const P3& in = dp >= 0.0 ? p : q;
+                                const P3& ex = dp >= 0.0 ? q : p;
+                                const double din = dp >= 0.0 ? dp : dq, dex = dp >= 0.0 ? dq : dp;
+                                const double t = din / (din - dex);
+                                other[out++] = {in.a + t * (ex.a - in.a), in.b + t * (ex.b - in.b),
+                                                in.w + t * (ex.w - in.w)};
+                            }
+                        }
+                        std::swap(poly, other);
+                        m = out;
+                        if (m < 3) break;
+                    }
+                    if (m < 3) continue;
+                    const double plane_normal_x[3] = {nl[0], nl[1], nl[2]};
+                    draw(poly, m, f, id, toFace(axes, plane_normal_x), h, s);
+                    ++drawn;
+                }
+            }
+        }
+        draws.fetch_add(drawn, std::memory_order_relaxed);
+    }
+};
+
+// ------------------------------------------------------------------------------------------
+HemicubeFormFactors::HemicubeFormFactors(int resolution) : resolution_(resolution) {
+    checkResolution(resolution);
+    impl_ = std::make_unique<Impl>();
+    impl_->n = resolution;
+}
+
+HemicubeFormFactors::HemicubeFormFactors(const Params& params)
+    : HemicubeFormFactors(int(params.integer("resolution"))) {}
+
+HemicubeFormFactors::~HemicubeFormFactors() = default;
+
+void HemicubeFormFactors::prepare(const Mesh& mesh, const RunContext&) {
+    const int n = impl_->n;
+    impl_ = std::make_unique<Impl>();
+    impl_->n = n;
+    impl_->prepare(mesh);
+}
+
+void HemicubeFormFactors::computeRow(std::size_t i, std::span<double> row, const RunContext&) const {
+    Impl& m = *impl_;
+    auto scratch = m.acquire();
+    m.rasterise(i, *scratch);
+    double back = 0.0, covered = 0.0;
+    for (int f = 0; f < 5; ++f) {
+        const int* item = scratch->item[f].data();
+        const float* delta = m.table->face[f].data();
+        const std::size_t pixels = scratch->item[f].size();
+        for (std::size_t p = 0; p < pixels; ++p) {
+            const int id = item[p];
+            if (id >= 0) {
+                row[std::size_t(id)] += delta[p];
+                covered += delta[p];
+            } else if (id == kHemicubeBackFace) {
+                back += delta[p];
+            }
+        }
+    }
+    m.release(std::move(scratch));
+    m.rows.fetch_add(1, std::memory_order_relaxed);
+    m.back_face_fraction.fetch_add(back, std::memory_order_relaxed);
+    m.covered_fraction.fetch_add(covered, std::memory_order_relaxed);
+}
+
+HemicubeView HemicubeFormFactors::render(std::size_t i) const {
+    Impl& m = *impl_;
+    HemicubeView view;
+    view.origin = m.centroids.at(i);
+    view.normal = m.normals[i];
+    Impl::frame(view.normal, view.u, view.v);
+    auto scratch = m.acquire();
+    m.rasterise(i, *scratch);
+    for (int f = 0; f < 5; ++f) {
+        HemicubeFace& face = view.faces[f];
+        face.width = m.faceWidth(f);
+        face.height = m.faceHeight(f);
+        face.element = scratch->item[f];
+        face.delta_form_factor = m.table->face[f];
+    }
+    m.release(std::move(scratch));
+    return view;
+}
+
+nlohmann::json HemicubeFormFactors::statistics() const {
+    const Impl& m = *impl_;
+    const long rows = m.rows.load();  // rows computed (render() calls not counted)
+    nlohmann::json out = nlohmann::json::object();
+    out["resolution"] = resolution_;
+    out["rows_rendered"] = rows;
+    if (rows > 0) {
+        out["polygons_drawn_per_row"] = double(m.draws.load()) / double(rows);
+        out["mean_row_sum"] = m.covered_fraction.load() / double(rows);
+        out["mean_back_face_fraction"] = m.back_face_fraction.load() / double(rows);
+    }
+    return out;
+}
+
+HemicubeView renderHemicube(const Mesh& mesh, std::size_t i, int resolution) {
+    HemicubeFormFactors kernel(resolution);
+    kernel.prepare(mesh, RunContext{});
+    return kernel.render(i);
+}
+
+}  // namespace rad
+
+RAD_REGISTER_FORM_FACTORS(rad::HemicubeFormFactors, "hemicube",
+                          "hemicube z-buffer rasteriser at each centroid (occlusion, Cohen & Greenberg 1985)",
+                          std::vector<rad::ParamSpec>{rad::ParamSpec::integer(
+                              "resolution", 128, 8, 4096,
+                              "pixels across the top face (even); side faces are N x N/2")})

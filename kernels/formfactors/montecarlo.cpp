@@ -1,0 +1,268 @@
+// montecarlo: form factors WITH occlusion, by Monte Carlo integration and ray casting
+// (Embree 3). Two estimators of
+//
+//   F_ij = 1/A_i int_Ai int_Aj V(x, y) cos(theta_x) cos(theta_y) / (pi r^2) dA_y dA_x,
+//
+// both unbiased:
+//
+// strategy=pairs (the lecture's algorithm as written). For each ordered pair (i, j), N point
+//   pairs x_k on A_i and y_k on A_j, uniform by area, and a shadow ray for V(x_k, y_k):
+//
+//     F_ij ~ 1/(N A_i) sum_k A_i A_j V(x_k, y_k) cos(theta_xk) cos(theta_yk) / (pi r_k^2)
+//
+//   Error: standard deviation sigma_w / sqrt(N) with sigma_w^2 the variance of one weight
+//   w = A_j V cos cos / (pi r^2). For elements far apart (relative to their size) sigma_w is
+//   small. For elements that share an edge or a vertex the weight grows like 1/r^2 near it,
+//   and sigma_w is INFINITE: the estimate converges (the mean is finite) but its error does
+//   not fall like 1/sqrt(N), the sample variance never settles and rare huge weights
+//   dominate (tests/test_montecarlo.cpp shows it). Cost: N^2 x N rays for N elements.
+//   Pairs that face away from each other give exactly 0, with no rays; pairs whose input
+//   polygons no third polygon can come between (a conservative test on the input polygons,
+//   possiblyBlockedPolygonPairs() in embree_scene.h; all pairs of a convex room) skip their
+//   shadow rays (V = 1). Random numbers keyed by (seed, i, j).
+//
+// strategy=hemisphere. N rays from element i: origins uniform by area on A_i, directions
+//   cosine-weighted (pdf cos(theta) / pi), so the first element hit is j with probability
+//   exactly F_ij:
+//
+//     F_ij ~ hits_j / N,     standard error sqrt(F_ij (1 - F_ij) / N)   (binomial).
+//
+//   A whole row costs N rays, and the row sums to 1 minus the fractions of rays that escape
+//   (open scenes) or that hit the BACK of a one-sided surface (those are absorbed there:
+//   a back side receives nothing). Random numbers keyed by (seed, i).
+//
+// Parameters:
+//   strategy  pairs | hemisphere (default hemisphere)
+//   samples   N: point pairs per element pair (pairs) or rays per element (hemisphere); >= 1
+//   seed      0 (default): the run's seed (RunContext::seed, the --seed of the driver);
+//             any other value: that seed, whatever the run's seed.
+// Same seed, same numbers bit for bit, whatever the thread count: every row (hemisphere) or
+// pair (pairs) draws from its own counter-based generator and sums in a fixed order.
+//
+// Embree: one scene of all elements (embree_scene.h: quads, recentred single-precision
+// vertices, ray origins offset 1e-5 x scene diameter along the normal). Rows are computed in
+// parallel by FormFactorMatrix (TBB); computeRow sets FTZ/DAZ on its thread for its
+// duration. statistics() (run.json): rays traced, the fraction of hemisphere rays absorbed by
+// back faces, the fraction that escaped, and for pairs the shadow rays and the fraction of
+// them blocked. Counters are per kernel instance (atomics); no global state.
+//
+// References: M. F. Cohen and J. R. Wallace, Radiosity and Realistic Image Synthesis
+// (Academic Press 1993), chapter 4 (form-factor integration, Monte Carlo and ray casting);
+// P. Dutre, P. Bekaert and K. Bala, Advanced Global Illumination (2nd ed., A K Peters 2006),
+// chapters 3 and 6 (Monte Carlo integration, variance, stochastic radiosity).
+#include <algorithm>
+#include <atomic>
+#include <cstdint>
+#include <limits>
+#include <memory>
+
+#include "core/random.h"
+#include "core/stages.h"
+#include "formfactors/embree_scene.h"
+
+namespace rad {
+
+namespace {
+
+// 32 random bits as a uniform in [0, 1).
+inline double uniform32(Rng& rng) { return double(rng.nextUint()) * 0x1.0p-32; }
+
+inline void setRay(RTCRay& ray, const std::array<float, 3>& origin, float dx, float dy, float dz, float tfar) {
+    ray.org_x = origin[0];
+    ray.org_y = origin[1];
+    ray.org_z = origin[2];
+    ray.tnear = 0.0f;
+    ray.dir_x = dx;
+    ray.dir_y = dy;
+    ray.dir_z = dz;
+    ray.time = 0.0f;
+    ray.tfar = tfar;
+    ray.mask = 0xFFFFFFFFu;
+    ray.id = 0;
+    ray.flags = 0;
+}
+
+}  // namespace
+
+class MonteCarloFormFactors final : public FormFactorKernel {
+public:
+    enum class Strategy { Pairs, Hemisphere };
+
+    explicit MonteCarloFormFactors(const Params& params)
+        : strategy_(params.word("strategy") == "pairs" ? Strategy::Pairs : Strategy::Hemisphere),
+          samples_(std::uint64_t(params.integer("samples"))),
+          seed_(std::uint64_t(params.integer("seed"))) {}
+
+    void prepare(const Mesh& mesh, const RunContext& context) override {
+        scene_ = std::make_unique<EmbreeScene>(mesh);
+        const std::size_t n = mesh.size();
+        elements_.clear();
+        elements_.reserve(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            const Element& e = mesh.elements[i];
+            elements_.push_back({ElementSampler(mesh.polygon(i)), Frame(e.normal), mesh.polygon(i), e.normal,
+                                 e.area, e.polygon});
+        }
+        polygon_count_ = mesh.polygons.size();
+        blocked_.clear();
+        if (strategy_ == Strategy::Pairs) blocked_ = possiblyBlockedPolygonPairs(mesh);
+        for (auto* counter : {&rays_, &back_hits_, &escaped_, &shadow_rays_, &shadow_blocked_, &point_pairs_})
+            counter->store(0);
+        context.throwIfCancelled();
+    }
+
+    void computeRow(std::size_t i, std::span<double> row, const RunContext& context) const override {
+        const FlushDenormalsGuard guard;
+        const std::uint64_t seed = seed_ != 0 ? seed_ : context.seed;
+        if (strategy_ == Strategy::Hemisphere) hemisphereRow(i, row, seed, context);
+        else pairsRow(i, row, seed, context);
+    }
+
+    bool accountsForOcclusion() const override { return true; }
+
+    nlohmann::json statistics() const override {
+        nlohmann::json s;
+        s["strategy"] = strategy_ == Strategy::Pairs ? "pairs" : "hemisphere";
+        s["samples"] = samples_;
+        const double rays = double(rays_.load()), shadow = double(shadow_rays_.load());
+        s["rays"] = rays_.load() + shadow_rays_.load();
+        if (strategy_ == Strategy::Hemisphere) {
+            s["hemisphere_rays"] = rays_.load();
+            s["back_face_hits"] = back_hits_.load();
+            s["back_face_fraction"] = rays > 0 ? double(back_hits_.load()) / rays : 0.0;
+            s["escaped_fraction"] = rays > 0 ? double(escaped_.load()) / rays : 0.0;
+        } else {
+            s["point_pairs"] = point_pairs_.load();
+            s["shadow_rays"] = shadow_rays_.load();
+            s["blocked_fraction"] = shadow > 0 ? double(shadow_blocked_.load()) / shadow : 0.0;
+        }
+        return s;
+    }
+
+private:
+    struct ElementData {
+        ElementSampler sampler;
+        Frame frame;
+        std::vector<Vec3> polygon;
+        Vec3 normal;
+        double area;
+        int polygon_id;
+    };
+
+    // ---- hemisphere: one row from N cosine-weighted rays, traced in streams --------------
+    void hemisphereRow(std::size_t i, std::span<double> row, std::uint64_t seed, const RunContext& context) const {
+        constexpr std::size_t kBatch = 64;
+        const ElementData& e = elements_[i];
+        const Vec3 lift = e.normal * scene_->offset();
+        Rng rng(seed, i);
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        RTCRayHit rays[kBatch];
+        std::vector<std::uint32_t> hits(row.size(), 0);
+        std::uint64_t back = 0, escaped = 0;
+        for (std::uint64_t done = 0; done < samples_;) {
+            if ((done & 0x3FFF) == 0) context.throwIfCancelled();
+            const std::size_t count = std::size_t(std::min<std::uint64_t>(kBatch, samples_ - done));
+            for (std::size_t k = 0; k < count; ++k) {
+                const double u1 = uniform32(rng), u2 = uniform32(rng), u3 = uniform32(rng), u4 = uniform32(rng);
+                const Vec3 x = e.sampler.sample(u1, u2) + lift;
+                const Vec3 d = cosineDirection(e.frame, u3, u4);
+                setRay(rays[k].ray, scene_->toLocal(x), float(d.x), float(d.y), float(d.z),
+                       std::numeric_limits<float>::infinity());
+                rays[k].hit.geomID = RTC_INVALID_GEOMETRY_ID;
+                rays[k].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+            }
+            rtcIntersect1M(scene_->handle(), &ctx, rays, unsigned(count), sizeof(RTCRayHit));
+            for (std::size_t k = 0; k < count; ++k) {
+                const RTCRayHit& r = rays[k];
+                if (r.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
+                    ++escaped;
+                    continue;
+                }
+                const int j = scene_->elementOf(r.hit.primID);
+                const Vec3& nj = elements_[std::size_t(j)].normal;
+                if (nj.x * r.ray.dir_x + nj.y * r.ray.dir_y + nj.z * r.ray.dir_z < 0.0) ++hits[std::size_t(j)];
+                else ++back;
+            }
+            done += count;
+        }
+        const double inv = 1.0 / double(samples_);
+        for (std::size_t j = 0; j < row.size(); ++j) row[j] = double(hits[j]) * inv;
+        row[i] = 0.0;  // a planar element cannot see itself (guards against a stray self-hit)
+        rays_.fetch_add(samples_, std::memory_order_relaxed);
+        back_hits_.fetch_add(back, std::memory_order_relaxed);
+        escaped_.fetch_add(escaped, std::memory_order_relaxed);
+    }
+
+    // ---- pairs: N point pairs per element pair, a shadow ray each -------------------------
+    void pairsRow(std::size_t i, std::span<double> row, std::uint64_t seed, const RunContext& context) const {
+        const ElementData& a = elements_[i];
+        const Vec3 lift_a = a.normal * scene_->offset();
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        std::uint64_t shadow = 0, blocked_rays = 0, pairs = 0;
+        for (std::size_t j = 0; j < row.size(); ++j) {
+            if ((j & 63) == 0) context.throwIfCancelled();
+            if (j == i) continue;
+            const ElementData& b = elements_[j];
+            if (!anyInFront(b.polygon, a.polygon.front(), a.normal) || !anyInFront(a.polygon, b.polygon.front(), b.normal))
+                continue;  // they face away: exactly 0
+            const bool need_rays =
+                blocked_.empty() || blocked_[std::size_t(a.polygon_id) * polygon_count_ + std::size_t(b.polygon_id)];
+            const Vec3 lift_b = b.normal * scene_->offset();
+            Rng rng(seed, i, j);
+            double sum = 0.0;
+            for (std::uint64_t k = 0; k < samples_; ++k) {
+                const double u1 = uniform32(rng), u2 = uniform32(rng), u3 = uniform32(rng), u4 = uniform32(rng);
+                const Vec3 x = a.sampler.sample(u1, u2), y = b.sampler.sample(u3, u4);
+                const double w = pointPairKernel(x, a.normal, y, b.normal);
+                if (w == 0.0) continue;
+                if (need_rays) {
+                    const auto from = scene_->toLocal(x + lift_a), to = scene_->toLocal(y + lift_b);
+                    RTCRay ray;
+                    setRay(ray, from, to[0] - from[0], to[1] - from[1], to[2] - from[2], 1.0f);
+                    rtcOccluded1(scene_->handle(), &ctx, &ray);
+                    ++shadow;
+                    if (ray.tfar < 0.0f) {  // Embree sets tfar = -inf when blocked
+                        ++blocked_rays;
+                        continue;
+                    }
+                }
+                sum += w;
+            }
+            pairs += samples_;
+            row[j] = sum * b.area / double(samples_);
+        }
+        shadow_rays_.fetch_add(shadow, std::memory_order_relaxed);
+        shadow_blocked_.fetch_add(blocked_rays, std::memory_order_relaxed);
+        point_pairs_.fetch_add(pairs, std::memory_order_relaxed);
+    }
+
+    static bool anyInFront(const std::vector<Vec3>& polygon, const Vec3& point, const Vec3& normal) {
+        for (const Vec3& v : polygon)
+            if (glm::dot(normal, v - point) > 0.0) return true;
+        return false;
+    }
+
+    Strategy strategy_;
+    std::uint64_t samples_, seed_;
+    std::unique_ptr<EmbreeScene> scene_;
+    std::vector<ElementData> elements_;
+    std::vector<std::uint8_t> blocked_;  // polygons x polygons: may a third polygon block?
+    std::size_t polygon_count_ = 0;
+    mutable std::atomic<std::uint64_t> rays_{0}, back_hits_{0}, escaped_{0}, shadow_rays_{0}, shadow_blocked_{0},
+        point_pairs_{0};
+};
+
+}  // namespace rad
+
+RAD_REGISTER_FORM_FACTORS(
+    rad::MonteCarloFormFactors, "montecarlo",
+    "Monte Carlo form factors with occlusion (Embree rays): point pairs or cosine-weighted hemisphere rays",
+    std::vector<rad::ParamSpec>{
+        rad::ParamSpec::word("strategy", "hemisphere", {"pairs", "hemisphere"},
+                             "pairs: N point pairs + shadow ray per element pair; hemisphere: N cosine rays per element"),
+        rad::ParamSpec::integer("samples", 256, 1, std::int64_t(1) << 40,
+                                "point pairs per element pair (pairs) or rays per element (hemisphere)"),
+        rad::ParamSpec::integer("seed", 0, 0, std::numeric_limits<std::int64_t>::max(),
+                                "0: the run's seed; otherwise this seed")})
