@@ -610,16 +610,17 @@ TEST(ExactFormFactor, RandomPairsMatchBruteForce) {
         checkPair(s, t2, bruteForce(s, t2, 22, 6), bruteForce(t2, s, 22, 6), kTol, edge,
                   "partial edge");
     }
-    // Straddling: the target crosses the source's plane (and vice versa).
+    // Straddling: the target crosses the source's plane (and vice versa), at dihedral
+    // openings of 40 to 80 degrees (sharper folds: see the closed-polyhedra test).
     for (int k = 0; k < 4; ++k) {
         const Poly s = rectangle(Vec3(0), Vec3(1, 0, 0), Vec3(0, 1, 0));
         const Vec3 c(0.5 + 1.5 * (uni(rng) - 0.5), 0.5 + 1.5 * (uni(rng) - 0.5), 0.1 + 0.3 * uni(rng));
-        const Poly t = randomConvex(rng, c, glm::normalize(Vec3(uni(rng) - 0.5, uni(rng) - 0.5, -0.4)), 4 + k % 3, 0.6);
-        // The reference converges slowly here (a target edge ends inside a source edge):
-        // 1e-6, the requirement, rather than kTol.
-        const double r_st = bruteForce(s, t, 32, 8), r_ts = bruteForce(t, s, 32, 8);
+        const double az = 2 * M_PI * uni(rng), beta = (10 + 40 * uni(rng)) * M_PI / 180;
+        const Vec3 nt(std::cos(beta) * std::cos(az), std::cos(beta) * std::sin(az), -std::sin(beta));
+        const Poly t = randomConvex(rng, c, nt, 4 + k % 3, 0.6);
+        const double r_st = bruteForce(s, t, 22, 6), r_ts = bruteForce(t, s, 22, 6);
         nonzero += r_st > 0;
-        checkPair(s, t, r_st, r_ts, 1e-6, straddle, "straddling");
+        checkPair(s, t, r_st, r_ts, kTol, straddle, "straddling");
     }
     // Almost touching: an edge-sharing configuration pulled apart by tiny gaps; and parallel
     // squares stacked very close (closed form).
