@@ -7,3 +7,13 @@ target_compile_definitions(rad_tests PRIVATE
   RAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RAD_BINARY_DIR="${PROJECT_BINARY_DIR}")
 gtest_discover_tests(rad_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# VTK reads what the writers wrote (no display needed for reading).
+find_package(VTK COMPONENTS CommonCore CommonDataModel IOXML REQUIRED)
+add_executable(vtp_check vtp_check.cpp)
+target_link_libraries(vtp_check PRIVATE ${VTK_LIBRARIES})
+vtk_module_autoinit(TARGETS vtp_check MODULES ${VTK_LIBRARIES})
+add_test(NAME cli.solve_cornell_box_empty_opens_in_vtk
+  COMMAND ${CMAKE_COMMAND} -DRADIOSITY=$<TARGET_FILE:radiosity> -DVTP_CHECK=$<TARGET_FILE:vtp_check>
+          -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cornell_box_empty_out
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/solve_and_read.cmake)

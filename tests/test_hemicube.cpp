@@ -86,13 +86,13 @@ TEST(HemicubeConvergence, OpposedSquaresGiveThePointValueAtTheCentroid) {
 TEST(HemicubeConvergence, RotatedOpposedSquareErrorFallsWithResolution) {
     // The target turned by 30 degrees about the axis and shifted: no edge on a pixel line.
     Poly target = opposedSquare();
-    const double c = std::cos(kPiOver6()), s = std::sin(kPiOver6());
+    const double c = std::cos(M_PI / 6), s = std::sin(M_PI / 6);
     for (Vec3& p : target) {
         const Vec3 q = p - Vec3(0.5, 0.5, 0.0);
         p = Vec3(0.5 + 0.13 + c * q.x - s * q.y, 0.5 - 0.07 + s * q.x + c * q.y, p.z);
     }
     const double reference = pointToPolygonFormFactor({0.5, 0.5, 0.0}, {0, 0, 1}, target);
-    const auto errors = convergence(sourceSquare(), target, {64, 128, 256, 512}, reference);
+    const auto errors = convergence(sourceSquare(), target, {64, 128, 256, 512, 1024, 2048, 4096}, reference);
     EXPECT_LT(errors[0], 2e-3);
     EXPECT_LT(errors[3], 2e-4);
     EXPECT_LT(errors[3], errors[0]);
@@ -147,7 +147,9 @@ TEST(HemicubeClosed, CubeRowsSumToOne) {
         worst = std::max(worst, std::abs(std::accumulate(row.begin(), row.end(), 0.0) - 1.0));
         for (std::size_t j = 0; j < row.size(); ++j) {
             EXPECT_GE(row[j], 0.0);
-            if (mesh.elements[j].polygon == mesh.elements[i].polygon) EXPECT_EQ(row[j], 0.0);
+            if (mesh.elements[j].polygon == mesh.elements[i].polygon) {
+                EXPECT_EQ(row[j], 0.0);
+            }
         }
     }
     std::printf("    worst |row sum - 1| = %.3e\n", worst);
@@ -172,7 +174,7 @@ TEST(HemicubeShadows, FullyBlockedPairGivesZero) {
         EXPECT_EQ(from_receiver[0], 0.0) << "blocker facing " << (blocker_up ? "+z" : "-z");
         // The blocker takes what it hides when its front faces the viewer, nothing otherwise.
         EXPECT_GT(from_emitter[1] + from_receiver[1], 0.3);
-        EXPECT_EQ(blocker_up ? from_receiver[1] : from_emitter[1], 0.0);
+        EXPECT_EQ(blocker_up ? from_emitter[1] : from_receiver[1], 0.0);
     }
 }
 

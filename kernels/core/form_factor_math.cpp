@@ -11,13 +11,13 @@
 //     (Sutherland-Hodgman, with vertices within a tolerance of a plane snapped onto it).
 //  2. Well-separated pairs (centroid distance > kSeparation * (sum of radii)):
 //     F_st A_s = int_{S} F_{dA(x) -> T} dA(x), the inner form factor exact by Lambert's
-//     formula (Cohen & Wallace 1993, eq. 4.18), the outer integral by tensor Gauss-Legendre
+//     formula (Cohen & Wallace 1993, ch. 4), the outer integral by tensor Gauss-Legendre
 //     rules on bilinear patches of the source, orders kLowOrder and kHighOrder compared for
 //     the error estimate, globally adaptive (split the worst patch in four). Lambert's sum is
 //     evaluated in coordinates centred on the target, R_i x R_i+1 = D x (q_i+1 - q_i)
 //     + q_i x q_i+1, so tiny far polygons keep full relative precision.
 //  3. Close or touching pairs: Stokes' theorem turns the area integral into a double
-//     contour integral (Mitalas & Stephenson 1966; Cohen & Wallace eq. 4.16; Schroder &
+//     contour integral (Mitalas & Stephenson 1966; Cohen & Wallace ch. 4; Schroder &
 //     Hanrahan 1993, "On the form factor between two polygons"):
 //         A_s F_st = (1/2 pi) sum_edges int_{Es} int_{Et} ln(r / r0) dx . dy
 //     (sign for counter-clockwise contours seen from each front; r0 any constant, as the
@@ -227,7 +227,7 @@ LambertPolygon prepareLambert(const std::vector<Vec3>& poly) {
     return lp;
 }
 
-// Lambert's contour formula (Cohen & Wallace eq. 4.18), the polygon entirely on the point's
+// Lambert's contour formula (Cohen & Wallace ch. 4), the polygon entirely on the point's
 // horizon side and facing it: F = -1/(2 pi) sum_i theta_i n . (R_i x R_i+1) / |R_i x R_i+1|,
 // the minus because the polygon runs clockwise as seen from p (it faces p).
 double lambert(const Vec3& p, const Vec3& n, const LambertPolygon& lp) {

@@ -8,12 +8,12 @@
 //
 // Method (details in form_factor_math.cpp):
 //  * both polygons are first clipped to the front half-space of the other's plane, which
-//    makes both cosines non-negative everywhere (Cohen & Wallace 1993, sec. 4.9);
+//    makes both cosines non-negative everywhere (cf. Cohen & Wallace 1993, ch. 4);
 //  * well-separated pairs: globally adaptive tensor Gauss-Legendre cubature over the source
-//    of Lambert's exact point-to-polygon form factor (Cohen & Wallace eq. 4.18; Baum,
+//    of Lambert's exact point-to-polygon form factor (Cohen & Wallace ch. 4; Baum,
 //    Rushmeier & Winget 1989), two orders compared for the error estimate;
 //  * close or touching pairs: the double contour integral obtained with Stokes' theorem
-//    (Mitalas & Stephenson 1966; Cohen & Wallace eq. 4.16; Schroder & Hanrahan 1993), with
+//    (Mitalas & Stephenson 1966; Cohen & Wallace ch. 4; Schroder & Hanrahan 1993), with
 //    the inner line integral in closed form and the outer one by adaptive Gauss-Kronrod.
 #pragma once
 

@@ -1,0 +1,424 @@
+// The montecarlo form-factor kernel (kernels/formfactors/montecarlo.cpp): accuracy against
+// exact values within the estimators' own errors, the 1/sqrt(N) law of the hemisphere
+// estimator, the heavy tail of the point-pair estimator on a shared edge, shadows (exactly
+// 0 when fully blocked, an analytic reference when partly blocked), a closed box with a
+// floating cube (row sums, reciprocity, the energy identity through the driver),
+// bit-for-bit determinism across thread counts, and the back-face statistics.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+
+#include "core/form_factor_math.h"
+#include "core/geometry.h"
+#include "core/random.h"
+#include "formfactors/embree_scene.h"
+#include "scene_builders.h"
+
+namespace rad {
+namespace {
+
+constexpr double kParallel = 0.1998248957;       // unit squares facing at distance 1
+constexpr double kPerpendicular = 0.2000437761;  // unit squares at a right angle, one shared edge
+
+Scene sceneOf(std::vector<InputPolygon> polygons) {
+    Scene scene;
+    scene.name = "mc";
+    scene.path = "mc.json";
+    scene.surfaces.push_back({"grey", Rgb(0.5), Rgb(0.0)});
+    scene.polygons = std::move(polygons);
+    return scene;
+}
+
+// Emitter: the unit square at y = 0 facing +y. The others as named.
+InputPolygon floorSquare() { return test::quad({0, 0, 0}, {0, 0, 1}, {1, 0, 0}, 0); }
+InputPolygon ceilingSquare(double y) { return test::quad({0, y, 0}, {1, 0, 0}, {0, 0, 1}, 0); }  // faces -y
+InputPolygon wallSquare() { return test::quad({0, 0, 0}, {0, 1, 0}, {0, 0, 1}, 0); }             // x = 0, faces +x
+
+Mesh meshOf(const Scene& scene, const std::string& mesher = "none") {
+    auto driver = test::makeDriver(scene, mesher, "exact", "direct");
+    return driver->mesh();
+}
+
+std::unique_ptr<FormFactorKernel> makeKernel(const std::string& spec) {
+    const auto choice = chooseKernel<FormFactorKernel>(spec, "test");
+    return choice.entry->create(choice.params);
+}
+
+std::vector<double> rowOf(const FormFactorKernel& kernel, const Mesh& mesh, std::size_t i, std::uint64_t seed = 1) {
+    RunContext context;
+    context.seed = seed;
+    std::vector<double> row(mesh.size(), 0.0);
+    kernel.computeRow(i, row, context);
+    return row;
+}
+
+// F_01 from element 0 to 1 with the given kernel spec, prepared on `mesh`, run seed `seed`.
+double formFactor(const std::string& spec, const Mesh& mesh, std::uint64_t seed, std::size_t i = 0, std::size_t j = 1) {
+    auto kernel = makeKernel(spec);
+    kernel->prepare(mesh, RunContext{});
+    return rowOf(*kernel, mesh, i, seed)[j];
+}
+
+struct Spread {
+    double mean = 0, sd = 0;  // over the seeds: sd is the standard error of ONE estimate
+};
+
+Spread overSeeds(const std::string& spec, const Mesh& mesh, int seeds, std::size_t i = 0, std::size_t j = 1) {
+    auto kernel = makeKernel(spec);
+    kernel->prepare(mesh, RunContext{});
+    std::vector<double> values;
+    for (int s = 1; s <= seeds; ++s) values.push_back(rowOf(*kernel, mesh, i, std::uint64_t(s))[j]);
+    Spread out;
+    out.mean = std::accumulate(values.begin(), values.end(), 0.0) / values.size();
+    double ss = 0;
+    for (double v : values) ss += (v - out.mean) * (v - out.mean);
+    out.sd = std::sqrt(ss / (values.size() - 1));
+    return out;
+}
+
+double binomialError(double f, std::uint64_t n) { return std::sqrt(f * (1.0 - f) / double(n)); }
+
+TEST(MonteCarloFormFactors, ExactValuesOfTheTestPairsAreRight) {
+    EXPECT_NEAR(exactFormFactor(floorSquare().vertices, ceilingSquare(1).vertices), kParallel, 1e-9);
+    EXPECT_NEAR(exactFormFactor(floorSquare().vertices, wallSquare().vertices), kPerpendicular, 1e-9);
+}
+
+TEST(MonteCarloFormFactors, RegisteredWithCheckedParameters) {
+    const auto choice = chooseKernel<FormFactorKernel>("montecarlo", "test");
+    EXPECT_EQ(choice.params.word("strategy"), "hemisphere");
+    EXPECT_EQ(choice.params.integer("samples"), 256);
+    EXPECT_EQ(choice.params.integer("seed"), 0);
+    EXPECT_TRUE(choice.entry->create(choice.params)->accountsForOcclusion());
+    EXPECT_THROW(chooseKernel<FormFactorKernel>("montecarlo:samples=0", "test"), UserError);
+    EXPECT_THROW(chooseKernel<FormFactorKernel>("montecarlo:strategy=hemicube", "test"), UserError);
+}
+
+TEST(MonteCarloFormFactors, HemisphereWithinFourStandardErrors) {
+    const std::uint64_t n = 20000;
+    const std::string spec = "montecarlo:strategy=hemisphere,samples=" + std::to_string(n);
+    for (const auto& [other, exact] : {std::pair{ceilingSquare(1), kParallel}, std::pair{wallSquare(), kPerpendicular}}) {
+        const Mesh mesh = meshOf(sceneOf({floorSquare(), other}));
+        const double f = formFactor(spec, mesh, 7);
+        EXPECT_NEAR(f, exact, 4.0 * binomialError(exact, n)) << "exact " << exact;
+        // And the other way round (both squares have area 1: F_10 = F_01).
+        EXPECT_NEAR(formFactor(spec, mesh, 7, 1, 0), exact, 4.0 * binomialError(exact, n));
+    }
+}
+
+TEST(MonteCarloFormFactors, HemisphereSpreadFallsAsOneOverSqrtN) {
+    const Mesh mesh = meshOf(sceneOf({floorSquare(), ceilingSquare(1)}));
+    const Spread coarse = overSeeds("montecarlo:samples=256", mesh, 30);
+    const Spread fine = overSeeds("montecarlo:samples=4096", mesh, 30);
+    // Each spread is close to the binomial error, and their ratio is sqrt(4096 / 256) = 4;
+    // with 30 seeds a sample standard deviation is good to about 13%.
+    EXPECT_NEAR(coarse.sd, binomialError(kParallel, 256), 0.4 * binomialError(kParallel, 256));
+    EXPECT_NEAR(fine.sd, binomialError(kParallel, 4096), 0.4 * binomialError(kParallel, 4096));
+    const double ratio = coarse.sd / fine.sd;
+    EXPECT_GT(ratio, 2.5);
+    EXPECT_LT(ratio, 6.0);
+    EXPECT_NEAR(fine.mean, kParallel, 4.0 * fine.sd / std::sqrt(30.0));
+}
+
+TEST(MonteCarloFormFactors, PairsCorrectOnTheOpposedPair) {
+    const Mesh mesh = meshOf(sceneOf({floorSquare(), ceilingSquare(1)}));
+    const Spread s = overSeeds("montecarlo:strategy=pairs,samples=4096", mesh, 16);
+    ASSERT_GT(s.sd, 0.0);
+    EXPECT_NEAR(formFactor("montecarlo:strategy=pairs,samples=4096", mesh, 3), kParallel, 4.0 * s.sd);
+    EXPECT_NEAR(s.mean, kParallel, 4.0 * s.sd / 4.0);  // mean of 16 estimates
+    // Bounded weights (r >= 1): the error is small, well under the hemisphere's at equal N.
+    EXPECT_LT(s.sd, binomialError(kParallel, 4096));
+}
+
+// One weight of the pairs estimator, w = A_j cos cos / (pi r^2) (A_j = 1 here), drawn with
+// the kernel's own samplers; running statistics at N = 1e3, 1e4, 1e5, 1e6.
+struct TailStats {
+    double mean, variance, max_over_mean;
+};
+std::vector<TailStats> pairWeightStatistics(const InputPolygon& source, const InputPolygon& target) {
+    const ElementSampler a(source.vertices), b(target.vertices);
+    const Vec3 na = polygonUnitNormal(source.vertices), nb = polygonUnitNormal(target.vertices);
+    Rng rng(11, 0, 1);
+    std::vector<TailStats> out;
+    double sum = 0, sum2 = 0, max = 0;
+    std::uint64_t next = 1000;
+    for (std::uint64_t k = 1; k <= 1000000; ++k) {
+        const Vec3 x = a.sample(rng.uniform(), rng.uniform()), y = b.sample(rng.uniform(), rng.uniform());
+        const double w = pointPairKernel(x, na, y, nb);
+        sum += w;
+        sum2 += w * w;
+        max = std::max(max, w);
+        if (k == next) {
+            const double mean = sum / double(k);
+            out.push_back({mean, (sum2 - double(k) * mean * mean) / double(k - 1), max / mean});
+            next *= 10;
+        }
+    }
+    return out;
+}
+
+TEST(MonteCarloFormFactors, PairsHaveAHeavyTailOnASharedEdge) {
+    const auto edge = pairWeightStatistics(floorSquare(), wallSquare());
+    const auto opposed = pairWeightStatistics(floorSquare(), ceilingSquare(1));
+    ASSERT_EQ(edge.size(), 4u);
+    for (std::size_t k = 0; k < edge.size(); ++k)
+        std::printf("N=1e%zu  shared edge: mean %.5f var %.4g max/mean %.4g   opposed: mean %.5f var %.4g max/mean %.4g\n",
+                    k + 3, edge[k].mean, edge[k].variance, edge[k].max_over_mean, opposed[k].mean, opposed[k].variance,
+                    opposed[k].max_over_mean);
+    // Opposed: bounded weights, the sample variance settles and max/mean stays below 1/(pi F).
+    for (const TailStats& s : opposed) {
+        EXPECT_NEAR(s.variance, opposed.back().variance, 0.15 * opposed.back().variance);
+        EXPECT_LT(s.max_over_mean, 1.0 / (std::acos(-1.0) * 0.19));
+    }
+    // Shared edge: the weight grows like 1/r^2 at the edge, P(w > W) ~ W^(-3/2): infinite
+    // variance. The largest weight grows like N^(2/3) against the mean, and the sample
+    // variance keeps growing instead of settling.
+    EXPECT_GT(edge.back().max_over_mean, 20.0 * edge.front().max_over_mean);
+    EXPECT_GT(edge.back().variance, 3.0 * edge.front().variance);
+    EXPECT_GT(edge.back().variance, 100.0 * opposed.back().variance);
+    // The mean itself is finite and still converges (slowly).
+    EXPECT_NEAR(edge.back().mean, kPerpendicular, 0.01);
+}
+
+// Emitter (y = 0, up), a blocker at y = 0.5 facing down, receiver at y = 1 facing down.
+Scene shadowPlates(double lo, double hi) {
+    return sceneOf({floorSquare(), test::quad({lo, 0.5, lo}, {hi - lo, 0, 0}, {0, 0, hi - lo}, 0), ceilingSquare(1)});
+}
+
+InputPolygon rectangleAt(double y, double x0, double x1, double z0, double z1) {  // facing -y
+    return test::quad({x0, y, z0}, {x1 - x0, 0, 0}, {0, 0, z1 - z0}, 0);
+}
+
+// F(emitter -> receiver) with the blocker [0.25, 0.75]^2 at y = 0.5, by the midpoint rule
+// over the emitter of Lambert's point-to-polygon form factor of the visible part: from
+// (px, 0, pz) the blocker's shadow on y = 1 is [0.5 - px, 1.5 - px] x [0.5 - pz, 1.5 - pz].
+double partlyBlockedReference() {
+    const int m = 200;
+    const auto receiver = ceilingSquare(1).vertices;
+    double sum = 0;
+    for (int a = 0; a < m; ++a)
+        for (int b = 0; b < m; ++b) {
+            const double px = (a + 0.5) / m, pz = (b + 0.5) / m;
+            const Vec3 p(px, 0, pz), n(0, 1, 0);
+            double f = pointToPolygonFormFactor(p, n, receiver);
+            const double x0 = std::max(0.0, 0.5 - px), x1 = std::min(1.0, 1.5 - px);
+            const double z0 = std::max(0.0, 0.5 - pz), z1 = std::min(1.0, 1.5 - pz);
+            if (x1 > x0 && z1 > z0) f -= pointToPolygonFormFactor(p, n, rectangleAt(1, x0, x1, z0, z1).vertices);
+            sum += f;
+        }
+    return sum / (double(m) * m);
+}
+
+TEST(MonteCarloFormFactors, FullyBlockedPairIsExactlyZero) {
+    const Mesh mesh = meshOf(shadowPlates(-0.5, 1.5));
+    for (const char* spec : {"montecarlo:strategy=hemisphere,samples=20000", "montecarlo:strategy=pairs,samples=2000"}) {
+        auto kernel = makeKernel(spec);
+        kernel->prepare(mesh, RunContext{});
+        const auto row = rowOf(*kernel, mesh, 0);
+        EXPECT_EQ(row[2], 0.0) << spec;  // emitter -> receiver
+        EXPECT_GT(row[1], 0.3) << spec;  // emitter -> blocker
+        EXPECT_EQ(rowOf(*kernel, mesh, 2)[0], 0.0) << spec;  // receiver -> emitter
+    }
+}
+
+TEST(MonteCarloFormFactors, PartlyBlockedPairMatchesReference) {
+    const double reference = partlyBlockedReference();
+    // The blocker's own shadow takes a sizeable part away from the unoccluded value.
+    EXPECT_LT(reference, kParallel - 0.05);
+    EXPECT_GT(reference, 0.05);
+    const Mesh mesh = meshOf(shadowPlates(0.25, 0.75));
+    const std::uint64_t n = 100000;
+    const double hemisphere = formFactor("montecarlo:samples=" + std::to_string(n), mesh, 5, 0, 2);
+    EXPECT_NEAR(hemisphere, reference, 4.0 * binomialError(reference, n));
+    const Spread pairs = overSeeds("montecarlo:strategy=pairs,samples=20000", mesh, 10, 0, 2);
+    EXPECT_NEAR(pairs.mean, reference, 4.0 * pairs.sd / std::sqrt(10.0));
+    EXPECT_NEAR(formFactor("montecarlo:strategy=pairs,samples=20000", mesh, 99, 0, 2), reference, 4.0 * pairs.sd);
+    // Shadow rays were traced (the blocker lies between the two) and some were blocked.
+    auto kernel = makeKernel("montecarlo:strategy=pairs,samples=1000");
+    kernel->prepare(mesh, RunContext{});
+    rowOf(*kernel, mesh, 0);
+    const auto stats = kernel->statistics();
+    EXPECT_GT(stats["shadow_rays"].get<double>(), 0.0);
+    EXPECT_GT(stats["blocked_fraction"].get<double>(), 0.05);
+}
+
+// boxRoom (inward faces, floor emits) with a floating cube of 6 outward-facing quads.
+Scene boxWithCube(double rho) {
+    Scene scene = test::boxRoom(rho, 1.0, 0.0);
+    scene.surfaces.push_back({"cube", Rgb(rho), Rgb(0.0)});
+    const int s = int(scene.surfaces.size()) - 1;
+    const Vec3 o(0.35, 0.3, 0.35);
+    const double e = 0.3;
+    const Vec3 X(e, 0, 0), Y(0, e, 0), Z(0, 0, e);
+    scene.polygons.push_back(test::quad(o, X, Z, s));          // bottom, faces -y
+    scene.polygons.push_back(test::quad(o + Y, Z, X, s));      // top, +y
+    scene.polygons.push_back(test::quad(o, Z, Y, s));          // x0, -x
+    scene.polygons.push_back(test::quad(o + X, Y, Z, s));      // x1, +x
+    scene.polygons.push_back(test::quad(o, Y, X, s));          // z0, -z
+    scene.polygons.push_back(test::quad(o + Z, X, Y, s));      // z1, +z
+    return scene;
+}
+
+TEST(MonteCarloFormFactors, ClosedBoxHemisphereRowsReciprocityAndEnergy) {
+    const double rho = 0.5;
+    const std::uint64_t n = 4096;
+    auto driver = test::makeDriver(boxWithCube(rho), "uniform:max_edge=0.25", "montecarlo:samples=" + std::to_string(n),
+                                   "direct");
+    const Mesh& mesh = driver->mesh();
+    ASSERT_EQ(mesh.size(), 6u * 16u + 6u * 4u);
+    for (std::size_t k = 96; k < mesh.size(); ++k) ASSERT_GT(glm::length(mesh.elements[k].centroid - Vec3(0.5)), 0.1);
+    driver->solve();
+    FormFactorMatrix& f = driver->formFactors();
+    const std::size_t size = mesh.size();
+
+    // Rows: every ray hits a front side, so each row is a count that sums to exactly 1.
+    const auto stats = f.kernel().statistics();
+    EXPECT_EQ(stats["back_face_fraction"].get<double>(), 0.0);
+    EXPECT_EQ(stats["escaped_fraction"].get<double>(), 0.0);
+    EXPECT_EQ(stats["rays"].get<std::uint64_t>(), size * n);
+    for (std::size_t i = 0; i < size; ++i) {
+        const auto row = f.row(i);
+        EXPECT_NEAR(std::accumulate(row.begin(), row.end(), 0.0), 1.0, 1e-12) << "row " << i;
+    }
+
+    // Reciprocity A_i F_ij = A_j F_ji, each side binomial: z-scores with the pooled value.
+    double z2 = 0, zmax = 0;
+    std::size_t pairs = 0;
+    for (std::size_t i = 0; i < size; ++i)
+        for (std::size_t j = i + 1; j < size; ++j) {
+            const double ai = mesh.elements[i].area, aj = mesh.elements[j].area;
+            const double gi = ai * f.at(i, j), gj = aj * f.at(j, i), g = 0.5 * (gi + gj);
+            if (g * n / std::max(ai, aj) < 20) continue;  // too few hits for a normal approximation
+            const double pi = g / ai, pj = g / aj;
+            const double sigma = std::sqrt(ai * ai * pi * (1 - pi) / n + aj * aj * pj * (1 - pj) / n);
+            const double z = (gi - gj) / sigma;
+            z2 += z * z;
+            zmax = std::max(zmax, std::abs(z));
+            ++pairs;
+        }
+    ASSERT_GT(pairs, 1000u);
+    EXPECT_NEAR(z2 / pairs, 1.0, 0.15) << pairs << " pairs";
+    EXPECT_LT(zmax, 5.5);
+
+    // Energy: S = sum A B, S_E = sum A E. Exactly S - S_E / (1 - rho) = rho / (1 - rho)
+    // (c - A).B with c_j = sum_i A_i F_ij, whose expectation is A_j: so within
+    // 4 sigma, sigma^2 = (rho / (1 - rho))^2 sum_i A_i^2 Var(sum_j F_ij B_j) (multinomial rows).
+    const auto& b = driver->latest()->radiosity;
+    double s = 0, se = 0, deviation = 0, variance = 0;
+    std::vector<double> c(size, 0.0);
+    for (std::size_t i = 0; i < size; ++i) {
+        const double ai = mesh.elements[i].area;
+        s += ai * b[i].r;
+        se += ai * mesh.elements[i].emission.r;
+        double m1 = 0, m2 = 0;
+        for (std::size_t j = 0; j < size; ++j) {
+            c[j] += ai * f.at(i, j);
+            m1 += f.at(i, j) * b[j].r;
+            m2 += f.at(i, j) * b[j].r * b[j].r;
+        }
+        variance += ai * ai * (m2 - m1 * m1) / double(n);
+    }
+    for (std::size_t j = 0; j < size; ++j) deviation += (c[j] - mesh.elements[j].area) * b[j].r;
+    const double k = rho / (1 - rho);
+    EXPECT_NEAR(s - se / (1 - rho), k * deviation, 1e-9 * s);  // the solver solved our F
+    EXPECT_NEAR(s, se / (1 - rho), 4.0 * k * std::sqrt(variance) + 1e-12) << "sigma " << k * std::sqrt(variance);
+}
+
+TEST(MonteCarloFormFactors, ClosedBoxPairsRowsAndReciprocity) {
+    const Mesh mesh = meshOf(boxWithCube(0.5), "uniform:max_edge=0.25");
+    auto kernel = makeKernel("montecarlo:strategy=pairs,samples=256");
+    kernel->prepare(mesh, RunContext{});
+    std::vector<std::vector<double>> f;
+    for (std::size_t i = 0; i < mesh.size(); ++i) f.push_back(rowOf(*kernel, mesh, i));
+    // Rays were needed (the cube stands between walls), and the cube blocked some of them.
+    const auto stats = kernel->statistics();
+    EXPECT_GT(stats["shadow_rays"].get<double>(), 0.0);
+    EXPECT_GT(stats["blocked_fraction"].get<double>(), 0.01);
+    // Row sums: each F_ij has its own error, heavy-tailed where elements share an edge, so
+    // single rows scatter; their area-weighted mean is close to 1 and the median row too.
+    double weighted = 0, area = 0;
+    std::vector<double> sums;
+    for (std::size_t i = 0; i < mesh.size(); ++i) {
+        const double sum = std::accumulate(f[i].begin(), f[i].end(), 0.0);
+        sums.push_back(sum);
+        weighted += mesh.elements[i].area * sum;
+        area += mesh.elements[i].area;
+    }
+    std::nth_element(sums.begin(), sums.begin() + sums.size() / 2, sums.end());
+    EXPECT_NEAR(weighted / area, 1.0, 0.02);
+    EXPECT_NEAR(sums[sums.size() / 2], 1.0, 0.03);
+    // Reciprocity over all pairs: sum_ij |A_i F_ij - A_j F_ji| relative to sum_ij A_i F_ij.
+    double diff = 0, total = 0;
+    for (std::size_t i = 0; i < mesh.size(); ++i)
+        for (std::size_t j = 0; j < mesh.size(); ++j) {
+            diff += std::abs(mesh.elements[i].area * f[i][j] - mesh.elements[j].area * f[j][i]);
+            total += mesh.elements[i].area * f[i][j];
+        }
+    EXPECT_LT(diff / total, 0.1);
+}
+
+TEST(MonteCarloFormFactors, SameSeedSameNumbersWhateverTheThreadCount) {
+    for (const char* spec : {"montecarlo:samples=512", "montecarlo:strategy=pairs,samples=32"}) {
+        std::vector<std::vector<double>> rows[2];
+        std::vector<Rgb> radiosity[2];
+        for (int t = 0; t < 2; ++t) {
+            DriverOptions options;
+            options.threads = t + 1;
+            options.seed = 42;
+            auto driver = test::makeDriver(boxWithCube(0.5), "uniform:max_edge=0.25", spec, "direct", options);
+            driver->solve();
+            for (std::size_t i = 0; i < driver->mesh().size(); ++i) {
+                const auto row = driver->formFactors().row(i);
+                rows[t].emplace_back(row.begin(), row.end());
+            }
+            radiosity[t] = driver->latest()->radiosity;
+        }
+        ASSERT_EQ(rows[0].size(), rows[1].size());
+        for (std::size_t i = 0; i < rows[0].size(); ++i)
+            ASSERT_EQ(std::memcmp(rows[0][i].data(), rows[1][i].data(), rows[0][i].size() * sizeof(double)), 0)
+                << spec << " row " << i;
+        for (std::size_t i = 0; i < radiosity[0].size(); ++i) ASSERT_EQ(radiosity[0][i], radiosity[1][i]) << spec;
+    }
+}
+
+TEST(MonteCarloFormFactors, SeedParameterOverridesTheRunSeed) {
+    const Mesh mesh = meshOf(sceneOf({floorSquare(), ceilingSquare(1)}));
+    EXPECT_NE(formFactor("montecarlo", mesh, 1), formFactor("montecarlo", mesh, 2));
+    EXPECT_EQ(formFactor("montecarlo:seed=9", mesh, 1), formFactor("montecarlo:seed=9", mesh, 2));
+    EXPECT_EQ(formFactor("montecarlo:seed=9", mesh, 77), formFactor("montecarlo", mesh, 9));
+}
+
+TEST(MonteCarloFormFactors, BackFacesAbsorbAndAreCounted) {
+    // The receiver at y = 1 faces up: the emitter sees only its back.
+    const Mesh mesh = meshOf(sceneOf({floorSquare(), test::quad({0, 1, 0}, {0, 0, 1}, {1, 0, 0}, 0)}));
+    const std::uint64_t n = 20000;
+    auto kernel = makeKernel("montecarlo:samples=" + std::to_string(n));
+    kernel->prepare(mesh, RunContext{});
+    const auto row = rowOf(*kernel, mesh, 0);
+    EXPECT_EQ(row[1], 0.0);
+    const auto stats = kernel->statistics();
+    // The emitter's rays that reach the square hit its back: a fraction F = 0.19982...
+    EXPECT_NEAR(stats["back_face_fraction"].get<double>(), kParallel, 4.0 * binomialError(kParallel, n));
+    EXPECT_NEAR(stats["escaped_fraction"].get<double>(), 1.0 - kParallel, 4.0 * binomialError(kParallel, n));
+    // Pairs never exchange energy with a back side either.
+    auto pairs = makeKernel("montecarlo:strategy=pairs,samples=100");
+    pairs->prepare(mesh, RunContext{});
+    EXPECT_EQ(rowOf(*pairs, mesh, 0)[1], 0.0);
+}
+
+TEST(MonteCarloFormFactors, Cancels) {
+    const Mesh mesh = meshOf(sceneOf({floorSquare(), ceilingSquare(1)}));
+    for (const char* spec : {"montecarlo:samples=100000", "montecarlo:strategy=pairs,samples=1000"}) {
+        auto kernel = makeKernel(spec);
+        kernel->prepare(mesh, RunContext{});
+        RunContext context;
+        context.cancel.cancel();
+        std::vector<double> row(mesh.size(), 0.0);
+        EXPECT_THROW(kernel->computeRow(0, row, context), Cancelled) << spec;
+    }
+}
+
+}  // namespace
+}  // namespace rad
