@@ -2,3 +2,34 @@
 find_package(CLI11 REQUIRED)
 add_executable(radiosity radiosity_main.cpp)
 target_link_libraries(radiosity PRIVATE rad_kernels CLI11::CLI11)
+
+# The windowed sandbox `radiosity-sandbox`: one GLFW window, Dear ImGui panels, VTK views
+# rendered into framebuffer objects (see gui/app.h). Only this target includes VTK or ImGui.
+if(RAD_BUILD_SANDBOX)
+  find_package(VTK 9 REQUIRED COMPONENTS
+    CommonCore CommonColor CommonDataModel CommonExecutionModel
+    RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation
+    RenderingContextOpenGL2 RenderingUI InteractionStyle ChartsCore ViewsContext2D)
+  find_package(glfw3 3.3 REQUIRED)
+  find_package(OpenGL REQUIRED)
+  find_package(GLEW REQUIRED)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+
+  file(GLOB RAD_SANDBOX_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gui/*.cpp)
+  add_executable(radiosity-sandbox ${RAD_SANDBOX_SOURCES})
+  target_include_directories(radiosity-sandbox PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/gui /usr/include/imgui/backends)
+  target_link_libraries(radiosity-sandbox PRIVATE rad_kernels CLI11::CLI11 ${VTK_LIBRARIES}
+    PkgConfig::IMGUI glfw GLEW::GLEW OpenGL::GL)
+  target_compile_definitions(radiosity-sandbox PRIVATE RAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  vtk_module_autoinit(TARGETS radiosity-sandbox MODULES ${VTK_LIBRARIES})
+
+  # The pixel checker of the gui tests (stb_image only, no VTK).
+  add_executable(sandbox-screenshot-check tools/screenshot_check.cpp)
+  target_link_libraries(sandbox-screenshot-check PRIVATE nlohmann_json::nlohmann_json PkgConfig::IMGUI)
+
+  if(RAD_BUILD_TESTS)
+    enable_testing()
+    include(${PROJECT_SOURCE_DIR}/tests/sandbox/gui_tests.cmake)
+  endif()
+endif()

@@ -92,7 +92,7 @@ TEST(HemicubeConvergence, RotatedOpposedSquareErrorFallsWithResolution) {
         p = Vec3(0.5 + 0.13 + c * q.x - s * q.y, 0.5 - 0.07 + s * q.x + c * q.y, p.z);
     }
     const double reference = pointToPolygonFormFactor({0.5, 0.5, 0.0}, {0, 0, 1}, target);
-    const auto errors = convergence(sourceSquare(), target, {64, 128, 256, 512, 1024, 2048, 4096}, reference);
+    const auto errors = convergence(sourceSquare(), target, {64, 128, 256, 512}, reference);
     EXPECT_LT(errors[0], 2e-3);
     EXPECT_LT(errors[3], 2e-4);
     EXPECT_LT(errors[3], errors[0]);

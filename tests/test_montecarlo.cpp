@@ -102,6 +102,8 @@ TEST(MonteCarloFormFactors, HemisphereWithinFourStandardErrors) {
     for (const auto& [other, exact] : {std::pair{ceilingSquare(1), kParallel}, std::pair{wallSquare(), kPerpendicular}}) {
         const Mesh mesh = meshOf(sceneOf({floorSquare(), other}));
         const double f = formFactor(spec, mesh, 7);
+        std::printf("hemisphere N=%llu: F=%.5f exact %.5f (%.2f standard errors)\n", (unsigned long long)n, f, exact,
+                    (f - exact) / binomialError(exact, n));
         EXPECT_NEAR(f, exact, 4.0 * binomialError(exact, n)) << "exact " << exact;
         // And the other way round (both squares have area 1: F_10 = F_01).
         EXPECT_NEAR(formFactor(spec, mesh, 7, 1, 0), exact, 4.0 * binomialError(exact, n));
@@ -117,6 +119,7 @@ TEST(MonteCarloFormFactors, HemisphereSpreadFallsAsOneOverSqrtN) {
     EXPECT_NEAR(coarse.sd, binomialError(kParallel, 256), 0.4 * binomialError(kParallel, 256));
     EXPECT_NEAR(fine.sd, binomialError(kParallel, 4096), 0.4 * binomialError(kParallel, 4096));
     const double ratio = coarse.sd / fine.sd;
+    std::printf("spread over 30 seeds: N=256 %.5f, N=4096 %.5f, ratio %.2f (ideal 4)\n", coarse.sd, fine.sd, ratio);
     EXPECT_GT(ratio, 2.5);
     EXPECT_LT(ratio, 6.0);
     EXPECT_NEAR(fine.mean, kParallel, 4.0 * fine.sd / std::sqrt(30.0));
@@ -126,6 +129,7 @@ TEST(MonteCarloFormFactors, PairsCorrectOnTheOpposedPair) {
     const Mesh mesh = meshOf(sceneOf({floorSquare(), ceilingSquare(1)}));
     const Spread s = overSeeds("montecarlo:strategy=pairs,samples=4096", mesh, 16);
     ASSERT_GT(s.sd, 0.0);
+    std::printf("pairs N=4096 over 16 seeds: mean %.5f sd %.5f (exact %.5f)\n", s.mean, s.sd, kParallel);
     EXPECT_NEAR(formFactor("montecarlo:strategy=pairs,samples=4096", mesh, 3), kParallel, 4.0 * s.sd);
     EXPECT_NEAR(s.mean, kParallel, 4.0 * s.sd / 4.0);  // mean of 16 estimates
     // Bounded weights (r >= 1): the error is small, well under the hemisphere's at equal N.
@@ -233,6 +237,8 @@ TEST(MonteCarloFormFactors, PartlyBlockedPairMatchesReference) {
     const double hemisphere = formFactor("montecarlo:samples=" + std::to_string(n), mesh, 5, 0, 2);
     EXPECT_NEAR(hemisphere, reference, 4.0 * binomialError(reference, n));
     const Spread pairs = overSeeds("montecarlo:strategy=pairs,samples=20000", mesh, 10, 0, 2);
+    std::printf("partly blocked: reference %.5f, hemisphere %.5f (se %.5f), pairs mean %.5f (sd of one %.5f)\n", reference,
+                hemisphere, binomialError(reference, n), pairs.mean, pairs.sd);
     EXPECT_NEAR(pairs.mean, reference, 4.0 * pairs.sd / std::sqrt(10.0));
     EXPECT_NEAR(formFactor("montecarlo:strategy=pairs,samples=20000", mesh, 99, 0, 2), reference, 4.0 * pairs.sd);
     // Shadow rays were traced (the blocker lies between the two) and some were blocked.
@@ -299,6 +305,7 @@ TEST(MonteCarloFormFactors, ClosedBoxHemisphereRowsReciprocityAndEnergy) {
             ++pairs;
         }
     ASSERT_GT(pairs, 1000u);
+    std::printf("reciprocity: %zu pairs, mean z^2 %.3f, max |z| %.2f\n", pairs, z2 / pairs, zmax);
     EXPECT_NEAR(z2 / pairs, 1.0, 0.15) << pairs << " pairs";
     EXPECT_LT(zmax, 5.5);
 
@@ -322,6 +329,7 @@ TEST(MonteCarloFormFactors, ClosedBoxHemisphereRowsReciprocityAndEnergy) {
     }
     for (std::size_t j = 0; j < size; ++j) deviation += (c[j] - mesh.elements[j].area) * b[j].r;
     const double k = rho / (1 - rho);
+    std::printf("energy: sum A B %.6f, sum A E / (1 - rho) %.6f, sigma %.2g\n", s, se / (1 - rho), k * std::sqrt(variance));
     EXPECT_NEAR(s - se / (1 - rho), k * deviation, 1e-9 * s);  // the solver solved our F
     EXPECT_NEAR(s, se / (1 - rho), 4.0 * k * std::sqrt(variance) + 1e-12) << "sigma " << k * std::sqrt(variance);
 }
@@ -347,6 +355,7 @@ TEST(MonteCarloFormFactors, ClosedBoxPairsRowsAndReciprocity) {
         area += mesh.elements[i].area;
     }
     std::nth_element(sums.begin(), sums.begin() + sums.size() / 2, sums.end());
+    std::printf("pairs in the box: area-weighted mean row sum %.4f, median %.4f\n", weighted / area, sums[sums.size() / 2]);
     EXPECT_NEAR(weighted / area, 1.0, 0.02);
     EXPECT_NEAR(sums[sums.size() / 2], 1.0, 0.03);
     // Reciprocity over all pairs: sum_ij |A_i F_ij - A_j F_ji| relative to sum_ij A_i F_ij.
@@ -356,6 +365,7 @@ TEST(MonteCarloFormFactors, ClosedBoxPairsRowsAndReciprocity) {
             diff += std::abs(mesh.elements[i].area * f[i][j] - mesh.elements[j].area * f[j][i]);
             total += mesh.elements[i].area * f[i][j];
         }
+    std::printf("pairs reciprocity: sum |A_i F_ij - A_j F_ji| / sum A_i F_ij = %.4f\n", diff / total);
     EXPECT_LT(diff / total, 0.1);
 }
 
@@ -422,3 +432,22 @@ TEST(MonteCarloFormFactors, Cancels) {
 
 }  // namespace
 }  // namespace rad
+namespace rad { namespace {
+TEST(MonteCarloScratch, PairsBoxRowSums) {
+    const Mesh mesh = meshOf(boxWithCube(0.5), "uniform:max_edge=0.25");
+    for (int samples : {256, 4096}) {
+    auto kernel = makeKernel("montecarlo:strategy=pairs,samples=" + std::to_string(samples));
+    kernel->prepare(mesh, RunContext{});
+    auto exact = makeKernel("exact"); exact->prepare(mesh, RunContext{});
+    double weighted = 0, area = 0, wex = 0, unbl = 0, unblex = 0;
+    for (std::size_t i = 0; i < mesh.size(); ++i) {
+        auto r = rowOf(*kernel, mesh, i); auto e = rowOf(*exact, mesh, i);
+        weighted += mesh.elements[i].area * std::accumulate(r.begin(), r.end(), 0.0);
+        area += mesh.elements[i].area;
+        wex += mesh.elements[i].area * std::accumulate(e.begin(), e.end(), 0.0);
+        if (i < 96) for (std::size_t j = 0; j < 96; ++j) { unbl += mesh.elements[i].area * r[j]; unblex += mesh.elements[i].area * e[j]; }
+    }
+    std::printf("samples %d: mc %.5f exact-unoccluded %.5f ; walls->walls mc %.5f exact %.5f\n", samples, weighted/area, wex/area, unbl/area, unblex/area);
+    }
+}
+}}

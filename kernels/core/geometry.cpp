@@ -6,13 +6,10 @@
 namespace rad {
 
 Vec3 newellNormal(const std::vector<Vec3>& p) {
+    // Relative to the first vertex, so small polygons far from the origin keep precision:
+    // sum_i (v_i - v_0) x (v_i+1 - v_0) = 2 * area * normal.
     Vec3 n(0.0);
-    const std::size_t count = p.size();
-    for (std::size_t i = 0; i < count; ++i) {
-        const Vec3& a = p[i];
-        const Vec3& b = p[(i + 1) % count];
-        n += glm::cross(a, b);  // sum of edge cross products = 2 * area * normal
-    }
+    for (std::size_t i = 1; i + 1 < p.size(); ++i) n += glm::cross(p[i] - p[0], p[i + 1] - p[0]);
     return n;
 }
 
@@ -83,7 +80,7 @@ std::vector<Vec3> clipToHalfSpace(const std::vector<Vec3>& polygon, const Vec3& 
         const double da = glm::dot(plane_normal, a - plane_point);
         const double db = glm::dot(plane_normal, b - plane_point);
         if (da >= 0.0) out.push_back(a);
-        if ((da >= 0.0) != (db >= 0.0) && da != db) {
+        if ((da > 0.0 && db < 0.0) || (da < 0.0 && db > 0.0)) {  // a strict crossing only
             const double t = da / (da - db);  // where the edge crosses the plane
             out.push_back(a + t * (b - a));
         }

@@ -1,6 +1,7 @@
 // Small polygon helpers shared by loaders, meshers and form-factor kernels.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "core/types.h"

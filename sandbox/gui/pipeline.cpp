@@ -1,0 +1,303 @@
+// The worker thread of a pipeline: runs the driver's stages and publishes what it did.
+#include "pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace sandbox {
+
+using Clock = std::chrono::steady_clock;
+
+Pipeline::Pipeline(std::string label, std::shared_ptr<const rad::Scene> scene, const PipelineSpec& spec)
+    : label_(std::move(label)), scene_(std::move(scene)) {
+    // Check every spec before anything starts: a bad one is the user's to fix.
+    auto mesher = rad::chooseKernel<rad::Mesher>(spec.mesher, "mesher");
+    auto form_factors = rad::chooseKernel<rad::FormFactorKernel>(spec.form_factors, "form factors");
+    auto solver = rad::chooseKernel<rad::Solver>(spec.solver, "solver");
+    setScene(scene_);
+    driver_->setMesher(mesher);
+    driver_->setFormFactors(form_factors);
+    driver_->setSolver(solver);
+}
+
+Pipeline::~Pipeline() { cancelAndJoin(); }
+
+void Pipeline::setScene(std::shared_ptr<const rad::Scene> scene) {
+    PipelineSpec previous;
+    if (driver_) previous = spec();
+    cancelAndJoin();
+    scene_ = std::move(scene);
+    rad::RunContext context;
+    context.cancel = cancel_;  // shares the flag: cancel_.cancel() stops the driver's stages
+    context.progress = [this](const std::string& stage, double fraction) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        status_.stage = stage;
+        status_.stage_fraction = fraction;
+    };
+    context.warn = [this](const std::string& message) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (std::find(status_.warnings.begin(), status_.warnings.end(), message) == status_.warnings.end() &&
+            status_.warnings.size() < 32)
+            status_.warnings.push_back(message);
+    };
+    rad::DriverOptions options;
+    options.snapshot_every = 1;  // every iteration can be scrubbed to (thinned past 512)
+    driver_ = std::make_unique<rad::Driver>(scene_, options, context);
+    if (!previous.mesher.empty()) {
+        driver_->setMesher(rad::chooseKernel<rad::Mesher>(previous.mesher, "mesher"));
+        driver_->setFormFactors(rad::chooseKernel<rad::FormFactorKernel>(previous.form_factors, "form factors"));
+        driver_->setSolver(rad::chooseKernel<rad::Solver>(previous.solver, "solver"));
+    }
+    mesh_ = nullptr;
+    matrix_ = nullptr;
+    need_begin_ = true;
+    history_valid_ = false;
+    std::lock_guard<std::mutex> lock(mutex_);
+    status_.warnings = scene_->warnings;
+    status_.error.clear();
+    status_.elements = 0;
+}
+
+void Pipeline::cancelAndJoin() {
+    if (worker_.joinable()) {
+        cancel_.cancel();
+        worker_.join();
+    }
+    cancel_.reset();
+    pause_requested_ = false;
+}
+
+void Pipeline::wait() {
+    if (worker_.joinable()) worker_.join();
+}
+
+template <class F>
+void Pipeline::reconfigure(F&& change) {
+    const bool was_running = running_.load();
+    cancelAndJoin();
+    change();
+    need_begin_ = true;
+    history_valid_ = false;
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        status_.finished = false;
+        status_.stopped_at = false;
+        status_.error.clear();
+    }
+    if (was_running) start(-1, false);
+}
+
+void Pipeline::setMesher(const std::string& spec) {
+    auto choice = rad::chooseKernel<rad::Mesher>(spec, "mesher");
+    reconfigure([&] {
+        mesh_ = nullptr;
+        matrix_ = nullptr;
+        driver_->setMesher(choice);
+    });
+}
+
+void Pipeline::setFormFactors(const std::string& spec) {
+    auto choice = rad::chooseKernel<rad::FormFactorKernel>(spec, "form factors");
+    reconfigure([&] {
+        matrix_ = nullptr;
+        driver_->setFormFactors(choice);
+    });
+}
+
+void Pipeline::setSolver(const std::string& spec) {
+    auto choice = rad::chooseKernel<rad::Solver>(spec, "solver");
+    reconfigure([&] { driver_->setSolver(choice); });  // mesh and form factors are kept
+}
+
+void Pipeline::reset() {
+    reconfigure([] {});
+    std::lock_guard<std::mutex> lock(mutex_);
+    status_.iteration = 0;
+}
+
+void Pipeline::run() {
+    if (running_) return;
+    start(-1, false);
+}
+
+void Pipeline::step(long steps) {
+    if (running_ || steps <= 0) return;
+    start(steps, false);
+}
+
+void Pipeline::computeAllFormFactors() {
+    if (running_) return;
+    start(0, true);
+}
+
+void Pipeline::pause() {
+    pause_requested_ = true;
+    // A long stage (form factors) only notices a cancel: pausing there cancels it, and the
+    // driver keeps whatever rows were complete.
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (status_.stage != "solve") cancel_.cancel();
+}
+
+void Pipeline::setStopAt(std::vector<long> iterations) {
+    std::sort(iterations.begin(), iterations.end());
+    stop_at_ = std::move(iterations);
+}
+
+void Pipeline::start(long steps, bool complete_matrix) {
+    if (worker_.joinable()) worker_.join();
+    cancel_.reset();
+    pause_requested_ = false;
+    running_ = true;
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        status_.running = true;
+        status_.error.clear();
+        status_.stopped_at = false;
+    }
+    worker_ = std::thread([this, steps, complete_matrix] { work(steps, complete_matrix); });
+}
+
+void Pipeline::publishRecords() {
+    const auto& records = driver_->convergence();
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!runs_.empty()) {
+        auto& target = runs_.back().records;
+        for (std::size_t k = records_published_; k < records.size(); ++k) target.push_back(records[k]);
+        records_published_ = records.size();
+    }
+    status_.times = driver_->times();
+    status_.summary = driver_->summary();
+    status_.iteration = status_.summary.iterations;
+    status_.residual = status_.summary.residual;
+    if (!records.empty()) status_.unshot_power = records.back().unshot_power;
+    status_.finished = driver_->finished() && history_valid_;
+    ++runs_version_;
+}
+
+void Pipeline::work(long steps, bool complete_matrix) {
+    auto setStage = [this](const char* stage) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        status_.stage = stage;
+        status_.stage_fraction = 0;
+    };
+    try {
+        setStage("mesh");
+        const rad::Mesh& mesh = driver_->mesh();
+        if (!mesh_) {
+            mesh_ = &mesh;
+            std::lock_guard<std::mutex> lock(mutex_);
+            status_.elements = mesh.size();
+            status_.times = driver_->times();
+            ++status_.mesh_generation;
+        }
+        setStage("form factors");
+        rad::FormFactorMatrix& matrix = driver_->formFactors();
+        if (!matrix_) {
+            matrix_ = &matrix;
+            std::lock_guard<std::mutex> lock(mutex_);
+            status_.times = driver_->times();
+            ++status_.ff_generation;
+        }
+        if (complete_matrix) matrix.computeAll();
+        if (steps != 0) {
+            if (need_begin_ || driver_->finished()) {
+                driver_->beginSolve();
+                need_begin_ = false;
+                history_valid_ = true;
+                RunRecord run;
+                run.label = label_ + ": " + driver_->solver().spec();
+                run.shooting = !driver_->solver().entry->create(driver_->solver().params)->needsAllRows();
+                std::lock_guard<std::mutex> lock(mutex_);
+                runs_.push_back(std::move(run));
+                records_published_ = 0;
+                ++status_.solves;
+            }
+            setStage("solve");
+            publishRecords();
+            const long last_stop = stop_at_.empty() ? -1 : stop_at_.back();
+            const bool obey_stop = steps < 0 && last_stop > 0 && driver_->summary().iterations < last_stop;
+            const auto start = Clock::now();
+            auto last_publish = start;
+            auto rate_window = start;
+            long window_iterations = 0, done = 0;
+            bool stopped_at = false;
+            while (!driver_->finished() && !pause_requested_) {
+                if (steps > 0 && done >= steps) break;
+                if (obey_stop && driver_->summary().iterations >= last_stop) {
+                    stopped_at = true;
+                    break;
+                }
+                driver_->advance(1);
+                ++done;
+                ++window_iterations;
+                const auto now = Clock::now();
+                if (now - last_publish > std::chrono::milliseconds(5)) {
+                    publishRecords();
+                    last_publish = now;
+                }
+                if (now - rate_window > std::chrono::seconds(1)) {
+                    std::lock_guard<std::mutex> lock(mutex_);
+                    status_.iterations_per_second =
+                        window_iterations / std::chrono::duration<double>(now - rate_window).count();
+                    rate_window = now;
+                    window_iterations = 0;
+                }
+                const double rate = rate_.load();
+                if (rate > 0)
+                    std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(
+                                                              std::chrono::duration<double>(done / rate)));
+            }
+            publishRecords();
+            std::lock_guard<std::mutex> lock(mutex_);
+            status_.stopped_at = stopped_at;
+        }
+        std::lock_guard<std::mutex> lock(mutex_);
+        status_.stage.clear();
+    } catch (const rad::Cancelled&) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        status_.stage.clear();
+    } catch (const rad::UserError& e) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        status_.error = e.what();
+    } catch (const rad::NumericalError& e) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        status_.error = std::string("numerical failure: ") + e.what();
+    } catch (const std::bad_alloc&) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        status_.error = "out of memory (try a coarser mesh)";
+    } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        status_.error = std::string("internal error: ") + e.what();
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    status_.running = false;
+    running_ = false;
+}
+
+PipelineStatus Pipeline::status() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return status_;
+}
+
+PipelineSpec Pipeline::spec() const {
+    // The driver's choices are only replaced on the UI thread (after the worker is joined).
+    return {driver_->mesher().spec(), driver_->formFactorKernel().spec(), driver_->solver().spec()};
+}
+
+std::shared_ptr<const rad::Snapshot> Pipeline::latest() const {
+    if (!history_valid_) return nullptr;
+    return driver_->latest();
+}
+
+std::vector<std::shared_ptr<const rad::Snapshot>> Pipeline::history() const {
+    if (!history_valid_) return {};
+    return driver_->history();
+}
+
+std::vector<RunRecord> Pipeline::runs() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return runs_;
+}
+
+}  // namespace sandbox

@@ -1,0 +1,135 @@
+// One pipeline of the sandbox: a scene, a rad::Driver and the worker thread that runs it.
+//
+// The UI thread owns the Pipeline and calls its commands (run, step, pause, reset, change a
+// kernel); the worker thread alone touches the Driver while it runs. Everything the views
+// need is published by the worker under a mutex (status, convergence records) or read from
+// the driver's own thread-safe snapshot history, so the UI polls once a frame and never
+// blocks for longer than a copy.
+//
+// Changing a kernel cancels a running worker (the driver's CancelToken: rad::Cancelled is
+// thrown from inside the stage), applies the change to the same Driver, and restarts if it
+// was running. The Driver keeps what the change does not invalidate: a new solver reuses
+// the mesh and the form factors; a new form-factor kernel reuses the mesh.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/driver.h"
+
+namespace sandbox {
+
+// The three stage specs, NAME:key=value,... as the command line takes them.
+struct PipelineSpec {
+    std::string mesher, form_factors, solver;
+};
+
+// The convergence records of one solve, for the convergence view.
+struct RunRecord {
+    std::string label;  // "A: southwell:..." (pipeline label and solver spec)
+    bool shooting = false;
+    std::vector<rad::ConvergenceRecord> records;
+};
+
+struct PipelineStatus {
+    bool running = false;      // a worker thread is active
+    bool finished = false;     // the last solve converged or ran out of iterations
+    bool stopped_at = false;   // paused at a stop iteration
+    std::string stage;         // what the worker is doing ("mesh", "form factors", "solve")
+    double stage_fraction = 0; // RunContext::progress of that stage
+    std::string error;         // the last failure, one line
+    std::vector<std::string> warnings;
+    std::size_t elements = 0;
+    long iteration = 0;
+    double residual = 0;
+    double unshot_power = 0;
+    rad::StageTimes times;
+    rad::SolveSummary summary;
+    long mesh_generation = 0;  // bumps whenever the mesh is rebuilt
+    long ff_generation = 0;    // bumps whenever the form-factor matrix is rebuilt
+    long solves = 0;           // solves begun (runs)
+    double iterations_per_second = 0;  // measured over the last second
+};
+
+class Pipeline {
+public:
+    Pipeline(std::string label, std::shared_ptr<const rad::Scene> scene, const PipelineSpec& spec);
+    ~Pipeline();
+    Pipeline(const Pipeline&) = delete;
+    Pipeline& operator=(const Pipeline&) = delete;
+
+    const std::string& label() const { return label_; }
+    const rad::Scene& scene() const { return *scene_; }
+    std::shared_ptr<const rad::Scene> scenePtr() const { return scene_; }
+
+    // ---- Commands (UI thread) -----------------------------------------------------------
+    void run();            // solve until finished, a stop iteration or pause
+    void step(long steps); // advance this many iterations (begins a solve if needed)
+    void pause();
+    void reset();          // cancel, forget the solve (keeps mesh and form factors)
+    // Kernel changes: cancel, apply, restart if it was running. Throw UserError on bad specs.
+    void setMesher(const std::string& spec);
+    void setFormFactors(const std::string& spec);
+    void setSolver(const std::string& spec);
+    void setScene(std::shared_ptr<const rad::Scene> scene);
+    // Complete the form-factor matrix (every row) on the worker, e.g. for the heat map.
+    void computeAllFormFactors();
+    void setIterationsPerSecond(double rate) { rate_ = rate; }  // 0: as fast as possible
+    double iterationsPerSecond() const { return rate_; }
+    // Iterations at which a run pauses (the lecture's 1, 2, 24, 100); the run stops at the last.
+    void setStopAt(std::vector<long> iterations);
+    const std::vector<long>& stopAt() const { return stop_at_; }
+    // Block until the worker is idle (scripted mode, export).
+    void wait();
+
+    // ---- Polled by the UI ---------------------------------------------------------------
+    PipelineStatus status() const;
+    PipelineSpec spec() const;  // the specs in effect, every parameter spelt out
+    // Snapshots of the current solve (empty before it begins, or after a kernel change).
+    std::shared_ptr<const rad::Snapshot> latest() const;
+    std::vector<std::shared_ptr<const rad::Snapshot>> history() const;
+    // Every solve of this pipeline in the session (the current one last); `version` bumps
+    // when anything in them changed.
+    std::vector<RunRecord> runs() const;
+    long runsVersion() const { return runs_version_.load(); }
+    // The mesh and the form-factor matrix, once built (null before). Valid until the next
+    // mesher / form-factor change (their generation numbers say when).
+    const rad::Mesh* mesh() const { return mesh_.load(); }
+    rad::FormFactorMatrix* formFactors() const { return matrix_.load(); }
+    // Its rows may be read from any thread (FormFactorMatrix::row is thread-safe).
+
+private:
+    void start(long steps, bool complete_matrix);  // steps < 0: run
+    void cancelAndJoin();
+    void work(long steps, bool complete_matrix);
+    void publishRecords();
+    template <class F>
+    void reconfigure(F&& change);
+
+    std::string label_;
+    std::shared_ptr<const rad::Scene> scene_;
+    rad::CancelToken cancel_;
+    std::unique_ptr<rad::Driver> driver_;
+    std::thread worker_;
+    std::atomic<bool> pause_requested_{false};
+    std::atomic<bool> running_{false};
+    std::atomic<double> rate_{0.0};
+    std::vector<long> stop_at_;
+    bool need_begin_ = true;  // the next run begins a new solve
+    std::atomic<bool> history_valid_{false};
+    std::atomic<const rad::Mesh*> mesh_{nullptr};
+    std::atomic<rad::FormFactorMatrix*> matrix_{nullptr};
+
+    mutable std::mutex mutex_;  // guards status_, runs_
+    PipelineStatus status_;
+    std::vector<RunRecord> runs_;
+    std::size_t records_published_ = 0;
+    std::atomic<long> runs_version_{0};
+};
+
+}  // namespace sandbox
