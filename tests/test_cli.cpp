@@ -204,6 +204,63 @@ TEST_F(Cli, BadInputExits2WithOneLineAndNoOutput) {
     }
 }
 
+// Reads radiosity_r of every row of elements.csv, with each row's area.
+std::vector<std::pair<double, double>> areaAndRed(const fs::path& csv) {
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::pair<double, double>> out;
+    while (std::getline(in, line)) {
+        std::vector<std::string> fields;
+        std::stringstream fields_in(line);
+        for (std::string f; std::getline(fields_in, f, ',');) fields.push_back(f);
+        out.emplace_back(std::stod(fields[2]), std::stod(fields[15]));
+    }
+    return out;
+}
+
+TEST_F(Cli, AnalyticScenesNotInTheRepositoryMatchTheirExactValues) {
+    // A furnace room of another shape and reflectance: B = E / (1 - rho) everywhere.
+    const double rho = 0.73, e = 2.5, X = 1.3, Y = 0.7, Z = 2.1;
+    auto quad = [](double ox, double oy, double oz, double ux, double uy, double uz, double vx, double vy, double vz) {
+        char text[400];
+        std::snprintf(text, sizeof text, "[[%g,%g,%g],[%g,%g,%g],[%g,%g,%g],[%g,%g,%g]]", ox, oy, oz, ox + ux, oy + uy,
+                      oz + uz, ox + ux + vx, oy + uy + vy, oz + uz + vz, ox + vx, oy + vy, oz + vz);
+        return std::string(text);
+    };
+    const std::string faces = quad(0, 0, 0, 0, 0, Z, X, 0, 0) + "," + quad(0, Y, 0, X, 0, 0, 0, 0, Z) + "," +
+                              quad(0, 0, 0, 0, Y, 0, 0, 0, Z) + "," + quad(X, 0, 0, 0, 0, Z, 0, Y, 0) + "," +
+                              quad(0, 0, 0, X, 0, 0, 0, Y, 0) + "," + quad(0, 0, Z, 0, Y, 0, X, 0, 0);
+    const fs::path furnace = write("furnace.json", "{\"surfaces\": [{\"name\": \"room\", \"reflectance\": 0.73, "
+                                                   "\"emitted_radiosity\": 2.5, \"polygons\": [" + faces + "]}]}");
+    for (const char* solver : {"direct", "jacobi:tolerance=1e-10", "gauss_seidel:tolerance=1e-10", "southwell:tolerance=1e-10"}) {
+        const fs::path out = dir_ / ("furnace_" + std::string(solver).substr(0, 5));
+        const Result r = run("solve " + furnace.string() + " --mesher uniform:max_edge=0.4 --form-factors exact --solver " +
+                             solver + " --out " + out.string() + " --quiet");
+        ASSERT_EQ(r.status, 0) << r.output;
+        double power = 0, area = 0;
+        for (const auto& [a, b] : areaAndRed(out / "elements.csv")) {
+            EXPECT_NEAR(b, e / (1 - rho), 1e-6 * e / (1 - rho)) << solver;
+            power += a * b;
+            area += a;
+        }
+        // Closed room, uniform rho: sum A B = sum A E / (1 - rho).
+        EXPECT_NEAR(power, area * e / (1 - rho), 1e-7 * area * e / (1 - rho)) << solver;
+    }
+
+    // Two opposed 2 x 1 rectangles at distance 1 (F = 0.2858753849), one patch each:
+    // B1 = E / (1 - rho^2 F^2), B2 = rho F B1.
+    const fs::path pair = write("pair.json", R"({"surfaces": [
+      {"name": "bottom", "reflectance": 0.6, "emitted_radiosity": 1, "polygons": [[[0,0,0],[0,0,1],[2,0,1],[2,0,0]]]},
+      {"name": "top", "reflectance": 0.6, "polygons": [[[0,1,0],[2,1,0],[2,1,1],[0,1,1]]]}]})");
+    const Result r = run("solve " + pair.string() + " --mesher none --solver direct --out " + (dir_ / "pair").string() + " --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    const double f = 0.2858753849, b1 = 1.0 / (1.0 - 0.36 * f * f), b2 = 0.6 * f * b1;
+    const auto rows = areaAndRed(dir_ / "pair" / "elements.csv");
+    EXPECT_NEAR(rows[0].second, b1, 1e-9);
+    EXPECT_NEAR(rows[1].second, b2, 1e-9);
+}
+
 TEST_F(Cli, KernelsListsEveryKernelWithParameters) {
     const Result r = run("kernels");
     ASSERT_EQ(r.status, 0);
