@@ -30,7 +30,13 @@ find_package(tinyobjloader REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(embree 3 REQUIRED)
 
-add_compile_options(-Wall -Wextra)
+add_compile_options(-Wall -Wextra -fopenmp-simd)
+# The programs are built where they run (README, CI): let the compiler use this CPU's
+# vector units (the gathering sweeps and the rasteriser are written for SIMD).
+option(RAD_NATIVE_ARCH "Compile for the build machine's CPU (-march=native)" ON)
+if(RAD_NATIVE_ARCH)
+  add_compile_options(-march=native)
+endif()
 
 add_subdirectory(kernels)
 add_subdirectory(sandbox)

@@ -16,6 +16,7 @@ public:
 
     void init(RadiositySystem& system, SolverState& state) override {
         for (std::size_t i = 0; i < system.size(); ++i) state.radiosity.push_back(system.emission(i));
+        current_.assign(state.radiosity);
         next_row_ = 0;
         computeResidual(system, state);
         state.residual_norm = relativeNorm(system, state.residual);
@@ -25,14 +26,17 @@ public:
         const std::size_t n = system.size();
         if (by_row_) {
             const std::size_t i = next_row_;
-            const Rgb updated = system.emission(i) + system.reflectance(i) * gather(system, i, state.radiosity);
+            const Rgb updated = system.emission(i) + system.reflectance(i) * gather(system, i, current_);
             updateResidual(system, state, i, updated - state.radiosity[i]);
             state.radiosity[i] = updated;
+            current_.set(i, updated);
             state.last_element = long(i);
             next_row_ = (next_row_ + 1) % n;
         } else {
-            for (std::size_t i = 0; i < n; ++i)
-                state.radiosity[i] = system.emission(i) + system.reflectance(i) * gather(system, i, state.radiosity);
+            for (std::size_t i = 0; i < n; ++i) {
+                state.radiosity[i] = system.emission(i) + system.reflectance(i) * gather(system, i, current_);
+                current_.set(i, state.radiosity[i]);  // later rows see it at once
+            }
             computeResidual(system, state);  // one more product F B, for an exact residual
         }
         state.residual_norm = relativeNorm(system, state.residual);
@@ -41,6 +45,7 @@ public:
 private:
     bool by_row_;
     std::size_t next_row_ = 0;
+    ChannelArrays current_;  // B, updated in place
 };
 
 }  // namespace rad

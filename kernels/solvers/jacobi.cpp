@@ -7,6 +7,9 @@
 // those of the previous complete sweep).
 // Converges because the spectral radius of diag(rho) F is at most max rho < 1; needs about
 // ln(tol) / ln(rho) sweeps (Cohen & Wallace, Radiosity and Realistic Image Synthesis, 5.3).
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include "solvers/solver_support.h"
 
 namespace rad {
@@ -17,7 +20,7 @@ public:
 
     void init(RadiositySystem& system, SolverState& state) override {
         for (std::size_t i = 0; i < system.size(); ++i) state.radiosity.push_back(system.emission(i));
-        previous_ = state.radiosity;
+        previous_.assign(state.radiosity);
         next_row_ = 0;
         computeResidual(system, state);
         state.residual_norm = relativeNorm(system, state.residual);
@@ -26,7 +29,7 @@ public:
     void step(RadiositySystem& system, SolverState& state) override {
         const std::size_t n = system.size();
         if (by_row_) {
-            if (next_row_ == 0) previous_ = state.radiosity;  // a new sweep starts
+            if (next_row_ == 0) previous_.assign(state.radiosity);  // a new sweep starts
             const std::size_t i = next_row_;
             const Rgb updated = system.emission(i) + system.reflectance(i) * gather(system, i, previous_);
             updateResidual(system, state, i, updated - state.radiosity[i]);
@@ -34,9 +37,12 @@ public:
             state.last_element = long(i);
             next_row_ = (next_row_ + 1) % n;
         } else {
-            previous_ = state.radiosity;
-            for (std::size_t i = 0; i < n; ++i)
-                state.radiosity[i] = system.emission(i) + system.reflectance(i) * gather(system, i, previous_);
+            previous_.assign(state.radiosity);
+            // Rows are independent: gather them in parallel.
+            tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16), [&](const auto& rows) {
+                for (std::size_t i = rows.begin(); i != rows.end(); ++i)
+                    state.radiosity[i] = system.emission(i) + system.reflectance(i) * gather(system, i, previous_);
+            });
             computeResidual(system, state);  // one more product F B, for an exact residual
         }
         state.residual_norm = relativeNorm(system, state.residual);
@@ -44,7 +50,7 @@ public:
 
 private:
     bool by_row_;
-    std::vector<Rgb> previous_;  // B^(k)
+    ChannelArrays previous_;  // B^(k)
     std::size_t next_row_ = 0;
 };
 

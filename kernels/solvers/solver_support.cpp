@@ -2,6 +2,9 @@
 
 #include <cmath>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 namespace rad {
 
 std::vector<ParamSpec> iterativeSolverParams() {
@@ -20,20 +23,39 @@ std::vector<ParamSpec> gatheringSolverParams() {
     return specs;
 }
 
-Rgb gather(RadiositySystem& system, std::size_t i, const std::vector<Rgb>& radiosity) {
+void ChannelArrays::assign(const std::vector<Rgb>& values) {
+    for (int c = 0; c < 3; ++c) {
+        channel[c].resize(values.size());
+        for (std::size_t i = 0; i < values.size(); ++i) channel[c][i] = values[i][c];
+    }
+}
+
+Rgb gather(RadiositySystem& system, std::size_t i, const ChannelArrays& radiosity) {
     const std::span<const double> row = system.form_factors.row(i);
-    Rgb sum(0.0);
-    for (std::size_t j = 0; j < row.size(); ++j) sum += row[j] * radiosity[j];  // sum_j F_ij B_j
-    return sum;
+    const double* f = row.data();
+    const double *r = radiosity.channel[0].data(), *g = radiosity.channel[1].data(), *b = radiosity.channel[2].data();
+    double sum_r = 0.0, sum_g = 0.0, sum_b = 0.0;
+    const std::size_t n = row.size();
+#pragma omp simd reduction(+ : sum_r, sum_g, sum_b)
+    for (std::size_t j = 0; j < n; ++j) {  // sum_j F_ij B_j, per channel
+        sum_r += f[j] * r[j];
+        sum_g += f[j] * g[j];
+        sum_b += f[j] * b[j];
+    }
+    return {sum_r, sum_g, sum_b};
 }
 
 void computeResidual(RadiositySystem& system, SolverState& state) {
     const std::size_t n = system.size();
     state.residual.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        const Rgb gathered = gather(system, i, state.radiosity);
-        state.residual[i] = system.emission(i) + system.reflectance(i) * gathered - state.radiosity[i];
-    }
+    ChannelArrays radiosity;
+    radiosity.assign(state.radiosity);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16), [&](const auto& rows) {
+        for (std::size_t i = rows.begin(); i != rows.end(); ++i) {
+            const Rgb gathered = gather(system, i, radiosity);
+            state.residual[i] = system.emission(i) + system.reflectance(i) * gathered - state.radiosity[i];  // r = E + rho F B - B
+        }
+    });
 }
 
 void updateResidual(RadiositySystem& system, SolverState& state, std::size_t i, const Rgb& delta) {

@@ -13,10 +13,19 @@ std::vector<ParamSpec> iterativeSolverParams();
 // The above plus `step` = sweep | row, for gathering solvers.
 std::vector<ParamSpec> gatheringSolverParams();
 
-// Gathered radiosity of element i: sum_j F_ij B_j (the product F B, one row).
-Rgb gather(RadiositySystem& system, std::size_t i, const std::vector<Rgb>& radiosity);
+// B as three arrays, one per channel, so that a gathering row streams F once, with SIMD.
+struct ChannelArrays {
+    std::vector<double> channel[3];
+    void assign(const std::vector<Rgb>& values);
+    void set(std::size_t i, const Rgb& value) {
+        for (int c = 0; c < 3; ++c) channel[c][i] = value[c];
+    }
+};
 
-// r = E + rho F B - B for every element (one product F B).
+// Gathered radiosity of element i: sum_j F_ij B_j (the product F B, one row).
+Rgb gather(RadiositySystem& system, std::size_t i, const ChannelArrays& radiosity);
+
+// r = E + rho F B - B for every element (one product F B, rows in parallel).
 void computeResidual(RadiositySystem& system, SolverState& state);
 // After B_i changed by delta: r_k += rho_k F_ki delta for every k, and r_i -= delta.
 // O(N), reads column i of F.
