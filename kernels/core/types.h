@@ -55,6 +55,25 @@ struct PipelineDefaults {
     std::optional<std::string> mesher, form_factors, solver;
 };
 
+// Exact answers a scene file may carry (its "expected" block), so a test or a student can
+// check a kernel against them. Radiosity values hold for the scene's own pipeline mesher;
+// surface-to-surface form factors F_{S->T} = sum_{i in S} A_i sum_{j in T} F_ij / A_S
+// hold for any mesh.
+struct Expected {
+    struct SurfaceRadiosity {
+        std::string surface;
+        Rgb value{0.0};  // area-weighted mean radiosity of the surface's elements
+    };
+    struct SurfaceFormFactor {
+        std::string from, to;
+        double value = 0.0;
+    };
+    std::vector<SurfaceRadiosity> radiosity;
+    std::vector<SurfaceFormFactor> form_factors;
+    double relative_tolerance = 1e-6;  // for exact kernels
+    bool empty() const { return radiosity.empty() && form_factors.empty(); }
+};
+
 struct Scene {
     std::string name;             // file stem
     std::string path;             // the file it was read from
@@ -63,6 +82,7 @@ struct Scene {
     std::vector<InputPolygon> polygons;
     std::optional<Camera> camera;
     PipelineDefaults pipeline;
+    Expected expected;
     std::vector<std::string> warnings;
 };
 

@@ -440,6 +440,49 @@ void readSurfaces(const Checker& check, const Json& j, const std::string& pointe
     }
 }
 
+// "expected": {"radiosity": {"floor": 1.09, "wall": [r, g, b]},
+//              "form_factors": [{"from": "a", "to": "b", "value": 0.2}],
+//              "relative_tolerance": 1e-6}
+void readExpected(const Checker& check, const Json& j, const std::string& pointer, Scene& scene) {
+    check.object(j, pointer, "expected");
+    check.keys(j, pointer, "expected", {"radiosity", "form_factors", "relative_tolerance"});
+    auto knownSurface = [&](const std::string& name, const std::string& where) {
+        for (const Surface& s : scene.surfaces)
+            if (s.name == name) return;
+        check.error(where, "expected: no surface named \"" + name + "\"");
+    };
+    if (j.contains("radiosity")) {
+        const std::string p = child(pointer, "radiosity");
+        check.object(j["radiosity"], p, "expected.radiosity");
+        for (const auto& item : j["radiosity"].items()) {
+            knownSurface(item.key(), child(p, item.key()));
+            scene.expected.radiosity.push_back(
+                {item.key(), check.rgb(item.value(), child(p, item.key()), "expected radiosity")});
+        }
+    }
+    if (j.contains("form_factors")) {
+        const std::string p = child(pointer, "form_factors");
+        check.array(j["form_factors"], p, "expected.form_factors");
+        for (std::size_t k = 0; k < j["form_factors"].size(); ++k) {
+            const Json& f = j["form_factors"][k];
+            const std::string fp = child(p, k);
+            check.object(f, fp, "an expected form factor");
+            check.keys(f, fp, "an expected form factor", {"from", "to", "value"});
+            for (const char* key : {"from", "to", "value"})
+                if (!f.contains(key)) check.error(fp, std::string("an expected form factor needs \"") + key + "\"");
+            Expected::SurfaceFormFactor entry{check.string(f["from"], child(fp, "from"), "from"),
+                                              check.string(f["to"], child(fp, "to"), "to"),
+                                              check.number(f["value"], child(fp, "value"), "value")};
+            knownSurface(entry.from, child(fp, "from"));
+            knownSurface(entry.to, child(fp, "to"));
+            scene.expected.form_factors.push_back(entry);
+        }
+    }
+    if (j.contains("relative_tolerance"))
+        scene.expected.relative_tolerance =
+            check.number(j["relative_tolerance"], child(pointer, "relative_tolerance"), "relative_tolerance");
+}
+
 }  // namespace
 
 Scene loadJsonScene(const std::string& path) {
@@ -456,7 +499,7 @@ Scene loadJsonScene(const std::string& path) {
     if (!root.is_object())
         check.error("", "a scene file must hold one JSON object {...}, not " + Checker::typeName(root));
     check.keys(root, "", "the scene file",
-               {"description", "obj", "surfaces", "camera", "pipeline"});
+               {"description", "obj", "surfaces", "camera", "pipeline", "expected"});
 
     Scene scene;
     const bool has_obj = root.contains("obj"), has_surfaces = root.contains("surfaces");
@@ -495,6 +538,8 @@ Scene loadJsonScene(const std::string& path) {
         if (jp.contains("solver"))
             scene.pipeline.solver = kernelSpec(check, jp["solver"], "/pipeline/solver", "pipeline.solver");
     }
+
+    if (root.contains("expected")) readExpected(check, root["expected"], "/expected", scene);
 
     scene.name = fileStem(path);
     scene.path = path;

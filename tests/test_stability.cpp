@@ -1,0 +1,189 @@
+// The stability suite (issue 5): every registered form-factor kernel and every registered
+// solver on every hard scene of scenes/hard/. Asserts: every F_ij of a row in [0, 1] and
+// finite, row sums at most 1 + the method's error, reciprocity of surface totals within
+// it, the scene's exact values ("expected" block) within it, every B finite and
+// non-negative, and near rho = 1 the honest bound: the method's row-sum error divided by
+// 1 - rho. Form factors are computed once per (scene, kernel) and shared by the solvers.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+#include "scene/scene_loader.h"
+#include "scene_builders.h"
+
+namespace rad {
+namespace {
+
+// What each kernel promises, as its doc block states it.
+struct MethodError {
+    std::string spec;
+    double ff_relative;  // on a surface-to-surface form factor
+    double ff_absolute;
+    double row_sum;      // |sum_j F_ij - 1| in a closed scene; overshoot bound elsewhere
+    double radiosity_relative;
+};
+
+std::vector<MethodError> formFactorKernels() {
+    std::vector<MethodError> out;
+    for (const auto& [name, entry] : registry<FormFactorKernel>().entries()) {
+        if (name == "exact") out.push_back({"exact", 1e-6, 1e-12, 1e-6, 1e-6});
+        // The hemicube converges to the point-to-area value at the centroid (+19.8% for
+        // opposed unit squares), and misses or overcounts up to a pixel per element.
+        else if (name == "hemicube") out.push_back({"hemicube:resolution=256", 0.25, 2e-3, 2e-3, 0.25});
+        // Hit-or-miss with N rays: standard error sqrt(F (1 - F) / N) <= 0.5 / sqrt(N).
+        else if (name == "montecarlo") {
+            out.push_back({"montecarlo:strategy=hemisphere,samples=4096", 0.15, 4 * 0.5 / 64, 4 * 0.5 / 64, 0.2});
+        } else out.push_back({name, 1.0, 1.0, 1e-3, 1.0});  // a student's kernel: sanity only
+    }
+    return out;
+}
+
+std::vector<std::string> hardScenes() {
+    std::vector<std::string> out;
+    for (const auto& entry : std::filesystem::directory_iterator(std::string(RAD_SOURCE_DIR) + "/scenes/hard"))
+        if (entry.path().extension() == ".json") out.push_back(entry.path().stem().string());
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+struct Case {
+    std::string scene;
+    MethodError method;
+};
+
+class HardScenes : public ::testing::TestWithParam<Case> {};
+
+TEST_P(HardScenes, StayStableAndMatchWhatIsKnown) {
+    const Case& c = GetParam();
+    const Scene scene = loadScene(std::string(RAD_SOURCE_DIR) + "/scenes/hard/" + c.scene + ".json");
+    const std::string mesher = scene.pipeline.mesher.value_or("none");
+    DriverOptions options;
+    options.snapshot_every = 1 << 20;  // the suite needs only the final state
+    auto driver = test::makeDriver(scene, mesher, c.method.spec, "direct", options);
+    const Mesh& mesh = driver->mesh();
+    FormFactorMatrix& F = driver->formFactors();
+    F.computeAll();
+    const std::size_t n = mesh.size();
+
+    // Rows: finite, in [0, 1], sums at most 1 + the method's error.
+    double worst_row_deficit = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+        double sum = 0.0;
+        for (std::size_t j = 0; j < n; ++j) {
+            const double f = F.at(i, j);
+            ASSERT_TRUE(std::isfinite(f) && f >= 0.0 && f <= 1.0) << "F(" << i << "," << j << ") = " << f;
+            sum += f;
+        }
+        ASSERT_LE(sum, 1.0 + c.method.row_sum) << "row " << i;
+        worst_row_deficit = std::max(worst_row_deficit, 1.0 - sum);
+    }
+
+    // Surface totals: F_{S->T} = sum_{i in S} A_i sum_{j in T} F_ij / A_S, and reciprocity
+    // A_S F_{S->T} = A_T F_{T->S}.
+    const std::size_t surfaces = mesh.surfaces.size();
+    std::vector<double> area(surfaces, 0.0);
+    std::vector<std::vector<double>> exchange(surfaces, std::vector<double>(surfaces, 0.0));  // A_S F_{S->T}
+    for (std::size_t i = 0; i < n; ++i) {
+        const int s = mesh.elements[i].surface;
+        area[std::size_t(s)] += mesh.elements[i].area;
+        for (std::size_t j = 0; j < n; ++j)
+            exchange[std::size_t(s)][std::size_t(mesh.elements[j].surface)] += mesh.elements[i].area * F.at(i, j);
+    }
+    for (std::size_t s = 0; s < surfaces; ++s)
+        for (std::size_t t = 0; t < s; ++t) {
+            const double a = exchange[s][t], b = exchange[t][s];
+            const double scale = std::min(area[s], area[t]);
+            EXPECT_NEAR(a, b, c.method.ff_relative * std::max(a, b) + c.method.ff_absolute * scale)
+                << mesh.surfaces[s].name << " <-> " << mesh.surfaces[t].name;
+        }
+    auto surfaceIndex = [&](const std::string& name) {
+        for (std::size_t s = 0; s < surfaces; ++s)
+            if (mesh.surfaces[s].name == name) return s;
+        ADD_FAILURE() << "no surface " << name;
+        return std::size_t(0);
+    };
+    for (const auto& expected : scene.expected.form_factors) {
+        const std::size_t s = surfaceIndex(expected.from), t = surfaceIndex(expected.to);
+        const double got = exchange[s][t] / area[s];
+        EXPECT_NEAR(got, expected.value, c.method.ff_relative * expected.value + c.method.ff_absolute)
+            << "F " << expected.from << " -> " << expected.to;
+    }
+
+    double rho_max = 0.0, emission_max = 0.0;
+    bool uniform_rho = true;
+    for (const Element& e : mesh.elements) {
+        rho_max = std::max({rho_max, e.reflectance.r, e.reflectance.g, e.reflectance.b});
+        emission_max = std::max({emission_max, e.emission.r, e.emission.g, e.emission.b});
+        uniform_rho &= e.reflectance == mesh.elements[0].reflectance && e.reflectance.r == e.reflectance.g &&
+                       e.reflectance.g == e.reflectance.b;
+    }
+    const bool closed = worst_row_deficit <= c.method.row_sum;
+
+    for (const std::string& solver : registry<Solver>().names()) {
+        std::string spec = solver;
+        const auto choice = chooseKernel<Solver>(solver, "test");
+        // A tolerance whose error bound |r| / (1 - rho) stays below the expected accuracy.
+        const double tolerance = std::max(1e-14, 0.1 * scene.expected.relative_tolerance * (1.0 - rho_max));
+        if (choice.params.values().count("tolerance"))
+            spec += ":tolerance=" + test::num(tolerance) + ",max_iterations=5000000";
+        driver->setSolver(chooseKernel<Solver>(spec, "test"));
+        const SolveSummary summary = driver->solve();
+        EXPECT_TRUE(summary.converged) << spec << ": did not converge after " << summary.iterations
+                                       << " iterations, residual " << summary.residual;
+        const auto& B = driver->latest()->radiosity;
+        for (std::size_t i = 0; i < n; ++i)
+            for (int ch = 0; ch < 3; ++ch)
+                ASSERT_TRUE(std::isfinite(B[i][ch]) && B[i][ch] >= -1e-12 * std::max(emission_max, 1.0))
+                    << spec << " B[" << i << "] = " << B[i][ch];
+
+        // Exact values, within the method's error and the honest bound near rho = 1:
+        // a row-sum error delta moves B by up to rho delta B / (1 - rho).
+        std::vector<Rgb> mean(surfaces, Rgb(0.0));
+        for (std::size_t i = 0; i < n; ++i)
+            mean[std::size_t(mesh.elements[i].surface)] += mesh.elements[i].area * B[i] / area[std::size_t(mesh.elements[i].surface)];
+        for (const auto& expected : scene.expected.radiosity) {
+            const Rgb& got = mean[surfaceIndex(expected.surface)];
+            for (int ch = 0; ch < 3; ++ch) {
+                const double value = expected.value[ch];
+                const double row_sum_bound = rho_max * worst_row_deficit * value / (1.0 - rho_max);
+                const double method = c.method.spec == "exact" ? scene.expected.relative_tolerance
+                                                                : c.method.radiosity_relative;
+                const double allowed = method * std::abs(value) + row_sum_bound + 1e-12 * emission_max;
+                EXPECT_NEAR(got[ch], value, allowed) << spec << " surface " << expected.surface;
+            }
+        }
+        // Closed scene, uniform rho: sum A B = sum A E / (1 - rho).
+        if (closed && uniform_rho && rho_max > 0) {
+            double power = 0, emitted = 0;
+            for (std::size_t i = 0; i < n; ++i) {
+                power += mesh.elements[i].area * B[i].r;
+                emitted += mesh.elements[i].area * mesh.elements[i].emission.r;
+            }
+            const double expected_power = emitted / (1.0 - rho_max);
+            const double allowed = (1e-6 + rho_max * c.method.row_sum / (1.0 - rho_max)) * expected_power;
+            EXPECT_NEAR(power, expected_power, allowed) << spec << ": energy balance";
+        }
+    }
+}
+
+std::vector<Case> allCases() {
+    std::vector<Case> out;
+    for (const std::string& scene : hardScenes())
+        for (const MethodError& m : formFactorKernels()) out.push_back({scene, m});
+    return out;
+}
+
+std::string caseName(const ::testing::TestParamInfo<Case>& info) {
+    std::string out = info.param.scene + "_" + info.param.method.spec;
+    for (char& ch : out)
+        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+    return out;
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryKernel, HardScenes, ::testing::ValuesIn(allCases()), caseName);
+
+}  // namespace
+}  // namespace rad
