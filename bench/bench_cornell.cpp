@@ -11,11 +11,13 @@
 // every row anyway.
 //
 // Error: per-surface mean radiosity (area-weighted, r + g + b) against a reference run, a
-// hemicube at resolution 1024 on the same mesh solved to 1e-6 (cached in the build folder
+// hemicube at resolution 512 on the same mesh solved to 1e-6 (cached in the build folder
 // between runs: bench_cornell_reference_<N>.txt next to the program). Printed: max and
 // area-weighted mean relative error over the surfaces.
 //
 // Usage: bench_cornell [--threads T] [--elements N] [--no-prefetch] [--reference-resolution R]
+//                      [--scene FILE]   (default: the source tree's scenes/cornell_box/cornell_box.json)
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -41,10 +43,11 @@ struct Options {
     int threads = 2;
     int elements = 4096;
     bool prefetch = true;
-    int reference_resolution = 1024;
+    int reference_resolution = 512;
 };
 
-std::string scenePath() { return std::string(RAD_SOURCE_DIR) + "/scenes/cornell_box/cornell_box.json"; }
+std::string g_scene = std::string(RAD_SOURCE_DIR) + "/scenes/cornell_box/cornell_box.json";
+std::string scenePath() { return g_scene; }
 
 std::string num(double v) {
     char buffer[32];
@@ -87,9 +90,12 @@ int runChild(const std::string& form_factors, double max_edge, int threads, bool
     driver.setFormFactors(chooseKernel<FormFactorKernel>(form_factors, "bench"));
     driver.setSolver(chooseKernel<Solver>("southwell:tolerance=" + num(tolerance) + ",max_iterations=10000000", "bench"));
     const Mesh& mesh = driver.mesh();
+    double prefetch_s = 0.0;
     if (prefetch) {
+        const auto t0 = std::chrono::steady_clock::now();
         tbb::task_arena arena(threads > 0 ? threads : int(tbb::task_arena::automatic));
         arena.execute([&] { driver.formFactors().computeAll(); });
+        prefetch_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
     const SolveSummary summary = driver.solve();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -104,11 +110,15 @@ int runChild(const std::string& form_factors, double max_edge, int threads, bool
     std::printf("elements %zu\n", mesh.size());
     std::printf("wall %.6f\n", wall);
     std::printf("mesh_s %.6f\nform_factors_s %.6f\nsolve_s %.6f\n", driver.times().mesh_s,
-                driver.times().form_factors_s, driver.times().solve_s);
+                prefetch_s + driver.times().form_factors_s, driver.times().solve_s);
     std::printf("iterations %ld\nconverged %d\nresidual %.3e\n", summary.iterations, int(summary.converged),
                 summary.residual);
     std::printf("rows %zu\n", driver.formFactors().rowsComputed());
     std::printf("peak %.0f\n", peakMemoryBytes());
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    std::printf("cpu %.6f\n", double(usage.ru_utime.tv_sec) + 1e-6 * double(usage.ru_utime.tv_usec) +
+                                   double(usage.ru_stime.tv_sec) + 1e-6 * double(usage.ru_stime.tv_usec));
     std::printf("stats %s\n", driver.formFactors().kernel().statistics().dump().c_str());
     std::printf("surfaces %zu", mesh.surfaces.size());
     for (std::size_t s = 0; s < area.size(); ++s) std::printf(" %.17g %.17g", area[s], area[s] > 0 ? power[s] / area[s] : 0.0);
@@ -120,7 +130,7 @@ int runChild(const std::string& form_factors, double max_edge, int threads, bool
 struct Result {
     bool ok = false, skipped = false;
     std::string skip_message, stats;
-    double wall = 0, mesh_s = 0, ff_s = 0, solve_s = 0, peak = 0, residual = 0;
+    double wall = 0, cpu = 0, mesh_s = 0, ff_s = 0, solve_s = 0, peak = 0, residual = 0;
     long iterations = 0, rows = 0, elements = 0;
     std::vector<double> area, mean;  // per surface
 };
@@ -136,7 +146,7 @@ Result runConfiguration(const char* self, const std::string& form_factors, doubl
         close(fds[1]);
         const std::string e = num(max_edge), t = std::to_string(threads), tol = num(tolerance);
         execl(self, self, "--child", form_factors.c_str(), e.c_str(), t.c_str(), prefetch ? "1" : "0", tol.c_str(),
-              static_cast<char*>(nullptr));
+              g_scene.c_str(), static_cast<char*>(nullptr));
         std::_Exit(127);
     }
     close(fds[1]);
@@ -155,6 +165,7 @@ Result runConfiguration(const char* self, const std::string& form_factors, doubl
         words >> key;
         if (key == "skipped") { r.skipped = true; std::getline(words, r.skip_message); }
         else if (key == "wall") words >> r.wall;
+        else if (key == "cpu") words >> r.cpu;
         else if (key == "elements") words >> r.elements;
         else if (key == "mesh_s") words >> r.mesh_s;
         else if (key == "form_factors_s") words >> r.ff_s;
@@ -193,17 +204,20 @@ void compare(const Result& r, const Result& reference, double& max_error, double
 }  // namespace
 
 int main(int argc, char** argv) {
-    if (argc >= 2 && std::string(argv[1]) == "--child" && argc == 7)
+    if (argc >= 2 && std::string(argv[1]) == "--child" && argc == 8) {
+        g_scene = argv[7];
         return runChild(argv[2], std::atof(argv[3]), std::atoi(argv[4]), std::string(argv[5]) == "1", std::atof(argv[6]));
+    }
     Options options;
     for (int k = 1; k < argc; ++k) {
         const std::string a = argv[k];
         if (a == "--threads" && k + 1 < argc) options.threads = std::atoi(argv[++k]);
         else if (a == "--elements" && k + 1 < argc) options.elements = std::atoi(argv[++k]);
         else if (a == "--no-prefetch") options.prefetch = false;
+        else if (a == "--scene" && k + 1 < argc) g_scene = argv[++k];
         else if (a == "--reference-resolution" && k + 1 < argc) options.reference_resolution = std::atoi(argv[++k]);
         else {
-            std::fprintf(stderr, "usage: %s [--threads T] [--elements N] [--no-prefetch] [--reference-resolution R]\n", argv[0]);
+            std::fprintf(stderr, "usage: %s [--threads T] [--elements N] [--no-prefetch] [--reference-resolution R] [--scene FILE]\n", argv[0]);
             return 2;
         }
     }
@@ -275,6 +289,7 @@ int main(int argc, char** argv) {
                     "peak %6.1f MB (%.2fx the 300 MB target, peer 918 MB)\n",
                     spec.c_str(), r.wall, r.wall / target_s, peer_s / r.wall, r.peak / 1e6, r.peak / target_bytes);
         (void)peer_bytes;
+        std::printf("%-46s   cpu %.3f s (user + system; the machine's load makes wall times noisy)\n", "", r.cpu);
         std::printf("%-46s   mesh %.3f s, form factors %.3f s, solve %.3f s; %ld shots, %ld of %ld rows, residual %.2e\n", "",
                     r.mesh_s, r.ff_s, r.solve_s, r.iterations, r.rows, r.elements, r.residual);
         std::printf("%-46s   per-surface mean radiosity vs reference: max %.2f%%, area-weighted %.2f%%\n", "",

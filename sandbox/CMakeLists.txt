@@ -26,7 +26,8 @@ if(RAD_BUILD_SANDBOX)
 
   # The pixel checker of the gui tests (stb_image only, no VTK).
   add_executable(sandbox-screenshot-check tools/screenshot_check.cpp)
-  target_link_libraries(sandbox-screenshot-check PRIVATE nlohmann_json::nlohmann_json PkgConfig::IMGUI)
+  target_include_directories(sandbox-screenshot-check PRIVATE /usr/include/stb)
+  target_link_libraries(sandbox-screenshot-check PRIVATE nlohmann_json::nlohmann_json stb)
 
   if(RAD_BUILD_TESTS)
     enable_testing()

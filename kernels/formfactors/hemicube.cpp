@@ -6,7 +6,8 @@
 // by cos(theta) / pi, in which element j is the nearest surface. Occluders are seen.
 //
 // Parameter: resolution N (even, [8, 4096], default 128): the top face has N x N pixels,
-// each of the four side faces N x N/2 (3 N^2 pixels in all, 12 bytes each per thread).
+// each of the four side faces N x N/2 (3 N^2 pixels: 8 bytes each per row in flight, plus a
+// shared 4-byte delta form factor table).
 //
 // Method, per row i:
 //  * a unit hemicube at the centroid c of i, aligned with its normal n and a stable tangent
@@ -165,6 +166,58 @@ void checkResolution(std::int64_t n) {
         throw UserError("hemicube: resolution must be an even integer in [8, 4096], not " + std::to_string(n));
 }
 
+// Round half up (the values are small and finite; no libm call).
+inline std::int64_t roundToInt(double x) {
+    const double t = x + 0.5;
+    std::int64_t k = std::int64_t(t);
+    return k - (double(k) > t ? 1 : 0);
+}
+
+// The pixel loop of one convex polygon with M edges (M = 0: any count m): edge values are
+// >= 0 inside, so a pixel is inside iff the OR of them is non-negative.
+template <int M>
+void scanPolygon(int m, const std::int64_t* e_row_in, const std::int64_t* step_x_in, const std::int64_t* step_y_in,
+                 std::int64_t* scratch, int col0, int col1, int row0, int row1, double d0, double da, double db,
+                 int width, int id, float* depth, int* item) {
+    // Fixed M: local copies the compiler keeps in registers; M = 0: the caller's buffers.
+    constexpr int L = M > 0 ? M : 1;
+    std::int64_t local_row[L], local_x[L], local_y[L], local_e[L];
+    const int count = M > 0 ? M : m;
+    std::int64_t* e_row = M > 0 ? local_row : scratch;
+    std::int64_t* step_x = M > 0 ? local_x : scratch + m;
+    std::int64_t* step_y = M > 0 ? local_y : scratch + 2 * m;
+    std::int64_t* e = M > 0 ? local_e : scratch + 3 * m;
+    for (int k = 0; k < count; ++k) {
+        e_row[k] = e_row_in[k];
+        step_x[k] = step_x_in[k];
+        step_y[k] = step_y_in[k];
+    }
+    const float fda = float(da);
+    for (int row = row0; row <= row1; ++row) {
+        for (int k = 0; k < count; ++k) e[k] = e_row[k];
+        float inv = float(d0 + db * (row + 0.5) + da * (col0 + 0.5));
+        bool entered = false;
+        float* depth_row = depth + std::size_t(row) * width;
+        int* item_row = item + std::size_t(row) * width;
+        for (int col = col0; col <= col1; ++col) {
+            std::int64_t any = e[0];
+            for (int k = 1; k < count; ++k) any |= e[k];
+            if (any >= 0) {
+                entered = true;
+                if (inv > depth_row[col]) {
+                    depth_row[col] = inv;
+                    item_row[col] = id;
+                }
+            } else if (entered) {
+                break;  // convex: the span is over
+            }
+            for (int k = 0; k < count; ++k) e[k] += step_x[k];
+            inv += fda;
+        }
+        for (int k = 0; k < count; ++k) e_row[k] += step_y[k];
+    }
+}
+
 std::int64_t floorDiv(std::int64_t a, std::int64_t b) {  // b > 0
     return a >= 0 ? a / b : -((-a + b - 1) / b);
 }
@@ -207,7 +260,8 @@ struct HemicubeFormFactors::Impl {
 
     // Per-call buffers: transformed points, clip buffers, z-buffer and item buffer per face.
     struct Scratch {
-        std::vector<double> local;  // 3 per mesh point
+        std::vector<double> local;      // 3 per mesh point
+        std::vector<unsigned> codes;    // per mesh point: 5 outcode bits per face
         std::vector<P3> clip_a, clip_b;
         std::vector<std::int64_t> ints;  // snapped vertices and edge functions (6 per vertex)
         std::array<std::vector<float>, 5> depth;
@@ -244,9 +298,10 @@ struct HemicubeFormFactors::Impl {
         }
         auto s = std::make_unique<Scratch>();
         s->local.resize(points.size() * 3);
+        s->codes.resize(points.size());
         s->clip_a.resize(max_vertices + 8);
         s->clip_b.resize(max_vertices + 8);
-        s->ints.resize(7 * (max_vertices + 8));
+        s->ints.resize(10 * (max_vertices + 8));
         for (int f = 0; f < 5; ++f) {
             s->depth[f].resize(std::size_t(faceWidth(f)) * faceHeight(f));
             s->item[f].resize(std::size_t(faceWidth(f)) * faceHeight(f));
@@ -335,12 +390,12 @@ struct HemicubeFormFactors::Impl {
         std::int64_t* e_row = Y + cap;
         std::int64_t* step_x = e_row + cap;
         std::int64_t* step_y = step_x + cap;
-        std::int64_t* e = step_y + cap;
+        std::int64_t* e = step_y + cap;  // 4 * cap: the generic pixel loop's copies
         int m = 0;
         for (int k = 0; k < count; ++k) {
             const double iw = 1.0 / poly[k].w;
-            const std::int64_t x = std::llround((poly[k].a * iw + 1.0) * half * double(kSubpixel));
-            const std::int64_t y = std::llround((poly[k].b * iw + off) * half * double(kSubpixel));
+            const std::int64_t x = roundToInt((poly[k].a * iw + 1.0) * half * double(kSubpixel));
+            const std::int64_t y = roundToInt((poly[k].b * iw + off) * half * double(kSubpixel));
             if (m > 0 && X[m - 1] == x && Y[m - 1] == y) continue;
             X[m] = x;
             Y[m] = y;
@@ -389,29 +444,11 @@ struct HemicubeFormFactors::Impl {
         const double d0 = (plane_normal.w - plane_normal.a - plane_normal.b * off) * ih;
         float* depth = s.depth[f].data();
         int* item = s.item[f].data();
-        for (int row = row0; row <= row1; ++row) {
-            for (int k = 0; k < m; ++k) e[k] = e_row[k];
-            const double sy = row + 0.5;
-            double inv = d0 + db * sy + da * (col0 + 0.5);
-            bool entered = false;
-            const std::size_t base = std::size_t(row) * width;
-            for (int col = col0; col <= col1; ++col) {
-                bool inside = true;
-                for (int k = 0; k < m; ++k) inside &= e[k] >= 0;
-                if (inside) {
-                    entered = true;
-                    const float z = float(inv);
-                    if (z > depth[base + col]) {
-                        depth[base + col] = z;
-                        item[base + col] = id;
-                    }
-                } else if (entered) {
-                    break;  // convex: the span is over
-                }
-                for (int k = 0; k < m; ++k) e[k] += step_x[k];
-                inv += da;
-            }
-            for (int k = 0; k < m; ++k) e_row[k] += step_y[k];
+        switch (m) {
+            case 3: scanPolygon<3>(m, e_row, step_x, step_y, e, col0, col1, row0, row1, d0, da, db, width, id, depth, item); break;
+            case 4: scanPolygon<4>(m, e_row, step_x, step_y, e, col0, col1, row0, row1, d0, da, db, width, id, depth, item); break;
+            case 5: scanPolygon<5>(m, e_row, step_x, step_y, e, col0, col1, row0, row1, d0, da, db, width, id, depth, item); break;
+            default: scanPolygon<0>(m, e_row, step_x, step_y, e, col0, col1, row0, row1, d0, da, db, width, id, depth, item);
         }
     }
 
@@ -445,9 +482,13 @@ struct HemicubeFormFactors::Impl {
             if (!faces) continue;
             for (int id : g.points) {
                 const Vec3 d = points[id] - c;
-                s.local[3 * id] = glm::dot(d, u);
-                s.local[3 * id + 1] = glm::dot(d, v);
-                s.local[3 * id + 2] = glm::dot(d, nz);
+                double* x = &s.local[3 * std::size_t(id)];
+                x[0] = glm::dot(d, u);
+                x[1] = glm::dot(d, v);
+                x[2] = glm::dot(d, nz);
+                unsigned code = 0;
+                for (int f = 0; f < 5; ++f) code |= outcode(kFaces[f].top, toFace(kFaces[f], x), near) << (5 * f);
+                s.codes[id] = code;
             }
             for (int j : g.elements) {
                 if (std::size_t(j) == i) continue;
@@ -458,18 +499,18 @@ struct HemicubeFormFactors::Impl {
                 const double nl[3] = {glm::dot(nj, u), glm::dot(nj, v), glm::dot(nj, nz)};
                 const int begin = vertex_offset[j], end = vertex_offset[j + 1];
                 const int count = end - begin;
+                unsigned all_codes = ~0u, any_codes = 0u;
+                for (int k = begin; k < end; ++k) {
+                    all_codes &= s.codes[vertex_ids[k]];
+                    any_codes |= s.codes[vertex_ids[k]];
+                }
                 for (int f = 0; f < 5; ++f) {
-                    if (!(faces & (1u << f))) continue;
+                    if (!(faces & (1u << f)) || ((all_codes >> (5 * f)) & 31u)) continue;
                     const FaceAxes& axes = kFaces[f];
-                    unsigned all = 31u, any = 0u;
+                    const unsigned any = (any_codes >> (5 * f)) & 31u;
                     P3* poly = s.clip_a.data();
-                    for (int k = 0; k < count; ++k) {
+                    for (int k = 0; k < count; ++k)
                         poly[k] = toFace(axes, &s.local[3 * std::size_t(vertex_ids[begin + k])]);
-                        const unsigned code = outcode(axes.top, poly[k], near);
-                        all &= code;
-                        any |= code;
-                    }
-                    if (all) continue;
                     int m = count;
                     P3* other = s.clip_b.data();
                     for (int plane = 0; plane < 5 && any; ++plane) {
@@ -534,13 +575,17 @@ void HemicubeFormFactors::computeRow(std::size_t i, std::span<double> row, const
         const int* item = scratch->item[f].data();
         const float* delta = m.table->face[f].data();
         const std::size_t pixels = scratch->item[f].size();
-        for (std::size_t p = 0; p < pixels; ++p) {
+        // Runs of one id are summed in a register (neighbouring pixels mostly show one element).
+        std::size_t p = 0;
+        while (p < pixels) {
             const int id = item[p];
+            double sum = 0.0;
+            for (; p < pixels && item[p] == id; ++p) sum += delta[p];
             if (id >= 0) {
-                row[std::size_t(id)] += delta[p];
-                covered += delta[p];
+                row[std::size_t(id)] += sum;
+                covered += sum;
             } else if (id == kHemicubeBackFace) {
-                back += delta[p];
+                back += sum;
             }
         }
     }

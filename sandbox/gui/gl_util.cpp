@@ -1,6 +1,8 @@
 // OpenGL helpers: framebuffer objects for the VTK views, CPU-filled textures, read-back.
 #include "gl_util.h"
 
+#include <algorithm>
+
 #include <stb_image_write.h>
 
 #include "core/errors.h"

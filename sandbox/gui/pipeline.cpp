@@ -91,6 +91,7 @@ void Pipeline::reconfigure(F&& change) {
 void Pipeline::setMesher(const std::string& spec) {
     auto choice = rad::chooseKernel<rad::Mesher>(spec, "mesher");
     reconfigure([&] {
+        clearStageWarnings();
         mesh_ = nullptr;
         matrix_ = nullptr;
         driver_->setMesher(choice);
@@ -100,9 +101,16 @@ void Pipeline::setMesher(const std::string& spec) {
 void Pipeline::setFormFactors(const std::string& spec) {
     auto choice = rad::chooseKernel<rad::FormFactorKernel>(spec, "form factors");
     reconfigure([&] {
+        clearStageWarnings();
         matrix_ = nullptr;
         driver_->setFormFactors(choice);
     });
+}
+
+void Pipeline::clearStageWarnings() {
+    // The scene's own warnings stay; those of the stages being replaced go.
+    std::lock_guard<std::mutex> lock(mutex_);
+    status_.warnings = scene_->warnings;
 }
 
 void Pipeline::setSolver(const std::string& spec) {

@@ -108,6 +108,7 @@ private:
     void cancelAndJoin();
     void work(long steps, bool complete_matrix);
     void publishRecords();
+    void clearStageWarnings();
     template <class F>
     void reconfigure(F&& change);
 

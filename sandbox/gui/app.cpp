@@ -1,0 +1,867 @@
+// The sandbox application: window, frame loop, panels, layout and scripted mode.
+#include "app.h"
+
+#include <GL/glew.h>
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <imgui_impl_glfw.h>
+#include <imgui_impl_opengl3.h>
+#include <imgui_stdlib.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+#include <vtkCamera.h>
+
+#include "core/geometry.h"
+#include "io/output.h"
+#include "scene/scene_loader.h"
+
+namespace fs = std::filesystem;
+
+namespace sandbox {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr const char* kDefaultMesher = "uniform";
+constexpr const char* kDefaultFormFactors = "exact";
+constexpr const char* kDefaultSolver = "southwell";
+
+std::string pick(const std::string& given, const std::optional<std::string>& from_scene, const char* fallback) {
+    if (!given.empty()) return given;
+    if (from_scene) return *from_scene;
+    return fallback;
+}
+
+std::string megabytes(double bytes) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.1f MB", bytes / 1e6);
+    return text;
+}
+
+// The snapshot with the largest iteration <= `iteration` (the first one if none).
+std::shared_ptr<const rad::Snapshot> atIteration(const std::vector<std::shared_ptr<const rad::Snapshot>>& history,
+                                                 long iteration) {
+    std::shared_ptr<const rad::Snapshot> best;
+    for (const auto& s : history)
+        if (s->iteration <= iteration) best = s;
+    return best ? best : (history.empty() ? nullptr : history.front());
+}
+
+nlohmann::json rectJson(const Rect& r) { return {r[0], r[1], r[2], r[3]}; }
+
+}  // namespace
+
+App::App(Options options) : options_(std::move(options)) {
+    if (options_.benchmark_fps) {
+        // ~4000 elements of the Cornell box; shooting, so rows are computed as they are shot.
+        if (options_.scene.empty()) options_.scene = defaultScenePath();
+        if (options_.mesher.empty()) options_.mesher = "uniform:max_edge=0.0275";  // 4021 elements
+        if (options_.solver.empty()) options_.solver = "southwell:tolerance=0";
+        if (options_.form_factors.empty()) options_.form_factors = kDefaultFormFactors;
+        if (options_.frames < 0) options_.frames = 300;
+    }
+    if (options_.scene.empty()) options_.scene = defaultScenePath();
+    scene_ = std::make_shared<rad::Scene>(rad::loadScene(options_.scene));
+    scene_path_text_ = options_.scene;
+    const PipelineSpec a{pick(options_.mesher, scene_->pipeline.mesher, kDefaultMesher),
+                         pick(options_.form_factors, scene_->pipeline.form_factors, kDefaultFormFactors),
+                         pick(options_.solver, scene_->pipeline.solver, kDefaultSolver)};
+    sides_[0].pipeline = std::make_unique<Pipeline>("A", scene_, a);
+    sides_[0].pipeline->setStopAt(options_.stop_at);
+    if (options_.compare) {
+        const PipelineSpec b{options_.compare_mesher.empty() ? a.mesher : options_.compare_mesher,
+                             options_.compare_form_factors.empty() ? a.form_factors : options_.compare_form_factors,
+                             options_.compare_solver.empty() ? a.solver : options_.compare_solver};
+        sides_[1].pipeline = std::make_unique<Pipeline>("B", scene_, b);
+        sides_[1].pipeline->setStopAt(options_.stop_at);
+        compare_ = true;
+    }
+    // Check the scripted switches now: a bad spec is the user's to fix, before any window.
+    if (!options_.switch_solver.empty()) rad::chooseKernel<rad::Solver>(options_.switch_solver, "--switch-solver");
+    if (!options_.switch_form_factors.empty())
+        rad::chooseKernel<rad::FormFactorKernel>(options_.switch_form_factors, "--switch-form-factors");
+    for (Side& side : sides_) {
+        if (!side.pipeline) continue;
+        const PipelineSpec s = side.pipeline->spec();
+        side.mesher.load(s.mesher);
+        side.form_factors.load(s.form_factors);
+        side.solver.load(s.solver);
+    }
+    font_scale_ = float(options_.font_scale);
+    show_scene_ = options_.show_scene;
+    show_ff_ = options_.show_form_factors;
+    show_convergence_ = options_.show_convergence;
+    display_.smooth = options_.smooth;
+    display_.edges = options_.edges;
+    for (int c = 0; c < int(std::size(kColouringNames)); ++c)
+        if (std::string(kColouringNames[c]).rfind(options_.colouring, 0) == 0) display_.colouring = Colouring(c);
+    if (options_.exposure) display_.exposure = *options_.exposure;
+    scene_files_ = sceneFiles();
+    if (options_.pick >= 0) sides_[0].picked = sides_[1].picked = options_.pick;
+}
+
+App::~App() {
+    for (Side& side : sides_) side.pipeline.reset();  // joins the workers first
+    closeWindow();
+}
+
+bool App::openWindow() {
+    glfwSetErrorCallback([](int code, const char* text) { std::fprintf(stderr, "glfw error %d: %s\n", code, text); });
+    if (!glfwInit()) return false;
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 2);
+    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+    glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GL_TRUE);
+    glfwWindowHint(GLFW_DEPTH_BITS, 24);
+    glfwWindowHint(GLFW_STENCIL_BITS, 8);
+    const std::string title = "radiosity sandbox - " + scene_->name;
+    window_ = glfwCreateWindow(options_.width, options_.height, title.c_str(), nullptr, nullptr);
+    if (!window_) {
+        glfwTerminate();
+        return false;
+    }
+    glfwMakeContextCurrent(window_);
+    glfwSwapInterval(options_.scripted() ? 0 : 1);
+    glewExperimental = GL_TRUE;
+    if (glewInit() != GLEW_OK) return false;
+    clearGlErrors();  // glewInit on a core profile leaves GL_INVALID_ENUM behind
+
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    ImGui::GetIO().IniFilename = nullptr;  // layout is computed, nothing to remember
+    ImGui::StyleColorsDark();
+    ImGui_ImplGlfw_InitForOpenGL(window_, true);
+    ImGui_ImplOpenGL3_Init("#version 150");
+
+    // VTK views need the context current: create them now.
+    for (Side& side : sides_) side.view = std::make_unique<SceneView>();
+    sides_[0].view->setSceneCamera(scene_->camera);
+    sides_[1].view->shareCamera(sides_[0].view->sharedCamera());  // linked cameras
+    ff_view_ = std::make_unique<FormFactorView>();
+    ff_view_->scene().shareCamera(sides_[0].view->sharedCamera());
+    convergence_ = std::make_unique<ConvergenceView>();
+    return true;
+}
+
+void App::closeWindow() {
+    if (!window_) return;
+    sides_[0].view.reset();
+    sides_[1].view.reset();
+    ff_view_.reset();
+    convergence_.reset();
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    ImGui::DestroyContext();
+    glfwDestroyWindow(window_);
+    glfwTerminate();
+    window_ = nullptr;
+}
+
+int App::run() {
+    if (!openWindow()) {
+        std::fprintf(stderr,
+                     "radiosity-sandbox: cannot open a window on display '%s'; run it under a virtual X server: "
+                     "xvfb-run -a -s \"-screen 0 1920x1080x24\" build/bin/radiosity-sandbox [SCENE]\n",
+                     std::getenv("DISPLAY") ? std::getenv("DISPLAY") : "");
+        return 1;
+    }
+    start_time_ = Clock::now();
+    if (!options_.no_run && !options_.benchmark_fps)
+        for (Side& side : sides_)
+            if (side.pipeline) side.pipeline->run();
+    last_frame_time_ = Clock::now();
+    while (!glfwWindowShouldClose(window_)) {
+        glfwPollEvents();
+        ImGui_ImplOpenGL3_NewFrame();
+        ImGui_ImplGlfw_NewFrame();
+        ImGui::GetIO().FontGlobalScale = font_scale_;
+        ImGui::NewFrame();
+        frame();
+        ImGui::Render();
+        int w = 0, h = 0;
+        glfwGetFramebufferSize(window_, &w, &h);
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        glViewport(0, 0, w, h);
+        glDisable(GL_SCISSOR_TEST);
+        glClearColor(0.08f, 0.08f, 0.09f, 1.0f);
+        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+        if (screenshot_now_ && !options_.screenshot.empty()) {
+            glFinish();
+            try {
+                std::error_code ignored;
+                if (fs::path(options_.screenshot).has_parent_path())
+                    fs::create_directories(fs::path(options_.screenshot).parent_path(), ignored);
+                writePng(options_.screenshot, readWindow(w, h));
+                writeState(fs::path(options_.screenshot).replace_extension(".json").string());
+            } catch (const rad::UserError& e) {
+                script_error_ = e.what();
+            }
+        }
+        glfwSwapBuffers(window_);
+        ++frame_count_;
+        const auto now = Clock::now();
+        if (bench_measuring_) bench_frame_s_.push_back(std::chrono::duration<double>(now - last_frame_time_).count());
+        last_frame_time_ = now;
+        if (options_.scripted() && scriptStep()) break;
+    }
+    const int status = exitStatus();
+    for (Side& side : sides_) side.pipeline.reset();
+    closeWindow();
+    return status;
+}
+
+// ---- Polling --------------------------------------------------------------------------
+
+void App::poll() {
+    const auto now = Clock::now();
+    const bool live_due = now - last_live_update_ > std::chrono::duration<double>(1.0 / live_updates_per_second_);
+    if (live_due) last_live_update_ = now;
+    for (int k = 0; k < 2; ++k) {
+        Side& side = sides_[std::size_t(k)];
+        if (!side.pipeline || (k == 1 && !compare_)) continue;
+        const PipelineStatus status = side.pipeline->status();
+        const rad::Mesh* mesh = side.pipeline->mesh();
+        side.view->setMesh(mesh, status.mesh_generation);
+        if (mesh && !side.exposure_set) {
+            side.exposure_set = true;
+            if (k == 0 && !options_.exposure) display_.exposure = defaultExposure(*mesh);
+        }
+        if (mesh && !pick_applied_ && options_.pick >= 0 && k == 0) {
+            pick_applied_ = true;
+            pickElement(options_.pick);
+        }
+        // While following a running solve, refresh at most live_updates_per_second_.
+        if (follow_latest_ && status.running && !live_due && side.shown) continue;
+        side.history = side.pipeline->history();
+    }
+    // The scrubber: A's index picks the iteration; B follows by iteration when linked.
+    Side& a = sides_[0];
+    if (follow_latest_ || a.scrub >= int(a.history.size())) a.scrub = int(a.history.size()) - 1;
+    a.shown = a.scrub >= 0 && a.scrub < int(a.history.size()) ? a.history[std::size_t(a.scrub)] : nullptr;
+    if (compare_) {
+        Side& b = sides_[1];
+        if (link_scrubbers_ || follow_latest_) {
+            if (follow_latest_ || !a.shown) b.shown = b.history.empty() ? nullptr : b.history.back();
+            else b.shown = atIteration(b.history, a.shown->iteration);
+        } else {
+            if (b.scrub >= int(b.history.size()) || b.scrub < 0) b.scrub = int(b.history.size()) - 1;
+            b.shown = b.scrub >= 0 ? b.history[std::size_t(b.scrub)] : nullptr;
+        }
+    }
+    for (int k = 0; k < (compare_ ? 2 : 1); ++k) {
+        Side& side = sides_[std::size_t(k)];
+        side.view->setSnapshot(side.shown);
+        DisplaySettings s = display_;
+        side.view->setSettings(s);
+        side.view->setPicked(side.picked);
+        char caption[256];
+        std::snprintf(caption, sizeof caption, "%s: %s   iteration %ld", side.pipeline->label().c_str(),
+                      side.pipeline->spec().solver.c_str(), side.shown ? side.shown->iteration : 0L);
+        side.view->setCaption(caption);
+        if (display_.colouring == Colouring::FormFactorRow && side.picked >= 0 && side.pipeline->formFactors() &&
+            side.pipeline->mesh() && side.picked < long(side.pipeline->mesh()->size())) {
+            const auto row = side.pipeline->formFactors()->row(std::size_t(side.picked));
+            side.view->setRow({row.begin(), row.end()}, "F_ij, i = " + std::to_string(side.picked));
+        }
+    }
+    if (show_ff_) ff_view_->update(*a.pipeline, a.picked, display_, a.shown);
+    if (show_convergence_) {
+        const long version = a.pipeline->runsVersion() + (compare_ ? sides_[1].pipeline->runsVersion() * 1000003 : 0);
+        const bool running = a.pipeline->status().running || (compare_ && sides_[1].pipeline->status().running);
+        if (version != a.runs_version && (!running || now - last_chart_update_ > std::chrono::milliseconds(250))) {
+            a.runs_version = version;
+            last_chart_update_ = now;
+            std::vector<RunRecord> runs = a.pipeline->runs();
+            const std::size_t current_a = runs.empty() ? 0 : runs.size() - 1;
+            if (compare_)
+                for (RunRecord& r : sides_[1].pipeline->runs()) runs.push_back(std::move(r));
+            convergence_->setRuns(runs);
+            convergence_->setMarker(current_a, a.shown ? a.shown->iteration : -1);
+        } else if (!running) {
+            const std::size_t runs_a = a.pipeline->runs().size();
+            convergence_->setMarker(runs_a ? runs_a - 1 : 0, a.shown ? a.shown->iteration : -1);
+        }
+    }
+}
+
+void App::pickElement(long id) {
+    for (int k = 0; k < 2; ++k) {
+        Side& side = sides_[std::size_t(k)];
+        if (!side.pipeline) continue;
+        const rad::Mesh* mesh = side.pipeline->mesh();
+        side.picked = mesh && id >= 0 && id < long(mesh->size()) ? id : -1;
+    }
+}
+
+// ---- Frame and layout ----------------------------------------------------------------
+
+void App::frame() {
+    poll();
+    const ImVec2 display = ImGui::GetIO().DisplaySize;
+    const ImGuiStyle& style = ImGui::GetStyle();
+    const float left_w = std::clamp(display.x * 0.27f, 280.0f, 620.0f);
+    const float scrub_h = ImGui::GetFrameHeightWithSpacing() * 2 + style.WindowPadding.y * 2;
+    const float right_x = left_w, right_w = display.x - left_w, right_h = display.y - scrub_h;
+    const bool bottom = show_ff_ || show_convergence_;
+    const float top_h = !show_scene_ ? 0 : bottom ? std::floor(right_h * 0.58f) : right_h;
+    drawPipelinePanel(ImVec2(0, 0), ImVec2(left_w, display.y - scrub_h));
+    if (show_scene_) {
+        if (compare_) {
+            const float half = std::floor(right_w / 2);
+            drawSceneWindow(sides_[0], 0, ImVec2(right_x, 0), ImVec2(half, top_h));
+            drawSceneWindow(sides_[1], 1, ImVec2(right_x + half, 0), ImVec2(right_w - half, top_h));
+        } else {
+            drawSceneWindow(sides_[0], 0, ImVec2(right_x, 0), ImVec2(right_w, top_h));
+        }
+    }
+    const float bottom_h = right_h - top_h;
+    if (bottom) {
+        const float ff_w = show_ff_ ? (show_convergence_ ? std::floor(right_w * 0.58f) : right_w) : 0;
+        if (show_ff_) drawFormFactorWindow(ImVec2(right_x, top_h), ImVec2(ff_w, bottom_h));
+        if (show_convergence_) drawConvergenceWindow(ImVec2(right_x + ff_w, top_h), ImVec2(right_w - ff_w, bottom_h));
+    }
+    drawScrubber(ImVec2(0, display.y - scrub_h), ImVec2(display.x, scrub_h));
+}
+
+static void beginFixedWindow(const char* title, ImVec2 pos, ImVec2 size, ImGuiWindowFlags extra = 0) {
+    ImGui::SetNextWindowPos(pos);
+    ImGui::SetNextWindowSize(size);
+    ImGui::Begin(title, nullptr,
+                 ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+                     ImGuiWindowFlags_NoBringToFrontOnFocus | extra);
+}
+
+void App::drawPipelineControls(Side& side) {
+    Pipeline& p = *side.pipeline;
+    const PipelineStatus status = p.status();
+    ImGui::PushID(p.label().c_str());
+    try {
+        if (side.mesher.draw("mesher")) p.setMesher(side.mesher.spec());
+        if (side.form_factors.draw("form factors")) p.setFormFactors(side.form_factors.spec());
+        if (side.solver.draw("solver")) p.setSolver(side.solver.spec());
+        side.message.clear();
+    } catch (const rad::UserError& e) {
+        side.message = e.what();
+    }
+    if (!side.message.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", side.message.c_str());
+
+    if (status.running) {
+        if (ImGui::Button("Pause")) p.pause();
+    } else if (ImGui::Button("Run")) {
+        p.run();
+    }
+    ImGui::SameLine();
+    ImGui::BeginDisabled(status.running);
+    if (ImGui::Button("Step")) p.step(side.steps);
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(ImGui::GetFontSize() * 4);
+    ImGui::InputScalar("##steps", ImGuiDataType_S64, &side.steps);
+    side.steps = std::max(1L, side.steps);
+    ImGui::EndDisabled();
+    ImGui::SameLine();
+    if (ImGui::Button("Reset")) p.reset();
+    ImGui::SetNextItemWidth(ImGui::GetFontSize() * 9);
+    if (ImGui::SliderFloat("iterations/s", &side.rate, 0, 1000, side.rate == 0 ? "unlimited" : "%.0f",
+                           ImGuiSliderFlags_Logarithmic))
+        p.setIterationsPerSecond(side.rate);
+    helpMarker("Pace the solve to watch it converge (0: as fast as possible).");
+
+    // Status.
+    if (status.running && !status.stage.empty()) {
+        char overlay[64];
+        std::snprintf(overlay, sizeof overlay, "%s %.0f%%", status.stage.c_str(), 100 * status.stage_fraction);
+        ImGui::ProgressBar(float(status.stage_fraction), ImVec2(-1, 0), overlay);
+    }
+    ImGui::Text("elements %zu   iteration %ld%s", status.elements, status.iteration,
+                status.running ? "  (running)" : status.finished ? (status.summary.converged ? "  (converged)" : "  (stopped)")
+                : status.stopped_at ? "  (at stop)" : "");
+    ImGui::Text("residual %.3g   %.0f it/s", status.residual, status.iterations_per_second);
+    if (std::isfinite(status.unshot_power)) ImGui::Text("unshot power %.4g W", status.unshot_power);
+    ImGui::Text("time: mesh %.3f s, F %.3f s, solve %.3f s", status.times.mesh_s, status.times.form_factors_s,
+                status.times.solve_s);
+    if (rad::FormFactorMatrix* f = p.formFactors())
+        ImGui::Text("F rows %zu/%zu (%s)   peak memory %s", f->rowsComputed(), f->size(),
+                    megabytes(double(f->rowsComputed()) * double(f->size()) * 8).c_str(),
+                    megabytes(rad::peakMemoryBytes()).c_str());
+    if (!status.error.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", status.error.c_str());
+    for (const std::string& w : status.warnings) {
+        ImGui::PushTextWrapPos(0);
+        ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "warning: %s", w.c_str());
+        ImGui::PopTextWrapPos();
+    }
+    ImGui::PopID();
+}
+
+void App::drawPipelinePanel(ImVec2 pos, ImVec2 size) {
+    beginFixedWindow("Pipeline", pos, size);
+    // Scene picker.
+    if (ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) {
+        const std::string current = fs::path(scene_path_text_).filename().string();
+        if (ImGui::BeginCombo("scene", scene_->name.c_str())) {
+            for (const std::string& file : scene_files_)
+                if (ImGui::Selectable(fs::path(file).stem().string().c_str(), file == scene_->path)) openScene(file);
+            ImGui::EndCombo();
+        }
+        ImGui::InputText("path", &scene_path_text_);
+        ImGui::SameLine();
+        if (ImGui::Button("Open")) openScene(scene_path_text_);
+        if (!panel_message_.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", panel_message_.c_str());
+        if (!info_message_.empty()) ImGui::TextDisabled("%s", info_message_.c_str());
+        bool compare = compare_;
+        if (ImGui::Checkbox("compare mode (two pipelines)", &compare)) setCompare(compare);
+        helpMarker("Two pipelines side by side with linked cameras and scrubbers, e.g. Gauss-Seidel (step=row) "
+                   "against Southwell at iterations 1, 2, 24, 100.");
+    }
+    for (int k = 0; k < (compare_ ? 2 : 1); ++k) {
+        const std::string title = std::string("Pipeline ") + (k == 0 ? "A" : "B");
+        if (ImGui::CollapsingHeader(title.c_str(), ImGuiTreeNodeFlags_DefaultOpen)) drawPipelineControls(sides_[std::size_t(k)]);
+    }
+    if (ImGui::CollapsingHeader("Display", ImGuiTreeNodeFlags_DefaultOpen)) {
+        int colouring = int(display_.colouring);
+        if (ImGui::Combo("colour by", &colouring, kColouringNames, int(std::size(kColouringNames))))
+            display_.colouring = Colouring(colouring);
+        float exposure = float(display_.exposure);
+        ImGui::SetNextItemWidth(ImGui::GetFontSize() * 9);
+        if (ImGui::SliderFloat("exposure", &exposure, 1e-3f, 1e3f, "%.4g", ImGuiSliderFlags_Logarithmic))
+            display_.exposure = exposure;
+        ImGui::SameLine();
+        if (ImGui::Button("auto") && sides_[0].pipeline->mesh()) display_.exposure = defaultExposure(*sides_[0].pipeline->mesh());
+        helpMarker("B is multiplied by the exposure, tone-mapped to [0, 1] and gamma-encoded. 'auto': the ambient "
+                   "estimate of a closed room's mean radiosity maps to 0.5.");
+        int tone = int(display_.tone_map);
+        ImGui::Combo("tone map", &tone, "clamp\0Reinhard x/(1+x)\0");
+        display_.tone_map = ToneMap(tone);
+        ImGui::Checkbox("smooth (Gouraud)", &display_.smooth);
+        ImGui::SameLine();
+        ImGui::Checkbox("mesh edges", &display_.edges);
+        ImGui::Checkbox("log scale (scalars)", &display_.log_scale);
+        ImGui::Checkbox("scene", &show_scene_);
+        ImGui::SameLine();
+        ImGui::Checkbox("form factors", &show_ff_);
+        ImGui::SameLine();
+        ImGui::Checkbox("convergence", &show_convergence_);
+        ImGui::SetNextItemWidth(ImGui::GetFontSize() * 9);
+        ImGui::SliderFloat("font scale", &font_scale_, 0.5f, 3.0f, "%.2f");
+        helpMarker("Larger text for projectors (ImGui FontGlobalScale).");
+        if (ff_view_->hasHemicube()) {
+            int n = ff_view_->hemicubeResolution();
+            ImGui::SetNextItemWidth(ImGui::GetFontSize() * 9);
+            if (ImGui::SliderInt("hemicube N", &n, 8, 256)) ff_view_->setHemicubeResolution(n & ~1);
+        }
+        long picked = sides_[0].picked;
+        ImGui::SetNextItemWidth(ImGui::GetFontSize() * 6);
+        if (ImGui::InputScalar("picked element", ImGuiDataType_S64, &picked, nullptr, nullptr, nullptr,
+                               ImGuiInputTextFlags_EnterReturnsTrue))
+            pickElement(picked);
+    }
+    if (ImGui::CollapsingHeader("Export", ImGuiTreeNodeFlags_DefaultOpen)) {
+        ImGui::InputText("folder", &export_dir_text_);
+        if (ImGui::Button("Export snapshot series")) exportAll(export_dir_text_);
+        helpMarker("Per snapshot: PNG of the scene view and .vtp (+ snapshots.pvd); convergence.csv, "
+                   "elements.csv and solution.vtp of the shown iteration; a PNG of every view.");
+        if (ImGui::Button("Screenshot: scene")) saveViewPng(export_dir_text_, "scene");
+        ImGui::SameLine();
+        if (ImGui::Button("form factors")) saveViewPng(export_dir_text_, "form_factors");
+        ImGui::SameLine();
+        if (ImGui::Button("convergence")) saveViewPng(export_dir_text_, "convergence");
+    }
+    ImGui::End();
+}
+
+void App::drawSceneWindow(Side& side, int index, ImVec2 pos, ImVec2 size) {
+    beginFixedWindow(index == 0 ? "Scene view (A)" : "Scene view (B)", pos, size);
+    if (ImGui::Button("Reset camera")) side.view->resetCamera();
+    ImGui::SameLine();
+    if (side.picked >= 0 && side.pipeline->mesh() && side.picked < long(side.pipeline->mesh()->size())) {
+        const rad::Mesh& mesh = *side.pipeline->mesh();
+        const rad::Element& e = mesh.elements[std::size_t(side.picked)];
+        const rad::Rgb b = side.shown && side.shown->radiosity.size() == mesh.size()
+                               ? side.shown->radiosity[std::size_t(side.picked)]
+                               : e.emission;
+        ImGui::Text("element %ld (%s): B = (%.4g, %.4g, %.4g)", side.picked,
+                    mesh.surfaces[std::size_t(e.surface)].name.c_str(), b.r, b.g, b.b);
+    } else {
+        ImGui::TextDisabled("drag: orbit, wheel: zoom, click: pick an element");
+    }
+    const ImVec2 avail = ImGui::GetContentRegionAvail();
+    if (side.view->show(avail)) {
+        const auto p = side.view->clickPosition();
+        pickElement(side.view->pick(p[0], p[1]));
+    }
+    ImGui::End();
+}
+
+void App::drawFormFactorWindow(ImVec2 pos, ImVec2 size) {
+    beginFixedWindow("Form factors (A)", pos, size);
+    ff_view_->draw(ImGui::GetContentRegionAvail(), *sides_[0].pipeline);
+    ImGui::End();
+}
+
+void App::drawConvergenceWindow(ImVec2 pos, ImVec2 size) {
+    beginFixedWindow("Convergence", pos, size);
+    bool time = convergence_->againstTime();
+    if (ImGui::RadioButton("vs iteration", !time)) convergence_->setAgainstTime(false);
+    ImGui::SameLine();
+    if (ImGui::RadioButton("vs time", time)) convergence_->setAgainstTime(true);
+    ImGui::SameLine();
+    bool unshot = convergence_->showUnshot();
+    if (ImGui::Checkbox("unshot power (dashed)", &unshot)) convergence_->setShowUnshot(unshot);
+    convergence_->show(ImGui::GetContentRegionAvail(), false);
+    ImGui::End();
+}
+
+void App::drawScrubber(ImVec2 pos, ImVec2 size) {
+    beginFixedWindow("Iteration", pos, size, ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoScrollbar);
+    Side& a = sides_[0];
+    ImGui::Checkbox("follow latest", &follow_latest_);
+    ImGui::SameLine();
+    if (compare_) {
+        ImGui::Checkbox("link scrubbers", &link_scrubbers_);
+        ImGui::SameLine();
+    }
+    for (long stop : a.pipeline->stopAt()) {
+        ImGui::SameLine();
+        const std::string label = "it " + std::to_string(stop);
+        if (ImGui::SmallButton(label.c_str())) {
+            follow_latest_ = false;
+            for (int k = 0; k < int(a.history.size()); ++k)
+                if (a.history[std::size_t(k)]->iteration <= stop) a.scrub = k;
+            if (!link_scrubbers_ && compare_)
+                for (int k = 0; k < int(sides_[1].history.size()); ++k)
+                    if (sides_[1].history[std::size_t(k)]->iteration <= stop) sides_[1].scrub = k;
+        }
+    }
+    auto slider = [&](Side& side, const char* id) {
+        const int n = int(side.history.size());
+        int index = std::clamp(side.scrub, 0, std::max(0, n - 1));
+        char label[96];
+        std::snprintf(label, sizeof label, "iteration %ld (snapshot %d of %d)",
+                      n ? side.history[std::size_t(index)]->iteration : 0L, n ? index + 1 : 0, n);
+        ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * (compare_ && !link_scrubbers_ ? 0.45f : 0.9f));
+        if (ImGui::SliderInt(id, &index, 0, std::max(0, n - 1), label)) {
+            follow_latest_ = false;
+            side.scrub = index;
+        }
+    };
+    slider(a, "##scrubA");
+    if (compare_ && !link_scrubbers_) {
+        ImGui::SameLine();
+        slider(sides_[1], "##scrubB");
+    }
+    ImGui::End();
+}
+
+// ---- Actions --------------------------------------------------------------------------
+
+void App::openScene(const std::string& path) {
+    try {
+        auto scene = std::make_shared<rad::Scene>(rad::loadScene(path));
+        scene_ = scene;
+        scene_path_text_ = path;
+        panel_message_.clear();
+        for (Side& side : sides_) {
+            if (!side.pipeline) continue;
+            side.pipeline->setScene(scene_);
+            side.picked = -1;
+            side.exposure_set = false;
+            side.history.clear();
+            side.shown.reset();
+            side.pipeline->run();
+        }
+        options_.exposure.reset();
+        sides_[0].view->setSceneCamera(scene_->camera);
+        glfwSetWindowTitle(window_, ("radiosity sandbox - " + scene_->name).c_str());
+    } catch (const rad::UserError& e) {
+        panel_message_ = e.what();
+    }
+}
+
+void App::setCompare(bool on) {
+    if (on == compare_) return;
+    compare_ = on;
+    Side& b = sides_[1];
+    if (on && !b.pipeline) {
+        b.pipeline = std::make_unique<Pipeline>("B", scene_, sides_[0].pipeline->spec());
+        b.pipeline->setStopAt(sides_[0].pipeline->stopAt());
+        const PipelineSpec s = b.pipeline->spec();
+        b.mesher.load(s.mesher);
+        b.form_factors.load(s.form_factors);
+        b.solver.load(s.solver);
+        b.picked = sides_[0].picked;
+        b.pipeline->run();
+    }
+    sides_[0].runs_version = -1;
+}
+
+void App::saveViewPng(const std::string& dir, const std::string& name) {
+    try {
+        std::error_code error;
+        fs::create_directories(dir, error);
+        Image image;
+        if (name == "scene") image = sides_[0].view->capture();
+        else if (name == "scene_b" && compare_) image = sides_[1].view->capture();
+        else if (name == "form_factors") image = ff_view_->scene().capture();
+        else if (name == "convergence") image = convergence_->capture();
+        else if (name == "form_factor_matrix") image = ff_view_->heatMap().image();
+        else if (name == "hemicube") image = ff_view_->hemicube().image();
+        if (image.width > 0) writePng((fs::path(dir) / (name + ".png")).string(), image);
+        panel_message_.clear();
+    } catch (const rad::UserError& e) {
+        panel_message_ = e.what();
+    }
+}
+
+void App::exportAll(const std::string& dir) {
+    try {
+        std::error_code error;
+        fs::create_directories(dir, error);
+        if (error) throw rad::UserError(dir + ": cannot create the export folder (" + error.message() + ")");
+        for (int k = 0; k < (compare_ ? 2 : 1); ++k) {
+            Side& side = sides_[std::size_t(k)];
+            const rad::Mesh* mesh = side.pipeline->mesh();
+            if (!mesh) continue;
+            const fs::path out = k == 0 ? fs::path(dir) : fs::path(dir) / "compare_b";
+            fs::create_directories(out / "snapshots", error);
+            const auto history = side.pipeline->history();
+            // PNGs: the stop iterations if there are any, else up to 64 evenly spaced snapshots.
+            std::vector<bool> png(history.size(), false);
+            const auto& stops = side.pipeline->stopAt();
+            if (!stops.empty()) {
+                for (std::size_t i = 0; i < history.size(); ++i)
+                    png[i] = std::find(stops.begin(), stops.end(), history[i]->iteration) != stops.end();
+            } else {
+                const std::size_t stride = std::max<std::size_t>(1, history.size() / 64);
+                for (std::size_t i = 0; i < history.size(); i += stride) png[i] = true;
+            }
+            if (!history.empty()) png.back() = true;
+            std::vector<std::pair<double, std::string>> series;
+            const auto shown = side.shown;
+            for (std::size_t i = 0; i < history.size(); ++i) {
+                const auto& snap = history[i];
+                if (snap->radiosity.size() != mesh->size()) continue;
+                char name[64];
+                std::snprintf(name, sizeof name, "snapshots/iteration_%06ld", snap->iteration);
+                rad::writeVtp(out / (std::string(name) + ".vtp"), *mesh, *snap);
+                series.emplace_back(double(snap->iteration), std::string(name) + ".vtp");
+                if (png[i]) {
+                    side.view->setSnapshot(snap);
+                    side.view->setCaption(side.pipeline->label() + ": " + side.pipeline->spec().solver +
+                                          "   iteration " + std::to_string(snap->iteration));
+                    writePng((out / (std::string(name) + ".png")).string(), side.view->capture());
+                }
+            }
+            side.view->setSnapshot(shown);
+            side.view->markDirty();
+            rad::writePvd(out / "snapshots.pvd", series);
+            const auto runs = side.pipeline->runs();
+            rad::writeConvergenceCsv(out / "convergence.csv",
+                                     runs.empty() ? std::vector<rad::ConvergenceRecord>{} : runs.back().records);
+            if (shown && shown->radiosity.size() == mesh->size()) {
+                rad::writeElementsCsv(out / "elements.csv", *mesh, shown->radiosity);
+                rad::writeVtp(out / "solution.vtp", *mesh, *shown);
+            }
+            writePng((out / (k == 0 ? "scene.png" : "scene_b.png")).string(), side.view->capture());
+        }
+        if (show_ff_) saveViewPng(dir, "form_factors");
+        if (show_ff_ && ff_view_->heatMapReady()) saveViewPng(dir, "form_factor_matrix");
+        if (show_ff_ && ff_view_->hemicubeReady()) saveViewPng(dir, "hemicube");
+        if (show_convergence_) saveViewPng(dir, "convergence");
+        panel_message_.clear();
+        info_message_ = "exported to " + dir;
+    } catch (const rad::UserError& e) {
+        panel_message_ = e.what();
+        script_error_ = e.what();
+    }
+}
+
+// ---- Scripted mode --------------------------------------------------------------------
+
+void App::writeState(const std::string& path) {
+    nlohmann::json state;
+    int w = 0, h = 0;
+    glfwGetFramebufferSize(window_, &w, &h);
+    state["window"] = {w, h};
+    state["compare"] = compare_;
+    state["font_scale"] = font_scale_;
+    nlohmann::json views = nlohmann::json::object();
+    if (show_scene_) views["scene"] = rectJson(sides_[0].view->rect());
+    if (show_scene_ && compare_) views["scene_b"] = rectJson(sides_[1].view->rect());
+    if (show_ff_) {
+        views["form_factor_scene"] = rectJson(ff_view_->scene().rect());
+        if (ff_view_->heatMapReady()) views["form_factor_matrix"] = rectJson(ff_view_->heatMapRect());
+        if (ff_view_->hemicubeReady()) views["hemicube"] = rectJson(ff_view_->hemicubeRect());
+    }
+    if (show_convergence_) views["convergence"] = rectJson(convergence_->rect());
+    state["views"] = views;
+    state["display"] = {{"exposure", display_.exposure},
+                        {"gamma", display_.gamma},
+                        {"tone_map", display_.tone_map == ToneMap::Clamp ? "clamp" : "reinhard"},
+                        {"colouring", kColouringNames[int(display_.colouring)]},
+                        {"smooth", display_.smooth}};
+    nlohmann::json pipelines = nlohmann::json::array();
+    for (int k = 0; k < (compare_ ? 2 : 1); ++k) {
+        Side& side = sides_[std::size_t(k)];
+        const PipelineStatus s = side.pipeline->status();
+        const PipelineSpec spec = side.pipeline->spec();
+        nlohmann::json p = {{"label", side.pipeline->label()},
+                            {"mesher", spec.mesher},
+                            {"form_factors", spec.form_factors},
+                            {"solver", spec.solver},
+                            {"elements", s.elements},
+                            {"iteration", s.iteration},
+                            {"shown_iteration", side.shown ? side.shown->iteration : -1},
+                            {"snapshots", side.history.size()},
+                            {"residual", s.residual},
+                            {"finished", s.finished},
+                            {"converged", s.summary.converged},
+                            {"solves", s.solves},
+                            {"mesh_generation", s.mesh_generation},
+                            {"form_factor_generation", s.ff_generation},
+                            {"times_s", {{"mesh", s.times.mesh_s}, {"form_factors", s.times.form_factors_s}, {"solve", s.times.solve_s}}},
+                            {"picked", side.picked},
+                            {"error", s.error},
+                            {"runs", side.pipeline->runs().size()}};
+        if (rad::FormFactorMatrix* f = side.pipeline->formFactors()) p["form_factor_rows"] = f->rowsComputed();
+        pipelines.push_back(p);
+    }
+    state["pipelines"] = pipelines;
+    const FormFactorStats& ff = ff_view_->stats();
+    state["form_factor_view"] = {{"element", ff.element},
+                                 {"row_sum", ff.row_sum},
+                                 {"reciprocity_error", ff.reciprocity_error},
+                                 {"rows_computed", ff.rows_computed}};
+    // Visible elements of scene view A: window pixel positions of their centroids.
+    nlohmann::json probes = nlohmann::json::array();
+    if (show_scene_) {
+        const Rect& r = sides_[0].view->rect();
+        for (const auto& probe : sides_[0].view->probes(4000))
+            probes.push_back({probe.id, r[0] + probe.x, r[3] - probe.y});
+    }
+    state["probes"] = probes;
+    std::ofstream out(path);
+    out << state.dump(1) << '\n';
+    if (!out) throw rad::UserError(path + ": cannot write");
+}
+
+bool App::scriptStep() {
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start_time_).count();
+    if (elapsed > options_.timeout_s) {
+        script_error_ = "timed out after " + std::to_string(int(options_.timeout_s)) + " s (--timeout)";
+        return true;
+    }
+    bool idle = true;
+    for (int k = 0; k < (compare_ ? 2 : 1); ++k) idle = idle && !sides_[std::size_t(k)].pipeline->status().running;
+
+    if (options_.benchmark_fps) {
+        // Baseline first: frames with nothing running (after the first ones compiled the
+        // shaders); then measure while the solver runs, from the first frame in its solve stage.
+        if (!bench_baseline_done_) {
+            if (frame_count_ == 10) {
+                bench_measuring_ = true;
+                bench_start_ = Clock::now();
+                bench_frame_s_.clear();
+                bench_renders_start_ = sides_[0].view->renders();
+            } else if (bench_measuring_ && long(bench_frame_s_.size()) >= 60) {
+                bench_measuring_ = false;
+                bench_baseline_done_ = true;
+                bench_baseline_fps_ =
+                    double(bench_frame_s_.size()) / std::chrono::duration<double>(Clock::now() - bench_start_).count();
+                sides_[0].pipeline->run();
+            }
+            return false;
+        }
+        const PipelineStatus s = sides_[0].pipeline->status();
+        if (!bench_measuring_ && s.running && s.stage == "solve" && frame_count_ > 5) {
+            bench_measuring_ = true;
+            bench_start_ = Clock::now();
+            bench_start_iteration_ = s.iteration;
+            bench_frame_s_.clear();
+            bench_renders_start_ = sides_[0].view->renders();
+        }
+        if (bench_measuring_ && (long(bench_frame_s_.size()) >= options_.frames || idle)) {
+            const double seconds = std::chrono::duration<double>(Clock::now() - bench_start_).count();
+            std::vector<double> sorted = bench_frame_s_;
+            std::sort(sorted.begin(), sorted.end());
+            const double median = sorted.empty() ? 0 : sorted[sorted.size() / 2];
+            const double fps = seconds > 0 ? double(bench_frame_s_.size()) / seconds : 0;
+            const PipelineStatus end = sides_[0].pipeline->status();
+            int w = 0, h = 0;
+            glfwGetFramebufferSize(window_, &w, &h);
+            std::printf("benchmark-fps: %zu elements, window %dx%d: %.1f fps (median frame %.1f ms) over %zu frames in "
+                        "%.2f s while the solver ran %ld iterations%s; scene view re-rendered %ld times (last %.1f ms); "
+                        "idle baseline %.1f fps (ratio %.2f); target 30 fps on llvmpipe: %s\n",
+                        end.elements, w, h, fps, 1000 * median, bench_frame_s_.size(), seconds,
+                        end.iteration - bench_start_iteration_, end.running ? "" : " (it finished during the measurement)",
+                        sides_[0].view->renders() - bench_renders_start_, 1000 * sides_[0].view->lastRenderSeconds(),
+                        bench_baseline_fps_, bench_baseline_fps_ > 0 ? fps / bench_baseline_fps_ : 0.0,
+                        fps >= 30 ? "met" : "NOT met");
+            std::fflush(stdout);
+            return true;
+        }
+        if (idle && !bench_measuring_) {
+            script_error_ = "the solver stopped before the measurement began";
+            return true;
+        }
+        return false;
+    }
+
+    switch (phase_) {
+    case Phase::Solving:
+        if (!idle || frame_count_ < 2) return false;
+        if (!switched_ && (!options_.switch_solver.empty() || !options_.switch_form_factors.empty())) {
+            switched_ = true;
+            Side& a = sides_[0];
+            if (!options_.switch_form_factors.empty()) {
+                a.pipeline->setFormFactors(options_.switch_form_factors);
+                a.form_factors.load(a.pipeline->spec().form_factors);
+            }
+            if (!options_.switch_solver.empty()) {
+                a.pipeline->setSolver(options_.switch_solver);
+                a.solver.load(a.pipeline->spec().solver);
+            }
+            a.pipeline->run();
+            return false;
+        }
+        phase_ = Phase::Settling;
+        settle_frames_ = 0;
+        return false;
+    case Phase::Settling:
+        if (++settle_frames_ < std::max(1L, options_.frames)) return false;
+        if (!options_.export_dir.empty()) exportAll(options_.export_dir);
+        phase_ = Phase::Finishing;
+        screenshot_now_ = true;  // the next frame is captured (views re-rendered after the export)
+        return false;
+    case Phase::Finishing:
+        phase_ = Phase::Done;
+        return true;
+    case Phase::Done:
+        return true;
+    }
+    return true;
+}
+
+int App::exitStatus() const {
+    if (!script_error_.empty()) {
+        std::fprintf(stderr, "radiosity-sandbox: %s\n", script_error_.c_str());
+        return 2;
+    }
+    if (!options_.scripted()) return 0;
+    for (int k = 0; k < (compare_ ? 2 : 1); ++k) {
+        const PipelineStatus s = sides_[std::size_t(k)].pipeline->status();
+        if (s.error.empty()) continue;
+        std::fprintf(stderr, "radiosity-sandbox: %s\n", s.error.c_str());
+        return s.error.rfind("numerical failure", 0) == 0 ? 3 : s.error.rfind("internal", 0) == 0 ? 4 : 2;
+    }
+    return 0;
+}
+
+}  // namespace sandbox

@@ -1,0 +1,117 @@
+// The sandbox application: one GLFW window with Dear ImGui panels and VTK views.
+//
+//   +-------------------+----------------------------------------------+
+//   | Pipeline panel    | Scene view (A)          | Scene view (B, compare) |
+//   |  scene, kernels,  +-------------------------+------------------------+
+//   |  parameters, run, | Form-factor view        | Convergence view        |
+//   |  status, display, |                         |                         |
+//   |  export           |                         |                         |
+//   +-------------------+----------------------------------------------+
+//   | Iteration scrubber (linked across the pipelines)                   |
+//   +------------------------------------------------------------------+
+//
+// Each frame the UI polls every pipeline (status, snapshot history), picks the snapshot
+// the scrubber points at, and hands it to the views; a view re-renders only when what it
+// shows changed. Scripted mode (options.h) drives the same frame loop without a user.
+#pragma once
+
+#include <array>
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "convergence_view.h"
+#include "form_factor_view.h"
+#include "kernel_editor.h"
+#include "options.h"
+#include "pipeline.h"
+#include "scene_view.h"
+
+struct GLFWwindow;
+
+namespace sandbox {
+
+class App {
+public:
+    explicit App(Options options);
+    ~App();
+    // Opens the window (false: no display; a message was printed) and runs until closed
+    // or, in scripted mode, until done. Returns the exit status.
+    int run();
+
+private:
+    struct Side {
+        std::unique_ptr<Pipeline> pipeline;
+        std::unique_ptr<SceneView> view;
+        KernelEditor<rad::Mesher> mesher;
+        KernelEditor<rad::FormFactorKernel> form_factors;
+        KernelEditor<rad::Solver> solver;
+        std::vector<std::shared_ptr<const rad::Snapshot>> history;
+        std::shared_ptr<const rad::Snapshot> shown;
+        int scrub = -1;        // index into history (unlinked B, or A)
+        long picked = -1;
+        long steps = 1;        // the Step button's count
+        float rate = 0;        // iterations per second (0: unlimited)
+        std::string message;   // last error of a kernel change
+        long runs_version = -1;
+        bool exposure_set = false;
+    };
+
+    bool openWindow();
+    void closeWindow();
+    void frame();
+    void poll();
+    void drawPipelinePanel(ImVec2 pos, ImVec2 size);
+    void drawPipelineControls(Side& side);
+    void drawSceneWindow(Side& side, int index, ImVec2 pos, ImVec2 size);
+    void drawFormFactorWindow(ImVec2 pos, ImVec2 size);
+    void drawConvergenceWindow(ImVec2 pos, ImVec2 size);
+    void drawScrubber(ImVec2 pos, ImVec2 size);
+    void openScene(const std::string& path);
+    void setCompare(bool on);
+    void pickElement(long id);
+    void exportAll(const std::string& dir);
+    void saveViewPng(const std::string& dir, const std::string& name);
+    void writeState(const std::string& path);
+    // Scripted mode: what to do at the end of this frame (true: quit).
+    bool scriptStep();
+    int exitStatus() const;
+
+    Options options_;
+    GLFWwindow* window_ = nullptr;
+    std::shared_ptr<const rad::Scene> scene_;
+    std::array<Side, 2> sides_;
+    bool compare_ = false;
+    std::unique_ptr<FormFactorView> ff_view_;
+    std::unique_ptr<ConvergenceView> convergence_;
+    DisplaySettings display_;
+    bool follow_latest_ = true, link_scrubbers_ = true;
+    double live_updates_per_second_ = 15;
+    std::chrono::steady_clock::time_point last_live_update_{};
+    std::chrono::steady_clock::time_point last_chart_update_{};
+    std::vector<std::string> scene_files_;
+    std::string scene_path_text_, export_dir_text_ = "sandbox-export", panel_message_, info_message_;
+    float font_scale_ = 1;
+    bool show_scene_ = true, show_ff_ = true, show_convergence_ = true;
+
+    // Scripted mode.
+    enum class Phase { Solving, Settling, Finishing, Done };
+    Phase phase_ = Phase::Solving;
+    bool switched_ = false, pick_applied_ = false;
+    long settle_frames_ = 0, frame_count_ = 0;
+    std::chrono::steady_clock::time_point start_time_;
+    bool screenshot_now_ = false;
+    std::string script_error_;
+    // Benchmark.
+    bool bench_measuring_ = false;
+    std::chrono::steady_clock::time_point bench_start_;
+    std::vector<double> bench_frame_s_;
+    long bench_start_iteration_ = 0;
+    bool bench_baseline_done_ = false;
+    double bench_baseline_fps_ = 0;
+    long bench_renders_start_ = 0;
+    std::chrono::steady_clock::time_point last_frame_time_;
+};
+
+}  // namespace sandbox

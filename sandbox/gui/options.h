@@ -1,0 +1,73 @@
+// The sandbox's command line and its presets.
+//
+//   radiosity-sandbox [SCENE] [--scene FILE] [--preset FILE]
+//                     [--mesher SPEC] [--form-factors SPEC] [--solver SPEC]
+//                     [--compare] [--compare-mesher/--compare-form-factors/--compare-solver SPEC]
+//                     [--stop-at N,N,...] [--pick ID] [--switch-solver SPEC] [--switch-form-factors SPEC]
+//                     [--frames N] [--screenshot FILE] [--export DIR] [--timeout S]
+//                     [--width W] [--height H] [--font-scale F] [--benchmark-fps] [--no-run]
+//
+// Scripted mode (any of --frames, --screenshot, --export, --benchmark-fps): the pipelines
+// run, and once every one has stopped (finished, at its last stop iteration, or failed) the
+// sandbox applies --switch-* (and solves again), renders N more frames, writes the
+// screenshot (plus FILE.json: every view's rectangle, the pipelines' state and the visible
+// elements' screen positions) and the export, and exits: 0, 2 for bad input (one line
+// naming the file), 3 for a numerical failure.
+//
+// A preset is a JSON file (sandbox/presets/):
+//   { "description": "...",                                  (optional)
+//     "scene": "../../scenes/cornell_box/cornell_box.json",  (relative to the preset)
+//     "pipeline": { "mesher": SPEC, "form_factors": SPEC, "solver": SPEC },   (each optional)
+//     "compare":  { "mesher": SPEC, "form_factors": SPEC, "solver": SPEC },   (optional: opens
+//                   compare mode; a missing stage copies the first pipeline's)
+//     "views": { "scene": true, "form_factors": true, "convergence": true,
+//                "colouring": "radiosity", "smooth": false, "edges": false,
+//                "exposure": 2.5, "font_scale": 1.0 },      (each optional)
+//     "stop_at": [1, 2, 24, 100],                           (optional)
+//     "pick": 10 }                                          (optional)
+// SPEC is "NAME:key=value,..." or {"kernel": "NAME", "key": value, ...}, as in scene files.
+// Unknown keys are errors that list the valid ones. The command line overrides the preset.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sandbox {
+
+struct Options {
+    std::string scene;
+    std::string preset;
+    std::string mesher, form_factors, solver;
+    bool compare = false;
+    std::string compare_mesher, compare_form_factors, compare_solver;
+    std::vector<long> stop_at;
+    long pick = -1;
+    std::string switch_solver, switch_form_factors;
+    long frames = -1;
+    std::string screenshot, export_dir;
+    double timeout_s = 600;
+    int width = 1600, height = 900;
+    double font_scale = 1.0;
+    bool benchmark_fps = false;
+    bool no_run = false;
+    // From a preset's "views".
+    bool show_scene = true, show_form_factors = true, show_convergence = true;
+    std::string colouring = "radiosity";
+    bool smooth = false, edges = false;
+    std::optional<double> exposure;
+
+    bool scripted() const { return frames >= 0 || !screenshot.empty() || !export_dir.empty() || benchmark_fps; }
+};
+
+// Parses argv (CLI11). Returns an exit code to end with (help: 0, bad usage: 2), or -1 to go on.
+int parseCommandLine(int argc, char** argv, Options& options);
+// Fills what the preset names and the command line left open; throws rad::UserError
+// "FILE: what is wrong" for a bad preset.
+void applyPreset(const std::string& path, Options& options, const Options& from_command_line);
+// The scene when none is given: the Cornell box of the source tree.
+std::string defaultScenePath();
+// Every scene file under the source tree's scenes/ (for the scene picker).
+std::vector<std::string> sceneFiles();
+
+}  // namespace sandbox

@@ -1,0 +1,117 @@
+// The scene view: the mesh's elements coloured by radiosity (RGB, exposure, tone-mapped to
+// [0, 1]) or by a scalar (residual, unshot, emission, reflectance, or any per-element row
+// such as F_ij of the picked element) with a scalar bar; flat (cell colours) or smoothed
+// (vertex-averaged point colours, Gouraud); mesh edges on or off; the picked element
+// outlined. Pipeline: vtkPolyData (points + one polygon per element) -> vtkPolyDataMapper
+// -> vtkActor, with one lookup table shared by the mapper and the scalar bar.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <vtkSmartPointer.h>
+
+#include "core/driver.h"
+#include "vtk_view.h"
+
+#include <vtkActor.h>
+#include <vtkCellPicker.h>
+#include <vtkLookupTable.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkScalarBarActor.h>
+#include <vtkTextActor.h>
+
+namespace sandbox {
+
+enum class Colouring { Radiosity, Residual, Unshot, Emission, Reflectance, FormFactorRow };
+inline constexpr const char* kColouringNames[] = {"radiosity (RGB)", "residual |r|", "unshot |dB|",
+                                                  "emission", "reflectance", "form-factor row F_i*"};
+enum class ToneMap { Clamp, Reinhard };
+
+struct DisplaySettings {
+    Colouring colouring = Colouring::Radiosity;
+    double exposure = 1.0;        // multiplies B before tone mapping
+    ToneMap tone_map = ToneMap::Clamp;
+    double gamma = 2.2;
+    bool smooth = false;          // Gouraud with vertex-averaged colours
+    bool edges = false;
+    bool log_scale = true;        // scalar colouring on a log scale
+    bool operator==(const DisplaySettings&) const = default;
+};
+
+// B * exposure, tone-mapped and gamma-encoded, as 8-bit RGB.
+std::array<unsigned char, 3> toneMapped(const rad::Rgb& b, const DisplaySettings& settings);
+// A sensible exposure before anything is solved: the classical ambient estimate of the
+// mean radiosity of a closed room, sum(A E) / (sum(A) (1 - mean rho)), mapped to 0.5.
+double defaultExposure(const rad::Mesh& mesh);
+
+class SceneView : public VtkView {
+public:
+    SceneView();
+    ~SceneView() override;
+
+    // The mesh to show; rebuilt when `generation` differs from the last one.
+    void setMesh(const rad::Mesh* mesh, long generation);
+    const rad::Mesh* mesh() const { return mesh_; }
+    void setSnapshot(std::shared_ptr<const rad::Snapshot> snapshot);
+    const std::shared_ptr<const rad::Snapshot>& snapshot() const { return snapshot_; }
+    void setSettings(const DisplaySettings& settings);
+    const DisplaySettings& settings() const { return settings_; }
+    // Values for Colouring::FormFactorRow (one per element) and its bar title.
+    void setRow(std::vector<double> row, std::string title);
+    void setPicked(long element);
+    long picked() const { return picked_; }
+    void setCaption(const std::string& caption);
+    // Share a camera (linked compare views); the scene's camera is applied when first meshed.
+    void shareCamera(vtkCamera* camera);
+    vtkCamera* sharedCamera() const;
+    void resetCamera();
+    // The scene file's camera, applied when the first mesh arrives and by resetCamera().
+    void setSceneCamera(const std::optional<rad::Camera>& camera);
+
+    // The element under VTK display position (x, y), or -1.
+    long pick(double x, double y);
+    // Element centroids that are visible (the element itself is picked there and a few
+    // pixels around), in display coordinates: (id, x, y). At most `limit` elements.
+    struct Probe {
+        long id;
+        double x, y;
+    };
+    std::vector<Probe> probes(std::size_t limit);
+
+protected:
+    vtkCamera* camera() override;
+    vtkRenderer* mainRenderer() override { return renderer_; }
+    void prepareRender() override;
+
+private:
+    void recolour();
+    void rebuildHighlight();
+
+    const rad::Mesh* mesh_ = nullptr;
+    long generation_ = -1;
+    bool camera_set_ = false;
+    std::optional<rad::Camera> scene_camera_;
+    std::shared_ptr<const rad::Snapshot> snapshot_;
+    DisplaySettings settings_;
+    std::vector<double> row_;
+    std::string row_title_;
+    long picked_ = -1;
+    bool colours_dirty_ = true;
+
+    vtkSmartPointer<vtkRenderer> renderer_;
+    vtkSmartPointer<vtkPolyData> poly_;
+    vtkSmartPointer<vtkPolyDataMapper> mapper_;
+    vtkSmartPointer<vtkActor> actor_;
+    vtkSmartPointer<vtkLookupTable> lut_;
+    vtkSmartPointer<vtkScalarBarActor> bar_;
+    vtkSmartPointer<vtkPolyData> highlight_poly_;
+    vtkSmartPointer<vtkActor> highlight_;
+    vtkSmartPointer<vtkTextActor> caption_;
+    vtkSmartPointer<vtkCellPicker> picker_;
+};
+
+}  // namespace sandbox

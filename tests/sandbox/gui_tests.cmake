@@ -1,0 +1,68 @@
+# The sandbox's gui tests (ctest -L gui): each runs radiosity-sandbox headless under Xvfb
+# in scripted mode on a coarse Cornell box (uniform:max_edge=0.1, 344 elements) and checks
+# the screenshot it writes with sandbox-screenshot-check (sandbox/tools/). Included from
+# sandbox/CMakeLists.txt.
+set(RAD_GUI_RUN ${PROJECT_SOURCE_DIR}/tests/sandbox/run_gui_case.sh)
+set(RAD_GUI_OUT ${PROJECT_BINARY_DIR}/gui-tests)
+set(RAD_GUI_COARSE --mesher uniform:max_edge=0.1)
+
+# Starts on the Cornell box (no scene given), solves, every view is rendered; the walls'
+# colours and the blocks' shadows on screen agree with the exported radiosity.
+add_test(NAME gui_cornell_box_views
+  COMMAND ${RAD_GUI_RUN} $<TARGET_FILE:radiosity-sandbox> $<TARGET_FILE:sandbox-screenshot-check>
+          ${RAD_GUI_OUT}/cornell_box_views ${RAD_GUI_COARSE} --form-factors hemicube:resolution=64
+          --solver gauss_seidel --pick 40 --frames 3
+          -- --elements @OUT@/export/elements.csv --expect-picked 40 --expect-pipelines 1
+          --expect-view scene --expect-view form_factor_scene --expect-view form_factor_matrix
+          --expect-view hemicube --expect-view convergence)
+
+# Picking from the script, then switching the solver: the form factors are reused
+# (built once) and the second solve is the one shown.
+add_test(NAME gui_pick_and_switch_solver
+  COMMAND ${RAD_GUI_RUN} $<TARGET_FILE:radiosity-sandbox> $<TARGET_FILE:sandbox-screenshot-check>
+          ${RAD_GUI_OUT}/pick_and_switch ${RAD_GUI_COARSE} --form-factors exact --solver jacobi:tolerance=1e-4
+          --switch-solver southwell:tolerance=1e-4 --pick 10 --frames 2 --width 1280 --height 800
+          -- --expect-picked 10 --expect-solver southwell --expect-solves 2
+          --expect-form-factor-generation 1 --expect-view scene --expect-view convergence)
+
+# Switching the form-factor kernel from the script rebuilds the matrix (and keeps the mesh).
+add_test(NAME gui_switch_form_factors
+  COMMAND ${RAD_GUI_RUN} $<TARGET_FILE:radiosity-sandbox> $<TARGET_FILE:sandbox-screenshot-check>
+          ${RAD_GUI_OUT}/switch_form_factors ${RAD_GUI_COARSE} --form-factors exact --solver gauss_seidel
+          --switch-form-factors hemicube:resolution=32 --pick 5 --frames 2 --font-scale 1.5
+          -- --expect-solves 2 --expect-form-factor-generation 2 --expect-view form_factor_matrix)
+
+# The lecture preset opens compare mode: two pipelines, both stopped at iteration 100.
+add_test(NAME gui_preset_compare
+  COMMAND ${RAD_GUI_RUN} $<TARGET_FILE:radiosity-sandbox> $<TARGET_FILE:sandbox-screenshot-check>
+          ${RAD_GUI_OUT}/preset_compare
+          --preset ${PROJECT_SOURCE_DIR}/sandbox/presets/lecture_figure_gs_vs_progressive.json
+          ${RAD_GUI_COARSE} --frames 2
+          -- --expect-compare --expect-pipelines 2 --expect-iteration 100
+          --expect-view scene --expect-view scene_b --expect-view convergence)
+
+# No display: one clear line and a non-zero exit, no crash.
+add_test(NAME gui_no_display
+  COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY $<TARGET_FILE:radiosity-sandbox>)
+set_tests_properties(gui_no_display PROPERTIES WILL_FAIL TRUE)
+add_test(NAME gui_no_display_message
+  COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY $<TARGET_FILE:radiosity-sandbox>)
+set_tests_properties(gui_no_display_message PROPERTIES PASS_REGULAR_EXPRESSION "no display.*xvfb-run -a")
+
+# Bad input: exit 2 with one line naming the file.
+add_test(NAME gui_bad_preset
+  COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY $<TARGET_FILE:radiosity-sandbox>
+          --preset ${PROJECT_SOURCE_DIR}/tests/sandbox/bad_preset.json)
+set_tests_properties(gui_bad_preset PROPERTIES
+  PASS_REGULAR_EXPRESSION "bad_preset.json: unknown key 'pipline'")
+add_test(NAME gui_bad_preset_status
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/sandbox/expect_status.sh 2 $<TARGET_FILE:radiosity-sandbox>
+          --preset ${PROJECT_SOURCE_DIR}/tests/sandbox/bad_preset.json)
+add_test(NAME gui_bad_scene_status
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/sandbox/expect_status.sh 2 $<TARGET_FILE:radiosity-sandbox>
+          /nonexistent/scene.json)
+
+set_tests_properties(gui_cornell_box_views gui_pick_and_switch_solver gui_switch_form_factors
+  gui_preset_compare gui_no_display gui_no_display_message gui_bad_preset gui_bad_preset_status
+  gui_bad_scene_status
+  PROPERTIES LABELS gui TIMEOUT 300)
