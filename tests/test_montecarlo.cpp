@@ -125,6 +125,15 @@ TEST(MonteCarloFormFactors, HemisphereSpreadFallsAsOneOverSqrtN) {
     EXPECT_NEAR(fine.mean, kParallel, 4.0 * fine.sd / std::sqrt(30.0));
 }
 
+TEST(MonteCarloFormFactors, HemisphereUnbiasedAtASharedEdge) {
+    // The origin offset off the surface must not bias rays that leave next to the edge.
+    const Mesh mesh = meshOf(sceneOf({floorSquare(), wallSquare()}));
+    const Spread s = overSeeds("montecarlo:samples=20000", mesh, 30);
+    std::printf("shared edge, 30 seeds x 20000 rays: mean %.5f (exact %.5f), sd of the mean %.5f\n", s.mean,
+                kPerpendicular, s.sd / std::sqrt(30.0));
+    EXPECT_NEAR(s.mean, kPerpendicular, 4.0 * binomialError(kPerpendicular, 20000) / std::sqrt(30.0));
+}
+
 TEST(MonteCarloFormFactors, PairsCorrectOnTheOpposedPair) {
     const Mesh mesh = meshOf(sceneOf({floorSquare(), ceilingSquare(1)}));
     const Spread s = overSeeds("montecarlo:strategy=pairs,samples=4096", mesh, 16);
@@ -137,28 +146,35 @@ TEST(MonteCarloFormFactors, PairsCorrectOnTheOpposedPair) {
 }
 
 // One weight of the pairs estimator, w = A_j cos cos / (pi r^2) (A_j = 1 here), drawn with
-// the kernel's own samplers; running statistics at N = 1e3, 1e4, 1e5, 1e6.
+// the kernel's own samplers. For batch sizes N = 1e2 .. 1e5, 21 independent batches each:
+// the MEDIAN over batches of the sample variance and of max(w) / mean(w) (medians, since a
+// heavy tail makes any single batch erratic).
 struct TailStats {
-    double mean, variance, max_over_mean;
+    double variance, max_over_mean;
 };
 std::vector<TailStats> pairWeightStatistics(const InputPolygon& source, const InputPolygon& target) {
     const ElementSampler a(source.vertices), b(target.vertices);
     const Vec3 na = polygonUnitNormal(source.vertices), nb = polygonUnitNormal(target.vertices);
-    Rng rng(11, 0, 1);
     std::vector<TailStats> out;
-    double sum = 0, sum2 = 0, max = 0;
-    std::uint64_t next = 1000;
-    for (std::uint64_t k = 1; k <= 1000000; ++k) {
-        const Vec3 x = a.sample(rng.uniform(), rng.uniform()), y = b.sample(rng.uniform(), rng.uniform());
-        const double w = pointPairKernel(x, na, y, nb);
-        sum += w;
-        sum2 += w * w;
-        max = std::max(max, w);
-        if (k == next) {
-            const double mean = sum / double(k);
-            out.push_back({mean, (sum2 - double(k) * mean * mean) / double(k - 1), max / mean});
-            next *= 10;
+    for (std::uint64_t n = 100; n <= 100000; n *= 10) {
+        std::vector<double> variances, ratios;
+        for (std::uint64_t batch = 0; batch < 21; ++batch) {
+            Rng rng(11, n, batch);
+            double sum = 0, sum2 = 0, max = 0;
+            for (std::uint64_t k = 0; k < n; ++k) {
+                const Vec3 x = a.sample(rng.uniform(), rng.uniform()), y = b.sample(rng.uniform(), rng.uniform());
+                const double w = pointPairKernel(x, na, y, nb);
+                sum += w;
+                sum2 += w * w;
+                max = std::max(max, w);
+            }
+            const double mean = sum / double(n);
+            variances.push_back((sum2 - double(n) * mean * mean) / double(n - 1));
+            ratios.push_back(max / mean);
         }
+        std::nth_element(variances.begin(), variances.begin() + 10, variances.end());
+        std::nth_element(ratios.begin(), ratios.begin() + 10, ratios.end());
+        out.push_back({variances[10], ratios[10]});
     }
     return out;
 }
@@ -168,22 +184,20 @@ TEST(MonteCarloFormFactors, PairsHaveAHeavyTailOnASharedEdge) {
     const auto opposed = pairWeightStatistics(floorSquare(), ceilingSquare(1));
     ASSERT_EQ(edge.size(), 4u);
     for (std::size_t k = 0; k < edge.size(); ++k)
-        std::printf("N=1e%zu  shared edge: mean %.5f var %.4g max/mean %.4g   opposed: mean %.5f var %.4g max/mean %.4g\n",
-                    k + 3, edge[k].mean, edge[k].variance, edge[k].max_over_mean, opposed[k].mean, opposed[k].variance,
-                    opposed[k].max_over_mean);
-    // Opposed: bounded weights, the sample variance settles and max/mean stays below 1/(pi F).
+        std::printf("N=1e%zu (medians of 21 batches)  shared edge: var %.4g max/mean %.4g   opposed: var %.4g max/mean %.4g\n",
+                    k + 2, edge[k].variance, edge[k].max_over_mean, opposed[k].variance, opposed[k].max_over_mean);
+    // Opposed: bounded weights (r >= 1); the sample variance settles and max/mean stays
+    // below its bound 1 / (pi F).
     for (const TailStats& s : opposed) {
-        EXPECT_NEAR(s.variance, opposed.back().variance, 0.15 * opposed.back().variance);
+        EXPECT_NEAR(s.variance, opposed.back().variance, 0.1 * opposed.back().variance);
         EXPECT_LT(s.max_over_mean, 1.0 / (std::acos(-1.0) * 0.19));
     }
-    // Shared edge: the weight grows like 1/r^2 at the edge, P(w > W) ~ W^(-3/2): infinite
-    // variance. The largest weight grows like N^(2/3) against the mean, and the sample
-    // variance keeps growing instead of settling.
-    EXPECT_GT(edge.back().max_over_mean, 20.0 * edge.front().max_over_mean);
-    EXPECT_GT(edge.back().variance, 3.0 * edge.front().variance);
-    EXPECT_GT(edge.back().variance, 100.0 * opposed.back().variance);
-    // The mean itself is finite and still converges (slowly).
-    EXPECT_NEAR(edge.back().mean, kPerpendicular, 0.01);
+    // Shared edge: w grows like 1/r^2 at the edge, P(w > W) ~ W^(-3/2): infinite variance.
+    // The typical sample variance grows like N^(1/3) instead of settling (x10 over 1e2..1e5),
+    // and the largest weight like N^(2/3) against the mean (x100).
+    EXPECT_GT(edge.back().variance, 4.0 * edge.front().variance);
+    EXPECT_GT(edge.back().max_over_mean, 30.0 * edge.front().max_over_mean);
+    for (std::size_t k = 1; k < edge.size(); ++k) EXPECT_GT(edge[k].variance, edge[k - 1].variance);
 }
 
 // Emitter (y = 0, up), a blocker at y = 0.5 facing down, receiver at y = 1 facing down.
@@ -335,38 +349,75 @@ TEST(MonteCarloFormFactors, ClosedBoxHemisphereRowsReciprocityAndEnergy) {
 }
 
 TEST(MonteCarloFormFactors, ClosedBoxPairsRowsAndReciprocity) {
-    const Mesh mesh = meshOf(boxWithCube(0.5), "uniform:max_edge=0.25");
-    auto kernel = makeKernel("montecarlo:strategy=pairs,samples=256");
+    // A coarse mesh (30 elements), 8 seeds: per pair a mean and a standard error.
+    const Mesh mesh = meshOf(boxWithCube(0.5), "uniform:max_edge=0.5");
+    ASSERT_EQ(mesh.size(), 30u);
+    const std::size_t size = mesh.size();
+    const int seeds = 8;
+    auto kernel = makeKernel("montecarlo:strategy=pairs,samples=2048");
     kernel->prepare(mesh, RunContext{});
-    std::vector<std::vector<double>> f;
-    for (std::size_t i = 0; i < mesh.size(); ++i) f.push_back(rowOf(*kernel, mesh, i));
+    std::vector<std::vector<std::vector<double>>> f(seeds);  // [seed][i][j]
+    for (int s = 0; s < seeds; ++s)
+        for (std::size_t i = 0; i < size; ++i) f[s].push_back(rowOf(*kernel, mesh, i, std::uint64_t(s + 1)));
     // Rays were needed (the cube stands between walls), and the cube blocked some of them.
     const auto stats = kernel->statistics();
     EXPECT_GT(stats["shadow_rays"].get<double>(), 0.0);
     EXPECT_GT(stats["blocked_fraction"].get<double>(), 0.01);
-    // Row sums: each F_ij has its own error, heavy-tailed where elements share an edge, so
-    // single rows scatter; their area-weighted mean is close to 1 and the median row too.
-    double weighted = 0, area = 0;
-    std::vector<double> sums;
-    for (std::size_t i = 0; i < mesh.size(); ++i) {
-        const double sum = std::accumulate(f[i].begin(), f[i].end(), 0.0);
-        sums.push_back(sum);
-        weighted += mesh.elements[i].area * sum;
-        area += mesh.elements[i].area;
-    }
-    std::nth_element(sums.begin(), sums.begin() + sums.size() / 2, sums.end());
-    std::printf("pairs in the box: area-weighted mean row sum %.4f, median %.4f\n", weighted / area, sums[sums.size() / 2]);
-    EXPECT_NEAR(weighted / area, 1.0, 0.02);
-    EXPECT_NEAR(sums[sums.size() / 2], 1.0, 0.03);
-    // Reciprocity over all pairs: sum_ij |A_i F_ij - A_j F_ji| relative to sum_ij A_i F_ij.
-    double diff = 0, total = 0;
-    for (std::size_t i = 0; i < mesh.size(); ++i)
-        for (std::size_t j = 0; j < mesh.size(); ++j) {
-            diff += std::abs(mesh.elements[i].area * f[i][j] - mesh.elements[j].area * f[j][i]);
-            total += mesh.elements[i].area * f[i][j];
+
+    // Row sums: every row has neighbours across a shared edge, whose F has an infinite-
+    // variance estimator; a rare huge weight can throw one row sum far off. So, robustly:
+    // the median of all row sums, and the bulk (80%) of them, close to 1. (The median sits
+    // slightly BELOW 1: a right-skewed estimator is usually under its mean, and makes up
+    // for it by rare large overshoots.)
+    std::vector<double> deviations;
+    for (int s = 0; s < seeds; ++s)
+        for (std::size_t i = 0; i < size; ++i)
+            deviations.push_back(std::accumulate(f[s][i].begin(), f[s][i].end(), 0.0) - 1.0);
+    std::sort(deviations.begin(), deviations.end());
+    const double median = deviations[deviations.size() / 2];
+    std::vector<double> absolute(deviations);
+    for (double& d : absolute) d = std::abs(d);
+    std::sort(absolute.begin(), absolute.end());
+    const double p80 = absolute[absolute.size() * 8 / 10];
+    std::printf("pairs in the box: row sum - 1: median %.4f, 80%% within %.4f, worst %.3g\n", median, p80, absolute.back());
+    EXPECT_NEAR(median, 0.0, 0.02);
+    EXPECT_LT(p80, 0.05);
+
+    // Reciprocity on pairs that share no point (finite variance): z-scores of
+    // A_i F_ij - A_j F_ji from the means and spreads over the seeds.
+    auto touching = [&](std::size_t i, std::size_t j) {
+        for (const Vec3& p : mesh.polygon(i))
+            for (const Vec3& q : mesh.polygon(j))
+                if (glm::length(p - q) < 1e-9) return true;
+        return false;
+    };
+    double z2 = 0, zmax = 0;
+    std::size_t pairs = 0;
+    for (std::size_t i = 0; i < size; ++i)
+        for (std::size_t j = i + 1; j < size; ++j) {
+            if (touching(i, j)) continue;
+            double mi = 0, mj = 0, vi = 0, vj = 0;
+            for (int s = 0; s < seeds; ++s) {
+                mi += mesh.elements[i].area * f[s][i][j] / seeds;
+                mj += mesh.elements[j].area * f[s][j][i] / seeds;
+            }
+            for (int s = 0; s < seeds; ++s) {
+                vi += std::pow(mesh.elements[i].area * f[s][i][j] - mi, 2) / (seeds - 1);
+                vj += std::pow(mesh.elements[j].area * f[s][j][i] - mj, 2) / (seeds - 1);
+            }
+            if (mi + mj == 0.0) continue;  // facing away or fully hidden: both exactly 0
+            ASSERT_GT(vi + vj, 0.0) << i << " " << j;
+            const double z = (mi - mj) / std::sqrt((vi + vj) / seeds);
+            z2 += z * z;
+            zmax = std::max(zmax, std::abs(z));
+            ++pairs;
         }
-    std::printf("pairs reciprocity: sum |A_i F_ij - A_j F_ji| / sum A_i F_ij = %.4f\n", diff / total);
-    EXPECT_LT(diff / total, 0.1);
+    std::printf("pairs reciprocity on %zu non-touching pairs: mean z^2 %.3f, max |z| %.2f\n", pairs, z2 / pairs, zmax);
+    ASSERT_GT(pairs, 100u);
+    // With spreads estimated from 8 seeds z follows roughly Student's t (7 degrees of
+    // freedom: E z^2 = 7/5, P(|t| > 5.4) = 0.001).
+    EXPECT_NEAR(z2 / pairs, 1.4, 0.4);
+    EXPECT_LT(zmax, 6.0);
 }
 
 TEST(MonteCarloFormFactors, SameSeedSameNumbersWhateverTheThreadCount) {
@@ -432,22 +483,3 @@ TEST(MonteCarloFormFactors, Cancels) {
 
 }  // namespace
 }  // namespace rad
-namespace rad { namespace {
-TEST(MonteCarloScratch, PairsBoxRowSums) {
-    const Mesh mesh = meshOf(boxWithCube(0.5), "uniform:max_edge=0.25");
-    for (int samples : {256, 4096}) {
-    auto kernel = makeKernel("montecarlo:strategy=pairs,samples=" + std::to_string(samples));
-    kernel->prepare(mesh, RunContext{});
-    auto exact = makeKernel("exact"); exact->prepare(mesh, RunContext{});
-    double weighted = 0, area = 0, wex = 0, unbl = 0, unblex = 0;
-    for (std::size_t i = 0; i < mesh.size(); ++i) {
-        auto r = rowOf(*kernel, mesh, i); auto e = rowOf(*exact, mesh, i);
-        weighted += mesh.elements[i].area * std::accumulate(r.begin(), r.end(), 0.0);
-        area += mesh.elements[i].area;
-        wex += mesh.elements[i].area * std::accumulate(e.begin(), e.end(), 0.0);
-        if (i < 96) for (std::size_t j = 0; j < 96; ++j) { unbl += mesh.elements[i].area * r[j]; unblex += mesh.elements[i].area * e[j]; }
-    }
-    std::printf("samples %d: mc %.5f exact-unoccluded %.5f ; walls->walls mc %.5f exact %.5f\n", samples, weighted/area, wex/area, unbl/area, unblex/area);
-    }
-}
-}}

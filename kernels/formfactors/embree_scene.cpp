@@ -58,7 +58,9 @@ EmbreeScene::EmbreeScene(const Mesh& mesh) {
     if (mesh.elements.empty()) lo = hi = Vec3(0.0);
     centre_ = 0.5 * (lo + hi);
     diameter_ = std::max(glm::length(hi - lo), 1e-30);
-    offset_ = 1e-5 * diameter_;
+    // About 30 float ulps of the largest recentred coordinate: far above the rounding of the
+    // stored vertices, and below a gap of 1e-5 of the scene between two plates.
+    offset_ = 2e-6 * diameter_;
 
     device_ = rtcNewDevice(nullptr);
     if (!device_) throw NumericalError("Embree: cannot create a device: " + embreeErrorText(rtcGetDeviceError(nullptr)));
@@ -111,6 +113,16 @@ EmbreeScene::~EmbreeScene() {
 
 ElementSampler::ElementSampler(const std::vector<Vec3>& polygon) {
     apex_ = polygon.front();
+    if (polygon.size() == 4) {
+        const Vec3 e1 = polygon[1] - polygon[0], e3 = polygon[3] - polygon[0];
+        const double size = std::max(glm::length(e1), glm::length(e3));
+        if (glm::length(polygon[2] - polygon[0] - e1 - e3) <= 1e-12 * size) {
+            parallelogram_ = true;
+            e1_ = e1;
+            e3_ = e3;
+            return;
+        }
+    }
     double total = 0.0;
     for (std::size_t k = 1; k + 1 < polygon.size(); ++k) {
         edge_a_.push_back(polygon[k] - apex_);
@@ -119,20 +131,11 @@ ElementSampler::ElementSampler(const std::vector<Vec3>& polygon) {
         cdf_.push_back(total);
     }
     for (double& c : cdf_) c = total > 0.0 ? c / total : 1.0;
-    if (!cdf_.empty()) cdf_.back() = 1.0;
-}
-
-Vec3 ElementSampler::sample(double u1, double u2) const {
-    std::size_t k = 0;
-    const std::size_t last = cdf_.size() - 1;
-    while (k < last && u1 >= cdf_[k]) ++k;
-    if (last > 0) {  // reuse u1 within the chosen triangle
-        const double below = k > 0 ? cdf_[k - 1] : 0.0;
-        u1 = std::clamp((u1 - below) / (cdf_[k] - below), 0.0, 1.0);
+    cdf_.back() = 1.0;
+    for (std::size_t k = 0; k < cdf_.size(); ++k) {
+        const double width = cdf_[k] - (k > 0 ? cdf_[k - 1] : 0.0);
+        inverse_width_.push_back(width > 0.0 ? 1.0 / width : 0.0);
     }
-    // Uniform in the triangle (apex, apex + a, apex + b): s = sqrt(u1).
-    const double s = std::sqrt(u1);
-    return apex_ + edge_a_[k] * (s * (1.0 - u2)) + edge_b_[k] * (s * u2);
 }
 
 Frame::Frame(const Vec3& normal) : n(normal) {
@@ -149,14 +152,6 @@ Vec3 cosineDirection(const Frame& frame, double u1, double u2) {
     const double x = r * std::cos(phi), y = r * std::sin(phi);
     const double z = std::sqrt(std::max(0.0, 1.0 - u1));
     return frame.toWorld(x, y, z);
-}
-
-double pointPairKernel(const Vec3& x, const Vec3& nx, const Vec3& y, const Vec3& ny) {
-    const Vec3 d = y - x;
-    const double r2 = glm::dot(d, d);
-    const double cx = glm::dot(nx, d), cy = -glm::dot(ny, d);
-    if (cx <= 0.0 || cy <= 0.0 || r2 <= 0.0) return 0.0;
-    return cx * cy / (std::numbers::pi * r2 * r2);  // cos cos / (pi r^2), d unnormalised
 }
 
 // ---------------------------------------------------------------------------------------

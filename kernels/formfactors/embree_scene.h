@@ -7,9 +7,10 @@
 // (v0, v1, v2, v3), (v0, v3, v4, v5), ..., a last triangle stored as the quad (a, b, c, c),
 // so that primID -> element id is one table lookup. Embree works in single precision, so
 // vertices are stored relative to the centre of the scene's bounding box: toLocal() maps a
-// world point into that frame. Ray origins leave a surface at offset() = 1e-5 x the scene's
-// diameter along the surface normal, which keeps them off the surface they start on
-// without a measurable bias (1e-5 relative in the form factors near shared edges).
+// world point into that frame. Ray origins leave a surface at offset() = 2e-6 x the scene's
+// diameter along the surface normal (about 30 float ulps of the recentred coordinates),
+// which keeps them off the surface they start on without a measurable bias (about 2e-6 relative in the form factors near shared edges),
+// and still starts them below a plate 1e-5 of the scene away (scenes/hard/near_plates_1e-5).
 //
 // Which side was hit is decided with the element's double-precision normal (the hit's
 // front side is the one the ray comes from when dot(direction, normal) < 0), not with
@@ -19,7 +20,9 @@
 // denormals flushed to zero for speed.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -70,19 +73,32 @@ private:
     std::vector<int> prim_to_element_;
 };
 
-// Uniform-by-area points on one planar convex element, from two uniforms in [0, 1):
-// the first picks a triangle of the element's fan (by area) and is then rescaled for reuse,
-// the square-root warp puts the point uniformly in that triangle.
+// Uniform-by-area points on one planar convex element, from two uniforms in [0, 1).
+// A parallelogram (most elements of a uniform mesh) maps them linearly: v0 + u1 e1 + u2 e3.
+// Any other convex polygon: the first uniform picks a triangle of the element's fan (by
+// area) and is then rescaled for reuse, the square-root warp puts the point uniformly in
+// that triangle. Inline: it is on the hot path of every ray.
 class ElementSampler {
 public:
     ElementSampler() = default;
     explicit ElementSampler(const std::vector<Vec3>& polygon);
-    Vec3 sample(double u1, double u2) const;
+
+    Vec3 sample(double u1, double u2) const {
+        if (parallelogram_) return apex_ + e1_ * u1 + e3_ * u2;
+        std::size_t k = 0;
+        const std::size_t last = cdf_.size() - 1;
+        while (k < last && u1 >= cdf_[k]) ++k;
+        u1 = std::min(1.0, std::max(0.0, (u1 - (k > 0 ? cdf_[k - 1] : 0.0)) * inverse_width_[k]));
+        const double s = std::sqrt(u1);  // uniform in the triangle (apex, apex + a, apex + b)
+        return apex_ + edge_a_[k] * (s * (1.0 - u2)) + edge_b_[k] * (s * u2);
+    }
 
 private:
-    Vec3 apex_{0.0};
+    bool parallelogram_ = false;
+    Vec3 apex_{0.0}, e1_{0.0}, e3_{0.0};  // parallelogram: v0 and its two edges from v0
     std::vector<Vec3> edge_a_, edge_b_;   // per fan triangle: v_k - v0, v_k+1 - v0
     std::vector<double> cdf_;             // cumulative area fraction, last = 1
+    std::vector<double> inverse_width_;   // 1 / (cdf_k - cdf_k-1)
 };
 
 // An orthonormal frame (t, b, n) around a unit normal n (Duff et al. 2017, branchless).
@@ -96,9 +112,30 @@ struct Frame {
 // point on the unit disc, lifted), pdf cos(theta) / pi.
 Vec3 cosineDirection(const Frame& frame, double u1, double u2);
 
+// The same distribution without trigonometry (what the kernels use: sincos was an eighth of
+// a hemisphere ray's cost): a uniform point in the unit disc by rejection from the square
+// [-1, 1]^2 (4/pi = 1.27 tries, two uniforms each, drawn from `next()`), lifted.
+template <class Uniform>
+Vec3 cosineDirectionByRejection(const Frame& frame, Uniform&& next) {
+    double x, y, r2;
+    do {
+        x = 2.0 * next() - 1.0;
+        y = 2.0 * next() - 1.0;
+        r2 = x * x + y * y;
+    } while (r2 >= 1.0);
+    return frame.toWorld(x, y, std::sqrt(1.0 - r2));
+}
+
 // The point-pair integrand of the form factor, per unit area of the target:
 // cos(theta_x) cos(theta_y) / (pi r^2), 0 where either cosine is not positive.
-double pointPairKernel(const Vec3& x, const Vec3& nx, const Vec3& y, const Vec3& ny);
+inline double pointPairKernel(const Vec3& x, const Vec3& nx, const Vec3& y, const Vec3& ny) {
+    const Vec3 d = y - x;
+    const double r2 = d.x * d.x + d.y * d.y + d.z * d.z;
+    const double cx = nx.x * d.x + nx.y * d.y + nx.z * d.z;
+    const double cy = -(ny.x * d.x + ny.y * d.y + ny.z * d.z);
+    if (!(cx > 0.0 && cy > 0.0 && r2 > 0.0)) return 0.0;
+    return cx * cy / (3.14159265358979323846 * r2 * r2);  // d unnormalised: cos cos / (pi r^2)
+}
 
 // For the elements' input polygons P, Q: can some third input polygon block a segment
 // between the front sides of P and Q? Conservative (true when unsure): false means every

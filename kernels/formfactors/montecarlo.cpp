@@ -55,6 +55,7 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <numbers>
 
 #include "core/random.h"
 #include "core/stages.h"
@@ -66,21 +67,6 @@ namespace {
 
 // 32 random bits as a uniform in [0, 1).
 inline double uniform32(Rng& rng) { return double(rng.nextUint()) * 0x1.0p-32; }
-
-inline void setRay(RTCRay& ray, const std::array<float, 3>& origin, float dx, float dy, float dz, float tfar) {
-    ray.org_x = origin[0];
-    ray.org_y = origin[1];
-    ray.org_z = origin[2];
-    ray.tnear = 0.0f;
-    ray.dir_x = dx;
-    ray.dir_y = dy;
-    ray.dir_z = dz;
-    ray.time = 0.0f;
-    ray.tfar = tfar;
-    ray.mask = 0xFFFFFFFFu;
-    ray.id = 0;
-    ray.flags = 0;
-}
 
 }  // namespace
 
@@ -140,6 +126,8 @@ public:
     }
 
 private:
+    static constexpr std::size_t kPacket = 16;
+
     struct ElementData {
         ElementSampler sampler;
         Frame frame;
@@ -149,42 +137,46 @@ private:
         int polygon_id;
     };
 
-    // ---- hemisphere: one row from N cosine-weighted rays, traced in streams --------------
+    // ---- hemisphere: one row from N cosine-weighted rays, traced in packets of 16 ---------
     void hemisphereRow(std::size_t i, std::span<double> row, std::uint64_t seed, const RunContext& context) const {
-        constexpr std::size_t kBatch = 64;
         const ElementData& e = elements_[i];
         const Vec3 lift = e.normal * scene_->offset();
         Rng rng(seed, i);
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
-        RTCRayHit rays[kBatch];
+        alignas(64) RTCRayHit16 packet;
+        alignas(64) int valid[kPacket];
         std::vector<std::uint32_t> hits(row.size(), 0);
         std::uint64_t back = 0, escaped = 0;
-        for (std::uint64_t done = 0; done < samples_;) {
+        for (std::uint64_t done = 0; done < samples_; done += kPacket) {
             if ((done & 0x3FFF) == 0) context.throwIfCancelled();
-            const std::size_t count = std::size_t(std::min<std::uint64_t>(kBatch, samples_ - done));
-            for (std::size_t k = 0; k < count; ++k) {
-                const double u1 = uniform32(rng), u2 = uniform32(rng), u3 = uniform32(rng), u4 = uniform32(rng);
-                const Vec3 x = e.sampler.sample(u1, u2) + lift;
-                const Vec3 d = cosineDirection(e.frame, u3, u4);
-                setRay(rays[k].ray, scene_->toLocal(x), float(d.x), float(d.y), float(d.z),
-                       std::numeric_limits<float>::infinity());
-                rays[k].hit.geomID = RTC_INVALID_GEOMETRY_ID;
-                rays[k].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+            const std::size_t count = std::size_t(std::min<std::uint64_t>(kPacket, samples_ - done));
+            for (std::size_t k = 0; k < kPacket; ++k) {
+                valid[k] = k < count ? -1 : 0;
+                if (k >= count) continue;
+                const double u1 = uniform32(rng), u2 = uniform32(rng);
+                const auto o = scene_->toLocal(e.sampler.sample(u1, u2) + lift);
+                const Vec3 d = cosineDirectionByRejection(e.frame, [&] { return uniform32(rng); });
+                RTCRay16& r = packet.ray;
+                r.org_x[k] = o[0], r.org_y[k] = o[1], r.org_z[k] = o[2];
+                r.dir_x[k] = float(d.x), r.dir_y[k] = float(d.y), r.dir_z[k] = float(d.z);
+                r.tnear[k] = 0.0f, r.tfar[k] = std::numeric_limits<float>::infinity(), r.time[k] = 0.0f;
+                r.mask[k] = 0xFFFFFFFFu, r.id[k] = 0, r.flags[k] = 0;
+                packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+                packet.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
             }
-            rtcIntersect1M(scene_->handle(), &ctx, rays, unsigned(count), sizeof(RTCRayHit));
+            rtcIntersect16(valid, scene_->handle(), &ctx, &packet);
             for (std::size_t k = 0; k < count; ++k) {
-                const RTCRayHit& r = rays[k];
-                if (r.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
+                if (packet.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
                     ++escaped;
                     continue;
                 }
-                const int j = scene_->elementOf(r.hit.primID);
+                const int j = scene_->elementOf(packet.hit.primID[k]);
                 const Vec3& nj = elements_[std::size_t(j)].normal;
-                if (nj.x * r.ray.dir_x + nj.y * r.ray.dir_y + nj.z * r.ray.dir_z < 0.0) ++hits[std::size_t(j)];
+                const RTCRay16& r = packet.ray;
+                if (nj.x * r.dir_x[k] + nj.y * r.dir_y[k] + nj.z * r.dir_z[k] < 0.0) ++hits[std::size_t(j)];
                 else ++back;
             }
-            done += count;
         }
         const double inv = 1.0 / double(samples_);
         for (std::size_t j = 0; j < row.size(); ++j) row[j] = double(hits[j]) * inv;
@@ -194,12 +186,21 @@ private:
         escaped_.fetch_add(escaped, std::memory_order_relaxed);
     }
 
-    // ---- pairs: N point pairs per element pair, a shadow ray each -------------------------
+    // ---- pairs: N point pairs per element pair, shadow rays in packets of 16 -------------
+    // The point pairs of one element pair are coherent (all run from A_i to A_j), which is
+    // where packets pay most. Weights are summed in sample order, so the result does not
+    // depend on the packet size.
     void pairsRow(std::size_t i, std::span<double> row, std::uint64_t seed, const RunContext& context) const {
         const ElementData& a = elements_[i];
-        const Vec3 lift_a = a.normal * scene_->offset();
+        const Vec3 shift_a = a.normal * scene_->offset() - scene_->centre();
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
+        ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+        alignas(64) RTCRay16 packet;
+        alignas(64) int valid[kPacket];
+        Vec3 x[kPacket], y[kPacket];
+        double numerator[kPacket], r2[kPacket];
+        bool front[kPacket];
         std::uint64_t shadow = 0, blocked_rays = 0, pairs = 0;
         for (std::size_t j = 0; j < row.size(); ++j) {
             if ((j & 63) == 0) context.throwIfCancelled();
@@ -209,26 +210,50 @@ private:
                 continue;  // they face away: exactly 0
             const bool need_rays =
                 blocked_.empty() || blocked_[std::size_t(a.polygon_id) * polygon_count_ + std::size_t(b.polygon_id)];
-            const Vec3 lift_b = b.normal * scene_->offset();
+            const Vec3 shift_b = b.normal * scene_->offset() - scene_->centre();
             Rng rng(seed, i, j);
             double sum = 0.0;
-            for (std::uint64_t k = 0; k < samples_; ++k) {
-                const double u1 = uniform32(rng), u2 = uniform32(rng), u3 = uniform32(rng), u4 = uniform32(rng);
-                const Vec3 x = a.sampler.sample(u1, u2), y = b.sampler.sample(u3, u4);
-                const double w = pointPairKernel(x, a.normal, y, b.normal);
-                if (w == 0.0) continue;
-                if (need_rays) {
-                    const auto from = scene_->toLocal(x + lift_a), to = scene_->toLocal(y + lift_b);
-                    RTCRay ray;
-                    setRay(ray, from, to[0] - from[0], to[1] - from[1], to[2] - from[2], 1.0f);
-                    rtcOccluded1(scene_->handle(), &ctx, &ray);
-                    ++shadow;
-                    if (ray.tfar < 0.0f) {  // Embree sets tfar = -inf when blocked
+            for (std::uint64_t done = 0; done < samples_; done += kPacket) {
+                const std::size_t count = std::size_t(std::min<std::uint64_t>(kPacket, samples_ - done));
+                // 1. The point pairs (the generator is sequential).
+                for (std::size_t k = 0; k < count; ++k) {
+                    const double u1 = uniform32(rng), u2 = uniform32(rng), u3 = uniform32(rng), u4 = uniform32(rng);
+                    x[k] = a.sampler.sample(u1, u2);
+                    y[k] = b.sampler.sample(u3, u4);
+                }
+                // 2. Cosines and the packet; independent lanes, no division yet.
+                std::size_t traced = 0;
+                for (std::size_t k = count; k < kPacket; ++k) front[k] = false, valid[k] = 0;
+                for (std::size_t k = 0; k < count; ++k) {
+                    const Vec3 d = y[k] - x[k];
+                    const double cx = glm::dot(a.normal, d), cy = -glm::dot(b.normal, d);
+                    numerator[k] = cx * cy;
+                    r2[k] = glm::dot(d, d);
+                    front[k] = cx > 0.0 && cy > 0.0 && r2[k] > 0.0;
+                    valid[k] = front[k] && need_rays ? -1 : 0;
+                    if (!valid[k]) continue;
+                    ++traced;
+                    // Ends lifted off both surfaces, in the scene's recentred frame.
+                    const Vec3 from = x[k] + shift_a, to = y[k] + shift_b;
+                    packet.org_x[k] = float(from.x), packet.org_y[k] = float(from.y), packet.org_z[k] = float(from.z);
+                    packet.dir_x[k] = float(to.x - from.x), packet.dir_y[k] = float(to.y - from.y),
+                    packet.dir_z[k] = float(to.z - from.z);
+                    packet.tnear[k] = 0.0f, packet.tfar[k] = 1.0f, packet.time[k] = 0.0f;
+                    packet.mask[k] = 0xFFFFFFFFu, packet.id[k] = 0, packet.flags[k] = 0;
+                }
+                if (traced > 0) {
+                    rtcOccluded16(valid, scene_->handle(), &ctx, &packet);
+                    shadow += traced;
+                }
+                // 3. Weights cos cos / (pi r^2) (d unnormalised) of the visible pairs, in order.
+                for (std::size_t k = 0; k < count; ++k) {
+                    if (!front[k]) continue;
+                    if (valid[k] && packet.tfar[k] < 0.0f) {  // Embree sets tfar = -inf when blocked
                         ++blocked_rays;
                         continue;
                     }
+                    sum += numerator[k] / (std::numbers::pi * r2[k] * r2[k]);
                 }
-                sum += w;
             }
             pairs += samples_;
             row[j] = sum * b.area / double(samples_);
