@@ -7,3 +7,6 @@ add_library(rad_kernels OBJECT ${RAD_KERNEL_SOURCES})
 target_include_directories(rad_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rad_kernels PUBLIC glm::glm Eigen3::Eigen TBB::tbb
   nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader embree)
+# The exact form factors are a reference: keep their rounding independent of whether the
+# CPU fuses multiply-adds (-march=native), so the same input gives the same digits.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/core/form_factor_math.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

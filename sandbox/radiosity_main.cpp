@@ -65,7 +65,7 @@ private:
 };
 
 struct SolveOptions {
-    std::string scene, mesher, form_factors, solver, out = "radiosity-out";
+    std::string scene, mesher, form_factors, solver, out = "radiosity-out", effects = "auto";
     long snapshot_every = 0;
     std::uint64_t seed = 1;
     int threads = 0;
@@ -132,7 +132,7 @@ int solve(const SolveOptions& options) {
     const auto mesher = chooseKernel<Mesher>(pick(options.mesher, scene->pipeline.mesher, "uniform"),
                                              options.mesher.empty() ? scene->path + ": pipeline.mesher" : "--mesher");
     const auto form_factors = chooseKernel<FormFactorKernel>(
-        pick(options.form_factors, scene->pipeline.form_factors, "exact"),
+        pick(options.form_factors, scene->pipeline.form_factors, "auto"),
         options.form_factors.empty() ? scene->path + ": pipeline.form_factors" : "--form-factors");
     const auto solver = chooseKernel<Solver>(pick(options.solver, scene->pipeline.solver, "southwell"),
                                              options.solver.empty() ? scene->path + ": pipeline.solver" : "--solver");
@@ -144,6 +144,7 @@ int solve(const SolveOptions& options) {
         if (!options.quiet) std::cerr << "warning: " << w << '\n';
     ProgressLine progress(options.quiet);
     RunContext context;
+    context.full_computation = options.effects == "all";
     context.progress = [&](const std::string& stage, double fraction) { progress(stage, fraction); };
     context.warn = [&](const std::string& message) {
         warnings.push_back(message);
@@ -184,7 +185,10 @@ int solve(const SolveOptions& options) {
     FormFactorMatrix& matrix = driver.formFactors();
     writeElementsCsv(folder.path() / "elements.csv", mesh, final_snapshot->radiosity);
     writeConvergenceCsv(folder.path() / "convergence.csv", driver.convergence());
-    const bool write_matrix = options.write_form_factors || mesh.size() <= kFormFactorFileLimit;
+    // No form factors at all when the analysis showed B = E (nothing emits or reflects).
+    const Effects& effects = driver.effects();
+    const bool needs_matrix = effects.emitters.simulated && effects.interreflection.simulated;
+    const bool write_matrix = needs_matrix && (options.write_form_factors || mesh.size() <= kFormFactorFileLimit);
     if (write_matrix) writeMatrixMarket(folder.path() / "form_factors.mtx", matrix);
     writeVtp(folder.path() / "solution.vtp", mesh, *final_snapshot);
     writePvd(folder.path() / "snapshots.pvd", series);
@@ -195,6 +199,7 @@ int solve(const SolveOptions& options) {
     run["kernels"] = {{"mesher", kernelJson(driver.mesher())},
                       {"form_factors", kernelJson(driver.formFactorKernel())},
                       {"solver", kernelJson(driver.solver())}};
+    run["effects"] = effects.toJson();
     run["seed"] = options.seed;
     run["threads"] = options.threads;
     run["elements"] = mesh.size();
@@ -275,6 +280,12 @@ int info(const std::string& path, const std::string& mesher_spec) {
     driver.setMesher(chooseKernel<Mesher>(pick(mesher_spec, scene.pipeline.mesher, "uniform"),
                                           mesher_spec.empty() ? scene.path + ": pipeline.mesher" : "--mesher"));
     std::printf("elements with %s: %zu\n", driver.mesher().spec().c_str(), driver.mesh().size());
+    std::printf("effects (what this scene needs simulated):\n");
+    const Effects& effects = driver.effects();
+    for (const auto& [name, decision] : {std::pair{"visibility", &effects.visibility}, std::pair{"color", &effects.color},
+                                        std::pair{"interreflection", &effects.interreflection},
+                                        std::pair{"emitters", &effects.emitters}})
+        std::printf("  %-16s %-4s %s\n", name, decision->simulated ? "yes" : "no", decision->reason.c_str());
     if (scene.camera) std::printf("camera: yes\n");
     for (const std::string& w : scene.warnings) std::cout << "warning: " << w << '\n';
     return 0;
@@ -297,6 +308,9 @@ int main(int argc, char** argv) {
         ->check(CLI::NonNegativeNumber);
     solve_cmd->add_option("--seed", options.seed, "seed of the random kernels");
     solve_cmd->add_option("--threads", options.threads, "threads (default: every core)")->check(CLI::Range(0, 1024));
+    solve_cmd->add_option("--effects", options.effects,
+                          "auto: simulate only what the scene needs (default); all: force the full computation")
+        ->check(CLI::IsMember({"auto", "all"}));
     solve_cmd->add_flag("--force", options.force, "replace an existing output folder");
     solve_cmd->add_flag("--quiet", options.quiet, "no progress or warnings on stderr");
     solve_cmd->add_flag("--write-form-factors", options.write_form_factors,

@@ -17,3 +17,6 @@ add_test(NAME cli.solve_cornell_box_empty_opens_in_vtk
   COMMAND ${CMAKE_COMMAND} -DRADIOSITY=$<TARGET_FILE:radiosity> -DVTP_CHECK=$<TARGET_FILE:vtp_check>
           -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cornell_box_empty_out
           -P ${CMAKE_CURRENT_SOURCE_DIR}/solve_and_read.cmake)
+# The brute-force references of the exact form factors: rounding independent of fused
+# multiply-adds, like the kernel they check (kernels/CMakeLists.txt).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/test_form_factor_math.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

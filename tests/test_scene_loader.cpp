@@ -141,7 +141,7 @@ TEST(SceneLoader, CornellBoxGeometryAndMaterials) {
     EXPECT_NEAR(glm::length(scene.camera->up - Vec3(0, 1, 0)), 0.0, 1e-12);
     EXPECT_NEAR(scene.camera->vertical_fov_degrees, 39.3077, 1e-12);
     EXPECT_EQ(scene.pipeline.mesher.value_or(""), "uniform:max_edge=0.05");
-    EXPECT_EQ(scene.pipeline.form_factors.value_or(""), "exact");
+    EXPECT_EQ(scene.pipeline.form_factors.value_or(""), "hemicube:resolution=128");
     EXPECT_EQ(scene.pipeline.solver.value_or(""), "southwell");
 
     // Every polygon names a face line of the OBJ file.

@@ -33,6 +33,8 @@ std::vector<MethodError> formFactorKernels() {
         // The hemicube converges to the point-to-area value at the centroid (+19.8% for
         // opposed unit squares), and misses or overcounts up to a pixel per element.
         else if (name == "hemicube") out.push_back({"hemicube:resolution=256", 0.25, 2e-3, 2e-3, 0.25});
+        // Exact where nothing can block a pair, the hemicube's error where something may.
+        else if (name == "auto") out.push_back({"auto:resolution=256", 0.25, 2e-3, 2e-3, 0.25});
         // Hit-or-miss with N rays: standard error sqrt(F (1 - F) / N) <= 0.5 / sqrt(N).
         else if (name == "montecarlo") {
             out.push_back({"montecarlo:strategy=hemisphere,samples=4096", 0.15, 4 * 0.5 / 64, 4 * 0.5 / 64, 0.2});

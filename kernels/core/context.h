@@ -31,6 +31,9 @@ struct RunContext {
     std::function<void(const std::string& message)> warn;
     std::uint64_t seed = 1;
     int threads = 0;  // 0: all cores
+    // --effects all: compute everything, skip nothing the scene analysis would allow
+    // (core/effects.h). Kernels that skip provably unneeded work check it.
+    bool full_computation = false;
 
     void throwIfCancelled() const {
         if (cancel.cancelled()) throw Cancelled();

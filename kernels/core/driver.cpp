@@ -76,6 +76,8 @@ double Driver::memoryBudget() const {
 void Driver::setMesher(StageChoice<Mesher> choice) {
     mesher_ = std::move(choice);
     mesh_.reset();
+    occlusion_.reset();
+    effects_.reset();
     ff_matrix_.reset();
     ff_kernel_.reset();
     finished_ = true;
@@ -107,6 +109,16 @@ const Mesh& Driver::mesh() {
     return *mesh_;
 }
 
+const OcclusionSummary& Driver::occlusion() {
+    if (!occlusion_) occlusion_ = analyseOcclusion(mesh());
+    return *occlusion_;
+}
+
+const Effects& Driver::effects() {
+    if (!effects_) effects_ = analyseEffects(mesh(), occlusion(), context_.full_computation);
+    return *effects_;
+}
+
 void Driver::checkMemory(std::size_t n) const {
     // A dense F of doubles, and for a direct solver one more matrix per LU in flight.
     const double factor = solver_.entry && solver_.entry->create(solver_.params)->isDirect() ? 3.0 : 1.0;
@@ -132,11 +144,11 @@ FormFactorMatrix& Driver::formFactors() {
         times_.form_factors_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         all_rows_ = false;
         if (!ff_kernel_->accountsForOcclusion()) {
-            const OcclusionSummary occlusion = analyseOcclusion(m);
-            if (occlusion.possibly_blocked > 0)
+            const OcclusionSummary& blocked = occlusion();
+            if (blocked.possibly_blocked > 0)
                 context_.warning("form factors '" + form_factors_.entry->name + "' ignore occlusion, and " +
-                                 std::to_string(occlusion.possibly_blocked) + " of " +
-                                 std::to_string(occlusion.facing_pairs) +
+                                 std::to_string(blocked.possibly_blocked) + " of " +
+                                 std::to_string(blocked.facing_pairs) +
                                  " facing element pairs may be blocked in this scene; use a kernel that "
                                  "traces visibility (montecarlo or hemicube) for correct shadows");
         }
@@ -159,14 +171,22 @@ void Driver::beginSolve() {
     summary_ = {};
     summary_.tolerance = values.count("tolerance") ? solver_.params.real("tolerance") : 0.0;
     summary_.max_iterations = direct ? 1 : values.count("max_iterations") ? solver_.params.integer("max_iterations") : 1000;
-    if (solver_instance_->needsAllRows() && !all_rows_) {
+    // Nothing emits, or nothing reflects: B = E is the solution, no form factor needed.
+    const Effects& needed = effects();
+    const bool trivial = !needed.emitters.simulated || !needed.interreflection.simulated;
+    if (!needed.emitters.simulated) context_.warning("nothing emits light in this scene: the solution is B = 0");
+    if (solver_instance_->needsAllRows() && !all_rows_ && !trivial) {
         const double before = f.secondsComputing();
-        arena_->execute([&] { f.computeAll(); });
+        // A row with rho_i = 0 is never gathered (B_i = E_i), so it is not computed.
+        const bool every_row = context_.full_computation;
+        arena_->execute([&] {
+            f.computeAll([&](std::size_t i) { return every_row || mesh_->elements[i].reflectance != Rgb(0.0); });
+        });
         times_.form_factors_s += f.secondsComputing() - before;
         all_rows_ = true;
     }
     ff_seconds_before_solve_ = f.secondsComputing();
-    system_ = std::make_unique<RadiositySystem>(RadiositySystem{*mesh_, f});
+    system_ = std::make_unique<RadiositySystem>(RadiositySystem{*mesh_, f, context_.full_computation});
     state_ = SolverState{};
     iteration_ = 0;
     convergence_.clear();
@@ -176,6 +196,16 @@ void Driver::beginSolve() {
         history_stride_ = std::max<long>(1, options_.snapshot_every);
     }
     solve_start_ = std::chrono::steady_clock::now();
+    if (trivial) {
+        // B = E exactly (E = 0 when nothing emits): r = E + rho F B - B = 0 with rho F B = 0.
+        for (const Element& e : mesh_->elements) state_.radiosity.push_back(e.emission);
+        state_.residual_norm = 0.0;
+        initial_residual_ = 0.0;
+        record(true);
+        finished_ = true;
+        summary_.converged = true;
+        return;
+    }
     arena_->execute([&] { solver_instance_->init(*system_, state_); });
     initial_residual_ = state_.residual_norm;
     finished_ = false;

@@ -19,6 +19,7 @@
 
 #include <tbb/task_arena.h>
 
+#include "core/effects.h"
 #include "core/stages.h"
 
 namespace rad {
@@ -89,6 +90,9 @@ public:
 
     // Each runs its stage (and those before it) if not cached.
     const Mesh& mesh();
+    // What the scene needs simulated, and why (core/effects.h); cached with the mesh.
+    const Effects& effects();
+    const OcclusionSummary& occlusion();
     FormFactorMatrix& formFactors();
 
     // Whole solve: init, then steps until converged or max_iterations. Throws
@@ -123,6 +127,8 @@ private:
     StageChoice<Solver> solver_;
 
     std::optional<Mesh> mesh_;
+    std::optional<OcclusionSummary> occlusion_;
+    std::optional<Effects> effects_;
     std::shared_ptr<FormFactorKernel> ff_kernel_;
     std::unique_ptr<FormFactorMatrix> ff_matrix_;
     bool all_rows_ = false;

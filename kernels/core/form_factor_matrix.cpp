@@ -37,14 +37,14 @@ std::span<const double> FormFactorMatrix::row(std::size_t i) {
 
 std::size_t FormFactorMatrix::rowsComputed() const { return computed_.load(); }
 
-void FormFactorMatrix::computeAll() {
+void FormFactorMatrix::computeAll(const std::function<bool(std::size_t)>& wanted) {
     const auto start = std::chrono::steady_clock::now();
     const std::size_t n = rows_.size();
     std::atomic<std::size_t> done{0};
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1), [&](const auto& range) {
         for (std::size_t i = range.begin(); i != range.end(); ++i) {
             context_.throwIfCancelled();
-            std::call_once(once_[i], [&] { computeRowInto(i); });
+            if (!wanted || wanted(i)) std::call_once(once_[i], [&] { computeRowInto(i); });
             const std::size_t d = done.fetch_add(1) + 1;
             if (d % 16 == 0 || d == n) context_.report("form factors", double(d) / double(n));
         }

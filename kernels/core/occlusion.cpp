@@ -9,6 +9,7 @@ namespace rad {
 namespace {
 
 struct Patch {  // the elements cut from one input polygon, as one convex outline
+    int polygon = 0;
     std::vector<Vec3> points;
     Vec3 normal{0.0}, anchor{0.0}, lo{INFINITY}, hi{-INFINITY};
     std::size_t elements = 0;
@@ -39,6 +40,7 @@ OcclusionSummary analyseOcclusion(const Mesh& mesh) {
     for (const Element& e : mesh.elements) ++patches[std::size_t(e.polygon)].elements;
     for (std::size_t p = 0; p < patches.size(); ++p) {
         Patch& patch = patches[p];
+        patch.polygon = int(p);
         patch.points = mesh.polygons[p].vertices;
         for (const Vec3& x : patch.points) { patch.lo = glm::min(patch.lo, x); patch.hi = glm::max(patch.hi, x); }
         patch.normal = polygonUnitNormal(patch.points);
@@ -56,6 +58,7 @@ OcclusionSummary analyseOcclusion(const Mesh& mesh) {
     const double graze = 5e-3 * extent;
 
     OcclusionSummary summary;
+    summary.polygon_pair_blocked.assign(mesh.polygons.size(), std::vector<bool>(mesh.polygons.size(), false));
     for (std::size_t a = 0; a < patches.size(); ++a) {
         for (std::size_t b = 0; b < patches.size(); ++b) {
             if (a == b) continue;
@@ -84,6 +87,7 @@ OcclusionSummary analyseOcclusion(const Mesh& mesh) {
                 }
                 if (inside) {
                     summary.possibly_blocked += pairs;
+                    summary.polygon_pair_blocked[std::size_t(P.polygon)][std::size_t(Q.polygon)] = true;
                     break;
                 }
             }

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstddef>
+#include <vector>
 
 #include "core/types.h"
 
@@ -19,6 +20,11 @@ namespace rad {
 struct OcclusionSummary {
     std::size_t facing_pairs = 0;    // ordered element pairs (i, j) whose fronts face each other
     std::size_t possibly_blocked = 0;  // of those, pairs some third surface might block
+    // Per pair of input polygons (Mesh::polygons): might a third surface block them?
+    std::vector<std::vector<bool>> polygon_pair_blocked;
+    bool mayBeBlocked(int polygon_a, int polygon_b) const {
+        return polygon_pair_blocked[std::size_t(polygon_a)][std::size_t(polygon_b)];
+    }
 };
 
 OcclusionSummary analyseOcclusion(const Mesh& mesh);

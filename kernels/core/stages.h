@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -63,8 +64,8 @@ public:
     // Row i, computed on first use (thread-safe).
     std::span<const double> row(std::size_t i);
     double at(std::size_t i, std::size_t j) { return row(i)[j]; }
-    // Every row, in parallel; reports progress as "form factors".
-    void computeAll();
+    // Every row (or those `wanted` says), in parallel; reports progress as "form factors".
+    void computeAll(const std::function<bool(std::size_t)>& wanted = {});
     std::size_t rowsComputed() const;
     double secondsComputing() const { return seconds_.load(); }
     const FormFactorKernel& kernel() const { return *kernel_; }
@@ -90,6 +91,7 @@ private:
 struct RadiositySystem {
     const Mesh& mesh;
     FormFactorMatrix& form_factors;
+    bool full_computation = false;  // --effects all: skip no work (e.g. rows with rho = 0)
     std::size_t size() const { return mesh.size(); }
     double area(std::size_t i) const { return mesh.elements[i].area; }
     const Rgb& emission(std::size_t i) const { return mesh.elements[i].emission; }

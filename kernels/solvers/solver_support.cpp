@@ -31,6 +31,8 @@ void ChannelArrays::assign(const std::vector<Rgb>& values) {
 }
 
 Rgb gather(RadiositySystem& system, std::size_t i, const ChannelArrays& radiosity) {
+    // A row with rho_i = 0 is never gathered: its product is multiplied by zero.
+    if (system.reflectance(i) == Rgb(0.0) && !system.full_computation) return Rgb(0.0);
     const std::span<const double> row = system.form_factors.row(i);
     const double* f = row.data();
     const double *r = radiosity.channel[0].data(), *g = radiosity.channel[1].data(), *b = radiosity.channel[2].data();
@@ -61,6 +63,7 @@ void computeResidual(RadiositySystem& system, SolverState& state) {
 void updateResidual(RadiositySystem& system, SolverState& state, std::size_t i, const Rgb& delta) {
     const std::size_t n = system.size();
     for (std::size_t k = 0; k < n; ++k) {
+        if (system.reflectance(k) == Rgb(0.0) && !system.full_computation) continue;  // rho_k F_ki = 0
         const double f_ki = system.form_factors.row(k)[i];
         if (f_ki != 0.0) state.residual[k] += system.reflectance(k) * f_ki * delta;  // rho_k F_ki dB_i
     }

@@ -99,6 +99,7 @@ App::App(Options options) : options_(std::move(options)) {
     show_scene_ = options_.show_scene;
     show_ff_ = options_.show_form_factors;
     show_convergence_ = options_.show_convergence;
+    show_figure_ = options_.figure;
     display_.smooth = options_.smooth;
     display_.edges = options_.edges;
     for (int c = 0; c < int(std::size(kColouringNames)); ++c)
@@ -148,6 +149,8 @@ bool App::openWindow() {
     ff_view_ = std::make_unique<FormFactorView>();
     ff_view_->scene().shareCamera(sides_[0].view->sharedCamera());
     convergence_ = std::make_unique<ConvergenceView>();
+    figure_ = std::make_unique<FigureView>(sides_[0].view->sharedCamera());
+    figure_->setIterations(sides_[0].pipeline->stopAt());
     return true;
 }
 
@@ -157,6 +160,7 @@ void App::closeWindow() {
     sides_[1].view.reset();
     ff_view_.reset();
     convergence_.reset();
+    figure_.reset();
     ImGui_ImplOpenGL3_Shutdown();
     ImGui_ImplGlfw_Shutdown();
     ImGui::DestroyContext();
@@ -264,13 +268,34 @@ void App::poll() {
         side.view->setSettings(s);
         side.view->setPicked(side.picked);
         char caption[256];
+        // Short (the full spec is in the pipeline panel): it must fit a narrow view.
         std::snprintf(caption, sizeof caption, "%s: %s   iteration %ld", side.pipeline->label().c_str(),
-                      side.pipeline->spec().solver.c_str(), side.shown ? side.shown->iteration : 0L);
+                      solverTitle(side.pipeline->spec().solver).c_str(), side.shown ? side.shown->iteration : 0L);
         side.view->setCaption(caption);
+        side.view->setFontScale(font_scale_);
+        // Colouring by F_ij of the picked element: the row is fetched again when the pick
+        // or the matrix changes (a new form-factor kernel, a new mesh), and the view keeps
+        // following the scrubber (setSnapshot above: caption, and the colouring it returns to).
+        const long generation = side.pipeline->status().ff_generation;
         if (display_.colouring == Colouring::FormFactorRow && side.picked >= 0 && side.pipeline->formFactors() &&
-            side.pipeline->mesh() && side.picked < long(side.pipeline->mesh()->size())) {
+            side.pipeline->mesh() && side.picked < long(side.pipeline->mesh()->size()) &&
+            (side.picked != side.row_element || generation != side.row_generation)) {
+            side.row_element = side.picked;
+            side.row_generation = generation;
             const auto row = side.pipeline->formFactors()->row(std::size_t(side.picked));
             side.view->setRow({row.begin(), row.end()}, "F_ij, i = " + std::to_string(side.picked));
+        } else if (side.picked < 0 || !side.pipeline->formFactors()) {
+            side.row_element = -2;
+        }
+    }
+    ff_view_->setFontScale(font_scale_);
+    convergence_->setFontScale(font_scale_);
+    if (show_figure_) {
+        for (int k = 0; k < 2; ++k) {
+            Side& side = sides_[std::size_t(k)];
+            const bool used = side.pipeline && (k == 0 || compare_);
+            figure_->update(k, used ? side.pipeline.get() : nullptr,
+                            used ? side.pipeline->status().mesh_generation : 0, side.history, display_, font_scale_);
         }
     }
     if (show_ff_) ff_view_->update(*a.pipeline, a.picked, display_, a.shown);
@@ -312,9 +337,14 @@ void App::frame() {
     const float scrub_h = ImGui::GetFrameHeightWithSpacing() * 2 + style.WindowPadding.y * 2;
     const float right_x = left_w, right_w = display.x - left_w, right_h = display.y - scrub_h;
     const bool bottom = show_ff_ || show_convergence_;
-    const float top_h = !show_scene_ ? 0 : bottom ? std::floor(right_h * 0.58f) : right_h;
+    const bool top = show_scene_ || show_figure_;
+    // The figure gets more of the height: two rows of tiles.
+    const float top_share = show_figure_ ? 0.68f : 0.58f;
+    const float top_h = !top ? 0 : bottom ? std::floor(right_h * top_share) : right_h;
     drawPipelinePanel(ImVec2(0, 0), ImVec2(left_w, display.y - scrub_h));
-    if (show_scene_) {
+    if (show_figure_) {
+        drawFigureWindow(ImVec2(right_x, 0), ImVec2(right_w, top_h));
+    } else if (show_scene_) {
         if (compare_) {
             const float half = std::floor(right_w / 2);
             drawSceneWindow(sides_[0], 0, ImVec2(right_x, 0), ImVec2(half, top_h));
@@ -449,6 +479,10 @@ void App::drawPipelinePanel(ImVec2 pos, ImVec2 size) {
         ImGui::Checkbox("form factors", &show_ff_);
         ImGui::SameLine();
         ImGui::Checkbox("convergence", &show_convergence_);
+        ImGui::Checkbox("lecture figure (A above B at the stop iterations)", &show_figure_);
+        helpMarker("The figure layout: a tile per pipeline and stop iteration (the preset's stop_at, else 1, 2, 24, "
+                   "100), drawn from the snapshot history, in place of the scene views. Export writes it as "
+                   "figure.png.");
         ImGui::SetNextItemWidth(ImGui::GetFontSize() * 9);
         ImGui::SliderFloat("font scale", &font_scale_, 0.5f, 3.0f, "%.2f");
         helpMarker("Larger text for projectors (ImGui FontGlobalScale).");
@@ -473,6 +507,7 @@ void App::drawPipelinePanel(ImVec2 pos, ImVec2 size) {
         if (ImGui::Button("form factors")) saveViewPng(export_dir_text_, "form_factors");
         ImGui::SameLine();
         if (ImGui::Button("convergence")) saveViewPng(export_dir_text_, "convergence");
+        if (ImGui::Button("Screenshot: lecture figure")) saveFigurePng((fs::path(export_dir_text_) / "figure.png").string());
     }
     ImGui::End();
 }
@@ -498,6 +533,33 @@ void App::drawSceneWindow(Side& side, int index, ImVec2 pos, ImVec2 size) {
         pickElement(side.view->pick(p[0], p[1]));
     }
     ImGui::End();
+}
+
+void App::drawFigureWindow(ImVec2 pos, ImVec2 size) {
+    beginFixedWindow("Lecture figure: A (top) and B (bottom) at the stop iterations", pos, size,
+                     ImGuiWindowFlags_NoScrollbar);
+    if (ImGui::Button("Back to the scene views")) show_figure_ = false;
+    ImGui::SameLine();
+    if (ImGui::Button("Save figure PNG")) saveFigurePng((fs::path(export_dir_text_) / "figure.png").string());
+    ImGui::SameLine();
+    if (!compare_) ImGui::TextDisabled("turn compare mode on for the second row");
+    else ImGui::TextDisabled("drag a tile: orbit all of them");
+    figure_->draw(ImGui::GetContentRegionAvail());
+    ImGui::End();
+}
+
+void App::saveFigurePng(const std::string& path) {
+    try {
+        std::error_code error;
+        if (fs::path(path).has_parent_path()) fs::create_directories(fs::path(path).parent_path(), error);
+        // Tiles of 4:3 at 480 px across, whatever the window's size: a figure for slides.
+        writePng(path, figure_->compose(480, 360));
+        info_message_ = "figure written to " + path;
+        panel_message_.clear();
+    } catch (const rad::UserError& e) {
+        panel_message_ = e.what();
+        script_error_ = e.what();
+    }
 }
 
 void App::drawFormFactorWindow(ImVec2 pos, ImVec2 size) {
@@ -675,6 +737,7 @@ void App::exportAll(const std::string& dir) {
         if (show_ff_ && ff_view_->heatMapReady()) saveViewPng(dir, "form_factor_matrix");
         if (show_ff_ && ff_view_->hemicubeReady()) saveViewPng(dir, "hemicube");
         if (show_convergence_) saveViewPng(dir, "convergence");
+        if (show_figure_) saveFigurePng((fs::path(dir) / "figure.png").string());
         panel_message_.clear();
         info_message_ = "exported to " + dir;
     } catch (const rad::UserError& e) {
@@ -693,8 +756,27 @@ void App::writeState(const std::string& path) {
     state["compare"] = compare_;
     state["font_scale"] = font_scale_;
     nlohmann::json views = nlohmann::json::object();
-    if (show_scene_) views["scene"] = rectJson(sides_[0].view->rect());
-    if (show_scene_ && compare_) views["scene_b"] = rectJson(sides_[1].view->rect());
+    if (show_scene_ && !show_figure_) views["scene"] = rectJson(sides_[0].view->rect());
+    if (show_scene_ && !show_figure_ && compare_) views["scene_b"] = rectJson(sides_[1].view->rect());
+    if (show_figure_) {
+        // Every tile is a view ("figure_A_24": pipeline A at iteration 24) and is listed
+        // with the iteration it shows.
+        nlohmann::json tiles = nlohmann::json::array();
+        for (int r = 0; r < FigureView::kRows; ++r) {
+            if (!figure_->rowUsed(r)) continue;
+            for (int c = 0; c < figure_->columns(); ++c) {
+                const std::string name = std::string("figure_") + (r == 0 ? "A" : "B") + "_" +
+                                         std::to_string(figure_->iterations()[std::size_t(c)]);
+                views[name] = rectJson(figure_->tile(r, c).rect());
+                tiles.push_back({{"view", name},
+                                 {"row", r},
+                                 {"iteration", figure_->iterations()[std::size_t(c)]},
+                                 {"shown_iteration", figure_->shownIteration(r, c)},
+                                 {"solver", sides_[std::size_t(r)].pipeline->spec().solver}});
+            }
+        }
+        state["figure"] = tiles;
+    }
     if (show_ff_) {
         views["form_factor_scene"] = rectJson(ff_view_->scene().rect());
         if (ff_view_->heatMapReady()) views["form_factor_matrix"] = rectJson(ff_view_->heatMapRect());
@@ -741,7 +823,7 @@ void App::writeState(const std::string& path) {
                                  {"rows_computed", ff.rows_computed}};
     // Visible elements of scene view A: window pixel positions of their centroids.
     nlohmann::json probes = nlohmann::json::array();
-    if (show_scene_) {
+    if (show_scene_ && !show_figure_) {
         const Rect& r = sides_[0].view->rect();
         for (const auto& probe : sides_[0].view->probes(4000))
             probes.push_back({probe.id, r[0] + probe.x, r[3] - probe.y});
@@ -786,6 +868,7 @@ bool App::scriptStep() {
             bench_start_iteration_ = s.iteration;
             bench_frame_s_.clear();
             bench_renders_start_ = sides_[0].view->renders();
+            bench_renders_ = {sides_[0].view->renders(), ff_view_->scene().renders(), convergence_->renders()};
         }
         if (bench_measuring_ && (long(bench_frame_s_.size()) >= options_.frames || idle)) {
             const double seconds = std::chrono::duration<double>(Clock::now() - bench_start_).count();
@@ -793,18 +876,27 @@ bool App::scriptStep() {
             std::sort(sorted.begin(), sorted.end());
             const double median = sorted.empty() ? 0 : sorted[sorted.size() / 2];
             const double fps = seconds > 0 ? double(bench_frame_s_.size()) / seconds : 0;
+            const double ratio = bench_baseline_fps_ > 0 ? fps / bench_baseline_fps_ : 0.0;
             const PipelineStatus end = sides_[0].pipeline->status();
             int w = 0, h = 0;
             glfwGetFramebufferSize(window_, &w, &h);
-            std::printf("benchmark-fps: %zu elements, window %dx%d: %.1f fps (median frame %.1f ms) over %zu frames in "
-                        "%.2f s while the solver ran %ld iterations%s; scene view re-rendered %ld times (last %.1f ms); "
-                        "idle baseline %.1f fps (ratio %.2f); target 30 fps on llvmpipe: %s\n",
-                        end.elements, w, h, fps, 1000 * median, bench_frame_s_.size(), seconds,
-                        end.iteration - bench_start_iteration_, end.running ? "" : " (it finished during the measurement)",
-                        sides_[0].view->renders() - bench_renders_start_, 1000 * sides_[0].view->lastRenderSeconds(),
-                        bench_baseline_fps_, bench_baseline_fps_ > 0 ? fps / bench_baseline_fps_ : 0.0,
-                        fps >= 30 ? "met" : "NOT met");
+            bench_failed_ = fps < 30;
+            // The one line (stdout), then what it was measured on (stderr).
+            std::printf("fps while solving: %.1f (target 30), idle: %.1f, ratio to idle: %.2f\n", fps,
+                        bench_baseline_fps_, ratio);
             std::fflush(stdout);
+            std::fprintf(stderr,
+                         "benchmark-fps: %s; %zu elements, window %dx%d, %zu frames in %.2f s (median frame %.1f ms) "
+                         "while the solver ran %ld iterations%s; re-renders while solving: scene view %ld (last %.1f "
+                         "ms), form-factor view %ld, convergence view %ld (views render only when their content "
+                         "changes: snapshots at most %.0f/s, the chart at most 4/s)\n",
+                         bench_failed_ ? "FAIL (below 30 fps)" : "pass", end.elements, w, h, bench_frame_s_.size(),
+                         seconds, 1000 * median, end.iteration - bench_start_iteration_,
+                         end.running ? "" : " (it finished during the measurement)",
+                         sides_[0].view->renders() - bench_renders_start_, 1000 * sides_[0].view->lastRenderSeconds(),
+                         bench_renders_.size() > 1 ? ff_view_->scene().renders() - bench_renders_[1] : 0L,
+                         bench_renders_.size() > 2 ? convergence_->renders() - bench_renders_[2] : 0L,
+                         live_updates_per_second_);
             return true;
         }
         if (idle && !bench_measuring_) {
@@ -833,6 +925,13 @@ bool App::scriptStep() {
         }
         phase_ = Phase::Settling;
         settle_frames_ = 0;
+        if (options_.scrub_to >= 0) {
+            // As the scrubber would: follow latest off, A's index at the iteration (B linked).
+            follow_latest_ = false;
+            const auto history = sides_[0].pipeline->history();
+            for (int k = 0; k < int(history.size()); ++k)
+                if (history[std::size_t(k)]->iteration <= options_.scrub_to) sides_[0].scrub = k;
+        }
         return false;
     case Phase::Settling:
         if (++settle_frames_ < std::max(1L, options_.frames)) return false;
@@ -855,6 +954,7 @@ int App::exitStatus() const {
         return 2;
     }
     if (!options_.scripted()) return 0;
+    if (options_.benchmark_fps && bench_failed_) return 1;  // below the target frame rate
     for (int k = 0; k < (compare_ ? 2 : 1); ++k) {
         const PipelineStatus s = sides_[std::size_t(k)].pipeline->status();
         if (s.error.empty()) continue;

@@ -10,6 +10,11 @@
 //   | Iteration scrubber (linked across the pipelines)                   |
 //   +------------------------------------------------------------------+
 //
+// The figure layout (--figure, a preset's "views": {"figure": true}, or the Display
+// panel) puts the lecture's figure (figure_view.h) where the scene views are: pipeline A
+// above pipeline B, each at the stop iterations, a tile each, drawn from the snapshot
+// histories; Export also writes it as one PNG (figure.png).
+//
 // Each frame the UI polls every pipeline (status, snapshot history), picks the snapshot
 // the scrubber points at, and hands it to the views; a view re-renders only when what it
 // shows changed. Scripted mode (options.h) drives the same frame loop without a user.
@@ -22,6 +27,7 @@
 #include <vector>
 
 #include "convergence_view.h"
+#include "figure_view.h"
 #include "form_factor_view.h"
 #include "kernel_editor.h"
 #include "options.h"
@@ -56,6 +62,7 @@ private:
         std::string message;   // last error of a kernel change
         long runs_version = -1;
         bool exposure_set = false;
+        long row_element = -2, row_generation = -1;  // the F_ij row the view has
     };
 
     bool openWindow();
@@ -68,6 +75,8 @@ private:
     void drawFormFactorWindow(ImVec2 pos, ImVec2 size);
     void drawConvergenceWindow(ImVec2 pos, ImVec2 size);
     void drawScrubber(ImVec2 pos, ImVec2 size);
+    void drawFigureWindow(ImVec2 pos, ImVec2 size);
+    void saveFigurePng(const std::string& path);
     void openScene(const std::string& path);
     void setCompare(bool on);
     void pickElement(long id);
@@ -94,6 +103,8 @@ private:
     std::string scene_path_text_, export_dir_text_ = "sandbox-export", panel_message_, info_message_;
     float font_scale_ = 1;
     bool show_scene_ = true, show_ff_ = true, show_convergence_ = true;
+    bool show_figure_ = false;
+    std::unique_ptr<FigureView> figure_;
 
     // Scripted mode.
     enum class Phase { Solving, Settling, Finishing, Done };
@@ -110,6 +121,8 @@ private:
     long bench_start_iteration_ = 0;
     bool bench_baseline_done_ = false;
     double bench_baseline_fps_ = 0;
+    bool bench_failed_ = false;
+    std::vector<long> bench_renders_;  // per view: renders when the measurement began
     long bench_renders_start_ = 0;
     std::chrono::steady_clock::time_point last_frame_time_;
 };

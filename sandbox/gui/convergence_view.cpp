@@ -35,12 +35,23 @@ ConvergenceView::ConvergenceView() {
     chart_->SetShowLegend(true);
     chart_->GetLegend()->SetHorizontalAlignment(vtkChartLegend::LEFT);  // curves fall from top left to bottom right
     chart_->GetLegend()->SetVerticalAlignment(vtkChartLegend::BOTTOM);
-    chart_->GetAxis(vtkAxis::LEFT)->SetTitle("relative residual / unshot power");
+    chart_->GetAxis(vtkAxis::LEFT)->SetTitle("residual, unshot power");
     chart_->GetAxis(vtkAxis::LEFT)->SetLogScale(true);
     chart_->GetAxis(vtkAxis::BOTTOM)->SetTitle("iteration");
 }
 
 ConvergenceView::~ConvergenceView() = default;
+
+void ConvergenceView::setFontScale(float scale) {
+    if (scale == font_scale_) return;
+    font_scale_ = scale;
+    for (int axis : {vtkAxis::LEFT, vtkAxis::BOTTOM}) {
+        chart_->GetAxis(axis)->GetLabelProperties()->SetFontSize(int(std::lround(13 * scale)));
+        chart_->GetAxis(axis)->GetTitleProperties()->SetFontSize(int(std::lround(14 * scale)));
+    }
+    chart_->GetLegend()->SetLabelSize(int(std::lround(13 * scale)));
+    markDirty();
+}
 
 void ConvergenceView::setRuns(const std::vector<RunRecord>& runs) {
     runs_ = runs;

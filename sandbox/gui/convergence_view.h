@@ -28,6 +28,8 @@ public:
     bool againstTime() const { return against_time_; }
     void setShowUnshot(bool show);
     bool showUnshot() const { return show_unshot_; }
+    // Axis labels, titles and legend in step with the UI's font scale.
+    void setFontScale(float scale);
 
 protected:
     void prepareRender() override;
@@ -41,6 +43,7 @@ private:
     std::size_t marker_run_ = 0;
     long marker_iteration_ = -1;
     bool against_time_ = false, show_unshot_ = true, plots_dirty_ = true;
+    float font_scale_ = 0;
 };
 
 }  // namespace sandbox

@@ -95,35 +95,38 @@ void FormFactorView::update(Pipeline& pipeline, long picked, const DisplaySettin
     stats_.rows_computed = matrix->rowsComputed();
     stats_.size = matrix->size();
     scene_.setPicked(picked);
-    if (picked >= 0 && picked < long(mesh->size()) &&
-        (picked != row_element_ || (stats_.reciprocity_error < 0 && stats_.rows_computed == stats_.size))) {
+    if (picked >= 0 && picked < long(mesh->size()) && picked != row_element_) {
         row_element_ = picked;
         // Row i (computed now if the solver has not needed it yet).
         const auto row = matrix->row(std::size_t(picked));
-        std::vector<double> values(row.begin(), row.end());
+        row_.assign(row.begin(), row.end());
         stats_.element = picked;
         stats_.row_sum = 0;
-        for (double f : values) stats_.row_sum += f;
+        needed_rows_.clear();
+        for (std::size_t j = 0; j < row_.size(); ++j) {
+            stats_.row_sum += row_[j];
+            if (row_[j] > 0) needed_rows_.push_back(j);
+        }
         stats_.reciprocity_error = -1;
         stats_.reciprocity_worst = -1;
-        if (stats_.rows_computed == stats_.size) {
-            // Reciprocity A_i F_ij = A_j F_ji; column i is available once every row is.
-            const double ai = mesh->elements[std::size_t(picked)].area;
-            double worst = 0;
-            for (std::size_t j = 0; j < values.size(); ++j) {
-                const double aij = ai * values[j];
-                if (aij <= 1e-300) continue;
-                const double aji = mesh->elements[j].area * matrix->row(j)[std::size_t(picked)];
-                const double e = std::fabs(aij - aji) / aij;
-                if (e > worst) {
-                    worst = e;
-                    stats_.reciprocity_worst = long(j);
-                }
-            }
-            stats_.reciprocity_error = worst;
+        stats_.rows_needed = needed_rows_.size();
+        stats_.rows_ready = 0;
+        rows_requested_ = false;
+        scene_.setRow(row_, "F_ij, i = " + std::to_string(picked));
+        scene_.setCaption("F_ij from element " + std::to_string(picked));
+    }
+    if (picked >= 0 && picked == row_element_ && stats_.reciprocity_error < 0) {
+        // Reciprocity needs F_ji for every j that i sees: ask the pipeline for the rows
+        // that are missing (again if a kernel change or a pause stopped the request).
+        const Pipeline::RowsProgress progress = pipeline.rowsProgress();
+        const bool ours = progress.key == picked && progress.ff_generation == status.ff_generation;
+        if (!ours && (!rows_requested_ || !progress.running)) {
+            pipeline.computeRows(needed_rows_, picked);
+            rows_requested_ = true;
+        } else if (ours) {
+            stats_.rows_ready = progress.done;
+            if (!progress.running && progress.done == progress.total) computeReciprocity(*mesh, *matrix);
         }
-        scene_.setRow(std::move(values), "F_ij, i = " + std::to_string(picked));
-        scene_.setCaption("form factors from element " + std::to_string(picked));
     }
     if (picked < 0) scene_.setCaption("pick an element in the scene view");
     if (stats_.rows_computed == stats_.size && heat_rows_ != stats_.rows_computed) {
@@ -145,6 +148,27 @@ void FormFactorView::update(Pipeline& pipeline, long picked, const DisplaySettin
             colourHemicube(snap, display);
         }
     }
+}
+
+void FormFactorView::computeReciprocity(const rad::Mesh& mesh, rad::FormFactorMatrix& matrix) {
+    // Reciprocity A_i F_ij = A_j F_ji over the j that i sees (their rows are all computed).
+    const std::size_t i = std::size_t(row_element_);
+    const double ai = mesh.elements[i].area;
+    double worst = 0;
+    long worst_j = -1;
+    for (std::size_t j : needed_rows_) {
+        const double aij = ai * row_[j];
+        if (aij <= 1e-300) continue;
+        const double aji = mesh.elements[j].area * matrix.row(j)[i];
+        const double e = std::fabs(aij - aji) / aij;
+        if (e > worst) {
+            worst = e;
+            worst_j = long(j);
+        }
+    }
+    stats_.reciprocity_error = worst;
+    stats_.reciprocity_worst = worst_j;
+    stats_.rows_ready = needed_rows_.size();
 }
 
 void FormFactorView::buildHeatMap(rad::FormFactorMatrix& matrix) {
@@ -236,29 +260,56 @@ void FormFactorView::colourHemicube(const rad::Snapshot* snapshot, const Display
     hemicube_ready_ = true;
 }
 
+namespace {
+
+// A caption wrapped at `width` pixels from the cursor (so that it never runs past the image
+// below it on a narrow screen), in the disabled colour when `dim`.
+void caption(const char* text, float width, bool dim = false) {
+    ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + width);
+    if (dim) ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+    ImGui::TextWrapped("%s", text);
+    if (dim) ImGui::PopStyleColor();
+    ImGui::PopTextWrapPos();
+}
+
+}  // namespace
+
 void FormFactorView::draw(ImVec2 size, Pipeline& pipeline) {
+    const ImGuiStyle& style = ImGui::GetStyle();
     const float text_h = ImGui::GetTextLineHeightWithSpacing();
+    const float top_y = ImGui::GetCursorPosY();
+    char text[256];
     if (stats_.element >= 0) {
-        ImGui::Text("i = %ld   row sum %.6f", stats_.element, stats_.row_sum);
-        ImGui::SameLine();
         if (stats_.reciprocity_error >= 0)
-            ImGui::Text("  reciprocity max_j |AiFij - AjFji|/(AiFij) = %.3g (j = %ld)", stats_.reciprocity_error,
-                        stats_.reciprocity_worst);
+            std::snprintf(text, sizeof text, "i = %ld   row sum %.6f   reciprocity max_j |AiFij - AjFji| / AiFij = %.3g (j = %ld)",
+                          stats_.element, stats_.row_sum, stats_.reciprocity_error, stats_.reciprocity_worst);
         else
-            ImGui::TextDisabled("  reciprocity: needs every row (%zu of %zu)", stats_.rows_computed, stats_.size);
+            std::snprintf(text, sizeof text, "i = %ld   row sum %.6f   reciprocity: computing the rows j that i sees",
+                          stats_.element, stats_.row_sum);
+        caption(text, size.x);
+        if (stats_.reciprocity_error < 0 && stats_.rows_needed > 0) {
+            char overlay[64];
+            std::snprintf(overlay, sizeof overlay, "rows %zu of %zu", stats_.rows_ready, stats_.rows_needed);
+            ImGui::ProgressBar(float(stats_.rows_ready) / float(stats_.rows_needed), ImVec2(size.x, 0), overlay);
+        }
     } else {
-        ImGui::TextDisabled("click an element in the scene view");
+        caption("click an element in the scene view", size.x, true);
     }
-    const float avail_h = std::max(size.y - text_h, 40.0f);
+    const float avail_h = std::max(size.y - (ImGui::GetCursorPosY() - top_y), 40.0f);
     const float left_w = std::floor(size.x * 0.5f);
     scene_.show(ImVec2(left_w, avail_h));
     ImGui::SameLine();
     ImGui::BeginGroup();
-    const float right_w = size.x - left_w - ImGui::GetStyle().ItemSpacing.x;
-    const float image_side = std::max(16.0f, std::min(right_w * 0.5f - 4.0f, avail_h - 2 * text_h));
-    // Heat map.
+    const float right_w = size.x - left_w - style.ItemSpacing.x;
+    const int columns = hasHemicube() ? 2 : 1;
+    // Room under the images: two caption lines above, one widget line below.
+    const float image_side = std::max(
+        16.0f, std::min((right_w - (columns - 1) * style.ItemSpacing.x) / columns - 2.0f,
+                        avail_h - 2 * text_h - ImGui::GetFrameHeightWithSpacing() - style.ItemSpacing.y));
+    // Heat map; the hemicube's column starts at a fixed place, however wide the first is.
+    const float column_x = image_side + style.ItemSpacing.x;  // SameLine(x): from the group's left
     ImGui::BeginGroup();
-    ImGui::TextUnformatted("F (log, N x N)");
+    caption("F (log scale, N x N)", image_side);
     if (heat_ready_) {
         ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(heat_map_.id())),
                      ImVec2(image_side, image_side));
@@ -271,24 +322,39 @@ void FormFactorView::draw(ImVec2 size, Pipeline& pipeline) {
         }
     } else {
         heat_rect_ = {0, 0, 0, 0};
-        ImGui::TextDisabled("%zu of %zu rows", stats_.rows_computed, stats_.size);
-        if (pipeline.formFactors() && ImGui::Button("Compute every row")) pipeline.computeAllFormFactors();
+        std::snprintf(text, sizeof text, "%zu of %zu rows", stats_.rows_computed, stats_.size);
+        caption(text, image_side, true);
+        const PipelineStatus status = pipeline.status();
+        if (status.running && status.stage == "form factors") {
+            ImGui::ProgressBar(float(status.stage_fraction), ImVec2(image_side, 0));
+        } else if (pipeline.formFactors()) {
+            ImGui::BeginDisabled(status.running);
+            if (ImGui::Button("all rows")) pipeline.computeAllFormFactors();
+            if (ImGui::IsItemHovered()) ImGui::SetTooltip("Compute every row of F (for the heat map)");
+            ImGui::EndDisabled();
+            if (status.running) caption("(after the solve)", image_side, true);
+        }
     }
     ImGui::EndGroup();
     if (hasHemicube()) {
-        ImGui::SameLine();
+        ImGui::SameLine(column_x);
         ImGui::BeginGroup();
-        ImGui::Text("hemicube item buffer (N = %d)", hemicube_resolution_);
+        std::snprintf(text, sizeof text, "hemicube of i (N = %d)", hemicube_resolution_);
+        caption(text, image_side);
         if (hemicube_ready_ && stats_.element >= 0) {
             ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(hemicube_.id())),
                          ImVec2(image_side, image_side));
             const ImVec2 lo = ImGui::GetItemRectMin(), hi = ImGui::GetItemRectMax();
             hemicube_rect_ = {lo.x, lo.y, hi.x, hi.y};
+            if (ImGui::IsItemHovered())
+                ImGui::SetTooltip("the item buffer: five faces unfolded, top in the middle; colour = element id%s",
+                                  hemicubeByRadiosity ? " (now: B)" : "");
         } else {
             hemicube_rect_ = {0, 0, 0, 0};
-            ImGui::TextDisabled("pick an element");
+            caption("pick an element", image_side, true);
         }
-        ImGui::Checkbox("colour by B", &hemicubeByRadiosity);
+        ImGui::Checkbox("by B", &hemicubeByRadiosity);
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("colour the item buffer by radiosity instead of by element id");
         ImGui::EndGroup();
     }
     ImGui::EndGroup();

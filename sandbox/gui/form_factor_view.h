@@ -1,7 +1,10 @@
 // The form-factor view, for the picked element i:
 //   * the scene coloured by F_ij on a log scale, with a scalar bar (a SceneView);
 //   * the row sum sum_j F_ij (1 in a closed scene) and the reciprocity error
-//     max_j |A_i F_ij - A_j F_ji| / (A_i F_ij), which needs column i too (every row);
+//     max_j |A_i F_ij - A_j F_ji| / (A_i F_ij), which needs F_ji for every j that i sees:
+//     the rows j with F_ij > 0 that no solver has needed yet (a shooting solve computes
+//     only the rows it shot) are computed on demand on a background thread of the
+//     pipeline (Pipeline::computeRows), with a progress bar, when an element is picked;
 //   * the N x N matrix as a log-scale heat map image, block maxima for large N;
 //   * where kernels/formfactors/hemicube.h exists: the element's hemicube item buffer
 //     (five faces unfolded into a cross), coloured by element id or by radiosity.
@@ -23,6 +26,7 @@ struct FormFactorStats {
     double reciprocity_error = -1;  // < 0: not known (column i not computed)
     long reciprocity_worst = -1;    // the j of the maximum
     std::size_t rows_computed = 0, size = 0;
+    std::size_t rows_needed = 0, rows_ready = 0;  // rows j with F_ij > 0, and how many are done
 };
 
 class FormFactorView {
@@ -49,9 +53,11 @@ public:
         hemicube_resolution_ = n;
     }
     bool hemicubeByRadiosity = false;  // colour the item buffer by B instead of by id
+    void setFontScale(float scale) { scene_.setFontScale(scale); }
 
 private:
     void buildHeatMap(rad::FormFactorMatrix& matrix);
+    void computeReciprocity(const rad::Mesh& mesh, rad::FormFactorMatrix& matrix);
     void buildHemicube(const rad::Mesh& mesh, long element, const rad::Snapshot* snapshot,
                        const DisplaySettings& display);
 
@@ -61,6 +67,9 @@ private:
     FormFactorStats stats_;
     long ff_generation_ = -1, row_element_ = -2;
     std::size_t heat_rows_ = 0;
+    std::vector<double> row_;               // F_i* of the picked element
+    std::vector<std::size_t> needed_rows_;  // j with F_ij > 0
+    bool rows_requested_ = false;
     bool heat_ready_ = false, hemicube_ready_ = false;
     long hemicube_key_ = -2;
     bool hemicube_colour_mode_ = false;

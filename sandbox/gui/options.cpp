@@ -51,12 +51,15 @@ int parseCommandLine(int argc, char** argv, Options& o) {
     app.add_option("--switch-form-factors", o.switch_form_factors,
                    "scripted: after the first solve, switch to this form-factor kernel");
     app.add_option("--frames", o.frames, "scripted: frames to render once the pipelines stopped, then exit");
+    app.add_option("--scrub-to", o.scrub_to, "scripted: once solved, replay this iteration with the scrubber");
     app.add_option("--screenshot", o.screenshot, "scripted: PNG of the whole window at the end (+ FILE.json)");
     app.add_option("--export", o.export_dir, "scripted: export the snapshot series into this folder at the end");
     app.add_option("--timeout", o.timeout_s, "scripted: give up after this many seconds (default 600)");
     app.add_option("--width", o.width, "window width")->check(CLI::Range(320, 8192));
     app.add_option("--height", o.height, "window height")->check(CLI::Range(240, 8192));
     app.add_option("--font-scale", o.font_scale, "font scale (projectors: 1.5-2)")->check(CLI::Range(0.5, 4.0));
+    app.add_flag("--figure", o.figure,
+                 "the lecture's figure: pipeline A above pipeline B at the --stop-at iterations (2 x 4 tiles)");
     app.add_flag("--benchmark-fps", o.benchmark_fps,
                  "scripted: UI frame rate on the Cornell box at ~4000 elements while a solver runs");
     app.add_flag("--no-run", o.no_run, "do not start solving at start");
@@ -156,7 +159,8 @@ void applyPreset(const std::string& path, Options& o, const Options& cli) {
     if (j.contains("views")) {
         const auto& v = j["views"];
         checkKeys(path, "views", v,
-                  {"scene", "form_factors", "convergence", "colouring", "smooth", "edges", "exposure", "font_scale"});
+                  {"scene", "form_factors", "convergence", "colouring", "smooth", "edges", "exposure", "font_scale",
+                   "figure"});
         auto flag = [&](const char* key, bool& target) {
             if (!v.contains(key)) return;
             if (!v[key].is_boolean()) fail(path, std::string("views.") + key + " must be true or false");
@@ -167,6 +171,7 @@ void applyPreset(const std::string& path, Options& o, const Options& cli) {
         flag("convergence", o.show_convergence);
         flag("smooth", o.smooth);
         flag("edges", o.edges);
+        if (!cli.figure) flag("figure", o.figure);
         if (v.contains("colouring")) {
             if (!v["colouring"].is_string()) fail(path, "views.colouring must be a word");
             o.colouring = v["colouring"].get<std::string>();

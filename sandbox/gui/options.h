@@ -4,12 +4,13 @@
 //                     [--mesher SPEC] [--form-factors SPEC] [--solver SPEC]
 //                     [--compare] [--compare-mesher/--compare-form-factors/--compare-solver SPEC]
 //                     [--stop-at N,N,...] [--pick ID] [--switch-solver SPEC] [--switch-form-factors SPEC]
-//                     [--frames N] [--screenshot FILE] [--export DIR] [--timeout S]
-//                     [--width W] [--height H] [--font-scale F] [--benchmark-fps] [--no-run]
+//                     [--frames N] [--scrub-to N] [--screenshot FILE] [--export DIR] [--timeout S]
+//                     [--width W] [--height H] [--font-scale F] [--figure] [--benchmark-fps] [--no-run]
 //
 // Scripted mode (any of --frames, --screenshot, --export, --benchmark-fps): the pipelines
 // run, and once every one has stopped (finished, at its last stop iteration, or failed) the
-// sandbox applies --switch-* (and solves again), renders N more frames, writes the
+// sandbox applies --switch-* (and solves again), points the scrubber at --scrub-to (the
+// last snapshot at or before that iteration; follow latest off), renders N more frames, writes the
 // screenshot (plus FILE.json: every view's rectangle, the pipelines' state and the visible
 // elements' screen positions) and the export, and exits: 0, 2 for bad input (one line
 // naming the file), 3 for a numerical failure.
@@ -22,7 +23,9 @@
 //                   compare mode; a missing stage copies the first pipeline's)
 //     "views": { "scene": true, "form_factors": true, "convergence": true,
 //                "colouring": "radiosity", "smooth": false, "edges": false,
-//                "exposure": 2.5, "font_scale": 1.0 },      (each optional)
+//                "exposure": 2.5, "font_scale": 1.0,
+//                "figure": true },                          (each optional; figure: the
+//                   lecture's figure layout, pipeline A above B at the stop_at iterations)
 //     "stop_at": [1, 2, 24, 100],                           (optional)
 //     "pick": 10 }                                          (optional)
 // SPEC is "NAME:key=value,..." or {"kernel": "NAME", "key": value, ...}, as in scene files.
@@ -45,6 +48,7 @@ struct Options {
     long pick = -1;
     std::string switch_solver, switch_form_factors;
     long frames = -1;
+    long scrub_to = -1;
     std::string screenshot, export_dir;
     double timeout_s = 600;
     int width = 1600, height = 900;
@@ -55,6 +59,7 @@ struct Options {
     bool show_scene = true, show_form_factors = true, show_convergence = true;
     std::string colouring = "radiosity";
     bool smooth = false, edges = false;
+    bool figure = false;  // the figure layout (figure_view.h)
     std::optional<double> exposure;
 
     bool scripted() const { return frames >= 0 || !screenshot.empty() || !export_dir.empty() || benchmark_fps; }

@@ -59,7 +59,53 @@ void Pipeline::setScene(std::shared_ptr<const rad::Scene> scene) {
     status_.elements = 0;
 }
 
+void Pipeline::stopRows() {
+    if (rows_thread_.joinable()) {
+        rows_stop_ = true;
+        rows_thread_.join();
+        // Stopped before it was complete: forget whose it was, so that the view asks again.
+        if (rows_done_.load() < rows_total_.load()) rows_key_ = -1;
+    }
+    rows_stop_ = false;
+    rows_running_ = false;
+}
+
+void Pipeline::computeRows(std::vector<std::size_t> rows, long key) {
+    stopRows();
+    rad::FormFactorMatrix* matrix = matrix_.load();
+    long generation = 0;
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        generation = status_.ff_generation;
+    }
+    rows_key_ = key;
+    rows_generation_ = generation;
+    rows_done_ = 0;
+    rows_total_ = rows.size();
+    if (!matrix || rows.empty()) return;
+    rows_running_ = true;
+    rows_thread_ = std::thread([this, matrix, rows = std::move(rows)] {
+        // Every row is one kernel call; stop between rows when asked. A failure (a cancel
+        // of the driver's stages, a numerical error) ends the request quietly: the worker
+        // reports errors of the matrix itself when the solver reaches that row.
+        try {
+            for (std::size_t i : rows) {
+                if (rows_stop_) break;
+                matrix->row(i);
+                ++rows_done_;
+            }
+        } catch (const std::exception&) {
+        }
+        rows_running_ = false;
+    });
+}
+
+Pipeline::RowsProgress Pipeline::rowsProgress() const {
+    return {rows_key_.load(), rows_done_.load(), rows_total_.load(), rows_running_.load(), rows_generation_.load()};
+}
+
 void Pipeline::cancelAndJoin() {
+    stopRows();  // the matrix it reads may be about to go
     if (worker_.joinable()) {
         cancel_.cancel();
         worker_.join();

@@ -79,6 +79,19 @@ public:
     void setScene(std::shared_ptr<const rad::Scene> scene);
     // Complete the form-factor matrix (every row) on the worker, e.g. for the heat map.
     void computeAllFormFactors();
+    // Compute these rows of the form-factor matrix on a background thread of their own
+    // (beside the worker: FormFactorMatrix::row is thread-safe, and rows already computed
+    // return at once). A new request replaces the previous one; a kernel change, a new
+    // scene or the destructor stop it first. `key` names the request (the form-factor view
+    // passes the picked element) so that the UI can tell whose progress it sees.
+    void computeRows(std::vector<std::size_t> rows, long key);
+    struct RowsProgress {
+        long key = -1;            // the request's key (-1: none yet)
+        std::size_t done = 0, total = 0;
+        bool running = false;
+        long ff_generation = -1;  // the matrix the request was made for
+    };
+    RowsProgress rowsProgress() const;
     void setIterationsPerSecond(double rate) { rate_ = rate; }  // 0: as fast as possible
     double iterationsPerSecond() const { return rate_; }
     // Iterations at which a run pauses (the lecture's 1, 2, 24, 100); the run stops at the last.
@@ -106,6 +119,7 @@ public:
 private:
     void start(long steps, bool complete_matrix);  // steps < 0: run
     void cancelAndJoin();
+    void stopRows();  // stops and joins the rows thread
     void work(long steps, bool complete_matrix);
     void publishRecords();
     void clearStageWarnings();
@@ -131,6 +145,12 @@ private:
     std::vector<RunRecord> runs_;
     std::size_t records_published_ = 0;
     std::atomic<long> runs_version_{0};
+
+    // The background rows of computeRows().
+    std::thread rows_thread_;
+    std::atomic<bool> rows_stop_{false}, rows_running_{false};
+    std::atomic<std::size_t> rows_done_{0}, rows_total_{0};
+    std::atomic<long> rows_key_{-1}, rows_generation_{-1};
 };
 
 }  // namespace sandbox

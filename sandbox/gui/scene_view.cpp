@@ -73,10 +73,22 @@ SceneView::SceneView() {
     bar_ = vtkSmartPointer<vtkScalarBarActor>::New();
     bar_->SetLookupTable(lut_);
     bar_->SetNumberOfLabels(5);
-    bar_->SetWidth(0.12);
-    bar_->SetHeight(0.8);
-    bar_->SetPosition(0.86, 0.1);
+    // At the right edge, labels to the left of the bar (inside the view at any width).
+    bar_->SetWidth(0.08);
+    bar_->SetHeight(0.72);
+    bar_->SetPosition(0.9, 0.16);
+    bar_->SetTextPositionToPrecedeScalarBar();
     bar_->SetVisibility(false);
+    // Fonts of the size we ask for (the default fits them to the bar: tiny labels).
+    bar_->UnconstrainedFontSizeOn();
+    bar_->SetLabelFormat("%.1e");
+    for (vtkTextProperty* t : {bar_->GetLabelTextProperty(), bar_->GetTitleTextProperty()}) {
+        t->SetColor(0.95, 0.95, 0.95);
+        t->SetShadow(true);
+        t->SetBold(false);
+        t->SetItalic(false);
+    }
+    bar_->GetTitleTextProperty()->SetBold(true);
     renderer_->AddViewProp(bar_);
 
     highlight_poly_ = vtkSmartPointer<vtkPolyData>::New();
@@ -93,8 +105,13 @@ SceneView::SceneView() {
     caption_ = vtkSmartPointer<vtkTextActor>::New();
     caption_->GetTextProperty()->SetFontSize(16);
     caption_->GetTextProperty()->SetColor(0.95, 0.95, 0.95);
+    // A dark box behind the text keeps it readable over a bright wall (projectors).
+    caption_->GetTextProperty()->SetBackgroundColor(0.05, 0.05, 0.06);
+    caption_->GetTextProperty()->SetBackgroundOpacity(0.65);
     caption_->SetPosition(8, 8);
     renderer_->AddViewProp(caption_);
+
+    setFontScale(1.0f);
 
     picker_ = vtkSmartPointer<vtkCellPicker>::New();
     picker_->SetTolerance(0.0);
@@ -173,7 +190,25 @@ void SceneView::setSettings(const DisplaySettings& settings) {
     markDirty();
 }
 
+void SceneView::setFontScale(float scale) {
+    if (scale == font_scale_) return;
+    font_scale_ = scale;
+    caption_->GetTextProperty()->SetFontSize(int(std::lround(18 * scale)));
+    bar_->GetLabelTextProperty()->SetFontSize(int(std::lround(15 * scale)));
+    bar_->GetTitleTextProperty()->SetFontSize(int(std::lround(16 * scale)));
+    bar_->SetBarRatio(0.25);
+    markDirty();
+}
+
+void SceneView::setBarAllowed(bool allowed) {
+    if (allowed == bar_allowed_) return;
+    bar_allowed_ = allowed;
+    colours_dirty_ = true;
+    markDirty();
+}
+
 void SceneView::setRow(std::vector<double> row, std::string title) {
+    if (row == row_ && title == row_title_) return;  // same content: no re-render
     row_ = std::move(row);
     row_title_ = std::move(title);
     if (settings_.colouring == Colouring::FormFactorRow) {
@@ -338,10 +373,10 @@ void SceneView::recolour() {
     mapper_->SetScalarRange(lo, hi);
     mapper_->UseLookupTableScalarRangeOn();
     mapper_->ScalarVisibilityOn();
-    bar_->SetTitle(settings_.colouring == Colouring::FormFactorRow && !row_title_.empty()
-                       ? row_title_.c_str()
-                       : kColouringNames[int(settings_.colouring)]);
-    bar_->SetVisibility(true);
+    // A short title: it is centred over a narrow bar at the view's edge.
+    static const char* const kShortNames[] = {"B", "|r|", "|dB|", "E", "rho", "F_ij"};
+    bar_->SetTitle(kShortNames[int(settings_.colouring)]);
+    bar_->SetVisibility(bar_allowed_);
     poly_->Modified();
 }
 

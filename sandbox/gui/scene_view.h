@@ -65,6 +65,11 @@ public:
     void setPicked(long element);
     long picked() const { return picked_; }
     void setCaption(const std::string& caption);
+    // Text size of the caption and the scalar bar (title and labels), in step with the
+    // UI's font-scale setting: 1 gives 18 px captions and 15 px labels.
+    void setFontScale(float scale);
+    // Keep the scalar bar hidden (figure tiles: radiosity only, no room for it).
+    void setBarAllowed(bool allowed);
     // Share a camera (linked compare views); the scene's camera is applied when first meshed.
     void shareCamera(vtkCamera* camera);
     vtkCamera* sharedCamera() const;
@@ -101,6 +106,8 @@ private:
     std::string row_title_;
     long picked_ = -1;
     bool colours_dirty_ = true;
+    float font_scale_ = 0;
+    bool bar_allowed_ = true;
 
     vtkSmartPointer<vtkRenderer> renderer_;
     vtkSmartPointer<vtkPolyData> poly_;

@@ -1,6 +1,7 @@
 // VTK views rendered into framebuffer objects and shown as ImGui images.
 #include "vtk_view.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -46,6 +47,14 @@ Image VtkView::capture() {
     if (fbo_.width() <= 1) fbo_.resize(800, 600);
     renderNow();
     return fbo_.read();
+}
+
+Image VtkView::captureAt(int width, int height) {
+    fbo_.resize(std::max(1, width), std::max(1, height));
+    renderNow();
+    Image image = fbo_.read();
+    dirty_ = true;
+    return image;
 }
 
 void VtkView::orbit(const ImVec2& delta, float wheel, bool dolly_drag) {

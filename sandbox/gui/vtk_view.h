@@ -48,6 +48,9 @@ public:
 
     // Forces a render now at the current size and reads it back.
     Image capture();
+    // Renders now at width x height and reads it back (the next show() goes back to the
+    // size it is shown at).
+    Image captureAt(int width, int height);
     // Renders now (after content changes that must show in a capture).
     void renderNow();
     int width() const { return fbo_.width(); }

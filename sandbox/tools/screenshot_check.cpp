@@ -4,6 +4,7 @@
 //       [--expect-pipelines N] [--expect-compare] [--expect-iteration N]
 //       [--expect-solver PREFIX] [--expect-picked ID] [--expect-solves N]
 //       [--expect-form-factor-generation N] [--expect-view NAME]...
+//       [--expect-figure-tiles N] [--expect-figure-png FILE]
 //
 // SHOT.json is what the sandbox writes beside its screenshot in scripted mode: each view's
 // rectangle, the pipelines' state and the screen positions of the visible elements of scene
@@ -14,6 +15,11 @@
 //     next to the blocks (their shadows) is darker than the open floor, on screen and in the
 //     data (the closest third of the visible floor elements against the farthest third);
 //     and the screen follows the data (correlation of luminances over all probes).
+//   * with --expect-figure-tiles N: the figure layout is shown with N tiles, each one a
+//     view ("figure_A_24") that is rendered (above), shows the snapshot of its iteration,
+//     and, the lecture's point, pipeline B's first tile (progressive radiosity) is brighter
+//     than pipeline A's (Gauss-Seidel one row at a time has lit a few elements only);
+//   * with --expect-figure-png FILE: the exported figure is a PNG of the tiles' grid.
 // Prints one line per check; exit 0 when all pass, 1 otherwise, 2 for unreadable input.
 #include <algorithm>
 #include <cmath>
@@ -133,6 +139,8 @@ int main(int argc, char** argv) {
     std::string elements_csv, expect_solver;
     long expect_pipelines = -1, expect_iteration = -1, expect_picked = -2, expect_solves = -1, expect_ffgen = -1;
     bool expect_compare = false;
+    long expect_figure_tiles = -1;
+    std::string expect_figure_png;
     std::vector<std::string> expect_views;
     for (int i = 3; i < argc; ++i) {
         const std::string a = argv[i];
@@ -152,6 +160,8 @@ int main(int argc, char** argv) {
         else if (a == "--expect-solves") expect_solves = std::stol(next());
         else if (a == "--expect-form-factor-generation") expect_ffgen = std::stol(next());
         else if (a == "--expect-view") expect_views.push_back(next());
+        else if (a == "--expect-figure-tiles") expect_figure_tiles = std::stol(next());
+        else if (a == "--expect-figure-png") expect_figure_png = next();
         else {
             std::fprintf(stderr, "sandbox-screenshot-check: unknown option %s\n", a.c_str());
             return 2;
@@ -178,6 +188,44 @@ int main(int argc, char** argv) {
     // Every view the app says it showed, and those the test expects.
     for (const std::string& v : expect_views) report(state["views"].contains(v), "view '" + v + "' is shown");
     for (const auto& [name, rect] : state["views"].items()) checkView(pic, name, rect);
+
+    if (expect_figure_tiles >= 0) {
+        const bool shown = state.contains("figure") && state["figure"].is_array();
+        report(shown && long(state["figure"].size()) == expect_figure_tiles,
+               fmt("figure layout shown with %.0f tiles, expected %.0f", shown ? double(state["figure"].size()) : 0.0,
+                   double(expect_figure_tiles)));
+        std::map<std::string, double> mean;  // "A_1" -> mean luminance of the tile
+        if (shown)
+            for (const auto& t : state["figure"]) {
+                const std::string view = t["view"].get<std::string>();
+                report(state["views"].contains(view), "figure tile " + view + " is a view");
+                report(t["shown_iteration"].get<long>() == t["iteration"].get<long>(),
+                       view + fmt(": shows iteration %.0f, expected %.0f", double(t["shown_iteration"].get<long>()),
+                                  double(t["iteration"].get<long>())));
+                if (!state["views"].contains(view)) continue;
+                const auto& r = state["views"][view];
+                double sum = 0, n = 0;
+                for (int y = int(r[1].get<double>()) + 2; y < int(r[3].get<double>()) - 2; ++y)
+                    for (int x = int(r[0].get<double>()) + 2; x < int(r[2].get<double>()) - 2; ++x) {
+                        sum += luminance(pic.at(x, y));
+                        n += 1;
+                    }
+                mean[view.substr(7)] = n > 0 ? sum / n : 0;
+            }
+        if (shown && !state["figure"].empty()) {
+            const std::string first = std::to_string(state["figure"][0]["iteration"].get<long>());
+            if (mean.count("A_" + first) && mean.count("B_" + first))
+                report(mean["B_" + first] > 1.2 * mean["A_" + first],
+                       fmt("iteration %.0f: B's tile brighter than A's (mean luminance %.1f vs %.1f)", std::stod(first),
+                           mean["B_" + first], mean["A_" + first]));
+        }
+    }
+    if (!expect_figure_png.empty()) {
+        int w = 0, h = 0, c = 0;
+        unsigned char* fig = stbi_load(expect_figure_png.c_str(), &w, &h, &c, 3);
+        report(fig && w > h && w >= 400, fmt("the exported figure is a PNG of %.0f x %.0f pixels", w, h));
+        if (fig) stbi_image_free(fig);
+    }
 
     const auto& pipelines = state["pipelines"];
     if (expect_pipelines >= 0)

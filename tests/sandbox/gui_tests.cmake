@@ -32,14 +32,25 @@ add_test(NAME gui_switch_form_factors
           --switch-form-factors hemicube:resolution=32 --pick 5 --frames 2 --font-scale 1.5
           -- --expect-solves 2 --expect-form-factor-generation 2 --expect-view form_factor_matrix)
 
-# The lecture preset opens compare mode: two pipelines, both stopped at iteration 100.
+# Compare mode from the command line: two pipelines side by side, both stopped at 100.
 add_test(NAME gui_preset_compare
   COMMAND ${RAD_GUI_RUN} $<TARGET_FILE:radiosity-sandbox> $<TARGET_FILE:sandbox-screenshot-check>
-          ${RAD_GUI_OUT}/preset_compare
-          --preset ${PROJECT_SOURCE_DIR}/sandbox/presets/lecture_figure_gs_vs_progressive.json
-          ${RAD_GUI_COARSE} --frames 2
+          ${RAD_GUI_OUT}/preset_compare ${RAD_GUI_COARSE} --form-factors hemicube:resolution=64
+          --solver gauss_seidel:step=row --compare --compare-solver southwell --stop-at 1,2,24,100 --frames 2
           -- --expect-compare --expect-pipelines 2 --expect-iteration 100
           --expect-view scene --expect-view scene_b --expect-view convergence)
+
+# The lecture preset opens compare mode in the figure layout: 2 x 4 tiles (Gauss-Seidel
+# one row at a time above Southwell, at 1, 2, 24, 100), each rendered, not black, at its
+# iteration; Southwell's first tile is the brighter; the export holds figure.png.
+add_test(NAME gui_lecture_figure
+  COMMAND ${RAD_GUI_RUN} $<TARGET_FILE:radiosity-sandbox> $<TARGET_FILE:sandbox-screenshot-check>
+          ${RAD_GUI_OUT}/lecture_figure
+          --preset ${PROJECT_SOURCE_DIR}/sandbox/presets/lecture_figure_gs_vs_progressive.json
+          ${RAD_GUI_COARSE} --frames 2
+          -- --expect-compare --expect-pipelines 2 --expect-iteration 100 --expect-figure-tiles 8
+          --expect-view figure_A_1 --expect-view figure_B_100 --expect-view convergence
+          --expect-figure-png @OUT@/export/figure.png)
 
 # No display: one clear line and a non-zero exit, no crash.
 add_test(NAME gui_no_display
@@ -63,6 +74,6 @@ add_test(NAME gui_bad_scene_status
           /nonexistent/scene.json)
 
 set_tests_properties(gui_cornell_box_views gui_pick_and_switch_solver gui_switch_form_factors
-  gui_preset_compare gui_no_display gui_no_display_message gui_bad_preset gui_bad_preset_status
+  gui_preset_compare gui_lecture_figure gui_no_display gui_no_display_message gui_bad_preset gui_bad_preset_status
   gui_bad_scene_status
   PROPERTIES LABELS gui TIMEOUT 300)
