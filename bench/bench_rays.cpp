@@ -28,6 +28,7 @@
 #include <tbb/task_arena.h>
 
 #include "core/driver.h"
+#include "core/occlusion.h"
 #include "core/random.h"
 #include "formfactors/embree_scene.h"
 #include "scene/scene_loader.h"
@@ -252,8 +253,7 @@ bool anyInFront(const std::vector<Vec3>& polygon, const Vec3& point, const Vec3&
 // The kernel's shadow rays for the rows it computes (montecarlo.cpp, pairsRow).
 RayRows pairRays(const Mesh& mesh, const EmbreeScene& scene, std::uint64_t seed, std::uint64_t samples,
                  const std::vector<std::size_t>& rows) {
-    const auto blocked = possiblyBlockedPolygonPairs(mesh);
-    const std::size_t np = mesh.polygons.size();
+    const OcclusionSummary occlusion = analyseOcclusion(mesh);
     std::vector<ElementSampler> samplers;
     std::vector<std::vector<Vec3>> polygons;
     for (std::size_t i = 0; i < mesh.size(); ++i) {
@@ -270,7 +270,7 @@ RayRows pairRays(const Mesh& mesh, const EmbreeScene& scene, std::uint64_t seed,
             if (j == i || !anyInFront(polygons[j], polygons[i].front(), a.normal) ||
                 !anyInFront(polygons[i], polygons[j].front(), b.normal))
                 continue;
-            if (!blocked[std::size_t(a.polygon) * np + std::size_t(b.polygon)]) continue;
+            if (!occlusion.mayBeBlocked(a.polygon, b.polygon)) continue;
             Rng rng(seed, i, j);
             for (std::uint64_t k = 0; k < samples; ++k) {
                 const double u1 = uniform32(rng), u2 = uniform32(rng), u3 = uniform32(rng), u4 = uniform32(rng);

@@ -137,12 +137,4 @@ inline double pointPairKernel(const Vec3& x, const Vec3& nx, const Vec3& y, cons
     return cx * cy / (3.14159265358979323846 * r2 * r2);  // d unnormalised: cos cos / (pi r^2)
 }
 
-// For the elements' input polygons P, Q: can some third input polygon block a segment
-// between the front sides of P and Q? Conservative (true when unsure): false means every
-// element pair cut from (P, Q) sees each other wherever they face each other, so no shadow
-// rays are needed. Result: polygons x polygons, row-major. Polygons that kept no element
-// are ignored as blockers. Above `max_polygons` input polygons the analysis (cubic in the
-// polygon count) is skipped and every pair is reported as possibly blocked.
-std::vector<std::uint8_t> possiblyBlockedPolygonPairs(const Mesh& mesh, std::size_t max_polygons = 400);
-
 }  // namespace rad

@@ -18,8 +18,8 @@
 //   dominate (tests/test_montecarlo.cpp shows it). Cost: N^2 x N rays for N elements.
 //   Pairs that face away from each other give exactly 0, with no rays; pairs whose input
 //   polygons no third polygon can come between (a conservative test on the input polygons,
-//   possiblyBlockedPolygonPairs() in embree_scene.h; all pairs of a convex room) skip their
-//   shadow rays (V = 1). Random numbers keyed by (seed, i, j).
+//   core/occlusion.h, shared with the scene analysis; all pairs of a convex room) skip their
+//   shadow rays (V = 1), unless --effects all asks for every ray. Random numbers keyed by (seed, i, j).
 //
 // strategy=hemisphere. N rays from element i: origins uniform by area on A_i, directions
 //   cosine-weighted (pdf cos(theta) / pi), so the first element hit is j with probability
@@ -59,6 +59,7 @@
 
 #include "core/random.h"
 #include "core/stages.h"
+#include "core/occlusion.h"
 #include "formfactors/embree_scene.h"
 
 namespace rad {
@@ -91,7 +92,14 @@ public:
         }
         polygon_count_ = mesh.polygons.size();
         blocked_.clear();
-        if (strategy_ == Strategy::Pairs) blocked_ = possiblyBlockedPolygonPairs(mesh);
+        if (strategy_ == Strategy::Pairs && !context.full_computation) {
+            // Which input-polygon pairs might a third polygon block? The others need no rays.
+            const OcclusionSummary occlusion = analyseOcclusion(mesh);
+            blocked_.assign(polygon_count_ * polygon_count_, 0);
+            for (std::size_t p = 0; p < polygon_count_; ++p)
+                for (std::size_t q = 0; q < polygon_count_; ++q)
+                    blocked_[p * polygon_count_ + q] = occlusion.mayBeBlocked(int(p), int(q));
+        }
         for (auto* counter : {&rays_, &back_hits_, &escaped_, &shadow_rays_, &shadow_blocked_, &point_pairs_})
             counter->store(0);
         context.throwIfCancelled();
