@@ -422,6 +422,18 @@ void App::drawPipelineControls(Side& side) {
         ImGui::Text("F rows %zu/%zu (%s)   peak memory %s", f->rowsComputed(), f->size(),
                     megabytes(double(f->rowsComputed()) * double(f->size()) * 8).c_str(),
                     megabytes(rad::peakMemoryBytes()).c_str());
+    if (!status.effects.empty() && ImGui::TreeNodeEx("effects simulated", ImGuiTreeNodeFlags_DefaultOpen)) {
+        // The scene analysis: each effect, whether it is simulated, and why.
+        for (const auto& [name, decision] : status.effects) {
+            ImGui::PushTextWrapPos(0);
+            ImGui::TextColored(decision.simulated ? ImVec4(0.6f, 0.9f, 0.6f, 1) : ImVec4(0.7f, 0.7f, 0.7f, 1), "%s: %s",
+                               name.c_str(), decision.simulated ? "yes" : "no");
+            ImGui::SameLine();
+            ImGui::TextDisabled("(%s)", decision.reason.c_str());
+            ImGui::PopTextWrapPos();
+        }
+        ImGui::TreePop();
+    }
     if (!status.error.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", status.error.c_str());
     for (const std::string& w : status.warnings) {
         ImGui::PushTextWrapPos(0);

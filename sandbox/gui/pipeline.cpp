@@ -240,7 +240,10 @@ void Pipeline::work(long steps, bool complete_matrix) {
         const rad::Mesh& mesh = driver_->mesh();
         if (!mesh_) {
             mesh_ = &mesh;
+            const rad::Effects& effects = driver_->effects();
             std::lock_guard<std::mutex> lock(mutex_);
+            status_.effects = {{"visibility", effects.visibility}, {"color", effects.color},
+                               {"interreflection", effects.interreflection}, {"emitters", effects.emitters}};
             status_.elements = mesh.size();
             status_.times = driver_->times();
             ++status_.mesh_generation;

@@ -44,6 +44,8 @@ struct PipelineStatus {
     double stage_fraction = 0; // RunContext::progress of that stage
     std::string error;         // the last failure, one line
     std::vector<std::string> warnings;
+    // The scene analysis (kernels/core/effects.h): what is simulated, and why.
+    std::vector<std::pair<std::string, rad::EffectDecision>> effects;
     std::size_t elements = 0;
     long iteration = 0;
     double residual = 0;
