@@ -19,9 +19,7 @@ public:
     bool isDirect() const override { return true; }
 
     void init(RadiositySystem& system, SolverState& state) override {
-        for (std::size_t i = 0; i < system.size(); ++i) state.radiosity.push_back(system.emission(i));
-        computeResidual(system, state);
-        state.residual_norm = relativeNorm(system, state.residual);
+        startFromEmission(system, state);
     }
 
     void step(RadiositySystem& system, SolverState& state) override {

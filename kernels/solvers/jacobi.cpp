@@ -19,11 +19,9 @@ public:
     explicit Jacobi(const Params& params) : by_row_(params.word("step") == "row") {}
 
     void init(RadiositySystem& system, SolverState& state) override {
-        for (std::size_t i = 0; i < system.size(); ++i) state.radiosity.push_back(system.emission(i));
+        startFromEmission(system, state);
         previous_.assign(state.radiosity);
         next_row_ = 0;
-        computeResidual(system, state);
-        state.residual_norm = relativeNorm(system, state.residual);
     }
 
     void step(RadiositySystem& system, SolverState& state) override {

@@ -47,6 +47,13 @@ Rgb gather(RadiositySystem& system, std::size_t i, const ChannelArrays& radiosit
     return {sum_r, sum_g, sum_b};
 }
 
+void startFromEmission(RadiositySystem& system, SolverState& state) {
+    state.radiosity.clear();
+    for (std::size_t i = 0; i < system.size(); ++i) state.radiosity.push_back(system.emission(i));  // B = E
+    computeResidual(system, state);
+    state.residual_norm = relativeNorm(system, state.residual);
+}
+
 void computeResidual(RadiositySystem& system, SolverState& state) {
     const std::size_t n = system.size();
     state.residual.resize(n);

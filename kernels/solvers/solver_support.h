@@ -25,6 +25,9 @@ struct ChannelArrays {
 // Gathered radiosity of element i: sum_j F_ij B_j (the product F B, one row).
 Rgb gather(RadiositySystem& system, std::size_t i, const ChannelArrays& radiosity);
 
+// Iteration 0 of a gathering or direct solver: B = E, with its exact residual.
+void startFromEmission(RadiositySystem& system, SolverState& state);
+
 // r = E + rho F B - B for every element (one product F B, rows in parallel).
 void computeResidual(RadiositySystem& system, SolverState& state);
 // After B_i changed by delta: r_k += rho_k F_ki delta for every k, and r_i -= delta.
