@@ -261,6 +261,55 @@ TEST_F(Cli, AnalyticScenesNotInTheRepositoryMatchTheirExactValues) {
     EXPECT_NEAR(rows[1].second, b2, 1e-9);
 }
 
+TEST_F(Cli, RunJsonStatesTheEffectsAndAutoEqualsAll) {
+    // Scenes written here: a grey convex room, the same with one coloured wall, the same
+    // with rho = 0, and a dark one.
+    std::string room = kCubeRoom;
+    const fs::path grey = write("grey.json", room);
+    std::string coloured = room;
+    const std::string walls = "\"name\": \"walls\", \"reflectance\": 0.5";
+    coloured.replace(coloured.find(walls), walls.size(), "\"name\": \"walls\", \"reflectance\": [0.7, 0.2, 0.1]");
+    const fs::path colour = write("colour.json", coloured);
+    std::string black = room;
+    for (std::size_t at; (at = black.find("\"reflectance\": 0.5")) != std::string::npos;)
+        black.replace(at, std::string("\"reflectance\": 0.5").size(), "\"reflectance\": 0.0");
+    const fs::path noreflect = write("black.json", black);
+    std::string dark = room;
+    const std::string lit = "\"emitted_radiosity\": 1";
+    dark.replace(dark.find(lit), lit.size(), "\"emitted_radiosity\": 0");
+    const fs::path unlit = write("dark.json", dark);
+
+    struct Case { fs::path scene; bool visibility, color, interreflection, emitters; };
+    for (const Case& c : {Case{grey, false, false, true, true}, Case{colour, false, true, true, true},
+                          Case{noreflect, false, false, false, true}, Case{unlit, false, false, true, false}}) {
+        std::vector<std::string> csv;
+        for (const char* effects : {"auto", "all"}) {
+            const fs::path out = dir_ / (c.scene.stem().string() + "_" + effects);
+            const Result r = run("solve " + c.scene.string() + " --mesher uniform:max_edge=0.5 --solver direct --effects " +
+                                 effects + " --out " + out.string() + " --quiet");
+            ASSERT_EQ(r.status, 0) << r.output;
+            const auto json = nlohmann::json::parse(slurp(out / "run.json"));
+            const bool forced = std::string(effects) == "all";
+            EXPECT_EQ(json["effects"]["visibility"]["simulated"].get<bool>(), c.visibility || forced) << c.scene;
+            EXPECT_EQ(json["effects"]["color"]["simulated"].get<bool>(), c.color || forced) << c.scene;
+            EXPECT_EQ(json["effects"]["interreflection"]["simulated"].get<bool>(), c.interreflection || forced) << c.scene;
+            EXPECT_EQ(json["effects"]["emitters"]["simulated"].get<bool>(), c.emitters || forced) << c.scene;
+            for (const char* key : {"visibility", "color", "interreflection", "emitters"})
+                EXPECT_FALSE(json["effects"][key]["reason"].get<std::string>().empty());
+            csv.push_back(slurp(out / "elements.csv"));
+        }
+        // Auto picks exact in these convex rooms, and --effects all the hemicube: compare
+        // per element within the hemicube's error, and exactly where B = E.
+        const auto a = areaAndRed(dir_ / (c.scene.stem().string() + "_auto") / "elements.csv");
+        const auto b = areaAndRed(dir_ / (c.scene.stem().string() + "_all") / "elements.csv");
+        ASSERT_EQ(a.size(), b.size());
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            if (!c.interreflection || !c.emitters) EXPECT_EQ(a[i].second, b[i].second) << c.scene << " " << i;
+            else EXPECT_NEAR(a[i].second, b[i].second, 0.25 * std::abs(b[i].second) + 1e-9) << c.scene << " " << i;
+        }
+    }
+}
+
 TEST_F(Cli, KernelsListsEveryKernelWithParameters) {
     const Result r = run("kernels");
     ASSERT_EQ(r.status, 0);
