@@ -4,7 +4,8 @@
 // wall times (best of 3). Each gain must be above 1; the results are compared too.
 //
 //   visibility       convex room, montecarlo pairs: shadow rays skipped vs traced
-//   color            grey room, direct: one LU for three channels vs three
+//   color            grey room, direct: one LU for three channels vs three; jacobi: one
+//                    channel gathered and copied vs three (solve stage only)
 //   interreflection  rho = 0 room: B = E at once vs form factors + solve
 //   emitters         dark room: B = 0 at once vs form factors + solve
 //   rho = 0 rows     room with black surfaces, gauss_seidel: their rows never computed
@@ -71,6 +72,7 @@ int main() {
         {"visibility", test::boxRoom(0.5, 1.0, 0.0), "uniform:max_edge=0.2", "montecarlo:strategy=pairs,samples=64",
          "gauss_seidel:tolerance=1e-6", false},
         {"color", test::boxRoom(0.5, 1.0, 0.0), "uniform:max_edge=0.08", "exact", "direct", true},
+        {"color (gather)", test::boxRoom(0.9, 1.0, 0.0), "uniform:max_edge=0.08", "exact", "jacobi:tolerance=1e-9", true},
         {"interreflection", test::boxRoom(0.0, 1.0, 0.0), "uniform:max_edge=0.1", "exact", "gauss_seidel", false},
         {"emitters", test::boxRoom(0.5, 0.0, 0.0), "uniform:max_edge=0.1", "exact", "gauss_seidel", false},
         {"rho = 0 rows", coloured_black, "uniform:max_edge=0.1", "exact", "gauss_seidel:tolerance=1e-8", false},

@@ -78,12 +78,14 @@ TEST(Effects, RoomWithABlockerKeepsVisibility) {
 
 TEST(Effects, GreySceneSolvesOneChannelWithTheSameResult) {
     const Scene grey = test::boxRoom(0.6, 1.0, 0.0, Vec3(1.0, 2.0, 1.5));
-    auto shortcut = run(grey, "uniform:max_edge=0.5", "exact", "direct", false);
-    auto full = run(grey, "uniform:max_edge=0.5", "exact", "direct", true);
-    EXPECT_FALSE(shortcut->effects().color.simulated);
-    EXPECT_TRUE(full->effects().color.simulated);
-    expectSameRadiosity(*shortcut, *full, 1e-9);
-    for (const Rgb& b : shortcut->latest()->radiosity) EXPECT_EQ(b.r, b.b);
+    for (const char* solver : {"direct", "jacobi:tolerance=1e-10", "gauss_seidel:tolerance=1e-10,step=row", "southwell"}) {
+        auto shortcut = run(grey, "uniform:max_edge=0.5", "exact", solver, false);
+        auto full = run(grey, "uniform:max_edge=0.5", "exact", solver, true);
+        EXPECT_FALSE(shortcut->effects().color.simulated);
+        EXPECT_TRUE(full->effects().color.simulated);
+        expectSameRadiosity(*shortcut, *full, 1e-9);
+        for (const Rgb& b : shortcut->latest()->radiosity) EXPECT_EQ(b.r, b.b) << solver;
+    }
 }
 
 TEST(Effects, OneColouredWallKeepsThreeChannels) {

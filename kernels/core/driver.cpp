@@ -186,7 +186,8 @@ void Driver::beginSolve() {
         all_rows_ = true;
     }
     ff_seconds_before_solve_ = f.secondsComputing();
-    system_ = std::make_unique<RadiositySystem>(RadiositySystem{*mesh_, f, context_.full_computation});
+    system_ = std::make_unique<RadiositySystem>(
+        RadiositySystem{*mesh_, f, context_.full_computation, !needed.color.simulated});
     state_ = SolverState{};
     iteration_ = 0;
     convergence_.clear();

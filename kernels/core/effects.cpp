@@ -34,8 +34,8 @@ Effects analyseEffects(const Mesh& mesh, const OcclusionSummary& occlusion, bool
         reflects |= e.reflectance != Rgb(0.0);
         emits |= e.emission != Rgb(0.0);
     }
-    effects.color = grey ? EffectDecision{force_all, "every reflectance and emission is grey: the three channels are "
-                                                     "equal, so the direct solver factors once for all three" + forced}
+    effects.color = grey ? EffectDecision{force_all, "every reflectance and emission is grey: one channel is gathered "
+                                                     "and copied to the others (direct: one factorisation)" + forced}
                          : EffectDecision{true, "some reflectance or emission is coloured: three channels"};
     effects.interreflection =
         reflects ? EffectDecision{true, "some surface reflects (rho > 0)"}

@@ -92,6 +92,7 @@ struct RadiositySystem {
     const Mesh& mesh;
     FormFactorMatrix& form_factors;
     bool full_computation = false;  // --effects all: skip no work (e.g. rows with rho = 0)
+    bool grey = false;              // every rho and E grey: one channel is computed, then copied
     std::size_t size() const { return mesh.size(); }
     double area(std::size_t i) const { return mesh.elements[i].area; }
     const Rgb& emission(std::size_t i) const { return mesh.elements[i].emission; }

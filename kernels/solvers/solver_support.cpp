@@ -38,6 +38,11 @@ Rgb gather(RadiositySystem& system, std::size_t i, const ChannelArrays& radiosit
     const double *r = radiosity.channel[0].data(), *g = radiosity.channel[1].data(), *b = radiosity.channel[2].data();
     double sum_r = 0.0, sum_g = 0.0, sum_b = 0.0;
     const std::size_t n = row.size();
+    if (system.grey) {  // the three channels are equal: compute one, copy it
+#pragma omp simd reduction(+ : sum_r)
+        for (std::size_t j = 0; j < n; ++j) sum_r += f[j] * r[j];
+        return Rgb(sum_r);
+    }
 #pragma omp simd reduction(+ : sum_r, sum_g, sum_b)
     for (std::size_t j = 0; j < n; ++j) {  // sum_j F_ij B_j, per channel
         sum_r += f[j] * r[j];
