@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -275,7 +276,8 @@ std::string formatValue(double v) { return Json(v).dump(); }
 bool isWord(const std::string& s) {
     if (s.empty()) return false;
     for (char c : s)
-        if (c == ',' || c == '=' || c == ':' || std::isspace(static_cast<unsigned char>(c)))
+        if (c == ',' || c == '=' || c == ':' || std::isspace(static_cast<unsigned char>(c)) ||
+            std::iscntrl(static_cast<unsigned char>(c)))
             return false;
     return true;
 }
@@ -513,8 +515,11 @@ Scene loadJsonScene(const std::string& path) {
     if (has_obj) {
         const std::string relative = check.string(root["obj"], "/obj", "obj");
         const std::string obj_path = joinPath(directoryOf(path), relative);
-        std::ifstream probe(obj_path);
-        if (!probe)
+        std::error_code ec;
+        if (std::filesystem::exists(obj_path, ec) && !std::filesystem::is_regular_file(obj_path, ec))
+            check.error("/obj", "OBJ file '" + relative + "' is not a regular file (looked for '" +
+                                    obj_path + "')");
+        if (!isReadableFile(obj_path))
             check.error("/obj", "cannot open OBJ file '" + relative + "' (looked for '" +
                                     obj_path + "')");
         scene = loadObjScene(obj_path);

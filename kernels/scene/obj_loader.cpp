@@ -62,6 +62,19 @@ std::vector<Line> splitLines(const std::string& text) {
     return lines;
 }
 
+// OBJ and MTL are text: a control character other than tab (a NUL byte, say) means the
+// file is binary or corrupt, and its lines cannot be trusted.
+void checkText(const Line& line, const std::string& path) {
+    for (std::size_t i = 0; i < line.text.size(); ++i) {
+        const auto c = static_cast<unsigned char>(line.text[i]);
+        if ((c < 0x20 && c != '\t') || c == 0x7f) {
+            static const char* hex = "0123456789abcdef";
+            fail({path, line.number}, std::string("not a text file: byte 0x") + hex[c >> 4] + hex[c & 15] +
+                                          " in column " + std::to_string(i + 1));
+        }
+    }
+}
+
 bool parseDouble(const std::string& token, double& value) {
     const char* begin = token.c_str();
     char* end = nullptr;
@@ -114,6 +127,7 @@ void scanMtl(const std::string& path, std::map<std::string, Material>& materials
     std::map<std::string, Material> local;
     std::vector<std::string> order;
     for (const Line& line : splitLines(text)) {
+        checkText(line, path);
         if (line.tokens.empty() || line.tokens[0][0] == '#') continue;
         const SourceLocation where{path, line.number};
         const std::string& key = line.tokens[0];
@@ -192,6 +206,7 @@ ObjScan scanObj(const std::string& path) {
     int texcoords = 0, normals = 0;
     std::set<std::string> libraries_seen;
     for (const Line& line : splitLines(text)) {
+        checkText(line, path);
         if (line.tokens.empty() || line.tokens[0][0] == '#') continue;
         const SourceLocation where{path, line.number};
         const std::string& key = line.tokens[0];
@@ -269,8 +284,7 @@ ObjScan scanObj(const std::string& path) {
                     found = true;
                     break;
                 }
-                std::ifstream probe(file);
-                if (!probe) continue;
+                if (!isReadableFile(file)) continue;  // also skips folders and devices
                 libraries_seen.insert(line.tokens[i]);
                 scanMtl(file, scan.materials);
                 scan.material_files.push_back(file);
@@ -278,7 +292,7 @@ ObjScan scanObj(const std::string& path) {
             }
             if (!found)
                 fail(where, "cannot open material library '" + joinTokens(line.tokens, 1) +
-                                "' (looked in '" + directoryOf(path) + "')");
+                                "' (looked in '" + (directoryOf(path).empty() ? std::string(".") : directoryOf(path)) + "')");
         } else if (key == "l" || key == "p") {
             if (scan.ignored_elements++ == 0) scan.first_ignored_line = line.number;
         }

@@ -17,14 +17,40 @@
 namespace rad {
 namespace scene_detail {
 
+std::string printable(const std::string& text) {
+    static const char* hex = "0123456789abcdef";
+    std::string out;
+    for (const char c : text) {
+        const auto u = static_cast<unsigned char>(c);
+        if (c == '\n') out += "\\n";
+        else if (c == '\r') out += "\\r";
+        else if (c == '\t') out += "\\t";
+        else if (u < 0x20 || u == 0x7f) out += std::string("\\x") + hex[u >> 4] + hex[u & 15];
+        else out += c;
+    }
+    return out;
+}
+
 void fail(const SourceLocation& where, const std::string& what) {
-    throw UserError(where.str() + ": " + what);
+    // One line whatever the input held: file names, keys and values quoted from the
+    // input may contain newlines or other control characters.
+    throw UserError(printable(where.str() + ": " + what));
+}
+
+bool isReadableFile(const std::string& path) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) return false;
+    std::ifstream probe(path, std::ios::binary);
+    return bool(probe);
 }
 
 std::string readTextFile(const std::string& path) {
     std::error_code ec;
     if (std::filesystem::is_directory(path, ec))
         fail({path, 0}, "cannot open file: it is a directory");
+    // Devices, FIFOs and sockets could block or never end (/dev/zero, /dev/stdin).
+    if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+        fail({path, 0}, "cannot open file: it is not a regular file");
     std::ifstream in(path, std::ios::binary);
     if (!in) fail({path, 0}, std::string("cannot open file (") + std::strerror(errno) + ")");
     std::ostringstream text;

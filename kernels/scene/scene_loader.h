@@ -26,7 +26,9 @@
 // Surface::emitted_radiosity = pi * Ke. A material without Kd gets 0.5 grey (warning).
 // Faces before any `usemtl` get Kd = 0.5 grey and no emission, with one warning.
 // `usemtl` of a material that no `mtllib` defines, or a missing `mtllib` file, is an
-// error. `l` and `p` elements are ignored with a warning.
+// error. `l` and `p` elements are ignored with a warning. OBJ and MTL files are text: a
+// control character other than tab on a line (a NUL byte, binary data) is an error
+// naming that line. Only regular files are read (not folders, devices or FIFOs).
 // (The packaged tinyobjloader stores float; positions, Kd and Ke are re-read in double by
 // a small line scanner that also supplies the line numbers for messages.)
 //
@@ -80,8 +82,13 @@ void addInputPolygon(Scene& scene, std::vector<Vec3> vertices, int surface,
                      const SourceLocation& where);
 // The whole file as text; UserError "PATH: cannot open file" if it cannot be read.
 std::string readTextFile(const std::string& path);
-// "FILE:LINE: what" (or "FILE: what" for line 0) as a UserError.
+// "FILE:LINE: what" (or "FILE: what" for line 0) as a UserError; control characters in
+// it (from file names or quoted input) are written as escapes, so it stays one line.
 [[noreturn]] void fail(const SourceLocation& where, const std::string& what);
+// `text` with newlines, tabs and other control characters as \n, \t, \xHH.
+std::string printable(const std::string& text);
+// A regular file that can be opened for reading (not a folder, device or FIFO).
+bool isReadableFile(const std::string& path);
 // The folder part of a path ("" for none), and joining a relative path onto a folder.
 std::string directoryOf(const std::string& path);
 std::string joinPath(const std::string& folder, const std::string& relative);
