@@ -46,6 +46,13 @@ public:
             std::fprintf(stderr, "\r%-14s %3d%% ", stage.c_str(), percent);
             if (fraction >= 1.0) std::fprintf(stderr, "\n");
         } else {
+            // Not a terminal: a line per 10%, and only for a stage that has run for a second
+            // (so that a fast run, or an error right after meshing, prints nothing else).
+            if (stage != started_stage_) {
+                started_stage_ = stage;
+                started_ = now;
+            }
+            if (now - started_ < std::chrono::seconds(1)) return;
             if (stage == stage_ && percent / 10 == percent_ / 10 && fraction < 1.0) return;
             if (stage == stage_ && percent == percent_) return;
             std::fprintf(stderr, "%s %d%%\n", stage.c_str(), percent);
@@ -59,9 +66,9 @@ public:
 private:
     bool quiet_, tty_;
     std::mutex mutex_;
-    std::string stage_;
+    std::string stage_, started_stage_;
     int percent_ = -1;
-    std::chrono::steady_clock::time_point last_{};
+    std::chrono::steady_clock::time_point last_{}, started_{};
 };
 
 struct SolveOptions {
@@ -161,7 +168,6 @@ int solve(const SolveOptions& options) {
     driver.setSolver(solver);
 
     const Mesh& mesh = driver.mesh();
-    if (!options.quiet) std::cerr << mesh.size() << " elements\n";
 
     // Every snapshot the driver publishes becomes snapshots/iteration_NNNNNN.vtp.
     std::vector<std::pair<double, std::string>> series;
@@ -223,7 +229,8 @@ int solve(const SolveOptions& options) {
     if (!out) throw UserError((folder.path() / "run.json").string() + ": write failed");
     folder.commit();
     if (!options.quiet)
-        std::cerr << (summary.converged ? "converged" : "stopped") << " after " << summary.iterations
+        std::cerr << mesh.size() << " elements: " << (summary.converged ? "converged" : "stopped") << " after "
+                  << summary.iterations
                   << " iterations, residual " << summary.residual << "; wrote " << options.out << '\n';
     return 0;
 }

@@ -321,7 +321,7 @@ TEST_F(BadInputs, MemoryGuardRefusesAFineMeshBeforeAllocating) {
 // when built) are printed after the progress lines "mesh 0%", "mesh 100%", "N elements",
 // so without --quiet stderr holds more than the one line. Enable when the command holds
 // its progress lines back (or prints them only to a terminal).
-TEST_F(BadInputs, DISABLED_LateErrorsAreOneLineWithoutQuiet) {
+TEST_F(BadInputs, LateErrorsAreOneLineWithoutQuiet) {
     const fs::path good = kCorpus / "good_square_pair.json";
     expectRefused(good, "--mesher uniform:max_edge=0.004 --memory-budget 0.01", {"memory budget"});
     expectRefused(good, "--form-factors hemicube:resolution=9", {"resolution must be an even integer"});
@@ -335,7 +335,7 @@ TEST_F(BadInputs, DISABLED_LateErrorsAreOneLineWithoutQuiet) {
 TEST_F(BadInputs, FuzzSpecBadSeedIsRefused) {
     expectRefused(kCorpus / "good_square_pair.json", "--form-factors montecarlo:seed=x", {"seed=x", "not an integer"});
 }
-TEST_F(BadInputs, DISABLED_FuzzSpecSeedRangeIsPrintedRight) {
+TEST_F(BadInputs, FuzzSpecSeedRangeIsPrintedRight) {
     const CommandResult r = run("solve " + (kCorpus / "good_square_pair.json").string() +
                                 " --form-factors montecarlo:seed=x --out " + out().string());
     EXPECT_EQ(r.err.find("-9223372036854775808"), std::string::npos) << r.err;
@@ -346,7 +346,7 @@ TEST_F(BadInputs, DISABLED_FuzzSpecSeedRangeIsPrintedRight) {
 // than one line (the spec parser quotes its input as given; kernels/core/params.cpp and
 // the registry's "unknown kernel" message). Crash input: bytes 0x10.. 0x0a ..; reduced
 // here to "uni\nform".
-TEST_F(BadInputs, DISABLED_FuzzSpecNewlineInKernelName) {
+TEST_F(BadInputs, FuzzSpecNewlineInKernelName) {
     expectRefused(kCorpus / "good_square_pair.json", "--mesher \"$(printf 'uni\\nform')\"", {"--mesher", "uni"});
     expectRefused(kCorpus / "good_square_pair.json", "--solver \"$(printf 'jacobi:tolerance=1\\nx')\"", {"--solver"});
 }

@@ -25,7 +25,12 @@ std::string StageChoice<Interface>::spec() const {
 
 template <class Interface>
 StageChoice<Interface> chooseKernel(const std::string& text, const std::string& context) {
-    const KernelChoice choice = parseKernelChoice(text);
+    KernelChoice choice;
+    try {
+        choice = parseKernelChoice(text);
+    } catch (const UserError& e) {
+        throw UserError(context + ": " + e.what());
+    }
     StageChoice<Interface> out;
     out.entry = &registry<Interface>().get(choice.name, context);
     out.params = resolveParams(out.entry->params, choice, context);

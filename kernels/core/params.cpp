@@ -1,6 +1,8 @@
 #include "core/params.h"
 
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <sstream>
 
 #include "core/errors.h"
@@ -58,8 +60,15 @@ std::string describeRange(const ParamSpec& spec) {
                 out += (i ? ", " : "") + spec.choices[i];
             return out + "}";
         }
-        case ParamType::Integer:
-            return "[" + toString(std::int64_t(spec.min)) + ", " + toString(std::int64_t(spec.max)) + "]";
+        case ParamType::Integer: {
+            // The bounds are stored as doubles: convert back without overflowing int64.
+            auto bound = [](double v) {
+                if (v >= 9.2233720368547758e18) return std::numeric_limits<std::int64_t>::max();
+                if (v <= -9.2233720368547758e18) return std::numeric_limits<std::int64_t>::min();
+                return std::int64_t(v);
+            };
+            return "[" + toString(bound(spec.min)) + ", " + toString(bound(spec.max)) + "]";
+        }
         case ParamType::Real:
             return "[" + toString(spec.min) + ", " + toString(spec.max) + "]";
     }
@@ -147,6 +156,18 @@ std::string KernelChoice::str() const {
 }
 
 KernelChoice parseKernelChoice(const std::string& text) {
+    // Control characters (a newline pasted into a spec) would break the one-line messages.
+    for (unsigned char c : text) {
+        if (c < 0x20 || c == 0x7f) {
+            std::string shown;
+            for (unsigned char d : text) {
+                char hex[8];
+                std::snprintf(hex, sizeof hex, "\\x%02x", d);
+                shown += d < 0x20 || d == 0x7f ? std::string(hex) : std::string(1, char(d));
+            }
+            throw UserError("'" + shown + "': a kernel spec cannot contain control characters");
+        }
+    }
     KernelChoice choice;
     const std::size_t colon = text.find(':');
     choice.name = text.substr(0, colon);

@@ -35,11 +35,9 @@ void check(const std::string& text) {
     try {
         choice = rad::chooseKernel<Interface>(text, "fuzz");
     } catch (const rad::UserError& e) {
-        // Known, reported: a newline in the input comes back inside the message (the
-        // parser quotes the text as given). tests/test_bad_inputs.cpp holds the case
-        // (BadInputs.DISABLED_FuzzSpecNewlineInKernelName); once fixed, drop the condition.
-        const bool input_has_newline = text.find_first_of("\r\n") != std::string::npos;
-        if (!input_has_newline && std::string(e.what()).find('\n') != std::string::npos)
+        // Every refusal is one line, whatever the input holds (control characters are
+        // refused and shown escaped; tests/test_bad_inputs.cpp FuzzSpecNewlineInKernelName).
+        if (std::string(e.what()).find_first_of("\r\n") != std::string::npos)
             bug(std::string("error message is not one line: ") + e.what());
         return;
     }
