@@ -103,6 +103,8 @@ nlohmann::json kernelJson(const StageChoice<Interface>& choice) {
 class StagingFolder {
 public:
     StagingFolder(const fs::path& target, bool force) : target_(target), force_(force) {
+        if (fs::exists(target_) && !fs::is_directory(target_))
+            throw UserError(target_.string() + ": exists and is not a folder (--out names a folder)");
         if (fs::exists(target_) && !force_)
             throw UserError(target_.string() + ": already exists (use --force to replace it)");
         const fs::path parent = target_.has_parent_path() ? target_.parent_path() : fs::path(".");

@@ -190,6 +190,7 @@ TEST_F(Cli, BadInputExits2WithOneLineAndNoOutput) {
         {"solve " + good.string() + " --mesher uniform:max_edge=-1", "out of range"},
         {"solve " + good.string() + " --mesher uniform:max_edge=0.01 --memory-budget 0.001", "memory budget"},
         {"solve " + good.string() + " --out /proc/forbidden/out", "/proc/forbidden"},
+        {"solve " + good.string() + " --force --out " + good.string(), "is not a folder"},
         {"solve", "scene"},
         {"frobnicate", ""},
     };

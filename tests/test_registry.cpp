@@ -73,6 +73,8 @@ TEST(Params, ErrorsListWhatIsValid) {
     EXPECT_NE(errorOf([] { chooseKernel<Mesher>("uniform:max_edge=nan", "x"); }).find("finite"), std::string::npos);
     EXPECT_NE(errorOf([] { chooseKernel<Mesher>("uniform:max_edge", "x"); }).find("key=value"), std::string::npos);
     EXPECT_NE(errorOf([] { chooseKernel<Mesher>("none:x=1", "x"); }).find("takes no parameters"), std::string::npos);
+    EXPECT_NE(errorOf([] { chooseKernel<Mesher>("uniform:max_edge=0.1,max_edge=0.2", "x"); }).find("given twice"),
+              std::string::npos);
 }
 
 }  // namespace

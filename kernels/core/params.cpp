@@ -1,5 +1,6 @@
 #include "core/params.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -188,7 +189,11 @@ Params resolveParams(const std::vector<ParamSpec>& specs, const KernelChoice& ch
                      const std::string& context) {
     std::map<std::string, ParamValue> values;
     for (const ParamSpec& s : specs) values[s.name] = s.default_value;
+    std::vector<std::string> seen;
     for (const auto& [key, text] : choice.settings) {
+        if (std::find(seen.begin(), seen.end(), key) != seen.end())
+            throw UserError(context + ": kernel '" + choice.name + "': parameter '" + key + "' is given twice");
+        seen.push_back(key);
         const ParamSpec* spec = findSpec(specs, key);
         if (!spec)
             throw UserError(context + ": kernel '" + choice.name + "' has no parameter '" + key +
