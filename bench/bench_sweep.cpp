@@ -19,6 +19,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "core/aligned.h"
 #include "core/stages.h"
 
 using namespace rad;
@@ -51,7 +52,8 @@ Mesh syntheticMesh(std::size_t n) {
 
 double triadBytesPerSecond(int threads) {
     const std::size_t n = 16u << 20;  // 3 arrays x 128 MiB
-    std::vector<double> a(n), b(n, 1.0), c(n, 2.0);
+    // Aligned like F and B (core/aligned.h), so the baseline is the machine's best triad.
+    AlignedVector<double> a(n), b(n, 1.0), c(n, 2.0);
     tbb::task_arena arena(threads);
     double best = 0.0;
     for (int repeat = 0; repeat < 5; ++repeat) {

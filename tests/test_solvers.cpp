@@ -133,6 +133,37 @@ TEST(Solvers, JacobiNeedsAboutTwiceTheSweepsOfGaussSeidel) {
     EXPECT_LT(double(g), 0.75 * double(j));
 }
 
+TEST(Solvers, ASweepIsItsRowStepsOneAfterAnother) {
+    // The sweeps gather kGatherRows rows at a time (Gauss-Seidel with an in-block
+    // correction); they must give what N single-row steps give, up to rounding. Coloured and
+    // grey rooms, N not a multiple of kGatherRows, an emitter with rho = 0 (skipped rows).
+    for (bool grey : {false, true}) {
+        Scene scene = test::boxRoom(0.6, 0.0, 0.0, Vec3(2.0, 1.0, 1.5));
+        scene.surfaces[1].emitted_radiosity = grey ? Rgb(2.0) : Rgb(3.0, 2.0, 1.0);
+        scene.surfaces[1].reflectance = Rgb(0.0);
+        if (!grey) scene.surfaces[2].reflectance = Rgb(0.8, 0.1, 0.1);
+        for (const char* mesher : {"none", "uniform:max_edge=0.5", "uniform:max_edge=0.3"}) {
+            for (const char* solver : {"gauss_seidel", "jacobi"}) {
+                auto sweep = test::makeDriver(scene, mesher, "exact", std::string(solver) + ":step=sweep,tolerance=0,max_iterations=2");
+                sweep->solve();
+                const std::size_t n = sweep->mesh().size();
+                auto rows = test::makeDriver(scene, mesher, "exact",
+                                             std::string(solver) + ":step=row,tolerance=0,max_iterations=" + std::to_string(2 * n));
+                rows->solve();
+                const auto& b_sweep = sweep->latest()->radiosity;
+                const auto& b_rows = rows->latest()->radiosity;
+                for (std::size_t i = 0; i < n; ++i)
+                    for (int c = 0; c < 3; ++c)
+                        ASSERT_NEAR(b_sweep[i][c], b_rows[i][c], 1e-13 * (1.0 + std::abs(b_rows[i][c])))
+                            << solver << " " << mesher << " grey=" << grey << " element " << i << " of " << n;
+                // And the residual the sweep reports is the exact one of its B.
+                EXPECT_NEAR(sweep->latest()->residual, rows->latest()->residual,
+                            1e-12 + 1e-9 * rows->latest()->residual) << solver << " " << mesher;
+            }
+        }
+    }
+}
+
 TEST(Solvers, MaxIterationsStopsWithoutConverging) {
     auto driver = test::makeDriver(test::boxRoom(0.9, 1.0, 0.0), "none", "exact", "jacobi:tolerance=1e-12,max_iterations=3");
     const SolveSummary summary = driver->solve();

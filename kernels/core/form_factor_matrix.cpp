@@ -15,8 +15,8 @@ FormFactorMatrix::FormFactorMatrix(std::shared_ptr<const FormFactorKernel> kerne
 
 void FormFactorMatrix::computeRowInto(std::size_t i) {
     const std::size_t n = rows_.size();
-    auto row = std::make_unique<double[]>(n);  // zero-initialised
-    kernel_->computeRow(i, std::span<double>(row.get(), n), context_);
+    AlignedVector<double> row(paddedLength(n), 0.0);  // zeroed, padding included
+    kernel_->computeRow(i, std::span<double>(row.data(), n), context_);
     for (std::size_t j = 0; j < n; ++j) {
         if (!std::isfinite(row[j]))
             throw NumericalError("form factor F(" + std::to_string(i) + "," + std::to_string(j) +
@@ -32,7 +32,7 @@ std::span<const double> FormFactorMatrix::row(std::size_t i) {
         computeRowInto(i);
         seconds_.fetch_add(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     });
-    return {rows_[i].get(), rows_.size()};
+    return {rows_[i].data(), rows_.size()};
 }
 
 std::size_t FormFactorMatrix::rowsComputed() const { return computed_.load(); }

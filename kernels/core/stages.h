@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/aligned.h"
 #include "core/context.h"
 #include "core/params.h"
 #include "core/registry.h"
@@ -61,7 +62,8 @@ public:
                      RunContext context);
 
     std::size_t size() const { return rows_.size(); }
-    // Row i, computed on first use (thread-safe).
+    // Row i, computed on first use (thread-safe). Its data is 64-byte aligned and readable
+    // up to paddedLength(size()), the padding zero, for the solvers' SIMD loops.
     std::span<const double> row(std::size_t i);
     double at(std::size_t i, std::size_t j) { return row(i)[j]; }
     // Every row (or those `wanted` says), in parallel; reports progress as "form factors".
@@ -79,7 +81,7 @@ private:
     std::shared_ptr<const FormFactorKernel> kernel_;
     const Mesh& mesh_;
     RunContext context_;
-    std::vector<std::unique_ptr<double[]>> rows_;
+    std::vector<AlignedVector<double>> rows_;
     std::unique_ptr<std::once_flag[]> once_;
     std::atomic<std::size_t> computed_{0};
     std::atomic<double> seconds_{0.0};

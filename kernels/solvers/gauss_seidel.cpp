@@ -6,6 +6,8 @@
 // row (one element per iteration: the lecture's figure at iterations 1, 2, 24, 100).
 // Converges for the same reason as Jacobi, in about half as many sweeps
 // (Cohen & Wallace, Radiosity and Realistic Image Synthesis, 5.3.2).
+#include <algorithm>
+
 #include "solvers/solver_support.h"
 
 namespace rad {
@@ -31,9 +33,25 @@ public:
             state.last_element = long(i);
             next_row_ = (next_row_ + 1) % n;
         } else {
-            for (std::size_t i = 0; i < n; ++i) {
-                state.radiosity[i] = system.emission(i) + system.reflectance(i) * gather(system, i, current_);
-                current_.set(i, state.radiosity[i]);  // later rows see it at once
+            // Rows in blocks of kGatherRows, gathered together with B as it is at the block's
+            // start; then row by row, each row adds what the block's earlier rows changed:
+            //   sum_j F_ij B_j = (gathered) + sum_{m < i in the block} F_im (B_m^new - B_m^old)
+            // which is exactly the in-place sweep, at the speed of one pass over F.
+            for (std::size_t first = 0; first < n; first += kGatherRows) {
+                const std::size_t count = std::min(kGatherRows, n - first);
+                Rgb gathered[kGatherRows], before[kGatherRows];
+                gatherRows(system, first, count, current_, gathered);
+                for (std::size_t k = 0; k < count; ++k) {
+                    const std::size_t i = first + k;
+                    before[k] = state.radiosity[i];
+                    if (gathers(system, i)) {
+                        const std::span<const double> row = system.form_factors.row(i);
+                        for (std::size_t m = 0; m < k; ++m)
+                            gathered[k] += row[first + m] * (state.radiosity[first + m] - before[m]);
+                    }
+                    state.radiosity[i] = system.emission(i) + system.reflectance(i) * gathered[k];  // B_i <- E_i + rho_i sum_j F_ij B_j
+                    current_.set(i, state.radiosity[i]);
+                }
             }
             computeResidual(system, state);  // one more product F B, for an exact residual
         }

@@ -7,9 +7,6 @@
 // those of the previous complete sweep).
 // Converges because the spectral radius of diag(rho) F is at most max rho < 1; needs about
 // ln(tol) / ln(rho) sweeps (Cohen & Wallace, Radiosity and Realistic Image Synthesis, 5.3).
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include "solvers/solver_support.h"
 
 namespace rad {
@@ -37,9 +34,8 @@ public:
         } else {
             previous_.assign(state.radiosity);
             // Rows are independent: gather them in parallel.
-            tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16), [&](const auto& rows) {
-                for (std::size_t i = rows.begin(); i != rows.end(); ++i)
-                    state.radiosity[i] = system.emission(i) + system.reflectance(i) * gather(system, i, previous_);
+            gatherEveryRow(system, previous_, [&](std::size_t i, const Rgb& gathered) {
+                state.radiosity[i] = system.emission(i) + system.reflectance(i) * gathered;  // B_i = E_i + rho_i sum_j F_ij B_j
             });
             computeResidual(system, state);  // one more product F B, for an exact residual
         }

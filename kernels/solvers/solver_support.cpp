@@ -1,5 +1,6 @@
 #include "solvers/solver_support.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <tbb/blocked_range.h>
@@ -25,31 +26,75 @@ std::vector<ParamSpec> gatheringSolverParams() {
 
 void ChannelArrays::assign(const std::vector<Rgb>& values) {
     for (int c = 0; c < 3; ++c) {
-        channel[c].resize(values.size());
+        channel[c].assign(paddedLength(values.size()), 0.0);  // the padding stays zero
         for (std::size_t i = 0; i < values.size(); ++i) channel[c][i] = values[i][c];
     }
 }
 
-Rgb gather(RadiositySystem& system, std::size_t i, const ChannelArrays& radiosity) {
-    // A row with rho_i = 0 is never gathered: its product is multiplied by zero.
-    if (system.reflectance(i) == Rgb(0.0) && !system.full_computation) return Rgb(0.0);
-    const std::span<const double> row = system.form_factors.row(i);
-    const double* f = row.data();
-    const double *r = radiosity.channel[0].data(), *g = radiosity.channel[1].data(), *b = radiosity.channel[2].data();
-    double sum_r = 0.0, sum_g = 0.0, sum_b = 0.0;
-    const std::size_t n = row.size();
-    if (system.grey) {  // the three channels are equal: compute one, copy it
-#pragma omp simd reduction(+ : sum_r)
-        for (std::size_t j = 0; j < n; ++j) sum_r += f[j] * r[j];
-        return Rgb(sum_r);
+namespace {
+
+// kSimdDoubles doubles in one register (GCC/Clang vector extension: AVX-512 here, split
+// into narrower registers by the compiler on machines without it).
+typedef double Lanes __attribute__((vector_size(kSimdBytes), aligned(kSimdBytes)));
+
+// sums[r][c] = sum_j rows[r][j] * channel c of B[j], for Rows rows and Channels channels
+// (1 for grey scenes, 3 for colour), every B load shared by the rows.
+template <std::size_t Rows, std::size_t Channels>
+void gatherLanes(const double* const* rows, const ChannelArrays& radiosity, std::size_t length, Rgb* sums) {
+    const Lanes* f[Rows];
+    for (std::size_t r = 0; r < Rows; ++r) f[r] = reinterpret_cast<const Lanes*>(rows[r]);
+    const Lanes* b[Channels];
+    for (std::size_t c = 0; c < Channels; ++c) b[c] = reinterpret_cast<const Lanes*>(radiosity.channel[c].data());
+    Lanes accumulated[Rows][Channels] = {};
+    for (std::size_t v = 0; v < length / kSimdDoubles; ++v) {
+        Lanes b_v[Channels];
+        for (std::size_t c = 0; c < Channels; ++c) b_v[c] = b[c][v];
+        for (std::size_t r = 0; r < Rows; ++r) {
+            const Lanes f_v = f[r][v];
+            for (std::size_t c = 0; c < Channels; ++c) accumulated[r][c] += f_v * b_v[c];  // F_ij B_j, 8 j at once
+        }
     }
-#pragma omp simd reduction(+ : sum_r, sum_g, sum_b)
-    for (std::size_t j = 0; j < n; ++j) {  // sum_j F_ij B_j, per channel
-        sum_r += f[j] * r[j];
-        sum_g += f[j] * g[j];
-        sum_b += f[j] * b[j];
+    for (std::size_t r = 0; r < Rows; ++r) {
+        for (std::size_t c = 0; c < Channels; ++c) {
+            double sum = 0.0;
+            for (std::size_t lane = 0; lane < kSimdDoubles; ++lane) sum += accumulated[r][c][lane];
+            sums[r][c] = sum;
+        }
+        if (Channels == 1) sums[r] = Rgb(sums[r][0]);  // grey: the three channels are equal
     }
-    return {sum_r, sum_g, sum_b};
+}
+
+template <std::size_t Channels>
+void gatherLanes(std::size_t rows_count, const double* const* rows, const ChannelArrays& radiosity,
+                 std::size_t length, Rgb* sums) {
+    switch (rows_count) {
+        case 1: return gatherLanes<1, Channels>(rows, radiosity, length, sums);
+        case 2: return gatherLanes<2, Channels>(rows, radiosity, length, sums);
+        case 3: return gatherLanes<3, Channels>(rows, radiosity, length, sums);
+        default: return gatherLanes<4, Channels>(rows, radiosity, length, sums);
+    }
+}
+static_assert(kGatherRows == 4, "gatherLanes dispatches on up to 4 rows");
+
+}  // namespace
+
+void gatherRows(RadiositySystem& system, std::size_t first, std::size_t count, const ChannelArrays& radiosity,
+                Rgb* gathered) {
+    const double* rows[kGatherRows];
+    std::size_t which[kGatherRows];  // gathered[which[r]] comes from rows[r]
+    std::size_t wanted = 0;
+    for (std::size_t k = 0; k < count; ++k) {
+        gathered[k] = Rgb(0.0);
+        if (!gathers(system, first + k)) continue;
+        rows[wanted] = system.form_factors.row(first + k).data();
+        which[wanted++] = k;
+    }
+    if (wanted == 0) return;
+    Rgb sums[kGatherRows];
+    const std::size_t length = paddedLength(system.size());
+    if (system.grey) gatherLanes<1>(wanted, rows, radiosity, length, sums);
+    else gatherLanes<3>(wanted, rows, radiosity, length, sums);
+    for (std::size_t r = 0; r < wanted; ++r) gathered[which[r]] = sums[r];
 }
 
 void startFromEmission(RadiositySystem& system, SolverState& state) {
@@ -64,18 +109,15 @@ void computeResidual(RadiositySystem& system, SolverState& state) {
     state.residual.resize(n);
     ChannelArrays radiosity;
     radiosity.assign(state.radiosity);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16), [&](const auto& rows) {
-        for (std::size_t i = rows.begin(); i != rows.end(); ++i) {
-            const Rgb gathered = gather(system, i, radiosity);
-            state.residual[i] = system.emission(i) + system.reflectance(i) * gathered - state.radiosity[i];  // r = E + rho F B - B
-        }
+    gatherEveryRow(system, radiosity, [&](std::size_t i, const Rgb& gathered) {
+        state.residual[i] = system.emission(i) + system.reflectance(i) * gathered - state.radiosity[i];  // r = E + rho F B - B
     });
 }
 
 void updateResidual(RadiositySystem& system, SolverState& state, std::size_t i, const Rgb& delta) {
     const std::size_t n = system.size();
     for (std::size_t k = 0; k < n; ++k) {
-        if (system.reflectance(k) == Rgb(0.0) && !system.full_computation) continue;  // rho_k F_ki = 0
+        if (!gathers(system, k)) continue;  // rho_k F_ki = 0
         const double f_ki = system.form_factors.row(k)[i];
         if (f_ki != 0.0) state.residual[k] += system.reflectance(k) * f_ki * delta;  // rho_k F_ki dB_i
     }
