@@ -10,3 +10,8 @@ target_link_libraries(rad_kernels PUBLIC glm::glm Eigen3::Eigen TBB::tbb
 # The exact form factors are a reference: keep their rounding independent of whether the
 # CPU fuses multiply-adds (-march=native), so the same input gives the same digits.
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/core/form_factor_math.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# Fuzzing builds: coverage for libFuzzer in the code under test (the ASan runtime provides
+# the hooks when a program is not a fuzzer).
+if(RAD_BUILD_FUZZERS)
+  target_compile_options(rad_kernels PRIVATE -fsanitize=fuzzer-no-link)
+endif()

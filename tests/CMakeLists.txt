@@ -20,3 +20,7 @@ add_test(NAME cli.solve_cornell_box_empty_opens_in_vtk
 # The brute-force references of the exact form factors: rounding independent of fused
 # multiply-adds, like the kernel they check (kernels/CMakeLists.txt).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/test_form_factor_math.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+
+if(RAD_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()

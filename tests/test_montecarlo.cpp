@@ -81,6 +81,45 @@ Spread overSeeds(const std::string& spec, const Mesh& mesh, int seeds, std::size
 
 double binomialError(double f, std::uint64_t n) { return std::sqrt(f * (1.0 - f) / double(n)); }
 
+TEST(Random, FillGivesTheNumbersOfSingleDraws) {
+    // Rng::fill runs four jumped LCG chains; it must be the same sequence, whatever the count
+    // and wherever in the sequence it starts.
+    for (std::size_t count : {0u, 1u, 3u, 4u, 5u, 16u, 63u, 64u, 67u}) {
+        Rng one(7, 11, count), many(7, 11, count);
+        for (int round = 0; round < 3; ++round) {
+            std::vector<std::uint32_t> filled(count);
+            many.fill(filled.data(), count);
+            for (std::size_t k = 0; k < count; ++k) ASSERT_EQ(filled[k], one.nextUint()) << count << " " << k;
+            ASSERT_EQ(many.nextUint(), one.nextUint()) << "state after fill(" << count << ")";
+        }
+    }
+}
+
+TEST(Random, BatchSamplerGivesThePointsOfSingleSamples) {
+    // ElementSampler's batch form (vectorised for parallelograms, triangles and general
+    // quads) against its one-point form, for every kind of element.
+    const std::vector<std::vector<Vec3>> polygons = {
+        {{0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {0, 1, 0}},                  // parallelogram
+        {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}},                             // triangle
+        {{0, 0, 0}, {2, 0, 0}, {1.7, 1.2, 0}, {0.1, 0.9, 0}},          // general quad
+        {{0, 0, 0}, {1, 0, 0}, {1.3, 0.8, 0}, {0.5, 1.4, 0}, {-0.3, 0.7, 0}},  // pentagon
+    };
+    Rng rng(3, 5);
+    std::vector<double> u1(37), u2(37), x(37), y(37), z(37);
+    for (std::size_t k = 0; k < u1.size(); ++k) u1[k] = rng.uniform(), u2[k] = rng.uniform();
+    u1[0] = 0.0, u2[0] = 0.0, u1[1] = std::nextafter(1.0, 0.0), u2[1] = std::nextafter(1.0, 0.0);
+    for (const auto& polygon : polygons) {
+        const ElementSampler sampler(polygon);
+        sampler.sample(u1.data(), u2.data(), u1.size(), x.data(), y.data(), z.data());
+        for (std::size_t k = 0; k < u1.size(); ++k) {
+            const Vec3 p = sampler.sample(u1[k], u2[k]);
+            EXPECT_NEAR(x[k], p.x, 1e-15) << polygon.size() << " " << k;
+            EXPECT_NEAR(y[k], p.y, 1e-15) << polygon.size() << " " << k;
+            EXPECT_NEAR(z[k], p.z, 1e-15) << polygon.size() << " " << k;
+        }
+    }
+}
+
 TEST(MonteCarloFormFactors, ExactValuesOfTheTestPairsAreRight) {
     EXPECT_NEAR(exactFormFactor(floorSquare().vertices, ceilingSquare(1).vertices), kParallel, 1e-9);
     EXPECT_NEAR(exactFormFactor(floorSquare().vertices, wallSquare().vertices), kPerpendicular, 1e-9);

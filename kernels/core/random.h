@@ -6,6 +6,7 @@
 // OOPSLA 2014) hashes the key into the state of a PCG32 generator (O'Neill 2014).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 namespace rad {
@@ -27,10 +28,27 @@ public:
 
     std::uint32_t nextUint() {  // PCG-XSH-RR
         const std::uint64_t old = state_;
-        state_ = old * 6364136223846793005ull + increment_;
-        const auto xorshifted = std::uint32_t(((old >> 18u) ^ old) >> 27u);
-        const auto rot = std::uint32_t(old >> 59u);
-        return (xorshifted >> rot) | (xorshifted << ((32u - rot) & 31u));
+        state_ = old * kMultiplier + increment_;
+        return output(old);
+    }
+
+    // The next `count` numbers, exactly those of `count` calls to nextUint(), computed as four
+    // interleaved chains (the LCG jumped four steps at a time: s_(n+4) = a^4 s_n +
+    // c (a^3 + a^2 + a + 1) mod 2^64), so that the multiplications no longer wait on each other.
+    void fill(std::uint32_t* out, std::size_t count) {
+        constexpr std::uint64_t a = kMultiplier, a2 = a * a, a4 = a2 * a2;
+        const std::uint64_t c4 = increment_ * (1u + a + a2 + a2 * a);
+        std::uint64_t chain[4] = {state_, 0, 0, 0};
+        for (int l = 1; l < 4; ++l) chain[l] = chain[l - 1] * a + increment_;
+        std::size_t k = 0;
+        for (; k + 4 <= count; k += 4) {
+            for (int l = 0; l < 4; ++l) {
+                out[k + std::size_t(l)] = output(chain[l]);
+                chain[l] = chain[l] * a4 + c4;
+            }
+        }
+        state_ = chain[0];  // the state at position k
+        for (; k < count; ++k) out[k] = nextUint();
     }
 
     // Uniform in [0, 1), 53 random bits.
@@ -40,6 +58,13 @@ public:
     }
 
 private:
+    static constexpr std::uint64_t kMultiplier = 6364136223846793005ull;
+    static std::uint32_t output(std::uint64_t old) {
+        const auto xorshifted = std::uint32_t(((old >> 18u) ^ old) >> 27u);
+        const auto rot = std::uint32_t(old >> 59u);
+        return (xorshifted >> rot) | (xorshifted << ((32u - rot) & 31u));
+    }
+
     std::uint64_t state_, increment_;
 };
 

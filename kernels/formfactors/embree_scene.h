@@ -93,6 +93,41 @@ public:
         return apex_ + edge_a_[k] * (s * (1.0 - u2)) + edge_b_[k] * (s * u2);
     }
 
+    // Points for `count` pairs of uniforms (u1[k], u2[k]), into px, py, pz:
+    // the points sample() gives, lane by lane (vectorised for parallelograms).
+    void sample(const double* __restrict u1, const double* __restrict u2, std::size_t count, double* __restrict px,
+                double* __restrict py, double* __restrict pz) const {
+        if (parallelogram_) {
+#pragma omp simd
+            for (std::size_t k = 0; k < count; ++k) {  // v0 + u1 e1 + u2 e3
+                px[k] = apex_.x + e1_.x * u1[k] + e3_.x * u2[k];
+                py[k] = apex_.y + e1_.y * u1[k] + e3_.y * u2[k];
+                pz[k] = apex_.z + e1_.z * u1[k] + e3_.z * u2[k];
+            }
+            return;
+        }
+        if (cdf_.size() <= 2) {  // a triangle or a general quad: one or two fan triangles, branchless
+            const std::size_t last = cdf_.size() - 1;  // 0 for a triangle
+            const double split = last == 1 ? cdf_[0] : 2.0;  // u1 >= split: the second triangle
+            const Vec3 a0 = edge_a_[0], b0 = edge_b_[0], a1 = edge_a_[last], b1 = edge_b_[last], o = apex_;
+            const double w0 = inverse_width_[0], w1 = inverse_width_[last], c0 = last == 1 ? cdf_[0] : 0.0;
+#pragma omp simd
+            for (std::size_t k = 0; k < count; ++k) {
+                const bool upper = u1[k] >= split;
+                const double v = std::min(1.0, std::max(0.0, (u1[k] - (upper ? c0 : 0.0)) * (upper ? w1 : w0)));
+                const double root = std::sqrt(v), along_a = root * (1.0 - u2[k]), along_b = root * u2[k];
+                px[k] = o.x + (upper ? a1.x : a0.x) * along_a + (upper ? b1.x : b0.x) * along_b;
+                py[k] = o.y + (upper ? a1.y : a0.y) * along_a + (upper ? b1.y : b0.y) * along_b;
+                pz[k] = o.z + (upper ? a1.z : a0.z) * along_a + (upper ? b1.z : b0.z) * along_b;
+            }
+            return;
+        }
+        for (std::size_t k = 0; k < count; ++k) {
+            const Vec3 p = sample(u1[k], u2[k]);
+            px[k] = p.x, py[k] = p.y, pz[k] = p.z;
+        }
+    }
+
 private:
     bool parallelogram_ = false;
     Vec3 apex_{0.0}, e1_{0.0}, e3_{0.0};  // parallelogram: v0 and its two edges from v0

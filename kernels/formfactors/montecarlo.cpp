@@ -206,9 +206,12 @@ private:
         ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
         alignas(64) RTCRay16 packet;
         alignas(64) int valid[kPacket];
-        Vec3 x[kPacket], y[kPacket];
-        double numerator[kPacket], r2[kPacket];
-        bool front[kPacket];
+        alignas(64) std::uint32_t bits[4 * kPacket];
+        alignas(64) double u[4][kPacket] = {}, x[3][kPacket] = {}, y[3][kPacket] = {}, weight[kPacket];
+        for (std::size_t k = 0; k < kPacket; ++k) {  // the fields no lane changes
+            packet.tnear[k] = 0.0f, packet.time[k] = 0.0f;
+            packet.mask[k] = 0xFFFFFFFFu, packet.id[k] = 0, packet.flags[k] = 0;
+        }
         std::uint64_t shadow = 0, blocked_rays = 0, pairs = 0;
         for (std::size_t j = 0; j < row.size(); ++j) {
             if ((j & 63) == 0) context.throwIfCancelled();
@@ -223,44 +226,43 @@ private:
             double sum = 0.0;
             for (std::uint64_t done = 0; done < samples_; done += kPacket) {
                 const std::size_t count = std::size_t(std::min<std::uint64_t>(kPacket, samples_ - done));
-                // 1. The point pairs (the generator is sequential).
-                for (std::size_t k = 0; k < count; ++k) {
-                    const double u1 = uniform32(rng), u2 = uniform32(rng), u3 = uniform32(rng), u4 = uniform32(rng);
-                    x[k] = a.sampler.sample(u1, u2);
-                    y[k] = b.sampler.sample(u3, u4);
-                }
-                // 2. Cosines and the packet; independent lanes, no division yet.
-                std::size_t traced = 0;
-                for (std::size_t k = count; k < kPacket; ++k) front[k] = false, valid[k] = 0;
-                for (std::size_t k = 0; k < count; ++k) {
-                    const Vec3 d = y[k] - x[k];
-                    const double cx = glm::dot(a.normal, d), cy = -glm::dot(b.normal, d);
-                    numerator[k] = cx * cy;
-                    r2[k] = glm::dot(d, d);
-                    front[k] = cx > 0.0 && cy > 0.0 && r2[k] > 0.0;
-                    valid[k] = front[k] && need_rays ? -1 : 0;
-                    if (!valid[k]) continue;
-                    ++traced;
+                // 1. The point pairs: four uniforms per pair, drawn in order (u1 u2 u3 u4 of
+                //    pair 0, then of pair 1, ...), x_k = sample_A_i(u1, u2), y_k = sample_A_j(u3, u4).
+                rng.fill(bits, 4 * count);
+                for (std::size_t k = 0; k < count; ++k)
+                    for (std::size_t m = 0; m < 4; ++m) u[m][k] = double(bits[4 * k + m]) * 0x1.0p-32;
+                a.sampler.sample(u[0], u[1], count, x[0], x[1], x[2]);
+                b.sampler.sample(u[2], u[3], count, y[0], y[1], y[2]);
+                // 2. Weights cos cos / (pi r^2) (d = y - x unnormalised: cx cy / (pi r^4)) and
+                //    the shadow rays of the pairs that face each other, all lanes at once.
+#pragma omp simd
+                for (std::size_t k = 0; k < kPacket; ++k) {
+                    const double dx = y[0][k] - x[0][k], dy = y[1][k] - x[1][k], dz = y[2][k] - x[2][k];
+                    const double cx = a.normal.x * dx + a.normal.y * dy + a.normal.z * dz;
+                    const double cy = -(b.normal.x * dx + b.normal.y * dy + b.normal.z * dz);
+                    const double r2 = dx * dx + dy * dy + dz * dz;
+                    const bool front = k < count && cx > 0.0 && cy > 0.0 && r2 > 0.0;
+                    weight[k] = front ? cx * cy / (std::numbers::pi * r2 * r2) : 0.0;
+                    valid[k] = front && need_rays ? -1 : 0;
                     // Ends lifted off both surfaces, in the scene's recentred frame.
-                    const Vec3 from = x[k] + shift_a, to = y[k] + shift_b;
-                    packet.org_x[k] = float(from.x), packet.org_y[k] = float(from.y), packet.org_z[k] = float(from.z);
-                    packet.dir_x[k] = float(to.x - from.x), packet.dir_y[k] = float(to.y - from.y),
-                    packet.dir_z[k] = float(to.z - from.z);
-                    packet.tnear[k] = 0.0f, packet.tfar[k] = 1.0f, packet.time[k] = 0.0f;
-                    packet.mask[k] = 0xFFFFFFFFu, packet.id[k] = 0, packet.flags[k] = 0;
+                    const double from_x = x[0][k] + shift_a.x, from_y = x[1][k] + shift_a.y, from_z = x[2][k] + shift_a.z;
+                    packet.org_x[k] = float(from_x), packet.org_y[k] = float(from_y), packet.org_z[k] = float(from_z);
+                    packet.dir_x[k] = float(y[0][k] + shift_b.x - from_x);
+                    packet.dir_y[k] = float(y[1][k] + shift_b.y - from_y);
+                    packet.dir_z[k] = float(y[2][k] + shift_b.z - from_z);
+                    packet.tfar[k] = 1.0f;
                 }
+                std::size_t traced = 0;
+                for (std::size_t k = 0; k < count; ++k) traced += valid[k] != 0;
                 if (traced > 0) {
                     rtcOccluded16(valid, scene_->handle(), &ctx, &packet);
                     shadow += traced;
                 }
-                // 3. Weights cos cos / (pi r^2) (d unnormalised) of the visible pairs, in order.
+                // 3. The visible pairs' weights, summed in sample order (weight 0 for the others).
                 for (std::size_t k = 0; k < count; ++k) {
-                    if (!front[k]) continue;
-                    if (valid[k] && packet.tfar[k] < 0.0f) {  // Embree sets tfar = -inf when blocked
-                        ++blocked_rays;
-                        continue;
-                    }
-                    sum += numerator[k] / (std::numbers::pi * r2[k] * r2[k]);
+                    const bool blocked = valid[k] && packet.tfar[k] < 0.0f;  // Embree sets tfar = -inf when blocked
+                    blocked_rays += blocked;
+                    sum += blocked ? 0.0 : weight[k];
                 }
             }
             pairs += samples_;
