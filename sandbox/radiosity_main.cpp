@@ -31,7 +31,9 @@ namespace {
 
 constexpr std::size_t kFormFactorFileLimit = 2048;  // write form_factors.mtx up to this N
 
-// A progress line on stderr: rewritten in place on a terminal, a line per 10% elsewhere.
+// Progress: a line on stderr rewritten in place when stderr is a terminal; otherwise a line
+// per 10% on stdout, with the rest of the run's log, so that stderr carries only warnings
+// and errors (a failing run's stderr is its one-line error).
 class ProgressLine {
 public:
     explicit ProgressLine(bool quiet) : quiet_(quiet), tty_(isatty(STDERR_FILENO)) {}
@@ -55,7 +57,8 @@ public:
             if (now - started_ < std::chrono::seconds(1)) return;
             if (stage == stage_ && percent / 10 == percent_ / 10 && fraction < 1.0) return;
             if (stage == stage_ && percent == percent_) return;
-            std::fprintf(stderr, "%s %d%%\n", stage.c_str(), percent);
+            std::fprintf(stdout, "%s %d%%\n", stage.c_str(), percent);
+            std::fflush(stdout);
         }
         std::fflush(stderr);
         stage_ = stage;
@@ -89,8 +92,8 @@ std::string pick(const std::string& command_line, const std::optional<std::strin
 
 nlohmann::json paramsJson(const Params& params) {
     nlohmann::json out = nlohmann::json::object();
-    for (const auto& [key, value] : params.values())
-        std::visit([&](const auto& v) { out[key] = v; }, value);
+    for (const auto& entry : params.values())  // (a structured binding: clang 14 cannot capture it)
+        std::visit([&](const auto& v) { out[entry.first] = v; }, entry.second);
     return out;
 }
 
@@ -139,12 +142,12 @@ private:
 int solve(const SolveOptions& options) {
     auto scene = std::make_shared<Scene>(loadScene(options.scene));
     const auto mesher = chooseKernel<Mesher>(pick(options.mesher, scene->pipeline.mesher, "uniform"),
-                                             options.mesher.empty() ? scene->path + ": pipeline.mesher" : "--mesher");
+                                             options.mesher.empty() ? scene->pipeline.where(scene->path, "mesher") : "--mesher");
     const auto form_factors = chooseKernel<FormFactorKernel>(
         pick(options.form_factors, scene->pipeline.form_factors, "auto"),
-        options.form_factors.empty() ? scene->path + ": pipeline.form_factors" : "--form-factors");
+        options.form_factors.empty() ? scene->pipeline.where(scene->path, "form_factors") : "--form-factors");
     const auto solver = chooseKernel<Solver>(pick(options.solver, scene->pipeline.solver, "southwell"),
-                                             options.solver.empty() ? scene->path + ": pipeline.solver" : "--solver");
+                                             options.solver.empty() ? scene->pipeline.where(scene->path, "solver") : "--solver");
 
     StagingFolder folder(options.out, options.force);
 
@@ -287,7 +290,7 @@ int info(const std::string& path, const std::string& mesher_spec) {
     auto scene_ptr = std::make_shared<Scene>(scene);
     Driver driver(scene_ptr, {}, {});
     driver.setMesher(chooseKernel<Mesher>(pick(mesher_spec, scene.pipeline.mesher, "uniform"),
-                                          mesher_spec.empty() ? scene.path + ": pipeline.mesher" : "--mesher"));
+                                          mesher_spec.empty() ? scene.pipeline.where(scene.path, "mesher") : "--mesher"));
     std::printf("elements with %s: %zu\n", driver.mesher().spec().c_str(), driver.mesh().size());
     std::printf("effects (what this scene needs simulated):\n");
     const Effects& effects = driver.effects();

@@ -249,9 +249,9 @@ TEST_F(BadInputs, JsonWrongTypes) {
 
 TEST_F(BadInputs, UnknownKernelsAndParameters) {
     // In the scene's pipeline block (the message names the file and the entry).
-    expectFileRefused("json_unknown_solver.json", 0, {"pipeline.solver", "unknown solver kernel 'jacobbi'", "valid kernels"});
-    expectFileRefused("json_unknown_form_factors.json", 0, {"pipeline.form_factors", "'radiance'", "valid kernels"});
-    expectFileRefused("json_unknown_mesher_parameter.json", 0, {"pipeline.mesher", "no parameter 'edge'", "valid keys: max_edge"});
+    expectFileRefused("json_unknown_solver.json", 7, {"pipeline.solver", "unknown solver kernel 'jacobbi'", "valid kernels"});
+    expectFileRefused("json_unknown_form_factors.json", 7, {"pipeline.form_factors", "'radiance'", "valid kernels"});
+    expectFileRefused("json_unknown_mesher_parameter.json", 7, {"pipeline.mesher", "no parameter 'edge'", "valid keys: max_edge"});
     // On the command line.
     const fs::path good = kCorpus / "good_square_pair.json";
     expectRefused(good, "--mesher voronoi", {"--mesher", "unknown mesher kernel 'voronoi'", "valid kernels"});
@@ -260,11 +260,15 @@ TEST_F(BadInputs, UnknownKernelsAndParameters) {
     expectRefused(good, "--form-factors montecarlo:rays=10", {"--form-factors", "no parameter 'rays'", "valid keys"});
     expectRefused(good, "--solver jacobi:tolerance", {"'tolerance' is not key=value"});
     expectRefused(good, "--solver :tolerance=1", {"missing kernel name"});
+    // Empty items: a trailing comma, two commas, nothing after the colon.
+    expectRefused(good, "--solver jacobi:tolerance=1e-3,", {"'' is not key=value"});
+    expectRefused(good, "--solver jacobi:tolerance=1e-3,,max_iterations=9", {"'' is not key=value"});
+    expectRefused(good, "--solver jacobi:", {"'' is not key=value"});
 }
 
 TEST_F(BadInputs, OutOfRangeParameters) {
-    expectFileRefused("json_samples_zero.json", 0, {"pipeline.form_factors", "samples=0", "out of range"});
-    expectFileRefused("json_max_edge_negative.json", 0, {"pipeline.mesher", "max_edge=-1", "out of range"});
+    expectFileRefused("json_samples_zero.json", 7, {"pipeline.form_factors", "samples=0", "out of range"});
+    expectFileRefused("json_max_edge_negative.json", 7, {"pipeline.mesher", "max_edge=-1", "out of range"});
     const fs::path good = kCorpus / "good_square_pair.json";
     expectRefused(good, "--form-factors montecarlo:samples=0", {"--form-factors", "samples=0", "out of range"});
     expectRefused(good, "--form-factors montecarlo:samples=many", {"samples=many", "not an integer"});
@@ -318,9 +322,8 @@ TEST_F(BadInputs, MemoryGuardRefusesAFineMeshBeforeAllocating) {
 }
 
 // Errors raised after meshing (the memory guard, a kernel that rejects its parameters
-// when built) are printed after the progress lines "mesh 0%", "mesh 100%", "N elements",
-// so without --quiet stderr holds more than the one line. Enable when the command holds
-// its progress lines back (or prints them only to a terminal).
+// when built) come after progress; progress goes to stdout when stderr is not a terminal,
+// so stderr is still the one line, however long the stages took (a sanitizer build is slow).
 TEST_F(BadInputs, LateErrorsAreOneLineWithoutQuiet) {
     const fs::path good = kCorpus / "good_square_pair.json";
     expectRefused(good, "--mesher uniform:max_edge=0.004 --memory-budget 0.01", {"memory budget"});

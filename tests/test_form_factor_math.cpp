@@ -619,7 +619,11 @@ TEST(ExactFormFactor, RandomPairsMatchBruteForce) {
         const double az = 2 * M_PI * uni(rng), beta = (10 + 40 * uni(rng)) * M_PI / 180;
         const Vec3 nt(std::cos(beta) * std::cos(az), std::cos(beta) * std::sin(az), -std::sin(beta));
         const Poly t = randomConvex(rng, c, nt, 4 + k % 3, 0.6);
-        const double r_st = bruteForce(s, t, 22, 6), r_ts = bruteForce(t, s, 22, 6);
+        // The clipped source has a kink along the target's plane: the graded reference needs
+        // more levels here (at 22 x 6 it was off by up to 2e-7 for pairs clang drew; the
+        // argument order of the Vec3 constructors above differs between compilers, so
+        // gcc and clang test different pairs).
+        const double r_st = bruteForce(s, t, 30, 8), r_ts = bruteForce(t, s, 30, 8);
         nonzero += r_st > 0;
         checkPair(s, t, r_st, r_ts, kTol, straddle, "straddling");
     }

@@ -2,6 +2,8 @@
 // NAME:key=value specs are checked, and every error lists what is valid.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "core/driver.h"
 
 namespace rad {
@@ -49,6 +51,17 @@ TEST(Params, SpecsParseAndFillDefaults) {
     EXPECT_EQ(choice.params.word("step"), "row");
     EXPECT_EQ(choice.params.integer("max_iterations"), 100000);
     EXPECT_EQ(chooseKernel<Mesher>("uniform:max_edge=0.25", "x").spec(), "uniform:max_edge=0.25");
+}
+
+TEST(Params, SpecsPrintRealsThatReadBackExactly) {
+    // 12 digits where they suffice, as many as a real needs otherwise: spec() -> parse -> same value.
+    for (double edge : {0.05, 0.1, 1.0 / 3.0, 0.123456789012345678, 1e-9 * 3.3, 7.0}) {
+        char text[64];
+        std::snprintf(text, sizeof text, "uniform:max_edge=%.17g", edge);
+        const std::string printed = chooseKernel<Mesher>(text, "x").spec();
+        EXPECT_EQ(chooseKernel<Mesher>(printed, "x").params.real("max_edge"), edge) << printed;
+    }
+    EXPECT_EQ(chooseKernel<Mesher>("uniform:max_edge=0.05", "x").spec(), "uniform:max_edge=0.05");
 }
 
 TEST(Params, ErrorsListWhatIsValid) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <sstream>
 
@@ -30,10 +31,13 @@ std::string toString(const ParamValue& value) {
     struct Printer {
         std::string operator()(std::int64_t v) const { return std::to_string(v); }
         std::string operator()(double v) const {
-            std::ostringstream out;
-            out.precision(12);
-            out << v;
-            return out.str();
+            // 12 significant digits, more only where needed to read back to v exactly.
+            char text[64];
+            for (int digits = 12; digits <= 17; ++digits) {
+                std::snprintf(text, sizeof text, "%.*g", digits, v);
+                if (std::strtod(text, nullptr) == v) break;
+            }
+            return text;
         }
         std::string operator()(bool v) const { return v ? "true" : "false"; }
         std::string operator()(const std::string& v) const { return v; }
@@ -174,13 +178,18 @@ KernelChoice parseKernelChoice(const std::string& text) {
     choice.name = text.substr(0, colon);
     if (choice.name.empty()) throw UserError("'" + text + "': missing kernel name (NAME or NAME:key=value,...)");
     if (colon == std::string::npos) return choice;
-    std::stringstream rest(text.substr(colon + 1));
-    std::string item;
-    while (std::getline(rest, item, ',')) {
+    // key=value items between commas; an empty one (",,", a trailing comma, nothing after
+    // the colon) is an error like any other malformed item.
+    const std::string rest = text.substr(colon + 1);
+    for (std::size_t begin = 0;;) {
+        const std::size_t comma = std::min(rest.find(',', begin), rest.size());
+        const std::string item = rest.substr(begin, comma - begin);
         const std::size_t eq = item.find('=');
         if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
             throw UserError("'" + text + "': '" + item + "' is not key=value");
         choice.settings.emplace_back(item.substr(0, eq), item.substr(eq + 1));
+        if (comma == rest.size()) break;
+        begin = comma + 1;
     }
     return choice;
 }

@@ -53,6 +53,12 @@ struct Camera {
 // A kernel chosen in a scene file's `pipeline` block, already in the NAME:key=value form.
 struct PipelineDefaults {
     std::optional<std::string> mesher, form_factors, solver;
+    int mesher_line = 0, form_factors_line = 0, solver_line = 0;  // where in the file (0: unknown)
+    // "FILE:LINE: pipeline.STAGE" for an error in one of them (stage: mesher, form_factors, solver).
+    std::string where(const std::string& file, const std::string& stage) const {
+        const int line = stage == "mesher" ? mesher_line : stage == "solver" ? solver_line : form_factors_line;
+        return SourceLocation{file, line}.str() + ": pipeline." + stage;
+    }
 };
 
 // Exact answers a scene file may carry (its "expected" block), so a test or a student can

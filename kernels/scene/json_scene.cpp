@@ -542,6 +542,10 @@ Scene loadJsonScene(const std::string& path) {
                                                      "/pipeline/form_factors", "pipeline.form_factors");
         if (jp.contains("solver"))
             scene.pipeline.solver = kernelSpec(check, jp["solver"], "/pipeline/solver", "pipeline.solver");
+        // Kernels and parameters are checked later (against the registry): keep the lines.
+        scene.pipeline.mesher_line = check.at("/pipeline/mesher").line;
+        scene.pipeline.form_factors_line = check.at("/pipeline/form_factors").line;
+        scene.pipeline.solver_line = check.at("/pipeline/solver").line;
     }
 
     if (root.contains("expected")) readExpected(check, root["expected"], "/expected", scene);

@@ -1,6 +1,8 @@
 // The sandbox application: window, frame loop, panels, layout and scripted mode.
 #include "app.h"
 
+#include <dlfcn.h>
+
 #include <GL/glew.h>
 #include <GLFW/glfw3.h>
 #include <imgui.h>
@@ -114,7 +116,31 @@ App::~App() {
     closeWindow();
 }
 
+namespace {
+
+// Sanitizer builds only: Mesa unloads its software driver (swrast_dri.so, and with it
+// libLLVM) when the display closes, before LeakSanitizer reports at exit; the driver's
+// own allocations then show as leaks in an "<unknown module>" that no suppression can
+// name. Holding a reference keeps the driver mapped, so the named suppressions of
+// tests/sanitizers/lsan.supp apply to it and every other leak is still reported.
+#if defined(__SANITIZE_ADDRESS__)
+#define RAD_ADDRESS_SANITIZER 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define RAD_ADDRESS_SANITIZER 1
+#endif
+#endif
+void keepMesaDriverMappedForLeakSanitizer() {
+#ifdef RAD_ADDRESS_SANITIZER
+    for (const char* path : {"/usr/lib/x86_64-linux-gnu/dri/swrast_dri.so", "/usr/lib/dri/swrast_dri.so"})
+        if (dlopen(path, RTLD_NOW | RTLD_GLOBAL | RTLD_NODELETE)) break;
+#endif
+}
+
+}  // namespace
+
 bool App::openWindow() {
+    keepMesaDriverMappedForLeakSanitizer();
     glfwSetErrorCallback([](int code, const char* text) { std::fprintf(stderr, "glfw error %d: %s\n", code, text); });
     if (!glfwInit()) return false;
     glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
@@ -499,9 +525,18 @@ void App::drawPipelinePanel(ImVec2 pos, ImVec2 size) {
         ImGui::SliderFloat("font scale", &font_scale_, 0.5f, 3.0f, "%.2f");
         helpMarker("Larger text for projectors (ImGui FontGlobalScale).");
         if (ff_view_->hasHemicube()) {
-            int n = ff_view_->hemicubeResolution();
-            ImGui::SetNextItemWidth(ImGui::GetFontSize() * 9);
-            if (ImGui::SliderInt("hemicube N", &n, 8, 256)) ff_view_->setHemicubeResolution(n & ~1);
+            const int kernel_n = ff_view_->kernelResolution();
+            if (kernel_n > 0) {
+                if (ImGui::Checkbox("hemicube N as the kernel's", &ff_view_->follow_kernel) && ff_view_->follow_kernel)
+                    ff_view_->setHemicubeResolution(std::min(kernel_n, 512));
+                helpMarker("On: the hemicube picture is the item buffer at the resolution the hemicube kernel "
+                           "used for F (up to 512). Off: any N, to see aliasing change with resolution.");
+            }
+            if (kernel_n == 0 || !ff_view_->follow_kernel) {
+                int n = ff_view_->hemicubeResolution();
+                ImGui::SetNextItemWidth(ImGui::GetFontSize() * 9);
+                if (ImGui::SliderInt("hemicube N", &n, 8, 512)) ff_view_->setHemicubeResolution(n & ~1);
+            }
         }
         long picked = sides_[0].picked;
         ImGui::SetNextItemWidth(ImGui::GetFontSize() * 6);

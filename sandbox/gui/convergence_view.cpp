@@ -33,8 +33,11 @@ ConvergenceView::ConvergenceView() {
     chart_ = vtkSmartPointer<vtkChartXY>::New();
     view_->GetScene()->AddItem(chart_);
     chart_->SetShowLegend(true);
-    chart_->GetLegend()->SetHorizontalAlignment(vtkChartLegend::LEFT);  // curves fall from top left to bottom right
-    chart_->GetLegend()->SetVerticalAlignment(vtkChartLegend::BOTTOM);
+    // The legend beside the plot, not on it: the chart makes room for it at the right, so
+    // however short or wide the curves are, none is hidden (VTK: a legend not inline).
+    chart_->GetLegend()->SetInline(false);
+    chart_->GetLegend()->SetHorizontalAlignment(vtkChartLegend::RIGHT);
+    chart_->GetLegend()->SetVerticalAlignment(vtkChartLegend::TOP);
     chart_->GetAxis(vtkAxis::LEFT)->SetTitle("residual, unshot power");
     chart_->GetAxis(vtkAxis::LEFT)->SetLogScale(true);
     chart_->GetAxis(vtkAxis::BOTTOM)->SetTitle("iteration");

@@ -87,6 +87,15 @@ void FormFactorView::update(Pipeline& pipeline, long picked, const DisplaySettin
     }
     if (status.ff_generation != ff_generation_) {
         ff_generation_ = status.ff_generation;
+        // With the hemicube kernel, show the item buffer at the kernel's own resolution:
+        // the picture is then exactly what produced row i (shown up to N = 512).
+        kernel_resolution_ = 0;
+        try {
+            const auto choice = rad::chooseKernel<rad::FormFactorKernel>(pipeline.spec().form_factors, "sandbox");
+            if (choice.entry->name == "hemicube") kernel_resolution_ = int(choice.params.integer("resolution"));
+        } catch (const rad::UserError&) {
+        }
+        if (follow_kernel && kernel_resolution_ > 0) setHemicubeResolution(std::min(kernel_resolution_, 512));
         row_element_ = -2;
         heat_rows_ = 0;
         heat_ready_ = false;

@@ -53,6 +53,10 @@ public:
         hemicube_resolution_ = n;
     }
     bool hemicubeByRadiosity = false;  // colour the item buffer by B instead of by id
+    // The resolution of the pipeline's hemicube kernel (0 with another kernel), and whether
+    // the picture follows it (else the slider's N is used).
+    int kernelResolution() const { return kernel_resolution_; }
+    bool follow_kernel = true;
     void setFontScale(float scale) { scene_.setFontScale(scale); }
 
 private:
@@ -82,6 +86,7 @@ private:
     std::vector<ItemFace> items_;
     void colourHemicube(const rad::Snapshot* snapshot, const DisplaySettings& display);
     int hemicube_resolution_ = 64;
+    int kernel_resolution_ = 0;
 };
 
 }  // namespace sandbox

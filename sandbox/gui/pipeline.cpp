@@ -1,6 +1,10 @@
 // The worker thread of a pipeline: runs the driver's stages and publishes what it did.
 #include "pipeline.h"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -8,6 +12,19 @@
 namespace sandbox {
 
 using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// The worker yields the CPU to the window: on a machine with few cores the solver would
+// otherwise take the time the UI (and llvmpipe's rasteriser threads) need to draw 30
+// frames a second. Linux nice values are per thread; the UI thread keeps its own.
+void lowerThisThreadsPriority() {
+#ifdef __linux__
+    setpriority(PRIO_PROCESS, id_t(syscall(SYS_gettid)), 10);
+#endif
+}
+
+}  // namespace
 
 Pipeline::Pipeline(std::string label, std::shared_ptr<const rad::Scene> scene, const PipelineSpec& spec)
     : label_(std::move(label)), scene_(std::move(scene)) {
@@ -85,6 +102,7 @@ void Pipeline::computeRows(std::vector<std::size_t> rows, long key) {
     if (!matrix || rows.empty()) return;
     rows_running_ = true;
     rows_thread_ = std::thread([this, matrix, rows = std::move(rows)] {
+        lowerThisThreadsPriority();  // like the worker: the window first
         // Every row is one kernel call; stop between rows when asked. A failure (a cancel
         // of the driver's stages, a numerical error) ends the request quietly: the worker
         // reports errors of the matrix itself when the solver reaches that row.
@@ -230,6 +248,7 @@ void Pipeline::publishRecords() {
 }
 
 void Pipeline::work(long steps, bool complete_matrix) {
+    lowerThisThreadsPriority();
     auto setStage = [this](const char* stage) {
         std::lock_guard<std::mutex> lock(mutex_);
         status_.stage = stage;

@@ -1,7 +1,7 @@
 // libFuzzer target: the kernel-spec parser, rad::chooseKernel for every stage. A
 // UserError (one line) is the expected failure. An accepted spec must print, through
 // StageChoice::spec(), a text that parses again to the same kernel and parameters
-// (reals to the 12 digits spec() prints); and the kernel must be constructible from it.
+// (reals exactly: spec() prints as many digits as they need); and the kernel must be constructible from it.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -24,7 +24,7 @@ bool sameValue(const rad::ParamValue& a, const rad::ParamValue& b) {
     if (a.index() != b.index()) return false;
     if (const double* x = std::get_if<double>(&a)) {
         const double y = std::get<double>(b);
-        return std::fabs(*x - y) <= 1e-11 * std::fabs(*x);
+        return *x == y || (std::isnan(*x) && std::isnan(y));
     }
     return a == b;
 }
