@@ -28,6 +28,10 @@ if(RAD_BUILD_SANDBOX)
   add_executable(sandbox-screenshot-check tools/screenshot_check.cpp)
   target_include_directories(sandbox-screenshot-check PRIVATE /usr/include/stb)
   target_link_libraries(sandbox-screenshot-check PRIVATE nlohmann_json::nlohmann_json stb)
+  # Mouse input through the X server for the gui tests (Xlib only).
+  find_package(X11 REQUIRED)
+  add_executable(sandbox-x-input tools/x_input.cpp)
+  target_link_libraries(sandbox-x-input PRIVATE X11::X11)
 
   if(RAD_BUILD_TESTS)
     enable_testing()

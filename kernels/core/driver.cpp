@@ -11,16 +11,32 @@
 
 namespace rad {
 
+namespace {
+
+// NAME:key=value,... of a chosen kernel: every parameter, or only those not at their default.
 template <class Interface>
-std::string StageChoice<Interface>::spec() const {
-    if (!entry) return "";
-    std::string out = entry->name;
+std::string specText(const StageChoice<Interface>& choice, bool only_changed) {
+    if (!choice.entry) return "";
+    std::string out = choice.entry->name;
     bool first = true;
-    for (const ParamSpec& s : entry->params) {
-        out += (first ? ":" : ",") + s.name + "=" + toString(params.value(s.name));
+    for (const ParamSpec& s : choice.entry->params) {
+        if (only_changed && choice.params.value(s.name) == s.default_value) continue;
+        out += (first ? ":" : ",") + s.name + "=" + toString(choice.params.value(s.name));
         first = false;
     }
     return out;
+}
+
+}  // namespace
+
+template <class Interface>
+std::string StageChoice<Interface>::spec() const {
+    return specText(*this, false);
+}
+
+template <class Interface>
+std::string StageChoice<Interface>::shortSpec() const {
+    return specText(*this, true);
 }
 
 template <class Interface>

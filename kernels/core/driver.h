@@ -47,7 +47,8 @@ template <class Interface>
 struct StageChoice {
     const KernelEntry<Interface>* entry = nullptr;
     Params params;
-    std::string spec() const;  // NAME:key=value,... with every parameter
+    std::string spec() const;       // NAME:key=value,... with every parameter
+    std::string shortSpec() const;  // the same with only the parameters not at their defaults
 };
 
 struct DriverOptions {

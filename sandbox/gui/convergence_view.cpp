@@ -33,9 +33,9 @@ ConvergenceView::ConvergenceView() {
     chart_ = vtkSmartPointer<vtkChartXY>::New();
     view_->GetScene()->AddItem(chart_);
     chart_->SetShowLegend(true);
-    // The legend beside the plot, not on it: the chart makes room for it at the right, so
-    // however short or wide the curves are, none is hidden (VTK: a legend not inline).
-    chart_->GetLegend()->SetInline(false);
+    // Residuals fall from the top left: the legend goes top right, where the curves are
+    // only once they have flattened out (labels name the solver with its non-default
+    // parameters only, to keep it small).
     chart_->GetLegend()->SetHorizontalAlignment(vtkChartLegend::RIGHT);
     chart_->GetLegend()->SetVerticalAlignment(vtkChartLegend::TOP);
     chart_->GetAxis(vtkAxis::LEFT)->SetTitle("residual, unshot power");

@@ -282,7 +282,7 @@ void Pipeline::work(long steps, bool complete_matrix) {
                 need_begin_ = false;
                 history_valid_ = true;
                 RunRecord run;
-                run.label = label_ + ": " + driver_->solver().spec();
+                run.label = label_ + ": " + driver_->solver().shortSpec();  // short: it is the legend
                 run.shooting = !driver_->solver().entry->create(driver_->solver().params)->needsAllRows();
                 std::lock_guard<std::mutex> lock(mutex_);
                 runs_.push_back(std::move(run));

@@ -5,6 +5,8 @@
 //       [--expect-solver PREFIX] [--expect-picked ID] [--expect-solves N]
 //       [--expect-form-factor-generation N] [--expect-view NAME]...
 //       [--expect-figure-tiles N] [--expect-figure-png FILE]
+//       [--expect-probe-moved ID X Y PIXELS]
+//   sandbox-screenshot-check SHOT.png SHOT.json --print-central-probe
 //
 // SHOT.json is what the sandbox writes beside its screenshot in scripted mode: each view's
 // rectangle, the pipelines' state and the screen positions of the visible elements of scene
@@ -19,7 +21,11 @@
 //     view ("figure_A_24") that is rendered (above), shows the snapshot of its iteration,
 //     and, the lecture's point, pipeline B's first tile (progressive radiosity) is brighter
 //     than pipeline A's (Gauss-Seidel one row at a time has lit a few elements only);
-//   * with --expect-figure-png FILE: the exported figure is a PNG of the tiles' grid.
+//   * with --expect-figure-png FILE: the exported figure is a PNG of the tiles' grid;
+//   * with --expect-probe-moved ID X Y PIXELS: element ID is no longer drawn at window pixel
+//     (X, Y): at least PIXELS away, or out of sight (the camera was orbited).
+// --print-central-probe prints "ID X Y" of the visible element nearest the middle of scene
+// view A, and checks nothing (the mouse test clicks there).
 // Prints one line per check; exit 0 when all pass, 1 otherwise, 2 for unreadable input.
 #include <algorithm>
 #include <cmath>
@@ -142,6 +148,9 @@ int main(int argc, char** argv) {
     long expect_figure_tiles = -1;
     std::string expect_figure_png;
     std::vector<std::string> expect_views;
+    bool print_central_probe = false;
+    long moved_probe = -1;
+    double moved_from_x = 0, moved_from_y = 0, moved_pixels = 0;
     for (int i = 3; i < argc; ++i) {
         const std::string a = argv[i];
         auto next = [&]() -> std::string {
@@ -162,6 +171,13 @@ int main(int argc, char** argv) {
         else if (a == "--expect-view") expect_views.push_back(next());
         else if (a == "--expect-figure-tiles") expect_figure_tiles = std::stol(next());
         else if (a == "--expect-figure-png") expect_figure_png = next();
+        else if (a == "--print-central-probe") print_central_probe = true;
+        else if (a == "--expect-probe-moved") {
+            moved_probe = std::stol(next());
+            moved_from_x = std::stod(next());
+            moved_from_y = std::stod(next());
+            moved_pixels = std::stod(next());
+        }
         else {
             std::fprintf(stderr, "sandbox-screenshot-check: unknown option %s\n", a.c_str());
             return 2;
@@ -183,6 +199,34 @@ int main(int argc, char** argv) {
     } catch (const std::exception& e) {
         std::fprintf(stderr, "sandbox-screenshot-check: %s: %s\n", argv[2], e.what());
         return 2;
+    }
+
+    if (print_central_probe) {
+        if (!state["views"].contains("scene") || state["probes"].empty()) {
+            std::fprintf(stderr, "sandbox-screenshot-check: %s: no scene view or no visible element\n", argv[2]);
+            return 1;
+        }
+        const auto& r = state["views"]["scene"];
+        const double cx = 0.5 * (r[0].get<double>() + r[2].get<double>()), cy = 0.5 * (r[1].get<double>() + r[3].get<double>());
+        const nlohmann::json* best = nullptr;
+        double best_d = 1e300;
+        for (const auto& p : state["probes"]) {
+            const double d = std::hypot(p[1].get<double>() - cx, p[2].get<double>() - cy);
+            if (d < best_d) best_d = d, best = &p;
+        }
+        std::printf("%ld %.0f %.0f\n", (*best)[0].get<long>(), (*best)[1].get<double>(), (*best)[2].get<double>());
+        return 0;
+    }
+    if (moved_probe >= 0) {
+        double distance = -1;  // -1: out of sight
+        for (const auto& p : state["probes"])
+            if (p[0].get<long>() == moved_probe)
+                distance = std::hypot(p[1].get<double>() - moved_from_x, p[2].get<double>() - moved_from_y);
+        report(!state["probes"].empty(), "scene view A still shows elements");
+        report(distance < 0 || distance >= moved_pixels,
+               distance < 0 ? fmt("element %.0f is out of sight (the camera moved)", double(moved_probe))
+                            : fmt("element %.0f moved %.0f pixels on screen, expected >= %.0f", double(moved_probe),
+                                  distance, moved_pixels));
     }
 
     // Every view the app says it showed, and those the test expects.

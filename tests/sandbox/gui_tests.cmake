@@ -77,3 +77,10 @@ set_tests_properties(gui_cornell_box_views gui_pick_and_switch_solver gui_switch
   gui_preset_compare gui_lecture_figure gui_no_display gui_no_display_message gui_bad_preset gui_bad_preset_status
   gui_bad_scene_status
   PROPERTIES LABELS gui TIMEOUT 300)
+
+# Real mouse input through the X server (sandbox/tools/x_input.cpp): a click on an element
+# picks it, a drag orbits the camera and is not a click.
+add_test(NAME gui_mouse_pick_and_orbit
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/sandbox/run_gui_mouse.sh $<TARGET_FILE:radiosity-sandbox>
+          $<TARGET_FILE:sandbox-screenshot-check> $<TARGET_FILE:sandbox-x-input> ${RAD_GUI_OUT}/mouse)
+set_tests_properties(gui_mouse_pick_and_orbit PROPERTIES LABELS gui TIMEOUT 600)
