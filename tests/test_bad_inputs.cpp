@@ -140,6 +140,9 @@ TEST_F(BadInputs, ObjBadFaceIndices) {
     expectFileRefused("face_index_past_end.obj", 6, {"refers to vertex 7", "only 5 vertices"});
     expectFileRefused("face_index_not_integer.obj", 6, {"bad vertex reference '2.0'"});
     expectFileRefused("face_corner_four_parts.obj", 6, {"bad vertex reference '1/1/1/1'"});
+    // Texture coordinates and normals are not used, but must exist when referenced.
+    expectFileRefused("face_texcoord_past_end.obj", 7, {"texture coordinate 5", "only 2"});
+    expectFileRefused("face_normal_past_end.obj", 6, {"normal 3", "only 1"});
 }
 
 TEST_F(BadInputs, ObjMissingFaceIndices) {

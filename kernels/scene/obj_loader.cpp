@@ -4,6 +4,7 @@
 // in double precision (the packaged tinyobjloader stores float), and to check everything
 // with file:line messages before tinyobjloader sees it. The two are cross-checked face by
 // face. Naming and material rules: see scene_loader.h.
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -172,6 +173,7 @@ void scanMtl(const std::string& path, std::map<std::string, Material>& materials
 struct ScannedFace {
     int line = 0;
     std::vector<int> vertices;  // 0-based
+    int last_texcoord = -1, last_normal = -1;  // the largest vt / vn index used (0-based), -1: none
     std::string surface;        // group, else object, else "default"
     std::string material;       // "" when no usemtl came before
 };
@@ -252,10 +254,14 @@ ObjScan scanObj(const std::string& path) {
                                 "v//vn or v/vt/vn)");
                 face.vertices.push_back(
                     resolveIndex(token, parts[0], int(scan.positions.size()), where, "vertex"));
+                // Texture coordinates and normals are not used, but a reference to one that
+                // does not exist is a broken file all the same (checked at the end, like v).
                 if (parts.size() > 1 && !parts[1].empty())
-                    resolveIndex(token, parts[1], texcoords, where, "texture coordinate");
+                    face.last_texcoord = std::max(face.last_texcoord,
+                                                  resolveIndex(token, parts[1], texcoords, where, "texture coordinate"));
                 if (parts.size() > 2 && !parts[2].empty())
-                    resolveIndex(token, parts[2], normals, where, "normal");
+                    face.last_normal =
+                        std::max(face.last_normal, resolveIndex(token, parts[2], normals, where, "normal"));
             }
             scan.faces.push_back(std::move(face));
         } else if (key == "g") {
@@ -298,12 +304,19 @@ ObjScan scanObj(const std::string& path) {
         }
         // Other statements (s, vp, curves, ...) do not matter for radiosity.
     }
-    for (const ScannedFace& face : scan.faces)
+    for (const ScannedFace& face : scan.faces) {
         for (int v : face.vertices)
             if (v >= int(scan.positions.size()))
                 fail({path, face.line}, "face refers to vertex " + std::to_string(v + 1) +
                                             ", but the file has only " +
                                             std::to_string(scan.positions.size()) + " vertices");
+        if (face.last_texcoord >= texcoords)
+            fail({path, face.line}, "face refers to texture coordinate " + std::to_string(face.last_texcoord + 1) +
+                                        ", but the file has only " + std::to_string(texcoords) + " (vt lines)");
+        if (face.last_normal >= normals)
+            fail({path, face.line}, "face refers to normal " + std::to_string(face.last_normal + 1) +
+                                        ", but the file has only " + std::to_string(normals) + " (vn lines)");
+    }
     return scan;
 }
 
