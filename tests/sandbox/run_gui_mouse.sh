@@ -20,11 +20,14 @@ read -r id x y < <("$checker" "$out/layout.png" "$out/layout.json" --print-centr
 echo "element $id is drawn at ($x, $y)"
 
 # The sandbox renders 600 frames once solved, then exits: time for the input to arrive.
+# The click is repeated (each picks the same element), so that a slow first frame on a
+# loaded machine cannot swallow it; then the drag.
 cat > "$out/with_mouse.sh" <<SCRIPT
 #!/bin/bash
 "$sandbox" ${common[*]} --frames 600 --screenshot "$out/shot.png" --timeout 240 &
 app=\$!
-"$input" wait-window "radiosity sandbox" 60 sleep 3 click $x $y sleep 0.5 click $x $y sleep 1 \\
+"$input" wait-window "radiosity sandbox" 60 sleep 2 click $x $y sleep 1 click $x $y sleep 1 click $x $y sleep 1 \\
+  click $x $y sleep 1 \\
   drag $((x + 4)) $y $((x + 64)) $y || { kill \$app; exit 1; }
 wait \$app
 SCRIPT
