@@ -23,6 +23,8 @@ private:
     std::shared_ptr<std::atomic<bool>> flag_ = std::make_shared<std::atomic<bool>>(false);
 };
 
+struct OcclusionSummary;  // core/occlusion.h
+
 struct RunContext {
     CancelToken cancel;
     // Called with the stage name ("mesh", "form factors", "solve") and the fraction done
@@ -34,6 +36,9 @@ struct RunContext {
     // --effects all: compute everything, skip nothing the scene analysis would allow
     // (core/effects.h). Kernels that skip provably unneeded work check it.
     bool full_computation = false;
+    // The mesh's conservative occlusion analysis when the caller (the driver) has it already,
+    // valid during FormFactorKernel::prepare(); null: a kernel that needs it computes it.
+    const OcclusionSummary* occlusion = nullptr;
 
     void throwIfCancelled() const {
         if (cancel.cancelled()) throw Cancelled();

@@ -160,7 +160,9 @@ FormFactorMatrix& Driver::formFactors() {
         checkMemory(m.size());
         ff_kernel_ = std::shared_ptr<FormFactorKernel>(form_factors_.entry->create(form_factors_.params));
         const auto start = std::chrono::steady_clock::now();
-        arena_->execute([&] { ff_kernel_->prepare(m, context_); });
+        RunContext prepare_context = context_;
+        prepare_context.occlusion = &occlusion();  // computed once, shared with the scene analysis
+        arena_->execute([&] { ff_kernel_->prepare(m, prepare_context); });
         ff_matrix_ = std::make_unique<FormFactorMatrix>(ff_kernel_, m, context_);
         times_.form_factors_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         all_rows_ = false;

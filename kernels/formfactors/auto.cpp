@@ -33,7 +33,7 @@ public:
 
     void prepare(const Mesh& mesh, const RunContext& context) override {
         mesh_ = &mesh;
-        occlusion_ = analyseOcclusion(mesh);
+        occlusion_ = context.occlusion ? *context.occlusion : analyseOcclusion(mesh);
         full_ = context.full_computation;
         exact_->prepare(mesh, context);
         // Polygons with at least one possibly blocked partner need the visibility kernel.

@@ -94,7 +94,7 @@ public:
         blocked_.clear();
         if (strategy_ == Strategy::Pairs && !context.full_computation) {
             // Which input-polygon pairs might a third polygon block? The others need no rays.
-            const OcclusionSummary occlusion = analyseOcclusion(mesh);
+            const OcclusionSummary occlusion = context.occlusion ? *context.occlusion : analyseOcclusion(mesh);
             blocked_.assign(polygon_count_ * polygon_count_, 0);
             for (std::size_t p = 0; p < polygon_count_; ++p)
                 for (std::size_t q = 0; q < polygon_count_; ++q)
