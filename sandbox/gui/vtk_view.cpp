@@ -93,15 +93,21 @@ bool VtkView::show(ImVec2 size, bool orbit_enabled) {
     bool clicked = false;
     const ImGuiIO& io = ImGui::GetIO();
     const bool hovered = ImGui::IsItemHovered();
-    if (hovered && (ImGui::IsMouseClicked(0) || ImGui::IsMouseClicked(1))) {
+    // The frame of the press does not move the camera: its MouseDelta is the motion *before*
+    // the press (a quick move then a click within one frame would otherwise orbit, and the
+    // click would not count as one; the gui mouse test caught it on a loaded machine).
+    const bool pressed_now = hovered && (ImGui::IsMouseClicked(0) || ImGui::IsMouseClicked(1));
+    if (pressed_now) {
         dragging_ = true;
         drag_distance_ = 0;
     }
     if (dragging_) {
         const bool left = ImGui::IsMouseDown(0), right = ImGui::IsMouseDown(1);
         if (left || right) {
-            drag_distance_ += std::fabs(io.MouseDelta.x) + std::fabs(io.MouseDelta.y);
-            if (orbit_enabled && drag_distance_ > 3) orbit(io.MouseDelta, 0, right);
+            if (!pressed_now) {
+                drag_distance_ += std::fabs(io.MouseDelta.x) + std::fabs(io.MouseDelta.y);
+                if (orbit_enabled && drag_distance_ > 3) orbit(io.MouseDelta, 0, right);
+            }
         } else {
             dragging_ = false;
             if (drag_distance_ <= 3 && ImGui::IsMouseReleased(0) && hovered) {
