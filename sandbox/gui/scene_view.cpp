@@ -286,6 +286,17 @@ static std::vector<double> elementScalars(const rad::Mesh& mesh, const rad::Snap
     return out;
 }
 
+// Per-vertex values (smoothed, Gouraud) or per-cell values (flat), as the settings say.
+void SceneView::attachScalars(vtkDataArray* scalars) {
+    if (settings_.smooth) {
+        poly_->GetPointData()->SetScalars(scalars);
+        mapper_->SetScalarModeToUsePointData();
+    } else {
+        poly_->GetCellData()->SetScalars(scalars);
+        mapper_->SetScalarModeToUseCellData();
+    }
+}
+
 void SceneView::recolour() {
     colours_dirty_ = false;
     if (!mesh_) return;
@@ -312,13 +323,7 @@ void SceneView::recolour() {
             colours->SetTypedTuple(vtkIdType(k), c.data());
         }
         mapper_->SetColorModeToDirectScalars();
-        if (settings_.smooth) {
-            poly_->GetPointData()->SetScalars(colours);
-            mapper_->SetScalarModeToUsePointData();
-        } else {
-            poly_->GetCellData()->SetScalars(colours);
-            mapper_->SetScalarModeToUseCellData();
-        }
+        attachScalars(colours);
         mapper_->ScalarVisibilityOn();
         poly_->Modified();
         return;
@@ -362,13 +367,7 @@ void SceneView::recolour() {
     }
     scalars->SetNumberOfTuples(vtkIdType(shown.size()));
     for (std::size_t k = 0; k < shown.size(); ++k) scalars->SetValue(vtkIdType(k), shown[k]);
-    if (settings_.smooth) {
-        poly_->GetPointData()->SetScalars(scalars);
-        mapper_->SetScalarModeToUsePointData();
-    } else {
-        poly_->GetCellData()->SetScalars(scalars);
-        mapper_->SetScalarModeToUseCellData();
-    }
+    attachScalars(scalars);
     mapper_->SetColorModeToMapScalars();
     mapper_->SetScalarRange(lo, hi);
     mapper_->UseLookupTableScalarRangeOn();

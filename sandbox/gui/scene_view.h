@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include <vtkDataArray.h>
 #include <vtkSmartPointer.h>
 
 #include "core/driver.h"
@@ -94,6 +95,7 @@ protected:
 
 private:
     void recolour();
+    void attachScalars(vtkDataArray* scalars);
     void rebuildHighlight();
 
     const rad::Mesh* mesh_ = nullptr;
