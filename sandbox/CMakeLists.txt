@@ -1,7 +1,18 @@
+# Headless charts and images to PNG (figures/chart.h): a software canvas, stb_truetype and
+# stb_image_write (their implementations compiled privately into figures/*.cpp), no VTK.
+# Only the kernels' include directory, not rad_kernels itself: linking an OBJECT library
+# would add the kernels' objects a second time to every program that links both.
+file(GLOB RAD_FIGURES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/figures/*.cpp)
+add_library(rad_figures STATIC ${RAD_FIGURES_SOURCES})
+target_include_directories(rad_figures PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/kernels)
+target_include_directories(rad_figures SYSTEM PUBLIC /usr/include/stb)
+
 # The command-line front end `radiosity` (headless: no VTK, no window).
 find_package(CLI11 REQUIRED)
-add_executable(radiosity radiosity_main.cpp)
+add_executable(radiosity radiosity_main.cpp cli/study.cpp cli/progress.cpp)
 target_link_libraries(radiosity PRIVATE rad_kernels CLI11::CLI11)
+target_link_libraries(radiosity PRIVATE rad_figures)
+target_include_directories(radiosity PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 # The windowed sandbox `radiosity-sandbox`: one GLFW window, Dear ImGui panels, VTK views
 # rendered into framebuffer objects (see gui/app.h). Only this target includes VTK or ImGui.

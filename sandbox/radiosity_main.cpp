@@ -3,6 +3,9 @@
 //   radiosity solve SCENE [--mesher SPEC] [--form-factors SPEC] [--solver SPEC]
 //                         [--out DIR] [--snapshot-every K] [--seed N] [--threads N]
 //                         [--force] [--quiet] [--write-form-factors] [--memory-budget GB]
+//                         [--reference FILE|none] [--snapshots]
+//   radiosity reference SCENE [--out FILE] [--seed N] [--probes N] [--paths-per-probe N] ...
+//   radiosity study STUDY.json [--out DIR]   (or a quick grid: --scene S --mesher ... --solver ...)
 //   radiosity kernels
 //   radiosity info SCENE [--mesher SPEC]
 //
@@ -19,6 +22,12 @@
 
 #include <CLI/CLI.hpp>
 
+#include <sys/resource.h>
+
+#include "accuracy/error_measure.h"
+#include "accuracy/path_tracer.h"
+#include "cli/progress.h"
+#include "cli/study.h"
 #include "core/driver.h"
 #include "core/geometry.h"
 #include "io/output.h"
@@ -26,56 +35,39 @@
 
 namespace fs = std::filesystem;
 using namespace rad;
+using rad::cli::ProgressLine;
 
 namespace {
 
-constexpr std::size_t kFormFactorFileLimit = 2048;  // write form_factors.mtx up to this N
+double cpuSeconds() {
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    return double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+           1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
 
-// Progress: a line on stderr rewritten in place when stderr is a terminal; otherwise a line
-// per 10% on stdout, with the rest of the run's log, so that stderr carries only warnings
-// and errors (a failing run's stderr is its one-line error).
-class ProgressLine {
-public:
-    explicit ProgressLine(bool quiet) : quiet_(quiet), tty_(isatty(STDERR_FILENO)) {}
-    void operator()(const std::string& stage, double fraction) {
-        if (quiet_) return;
-        std::lock_guard<std::mutex> lock(mutex_);
-        const auto now = std::chrono::steady_clock::now();
-        const int percent = int(fraction * 100.0);
-        if (tty_) {
-            if (stage == stage_ && percent == percent_ && fraction < 1.0) return;
-            if (now - last_ < std::chrono::milliseconds(100) && fraction < 1.0 && stage == stage_) return;
-            std::fprintf(stderr, "\r%-14s %3d%% ", stage.c_str(), percent);
-            if (fraction >= 1.0) std::fprintf(stderr, "\n");
-        } else {
-            // Not a terminal: a line per 10%, and only for a stage that has run for a second
-            // (so that a fast run, or an error right after meshing, prints nothing else).
-            if (stage != started_stage_) {
-                started_stage_ = stage;
-                started_ = now;
-            }
-            if (now - started_ < std::chrono::seconds(1)) return;
-            if (stage == stage_ && percent / 10 == percent_ / 10 && fraction < 1.0) return;
-            if (stage == stage_ && percent == percent_) return;
-            std::fprintf(stdout, "%s %d%%\n", stage.c_str(), percent);
-            std::fflush(stdout);
-        }
-        std::fflush(stderr);
-        stage_ = stage;
-        percent_ = percent;
-        last_ = now;
+// The scene's reference: --reference FILE, or reference.json beside the scene; checked
+// against the scene's hash (a reference of another version of the scene is not used).
+std::optional<Reference> findReference(const Scene& scene, const std::string& given, const RunContext& context) {
+    if (given == "none") return std::nullopt;
+    const fs::path file = given.empty() ? defaultReferencePath(scene) : fs::path(given);
+    if (given.empty() && !fs::exists(file)) return std::nullopt;
+    Reference reference = readReference(file);
+    if (reference.scene_hash != hashScene(scene)) {
+        const std::string message = file.string() + ": computed for another version of " + scene.path +
+                                    " (scene hash " + reference.scene_hash + ", now " + hashScene(scene) +
+                                    "); recompute it with `radiosity reference`";
+        if (!given.empty()) throw UserError(message);
+        context.warning(message + "; no error is measured");
+        return std::nullopt;
     }
-
-private:
-    bool quiet_, tty_;
-    std::mutex mutex_;
-    std::string stage_, started_stage_;
-    int percent_ = -1;
-    std::chrono::steady_clock::time_point last_{}, started_{};
-};
+    return reference;
+}
 
 struct SolveOptions {
     std::string scene, mesher, form_factors, solver, out = "radiosity-out", effects = "auto";
+    std::string reference;  // "": reference.json beside the scene if there; "none": no error measure
+    bool snapshots = false;  // write the snapshot series (also implied by --snapshot-every)
     long snapshot_every = 0;
     std::uint64_t seed = 1;
     int threads = 0;
@@ -140,13 +132,14 @@ private:
 };
 
 int solve(const SolveOptions& options) {
+    const auto wall_start = std::chrono::steady_clock::now();
     auto scene = std::make_shared<Scene>(loadScene(options.scene));
-    const auto mesher = chooseKernel<Mesher>(pick(options.mesher, scene->pipeline.mesher, "uniform"),
+    const auto mesher = chooseKernel<Mesher>(pick(options.mesher, scene->pipeline.mesher, DefaultKernels::mesher),
                                              options.mesher.empty() ? scene->pipeline.where(scene->path, "mesher") : "--mesher");
     const auto form_factors = chooseKernel<FormFactorKernel>(
-        pick(options.form_factors, scene->pipeline.form_factors, "auto"),
+        pick(options.form_factors, scene->pipeline.form_factors, DefaultKernels::form_factors),
         options.form_factors.empty() ? scene->pipeline.where(scene->path, "form_factors") : "--form-factors");
-    const auto solver = chooseKernel<Solver>(pick(options.solver, scene->pipeline.solver, "southwell"),
+    const auto solver = chooseKernel<Solver>(pick(options.solver, scene->pipeline.solver, DefaultKernels::solver),
                                              options.solver.empty() ? scene->pipeline.where(scene->path, "solver") : "--solver");
 
     StagingFolder folder(options.out, options.force);
@@ -172,11 +165,13 @@ int solve(const SolveOptions& options) {
     driver.setFormFactors(form_factors);
     driver.setSolver(solver);
 
+    const std::optional<Reference> reference = findReference(*scene, options.reference, context);
     const Mesh& mesh = driver.mesh();
 
     // Every snapshot the driver publishes becomes snapshots/iteration_NNNNNN.vtp.
     std::vector<std::pair<double, std::string>> series;
-    driver.addObserver([&](const std::shared_ptr<const Snapshot>& snapshot) {
+    const bool write_snapshots = options.snapshots || options.snapshot_every > 0;
+    if (write_snapshots) driver.addObserver([&](const std::shared_ptr<const Snapshot>& snapshot) {
         char name[64];
         std::snprintf(name, sizeof name, "snapshots/iteration_%06ld.vtp", snapshot->iteration);
         if (!series.empty() && series.back().second == name) return;
@@ -194,15 +189,18 @@ int solve(const SolveOptions& options) {
 
     const auto final_snapshot = driver.latest();
     FormFactorMatrix& matrix = driver.formFactors();
+    const auto output_start = std::chrono::steady_clock::now();
     writeElementsCsv(folder.path() / "elements.csv", mesh, final_snapshot->radiosity);
     writeConvergenceCsv(folder.path() / "convergence.csv", driver.convergence());
     // No form factors at all when the analysis showed B = E (nothing emits or reflects).
     const Effects& effects = driver.effects();
     const bool needs_matrix = effects.emitters.simulated && effects.interreflection.simulated;
-    const bool write_matrix = needs_matrix && (options.write_form_factors || mesh.size() <= kFormFactorFileLimit);
+    const bool write_matrix = needs_matrix && options.write_form_factors;
     if (write_matrix) writeMatrixMarket(folder.path() / "form_factors.mtx", matrix);
     writeVtp(folder.path() / "solution.vtp", mesh, *final_snapshot);
-    writePvd(folder.path() / "snapshots.pvd", series);
+    if (write_snapshots) writePvd(folder.path() / "snapshots.pvd", series);
+    std::optional<ErrorReport> error;
+    if (reference) error = measureError(mesh, final_snapshot->radiosity, *reference);
 
     nlohmann::json run;
     run["schema_version"] = 1;
@@ -214,9 +212,15 @@ int solve(const SolveOptions& options) {
     run["seed"] = options.seed;
     run["threads"] = options.threads;
     run["elements"] = mesh.size();
+    const auto now = std::chrono::steady_clock::now();
+    const double output_s = std::chrono::duration<double>(now - output_start).count();
+    const double wall_s = std::chrono::duration<double>(now - wall_start).count();
     run["times_s"] = {{"mesh", driver.times().mesh_s},
                       {"form_factors", driver.times().form_factors_s},
-                      {"solve", driver.times().solve_s}};
+                      {"solve", driver.times().solve_s},
+                      {"output", output_s},
+                      {"total_wall", wall_s},
+                      {"total_cpu", cpuSeconds()}};
     run["form_factor_rows_computed"] = matrix.rowsComputed();
     run["form_factor_statistics"] = matrix.kernel().statistics();
     run["iterations"] = summary.iterations;
@@ -224,8 +228,16 @@ int solve(const SolveOptions& options) {
     run["tolerance"] = summary.tolerance;
     run["residual"] = summary.residual;
     run["peak_memory_bytes"] = peakMemoryBytes();
-    run["files"] = {"elements.csv", "convergence.csv", "solution.vtp", "snapshots.pvd"};
+    run["files"] = {"elements.csv", "convergence.csv", "solution.vtp"};
+    if (write_snapshots) run["files"].push_back("snapshots.pvd");
     if (write_matrix) run["files"].push_back("form_factors.mtx");
+    if (error) {
+        run["error"] = error->toJson();
+        run["error"]["reference"] = {{"file", options.reference.empty() ? defaultReferencePath(*scene).string()
+                                                                         : options.reference},
+                                     {"method", reference->method},
+                                     {"scene_hash", reference->scene_hash}};
+    }
     run["snapshots"] = series.size();
     run["warnings"] = warnings;
     auto out = openForWriting(folder.path() / "run.json");
@@ -233,10 +245,60 @@ int solve(const SolveOptions& options) {
     out.close();
     if (!out) throw UserError((folder.path() / "run.json").string() + ": write failed");
     folder.commit();
-    if (!options.quiet)
-        std::cerr << mesh.size() << " elements: " << (summary.converged ? "converged" : "stopped") << " after "
-                  << summary.iterations
-                  << " iterations, residual " << summary.residual << "; wrote " << options.out << '\n';
+    if (!options.quiet) {
+        char line[300];
+        std::snprintf(line, sizeof line,
+                      "%zu elements: %s after %ld iterations, residual %.3g; %.2f s (mesh %.2f, form factors %.2f, "
+                      "solve %.2f, output %.2f), peak %.0f MB; wrote %s",
+                      mesh.size(), summary.converged ? "converged" : "stopped", summary.iterations, summary.residual,
+                      wall_s, driver.times().mesh_s, driver.times().form_factors_s, driver.times().solve_s, output_s,
+                      peakMemoryBytes() / 1e6, options.out.c_str());
+        std::cerr << line << '\n';
+        if (error) std::cerr << error->summaryLine() << '\n';
+        else std::cerr << "error: not measured (no reference.json beside the scene; `radiosity reference` makes one)\n";
+    }
+    return 0;
+}
+
+struct ReferenceOptions {
+    std::string scene, out;
+    PathTracerOptions tracer;
+    bool force = false, quiet = false;
+};
+
+// `radiosity reference SCENE --out FILE`: the scene's mesh-independent reference by path tracing.
+int reference(const ReferenceOptions& options) {
+    const Scene scene = loadScene(options.scene);
+    const fs::path out = options.out.empty() ? defaultReferencePath(scene) : fs::path(options.out);
+    if (fs::exists(out) && !options.force) throw UserError(out.string() + ": already exists (use --force to replace it)");
+    if (out.has_parent_path() && !fs::is_directory(out.parent_path()))
+        throw UserError(out.parent_path().string() + ": no such folder for --out");
+    ProgressLine progress(options.quiet);
+    RunContext context;
+    context.progress = [&](const std::string& stage, double fraction) { progress(stage, fraction); };
+    context.warn = [&](const std::string& message) {
+        if (!options.quiet) std::cerr << "warning: " << message << '\n';
+    };
+    const Reference result = computeReference(scene, options.tracer, context);
+    writeReference(out, result);
+    if (!options.quiet) {
+        double worst = 0.0;
+        std::string worst_name;
+        for (const ReferenceSurface& s : result.surfaces)
+            for (int c = 0; c < 3; ++c)
+                if (s.mean[c] > 0.0 && s.standard_error[c] / s.mean[c] > worst)
+                    worst = s.standard_error[c] / s.mean[c], worst_name = s.name;
+        double probe_noise = 0.0;
+        for (const ReferenceProbe& p : result.probes) {
+            const double sum = p.radiosity.r + p.radiosity.g + p.radiosity.b;
+            if (sum > 0.0) probe_noise += (p.standard_error.r + p.standard_error.g + p.standard_error.b) / sum;
+        }
+        if (!result.probes.empty()) probe_noise /= double(result.probes.size());
+        std::fprintf(stderr, "%zu surfaces, %zu probes: worst relative standard error %.3g%% (%s), probes %.3g%% on "
+                             "average; %.1f s; wrote %s\n",
+                     result.surfaces.size(), result.probes.size(), 100.0 * worst, worst_name.c_str(),
+                     100.0 * probe_noise, result.provenance.value("time_s", 0.0), out.string().c_str());
+    }
     return 0;
 }
 
@@ -289,7 +351,7 @@ int info(const std::string& path, const std::string& mesher_spec) {
     std::printf("emitters: %zu\n", emitters);
     auto scene_ptr = std::make_shared<Scene>(scene);
     Driver driver(scene_ptr, {}, {});
-    driver.setMesher(chooseKernel<Mesher>(pick(mesher_spec, scene.pipeline.mesher, "uniform"),
+    driver.setMesher(chooseKernel<Mesher>(pick(mesher_spec, scene.pipeline.mesher, DefaultKernels::mesher),
                                           mesher_spec.empty() ? scene.pipeline.where(scene.path, "mesher") : "--mesher"));
     std::printf("elements with %s: %zu\n", driver.mesher().spec().c_str(), driver.mesh().size());
     std::printf("effects (what this scene needs simulated):\n");
@@ -316,20 +378,49 @@ int main(int argc, char** argv) {
     solve_cmd->add_option("--solver", options.solver, "solver NAME[:key=value,...]");
     solve_cmd->add_option("--out", options.out, "output folder (default radiosity-out)");
     solve_cmd->add_option("--snapshot-every", options.snapshot_every,
-                          "write a snapshot every K iterations (default 0: iterations 0, 1, 2, 4, 8, ... and the last)")
+                          "write the snapshot series with a snapshot every K iterations (and the last)")
         ->check(CLI::NonNegativeNumber);
     solve_cmd->add_option("--seed", options.seed, "seed of the random kernels");
     solve_cmd->add_option("--threads", options.threads, "threads (default: every core)")->check(CLI::Range(0, 1024));
     solve_cmd->add_option("--effects", options.effects,
                           "auto: simulate only what the scene needs (default); all: force the full computation")
         ->check(CLI::IsMember({"auto", "all"}));
+    solve_cmd->add_option("--reference", options.reference,
+                          "reference of the scene for the error measure (default: reference.json beside the scene, "
+                          "if there; none: no error)");
+    solve_cmd->add_flag("--snapshots", options.snapshots,
+                        "write the snapshot series (iterations 0, 1, 2, 4, ... and the last; see --snapshot-every)");
     solve_cmd->add_flag("--force", options.force, "replace an existing output folder");
     solve_cmd->add_flag("--quiet", options.quiet, "no progress or warnings on stderr");
     solve_cmd->add_flag("--write-form-factors", options.write_form_factors,
-                        "write form_factors.mtx also for more than 2048 elements");
+                        "write the form-factor matrix (form_factors.mtx, Matrix Market)");
     solve_cmd->add_option("--memory-budget", options.memory_budget_gb,
                           "memory budget for the form-factor matrix, GB (default: half the physical memory)")
         ->check(CLI::PositiveNumber);
+    ReferenceOptions ref_options;
+    auto* ref_cmd = app.add_subcommand("reference", "a mesh-independent reference of a scene, by path tracing");
+    ref_cmd->add_option("scene", ref_options.scene, "scene file (.obj or .json)")->required();
+    ref_cmd->add_option("--out", ref_options.out, "reference file (default: reference.json beside the scene)");
+    ref_cmd->add_option("--seed", ref_options.tracer.seed, "seed (the same seed gives the same file on any thread count)");
+    ref_cmd->add_option("--threads", ref_options.tracer.threads, "threads (default: every core)")->check(CLI::Range(0, 1024));
+    ref_cmd->add_option("--probes", ref_options.tracer.probes_per_surface, "probe points per surface (default 64)")
+        ->check(CLI::Range(1, 100000));
+    ref_cmd->add_option("--paths-per-probe", ref_options.tracer.paths_per_probe, "paths at each probe (default 4096)")
+        ->check(CLI::Range(1L, 1L << 40));
+    ref_cmd->add_option("--min-paths", ref_options.tracer.min_paths_per_surface,
+                        "paths per surface for its area mean, at least (default 65536)")
+        ->check(CLI::Range(1L, 1L << 40));
+    ref_cmd->add_option("--max-paths", ref_options.tracer.max_paths_per_surface,
+                        "paths per surface for its area mean, at most (default 16777216)")
+        ->check(CLI::Range(1L, 1L << 40));
+    ref_cmd->add_option("--target-error", ref_options.tracer.target_relative_error,
+                        "relative standard error of each surface's mean to reach (default 0.003)")
+        ->check(CLI::Range(1e-6, 1.0));
+    ref_cmd->add_flag("--force", ref_options.force, "replace an existing file");
+    ref_cmd->add_flag("--quiet", ref_options.quiet, "no progress on stderr");
+    cli::StudyOptions study_options;
+    auto* study_cmd = app.add_subcommand("study", "sweep kernels and parameters: time against error, Pareto front");
+    cli::addStudyOptions(*study_cmd, study_options);
     app.add_subcommand("kernels", "list every kernel with its parameters");
     std::string info_scene, info_mesher;
     auto* info_cmd = app.add_subcommand("info", "surfaces, elements, areas, emitters, materials, warnings");
@@ -346,6 +437,8 @@ int main(int argc, char** argv) {
     }
     try {
         if (*solve_cmd) return solve(options);
+        if (*ref_cmd) return reference(ref_options);
+        if (*study_cmd) return cli::runStudy(study_options, argv[0]);
         if (app.got_subcommand("kernels")) return listKernels();
         if (*info_cmd) return info(info_scene, info_mesher);
     } catch (const UserError& e) {

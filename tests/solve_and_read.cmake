@@ -3,7 +3,7 @@
 file(REMOVE_RECURSE ${OUT})
 execute_process(COMMAND ${RADIOSITY} solve ${SOURCE_DIR}/scenes/cornell_box_empty/cornell_box_empty.json
                         --mesher uniform:max_edge=0.05 --form-factors exact --solver southwell:tolerance=1e-4
-                        --out ${OUT} --quiet
+                        --out ${OUT} --quiet --snapshots --write-form-factors
                 RESULT_VARIABLE status)
 if(NOT status EQUAL 0)
   message(FATAL_ERROR "radiosity solve failed: ${status}")

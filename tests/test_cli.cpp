@@ -73,7 +73,7 @@ TEST_F(Cli, SolveWritesEveryFile) {
     const fs::path scene = write("room.json", kCubeRoom);
     const fs::path out = dir_ / "out";
     const Result r = run("solve " + scene.string() + " --mesher none --form-factors exact --solver "
-                         "southwell:tolerance=1e-10 --out " + out.string() + " --quiet");
+                         "southwell:tolerance=1e-10 --out " + out.string() + " --quiet --snapshots --write-form-factors");
     ASSERT_EQ(r.status, 0) << r.output;
     for (const char* file : {"elements.csv", "convergence.csv", "form_factors.mtx", "solution.vtp", "snapshots.pvd",
                              "run.json", "snapshots/iteration_000000.vtp"})

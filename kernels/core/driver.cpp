@@ -85,9 +85,9 @@ Driver::Driver(std::shared_ptr<const Scene> scene, DriverOptions options, RunCon
     context_.threads = options_.threads;
     arena_ = options_.threads > 0 ? std::make_unique<tbb::task_arena>(options_.threads)
                                   : std::make_unique<tbb::task_arena>();
-    mesher_ = chooseKernel<Mesher>(Mesher::kReference, "default mesher");
-    form_factors_ = chooseKernel<FormFactorKernel>(FormFactorKernel::kReference, "default form factors");
-    solver_ = chooseKernel<Solver>("southwell", "default solver");
+    mesher_ = chooseKernel<Mesher>(DefaultKernels::mesher, "default mesher");
+    form_factors_ = chooseKernel<FormFactorKernel>(DefaultKernels::form_factors, "default form factors");
+    solver_ = chooseKernel<Solver>(DefaultKernels::solver, "default solver");
 }
 
 double Driver::memoryBudget() const {

@@ -24,6 +24,15 @@
 
 namespace rad {
 
+// The kernels used when neither the command line nor the scene file names one: the one place
+// the driver, the `radiosity` command and the sandbox take them from. Chosen by the shipped
+// Cornell-box study (studies/cornell_box.json, docs/study/): see the README's "Defaults".
+struct DefaultKernels {
+    static constexpr const char* mesher = "uniform";
+    static constexpr const char* form_factors = "auto";
+    static constexpr const char* solver = "southwell";
+};
+
 struct Snapshot {
     long iteration = 0;
     double time_s = 0.0;  // since the solve began

@@ -11,7 +11,9 @@ namespace rad {
 FormFactorMatrix::FormFactorMatrix(std::shared_ptr<const FormFactorKernel> kernel,
                                    const Mesh& mesh, RunContext context)
     : kernel_(std::move(kernel)), mesh_(mesh), context_(std::move(context)),
-      rows_(mesh.size()), once_(new std::once_flag[mesh.size()]) {}
+      rows_(mesh.size()), once_(new std::once_flag[mesh.size()]), ready_(new std::atomic<bool>[mesh.size()]) {
+    for (std::size_t i = 0; i < mesh.size(); ++i) ready_[i].store(false);
+}
 
 void FormFactorMatrix::computeRowInto(std::size_t i) {
     const std::size_t n = rows_.size();
@@ -23,6 +25,7 @@ void FormFactorMatrix::computeRowInto(std::size_t i) {
                                  ") is not finite");
     }
     rows_[i] = std::move(row);
+    ready_[i].store(true, std::memory_order_release);
     computed_.fetch_add(1, std::memory_order_relaxed);
 }
 
@@ -47,6 +50,17 @@ void FormFactorMatrix::computeAll(const std::function<bool(std::size_t)>& wanted
             if (!wanted || wanted(i)) std::call_once(once_[i], [&] { computeRowInto(i); });
             const std::size_t d = done.fetch_add(1) + 1;
             if (d % 16 == 0 || d == n) context_.report("form factors", double(d) / double(n));
+        }
+    });
+    seconds_.fetch_add(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+}
+
+void FormFactorMatrix::computeRows(std::span<const std::size_t> wanted) {
+    const auto start = std::chrono::steady_clock::now();
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, wanted.size(), 1), [&](const auto& range) {
+        for (std::size_t k = range.begin(); k != range.end(); ++k) {
+            context_.throwIfCancelled();
+            std::call_once(once_[wanted[k]], [&] { computeRowInto(wanted[k]); });
         }
     });
     seconds_.fetch_add(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());

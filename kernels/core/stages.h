@@ -68,6 +68,11 @@ public:
     double at(std::size_t i, std::size_t j) { return row(i)[j]; }
     // Every row (or those `wanted` says), in parallel; reports progress as "form factors".
     void computeAll(const std::function<bool(std::size_t)>& wanted = {});
+    // The rows listed, in parallel (those already computed are skipped): a shooting solver
+    // that meets a missing row asks for it together with the rows it will shoot next, so
+    // rows on demand still use every core.
+    void computeRows(std::span<const std::size_t> wanted);
+    bool hasRow(std::size_t i) const { return ready_[i].load(std::memory_order_acquire); }
     std::size_t rowsComputed() const;
     double secondsComputing() const { return seconds_.load(); }
     const FormFactorKernel& kernel() const { return *kernel_; }
@@ -83,6 +88,7 @@ private:
     RunContext context_;
     std::vector<AlignedVector<double>> rows_;
     std::unique_ptr<std::once_flag[]> once_;
+    std::unique_ptr<std::atomic<bool>[]> ready_;
     std::atomic<std::size_t> computed_{0};
     std::atomic<double> seconds_{0.0};
 };

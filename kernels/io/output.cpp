@@ -1,5 +1,6 @@
 #include "io/output.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -21,16 +22,60 @@ void finish(std::ofstream& out, const std::filesystem::path& file) {
     if (!out) throw UserError(file.string() + ": write failed (disk full?)");
 }
 
-// Shortest text that reads back to the same double.
+// Shortest text that reads back to the same double (std::to_chars' shortest round trip).
 std::string number(double v) {
     char buffer[32];
-    for (int precision = 6; precision <= 17; ++precision) {
-        std::snprintf(buffer, sizeof buffer, "%.*g", precision, v);
-        if (std::strtod(buffer, nullptr) == v) break;
-    }
-    return buffer;
+    const auto result = std::to_chars(buffer, buffer + sizeof buffer, v);
+    return std::string(buffer, result.ptr);
 }
 }  // namespace
+
+namespace {
+// One record: fields split at commas outside quotes, "" inside quotes is a quote.
+std::vector<std::string> readCsvRecord(std::istream& in, bool& any) {
+    std::vector<std::string> fields;
+    std::string field;
+    bool quoted = false;
+    any = false;
+    char c;
+    while (in.get(c)) {
+        any = true;
+        if (quoted) {
+            if (c != '"') field += c;
+            else if (in.peek() == '"') field += char(in.get());
+            else quoted = false;
+        } else if (c == '"') {
+            quoted = true;
+        } else if (c == ',') {
+            fields.push_back(field);
+            field.clear();
+        } else if (c == '\n') {
+            break;
+        } else if (c != '\r') {
+            field += c;
+        }
+    }
+    if (any) fields.push_back(field);
+    return fields;
+}
+}  // namespace
+
+std::vector<std::map<std::string, std::string>> readCsvRows(const std::filesystem::path& file) {
+    std::vector<std::map<std::string, std::string>> rows;
+    std::ifstream in(file);
+    if (!in) return rows;
+    bool any = false;
+    const std::vector<std::string> header = readCsvRecord(in, any);
+    while (true) {
+        const std::vector<std::string> fields = readCsvRecord(in, any);
+        if (!any) break;
+        if (fields.size() != header.size()) continue;
+        std::map<std::string, std::string> row;
+        for (std::size_t k = 0; k < header.size(); ++k) row[header[k]] = fields[k];
+        rows.push_back(std::move(row));
+    }
+    return rows;
+}
 
 std::string csvField(const std::string& text) {
     if (text.find_first_of(",\"\r\n") == std::string::npos) return text;

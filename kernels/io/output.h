@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,10 @@ void writePvd(const std::filesystem::path& file, const std::vector<std::pair<dou
 
 // Radiosity at each mesh point: area-weighted average of the elements that share it.
 std::vector<Rgb> vertexAveraged(const Mesh& mesh, const std::vector<Rgb>& per_element);
+
+// Reads a CSV file with a header line (RFC 4180 quoting) into rows of column -> value; a line
+// with a different number of fields (cut short by an interrupted write) is skipped. No file: no rows.
+std::vector<std::map<std::string, std::string>> readCsvRows(const std::filesystem::path& file);
 
 // Opens a file for writing or throws UserError naming it.
 std::ofstream openForWriting(const std::filesystem::path& file);

@@ -5,6 +5,9 @@
 //   for every j:  dB_j += rho_j F_ji dB_i,   B_j += the same,   with F_ji = F_ij A_i / A_j
 //   then          dB_i  = 0
 // Only row i of F is needed (columns come by reciprocity), so rows are computed on demand.
+// When the shooter's row is missing, it is computed together with the rows of the next
+// shooters (the elements with the most unshot power whose rows are missing, a few per core),
+// in parallel: on demand still, but on every core.
 //
 // Why power and not the lecture's argmax dB: what a shot moves is energy, A_i dB_i. A tiny
 // element with a large dB holds little energy; shooting it first wastes a step (and an
@@ -14,6 +17,10 @@
 // Residual: the unshot radiosity dB is exactly the residual E + rho F S - S of the shot
 // solution S = B - dB, so its norm sum_i A_i sum_c |dB_ic| / sum A E costs O(N) per step.
 // Parameters: tolerance, max_iterations (one iteration = one shot).
+#include <algorithm>
+
+#include <tbb/task_arena.h>
+
 #include "solvers/solver_support.h"
 
 namespace rad {
@@ -40,6 +47,7 @@ public:
             const double unshot_power = system.area(i) * (d.r + d.g + d.b);
             if (unshot_power > most) { most = unshot_power; shooter = i; }
         }
+        if (!system.form_factors.hasRow(shooter)) computeRowsAhead(system, state, shooter);
         const std::span<const double> row = system.form_factors.row(shooter);
         const Rgb shot = state.unshot[shooter];
         const double area_i = system.area(shooter);
@@ -55,6 +63,24 @@ public:
     }
 
 private:
+    // The shooter's row and those of the next shooters (most unshot power first), in parallel.
+    static void computeRowsAhead(RadiositySystem& system, const SolverState& state, std::size_t shooter) {
+        const std::size_t ahead = 8 * std::size_t(std::max(1, tbb::this_task_arena::max_concurrency()));
+        std::vector<std::pair<double, std::size_t>> candidates;
+        for (std::size_t i = 0; i < system.size(); ++i) {
+            if (i == shooter || system.form_factors.hasRow(i)) continue;
+            const Rgb& d = state.unshot[i];
+            const double unshot_power = system.area(i) * (d.r + d.g + d.b);
+            if (unshot_power > 0.0) candidates.emplace_back(unshot_power, i);
+        }
+        const std::size_t take = std::min(ahead - 1, candidates.size());
+        std::partial_sort(candidates.begin(), candidates.begin() + long(take), candidates.end(),
+                          [](const auto& a, const auto& b) { return a.first > b.first; });
+        std::vector<std::size_t> rows{shooter};
+        for (std::size_t k = 0; k < take; ++k) rows.push_back(candidates[k].second);
+        system.form_factors.computeRows(rows);
+    }
+
     static void measure(RadiositySystem& system, SolverState& state) {
         state.residual_norm = relativeNorm(system, state.unshot);
         state.unshot_power = power(system, state.unshot);

@@ -32,9 +32,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-constexpr const char* kDefaultMesher = "uniform";
-constexpr const char* kDefaultFormFactors = "exact";
-constexpr const char* kDefaultSolver = "southwell";
+constexpr const char* kDefaultMesher = rad::DefaultKernels::mesher;
+constexpr const char* kDefaultFormFactors = rad::DefaultKernels::form_factors;
+constexpr const char* kDefaultSolver = rad::DefaultKernels::solver;
 
 std::string pick(const std::string& given, const std::optional<std::string>& from_scene, const char* fallback) {
     if (!given.empty()) return given;
@@ -67,7 +67,7 @@ App::App(Options options) : options_(std::move(options)) {
         if (options_.scene.empty()) options_.scene = defaultScenePath();
         if (options_.mesher.empty()) options_.mesher = "uniform:max_edge=0.0275";  // 4021 elements
         if (options_.solver.empty()) options_.solver = "southwell:tolerance=0";
-        if (options_.form_factors.empty()) options_.form_factors = kDefaultFormFactors;
+        if (options_.form_factors.empty()) options_.form_factors = "exact";  // as measured since session 1
         if (options_.frames < 0) options_.frames = 300;
     }
     if (options_.scene.empty()) options_.scene = defaultScenePath();

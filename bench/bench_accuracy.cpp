@@ -1,0 +1,179 @@
+// bench_accuracy: the lecture's trade-off in one number. On the Cornell box, for each method
+// of the shipped study (studies/cornell_box.json), the time of the whole `radiosity solve` to
+// reach 10%, 3% and 1% worst per-surface error and 3% and 1% mean probe error, each beside the
+// time the reference path tracer needs for the same error, measured in the same run on the
+// same probes and surfaces. Radiosity pays once for every point of the scene; the path tracer
+// pays per point.
+//
+// Targets (issue 10): the best radiosity configuration reaches 3% mean probe error at least 5x
+// faster than the path tracer, and 3% worst per-surface error in under 1 s.
+//
+//   bench_accuracy [--study FILE] [--out DIR] [--reuse]     (--reuse: keep the runs of an earlier study)
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "accuracy/error_measure.h"
+#include "accuracy/path_tracer.h"
+#include "io/output.h"
+#include "scene/scene_loader.h"
+
+namespace fs = std::filesystem;
+using namespace rad;
+
+namespace {
+
+using Row = std::map<std::string, std::string>;
+
+double number(const Row& row, const std::string& column) {
+    const auto found = row.find(column);
+    if (found == row.end() || found->second.empty()) return std::nan("");
+    return std::strtod(found->second.c_str(), nullptr);
+}
+
+// The path tracer's own error, in the study's measures, against the shipped reference: its
+// estimates at the same probes (same seed, same positions) and of the same surface means.
+struct TracerPoint {
+    double seconds, surface_max, probe_l1;
+};
+
+TracerPoint traceAt(const Scene& scene, const Reference& truth, long paths_per_probe, long surface_paths) {
+    PathTracerOptions options;
+    options.seed = 7;  // not the shipped reference's seed: independent noise
+    options.probes_per_surface = int(truth.probes.size() / std::max<std::size_t>(1, truth.surfaces.size()));
+    options.paths_per_probe = paths_per_probe;
+    options.min_paths_per_surface = surface_paths;
+    options.max_paths_per_surface = surface_paths;
+    options.target_relative_error = 1e-9;  // exactly surface_paths per surface
+    const auto start = std::chrono::steady_clock::now();
+    const Reference traced = computeReference(scene, options, RunContext{});
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    // Its errors: surface means and probes against the shipped reference.
+    double surface_max = 0.0;
+    for (std::size_t s = 0; s < truth.surfaces.size(); ++s)
+        for (int c = 0; c < 3; ++c)
+            if (truth.surfaces[s].mean[c] > 0.0)
+                surface_max = std::max(surface_max, std::abs(traced.surfaces[s].mean[c] - truth.surfaces[s].mean[c]) /
+                                                        truth.surfaces[s].mean[c]);
+    double weighted = 0.0, weights = 0.0;
+    std::vector<int> per_surface(truth.surfaces.size(), 0);
+    for (const ReferenceProbe& p : truth.probes) ++per_surface[std::size_t(p.surface)];
+    for (std::size_t k = 0; k < truth.probes.size() && k < traced.probes.size(); ++k) {
+        const ReferenceProbe &t = truth.probes[k], &p = traced.probes[k];
+        const double sum = t.radiosity.r + t.radiosity.g + t.radiosity.b;
+        if (!(sum > 0.0)) continue;
+        const double w = truth.surfaces[std::size_t(t.surface)].area / per_surface[std::size_t(t.surface)];
+        weighted += w * (std::abs(p.radiosity.r - t.radiosity.r) + std::abs(p.radiosity.g - t.radiosity.g) +
+                         std::abs(p.radiosity.b - t.radiosity.b)) / sum;
+        weights += w;
+    }
+    return {seconds, surface_max, weights > 0 ? weighted / weights : 0.0};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::string study = std::string(RAD_SOURCE_DIR) + "/studies/cornell_box.json";
+    std::string out = "bench-accuracy";
+    bool reuse = false;
+    for (int k = 1; k < argc; ++k) {
+        if (!std::strcmp(argv[k], "--study") && k + 1 < argc) study = argv[++k];
+        else if (!std::strcmp(argv[k], "--out") && k + 1 < argc) out = argv[++k];
+        else if (!std::strcmp(argv[k], "--reuse")) reuse = true;
+        else {
+            std::fprintf(stderr, "usage: bench_accuracy [--study FILE] [--out DIR] [--reuse]\n");
+            return 2;
+        }
+    }
+    const fs::path self = fs::read_symlink("/proc/self/exe");
+    const fs::path radiosity = self.parent_path() / "radiosity";
+    const std::string command = radiosity.string() + " study " + study + " --out " + out + (reuse ? "" : " --fresh");
+    std::printf("running the study: %s\n", command.c_str());
+    std::fflush(stdout);
+    if (std::system(command.c_str()) != 0) {
+        std::fprintf(stderr, "bench_accuracy: the study failed\n");
+        return 1;
+    }
+    const auto rows = readCsvRows(fs::path(out) / "study.csv");
+    const Scene scene = loadScene(std::string(RAD_SOURCE_DIR) + "/scenes/cornell_box/cornell_box.json");
+    const Reference truth = readReference(defaultReferencePath(scene));
+
+    // The path tracer at growing budgets, timed separately for the probes (few surface paths) and for
+    // the surface means (one path per probe), until it is below every target or at 2^20 paths.
+    std::printf("\nreference path tracer (seed 7) against the shipped reference:\n");
+    std::printf("%-10s %12s %10s %14s %12s\n", "part", "paths", "time (s)", "worst surface", "probe mean");
+    std::vector<std::pair<double, double>> probe_runs, surface_runs;  // (seconds, error)
+    for (long paths = 16; paths <= (1L << 20); paths *= 4) {
+        const TracerPoint p = traceAt(scene, truth, paths, 16);
+        probe_runs.emplace_back(p.seconds, p.probe_l1);
+        std::printf("%-10s %12ld %10.3f %14s %11.2f%%\n", "probes", paths, p.seconds, "-", 100 * p.probe_l1);
+        std::fflush(stdout);
+        if (p.probe_l1 < 0.01) break;
+    }
+    for (long paths = 64; paths <= (1L << 22); paths *= 4) {
+        const TracerPoint p = traceAt(scene, truth, 1, paths);
+        surface_runs.emplace_back(p.seconds, p.surface_max);
+        std::printf("%-10s %12ld %10.3f %13.2f%% %12s\n", "surfaces", paths, p.seconds, 100 * p.surface_max, "-");
+        std::fflush(stdout);
+        if (p.surface_max < 0.01) break;
+    }
+    // The time the tracer needs for an error: the first budget that reached it.
+    auto tracerTime = [&](double target, bool probes) {
+        for (const auto& [seconds, error] : probes ? probe_runs : surface_runs)
+            if (error <= target) return seconds;
+        return std::nan("");
+    };
+
+    std::map<std::string, bool> methods;
+    for (const Row& row : rows) methods[row.at("method")] = true;
+    struct Target {
+        const char* column;
+        const char* label;
+        double value;
+    };
+    const Target targets[] = {{"surface_max", "worst surface", 0.10}, {"surface_max", "worst surface", 0.03},
+                              {"surface_max", "worst surface", 0.01}, {"probe_l1", "probe mean", 0.03},
+                              {"probe_l1", "probe mean", 0.01}};
+    std::printf("\ntime of the whole radiosity solve to reach each error (fastest run of the study), beside the path "
+                "tracer's:\n");
+    std::printf("%-32s", "method");
+    for (const Target& t : targets) std::printf(" %9s %4.0f%%", t.label, 100 * t.value);
+    std::printf("\n");
+    double best_probe_3 = std::nan(""), best_surface_3 = std::nan("");
+    for (const auto& [method, unused] : methods) {
+        std::printf("%-32s", method.c_str());
+        for (const Target& t : targets) {
+            double best = std::nan("");
+            for (const Row& row : rows)
+                if (row.at("method") == method && row.at("status") == "ok" && number(row, t.column) <= t.value &&
+                    !(number(row, "wall_s") >= best))
+                    best = number(row, "wall_s");
+            if (std::isnan(best)) std::printf(" %15s", "not reached");
+            else std::printf(" %13.2f s", best);
+            if (t.value == 0.03 && !std::strcmp(t.column, "probe_l1") && !(best >= best_probe_3)) best_probe_3 = best;
+            if (t.value == 0.03 && !std::strcmp(t.column, "surface_max") && !(best >= best_surface_3)) best_surface_3 = best;
+        }
+        std::printf("\n");
+    }
+    std::printf("%-32s", "path tracer (same probes)");
+    for (const Target& t : targets) {
+        const double s = tracerTime(t.value, !std::strcmp(t.column, "probe_l1"));
+        if (std::isnan(s)) std::printf(" %15s", "not reached");
+        else std::printf(" %13.2f s", s);
+    }
+    std::printf("\n\n");
+    const double tracer_probe_3 = tracerTime(0.03, true);
+    const double ratio = tracer_probe_3 / best_probe_3;
+    const bool probe_ok = ratio >= 5.0;
+    const bool surface_ok = best_surface_3 < 1.0;
+    std::printf("3%% mean probe error: radiosity %.2f s, path tracer %.2f s: %.1fx faster (target >= 5x): %s\n",
+                best_probe_3, tracer_probe_3, ratio, probe_ok ? "PASS" : "FAIL");
+    std::printf("3%% worst surface error: radiosity %.2f s (target < 1 s): %s\n", best_surface_3,
+                surface_ok ? "PASS" : "FAIL");
+    return probe_ok && surface_ok ? 0 : 1;
+}

@@ -1,0 +1,280 @@
+// The error measure of accuracy/error_measure.h.
+#include "accuracy/error_measure.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "core/errors.h"
+#include "io/output.h"
+
+namespace rad {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kLeftOutBelow = 1e-9;  // of the scene's largest reference value
+
+double channelSum(const Rgb& v) { return v.r + v.g + v.b; }
+
+// How far `point` lies outside element `id` (0 inside), plus its distance to the element's plane.
+double outsideDistance(const Mesh& mesh, std::size_t id, const Vec3& point) {
+    const Element& e = mesh.elements[id];
+    const double plane = std::abs(glm::dot(e.normal, point - e.centroid));
+    double outside = 0.0;
+    const std::size_t n = e.vertex_ids.size();
+    for (std::size_t k = 0; k < n; ++k) {
+        const Vec3& a = mesh.points[std::size_t(e.vertex_ids[k])];
+        const Vec3& b = mesh.points[std::size_t(e.vertex_ids[(k + 1) % n])];
+        const Vec3 edge = b - a;
+        const double length = glm::length(edge);
+        if (length <= 0.0) continue;
+        // Signed distance of the point from the edge's line, positive inside (counter-clockwise).
+        const double inside = glm::dot(e.normal, glm::cross(edge, point - a)) / length;
+        outside = std::max(outside, -inside);
+    }
+    return plane + outside;
+}
+
+}  // namespace
+
+long locateProbe(const Mesh& mesh, int surface, const Vec3& position) {
+    long best = -1;
+    double best_distance = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < mesh.size(); ++i) {
+        if (mesh.elements[i].surface != surface) continue;
+        const double d = outsideDistance(mesh, i, position);
+        if (d < best_distance) best_distance = d, best = long(i);
+        if (d == 0.0) break;
+    }
+    return best;
+}
+
+Rgb interpolateInElement(const Mesh& mesh, long element, const std::vector<Rgb>& vertex_values, const Vec3& point) {
+    const Element& e = mesh.elements[std::size_t(element)];
+    const Vec3 p = point - e.normal * glm::dot(e.normal, point - e.centroid);  // onto the element's plane
+    const std::size_t n = e.vertex_ids.size();
+    std::vector<Vec3> r(n);
+    std::vector<double> d(n);
+    double scale = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+        r[k] = mesh.points[std::size_t(e.vertex_ids[k])] - p;
+        d[k] = glm::length(r[k]);
+        scale = std::max(scale, d[k]);
+    }
+    for (std::size_t k = 0; k < n; ++k)  // at a vertex: its value
+        if (d[k] <= 1e-12 * scale) return vertex_values[std::size_t(e.vertex_ids[k])];
+    // tan(alpha_k / 2) for the angle alpha_k at p between r_k and r_k+1: |r_k x r_k+1| / (d_k d_k+1 + r_k . r_k+1)
+    std::vector<double> half_tan(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        const std::size_t next = (k + 1) % n;
+        const double sine = glm::dot(e.normal, glm::cross(r[k], r[next]));  // d_k d_k+1 sin(alpha_k), signed
+        const double cosine = d[k] * d[next] + glm::dot(r[k], r[next]);
+        if (std::abs(sine) <= 1e-12 * d[k] * d[next] && glm::dot(r[k], r[next]) < 0.0) {
+            // On the edge k, k+1: linear along it.
+            const double t = d[k] / (d[k] + d[next]);
+            return vertex_values[std::size_t(e.vertex_ids[k])] * (1.0 - t) +
+                   vertex_values[std::size_t(e.vertex_ids[next])] * t;
+        }
+        half_tan[k] = sine / cosine;
+    }
+    // Mean value coordinates: w_k = (tan(alpha_k-1 / 2) + tan(alpha_k / 2)) / d_k, normalised.
+    Rgb sum(0.0);
+    double weights = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+        const double w = (half_tan[(k + n - 1) % n] + half_tan[k]) / d[k];
+        sum += vertex_values[std::size_t(e.vertex_ids[k])] * w;
+        weights += w;
+    }
+    return weights != 0.0 ? sum / weights : vertex_values[std::size_t(e.vertex_ids[0])];
+}
+
+ErrorReport measureError(const Mesh& mesh, const std::vector<Rgb>& radiosity, const Reference& reference) {
+    if (radiosity.size() != mesh.size()) throw UserError("error measure: the solution does not match the mesh");
+    if (reference.surfaces.size() != mesh.surfaces.size())
+        throw UserError("reference for scene '" + reference.scene_name + "' has " +
+                        std::to_string(reference.surfaces.size()) + " surfaces, the scene " +
+                        std::to_string(mesh.surfaces.size()));
+    for (std::size_t s = 0; s < mesh.surfaces.size(); ++s)
+        if (reference.surfaces[s].name != mesh.surfaces[s].name)
+            throw UserError("reference for scene '" + reference.scene_name + "': surface " + std::to_string(s) +
+                            " is '" + reference.surfaces[s].name + "', the scene's is '" + mesh.surfaces[s].name + "'");
+
+    double largest = 0.0;  // the scene's largest reference value, for the left-out threshold
+    for (const ReferenceSurface& s : reference.surfaces)
+        largest = std::max({largest, s.mean.r, s.mean.g, s.mean.b});
+    for (const ReferenceProbe& p : reference.probes)
+        largest = std::max({largest, p.radiosity.r, p.radiosity.g, p.radiosity.b});
+    const double floor = kLeftOutBelow * largest;
+
+    ErrorReport report;
+    // Area means of the solution: B_S = sum_{i in S} A_i B_i / sum_{i in S} A_i.
+    std::vector<Rgb> weighted(mesh.surfaces.size(), Rgb(0.0));
+    std::vector<double> area(mesh.surfaces.size(), 0.0);
+    for (std::size_t i = 0; i < mesh.size(); ++i) {
+        const Element& e = mesh.elements[i];
+        weighted[std::size_t(e.surface)] += e.area * radiosity[i];
+        area[std::size_t(e.surface)] += e.area;
+    }
+    double area_total = 0.0, noise_area_sum = 0.0;
+    Rgb mean_sum(0.0), channel_area(0.0);
+    double mean_area_sum = 0.0;
+    report.surface_max = 0.0;
+    for (std::size_t s = 0; s < mesh.surfaces.size(); ++s) {
+        const ReferenceSurface& ref = reference.surfaces[s];
+        SurfaceError out;
+        out.name = ref.name;
+        out.area = area[s];
+        out.reference = ref.mean;
+        out.solution = area[s] > 0.0 ? weighted[s] / area[s] : Rgb(0.0);
+        out.worst_channel = kNaN;
+        for (int c = 0; c < 3; ++c) {
+            if (!(ref.mean[c] > floor) || area[s] <= 0.0) {
+                out.relative_error[c] = kNaN;
+                ++report.channels_left_out;
+                continue;
+            }
+            // e_Sc = |B_Sc - R_Sc| / R_Sc
+            out.relative_error[c] = std::abs(out.solution[c] - ref.mean[c]) / ref.mean[c];
+            out.reference_noise = std::max(out.reference_noise, ref.standard_error[c] / ref.mean[c]);
+            out.worst_channel = std::isnan(out.worst_channel) ? out.relative_error[c]
+                                                              : std::max(out.worst_channel, out.relative_error[c]);
+            report.surface_max_per_channel[c] = std::max(report.surface_max_per_channel[c], out.relative_error[c]);
+            mean_sum[c] += area[s] * out.relative_error[c];
+            channel_area[c] += area[s];
+        }
+        if (!std::isnan(out.worst_channel)) {
+            if (out.worst_channel >= report.surface_max) {
+                report.surface_max = out.worst_channel;
+                report.worst_surface = out.name;
+            }
+            report.surface_mean += area[s] * out.worst_channel;
+            mean_area_sum += area[s];
+            report.noise_surface_max = std::max(report.noise_surface_max, out.reference_noise);
+            noise_area_sum += area[s] * out.reference_noise;
+            area_total += area[s];
+        }
+        report.surfaces.push_back(out);
+    }
+    if (mean_area_sum > 0.0) report.surface_mean /= mean_area_sum;
+    if (area_total > 0.0) report.noise_surface_mean = noise_area_sum / area_total;
+    for (int c = 0; c < 3; ++c)
+        report.surface_mean_per_channel[c] = channel_area[c] > 0.0 ? mean_sum[c] / channel_area[c] : kNaN;
+
+    // Probes, flat and smooth: per surface sums of |B(p) - R(p)| and of R(p) over its probes.
+    std::vector<std::vector<std::size_t>> elements_of(mesh.surfaces.size());
+    for (std::size_t i = 0; i < mesh.size(); ++i) elements_of[std::size_t(mesh.elements[i].surface)].push_back(i);
+    const std::size_t surfaces = mesh.surfaces.size();
+    std::vector<double> reference_sum(surfaces, 0.0), flat_sum(surfaces, 0.0), smooth_sum(surfaces, 0.0),
+        noise_sum(surfaces, 0.0);
+    std::vector<std::size_t> probes_on(surfaces, 0);
+    for (const ReferenceProbe& p : reference.probes) {
+        if (p.surface < 0 || std::size_t(p.surface) >= surfaces)
+            throw UserError("reference for scene '" + reference.scene_name + "': a probe names no surface of the scene");
+        reference_sum[std::size_t(p.surface)] += channelSum(p.radiosity);
+        ++probes_on[std::size_t(p.surface)];
+    }
+    const std::vector<Rgb> at_vertices = vertexAveraged(mesh, radiosity);
+    report.element_probe_error.assign(mesh.size(), kNaN);
+    std::vector<double> element_error_sum(mesh.size(), 0.0);
+    std::vector<int> element_probe_count(mesh.size(), 0);
+    for (const ReferenceProbe& p : reference.probes) {
+        const std::size_t s = std::size_t(p.surface);
+        const double level = reference_sum[s] / double(probes_on[s]);  // mean_{q in S} sum_c R_c(q)
+        const auto& candidates = elements_of[s];
+        if (!(level > floor) || candidates.empty()) {
+            ++report.probes_left_out;
+            continue;
+        }
+        std::size_t holder = candidates.front();
+        double best = std::numeric_limits<double>::infinity();
+        for (std::size_t i : candidates) {
+            const double d = outsideDistance(mesh, i, p.position);
+            if (d < best) best = d, holder = i;
+            if (d == 0.0) break;
+        }
+        const Rgb flat = radiosity[holder];
+        const Rgb smooth = interpolateInElement(mesh, long(holder), at_vertices, p.position);
+        const double flat_error = channelSum(glm::abs(flat - p.radiosity));  // sum_c |B_c(p) - R_c(p)|
+        const double smooth_error = channelSum(glm::abs(smooth - p.radiosity));
+        flat_sum[s] += flat_error;
+        smooth_sum[s] += smooth_error;
+        noise_sum[s] += channelSum(p.standard_error);
+        report.probe_flat_linf = std::max(report.probe_flat_linf, flat_error / level);
+        report.probe_smooth_linf = std::max(report.probe_smooth_linf, smooth_error / level);
+        element_error_sum[holder] += smooth_error / level;
+        ++element_probe_count[holder];
+        ++report.probes;
+    }
+    // L1: sum_S A_S e_S / sum_S A_S, e_S = sum_p |B(p) - R(p)| / sum_p R(p) over the probes of S.
+    double weight_sum = 0.0, flat_l1 = 0.0, smooth_l1 = 0.0, noise_l1 = 0.0;
+    for (std::size_t s = 0; s < surfaces; ++s) {
+        if (!(reference_sum[s] > floor * double(probes_on[s])) || elements_of[s].empty()) continue;
+        weight_sum += area[s];
+        flat_l1 += area[s] * flat_sum[s] / reference_sum[s];
+        smooth_l1 += area[s] * smooth_sum[s] / reference_sum[s];
+        noise_l1 += area[s] * noise_sum[s] / reference_sum[s];
+    }
+    if (weight_sum > 0.0) {
+        report.probe_flat_l1 = flat_l1 / weight_sum;
+        report.probe_smooth_l1 = smooth_l1 / weight_sum;
+        report.noise_probe_l1 = noise_l1 / weight_sum;
+    }
+    for (std::size_t i = 0; i < mesh.size(); ++i)
+        if (element_probe_count[i] > 0) report.element_probe_error[i] = element_error_sum[i] / element_probe_count[i];
+    return report;
+}
+
+namespace {
+nlohmann::json numberOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::json rgbOrNull(const Rgb& v) { return {numberOrNull(v.r), numberOrNull(v.g), numberOrNull(v.b)}; }
+}  // namespace
+
+nlohmann::json ErrorReport::toJson() const {
+    nlohmann::json out;
+    out["surface_max"] = surface_max;
+    out["worst_surface"] = worst_surface;
+    out["surface_mean"] = surface_mean;
+    out["surface_max_per_channel"] = rgbOrNull(surface_max_per_channel);
+    out["surface_mean_per_channel"] = rgbOrNull(surface_mean_per_channel);
+    out["probe_flat_l1"] = probe_flat_l1;
+    out["probe_flat_linf"] = probe_flat_linf;
+    out["probe_smooth_l1"] = probe_smooth_l1;
+    out["probe_smooth_linf"] = probe_smooth_linf;
+    out["probes"] = probes;
+    out["probes_left_out"] = probes_left_out;
+    out["channels_left_out"] = channels_left_out;
+    out["reference_noise"] = {{"surface_max", noise_surface_max},
+                              {"surface_mean", noise_surface_mean},
+                              {"probe_l1", noise_probe_l1}};
+    out["surface_max_at_reference_noise"] = surfaceMaxAtNoise();
+    out["probe_l1_at_reference_noise"] = probeL1AtNoise();
+    nlohmann::json surfaces = nlohmann::json::array();
+    for (const SurfaceError& s : this->surfaces)
+        surfaces.push_back({{"name", s.name},
+                            {"area", s.area},
+                            {"solution", rgbOrNull(s.solution)},
+                            {"reference", rgbOrNull(s.reference)},
+                            {"relative_error", rgbOrNull(s.relative_error)},
+                            {"worst_channel", numberOrNull(s.worst_channel)},
+                            {"reference_noise", s.reference_noise}});
+    out["surfaces"] = surfaces;
+    return out;
+}
+
+std::string ErrorReport::summaryLine() const {
+    auto percent = [](double v, bool at_noise) {
+        char text[64];
+        std::snprintf(text, sizeof text, at_noise ? "%.2g%% (at the reference's noise)" : "%.3g%%", 100.0 * v);
+        return std::string(text);
+    };
+    char line[400];
+    std::snprintf(line, sizeof line, "error: worst surface %s %s, area-weighted mean %s; probes mean %s, max %.3g%%",
+                  worst_surface.c_str(), percent(surface_max, surfaceMaxAtNoise()).c_str(),
+                  percent(surface_mean, surface_mean <= 2.0 * noise_surface_mean).c_str(),
+                  percent(probe_smooth_l1, probeL1AtNoise()).c_str(), 100.0 * probe_smooth_linf);
+    return line;
+}
+
+}  // namespace rad

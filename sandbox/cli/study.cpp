@@ -1,0 +1,667 @@
+// `radiosity study` (cli/study.h): each configuration a `radiosity solve` process, timed
+// from outside; the rows into study.csv, the figures and study.md from the rows.
+#include "cli/study.h"
+
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "core/driver.h"
+#include "core/errors.h"
+#include "figures/chart.h"
+#include "io/output.h"
+
+namespace fs = std::filesystem;
+
+namespace rad::cli {
+
+namespace {
+
+using Row = std::map<std::string, std::string>;  // column -> value
+
+struct Configuration {
+    std::string block;
+    std::string mesher, form_factors, solver;  // full specs (every parameter)
+    std::uint64_t seed = 1;
+    std::string key() const { return mesher + " | " + form_factors + " | " + solver + " | " + std::to_string(seed); }
+};
+
+struct Study {
+    fs::path file;  // empty for a quick grid
+    std::string description;
+    std::string scene;  // as the runs get it
+    int seeds = 1, threads = 0;
+    double budget_s = 600;
+    std::vector<double> targets{0.1, 0.03, 0.01, 0.003};
+    std::vector<Configuration> configurations;
+    std::vector<std::string> parameter_columns;  // "mesher.max_edge", ...
+};
+
+// The line of the first occurrence of "key" in the text (for messages about a key).
+int lineOfKey(const std::string& text, const std::string& key) {
+    const std::size_t at = text.find("\"" + key + "\"");
+    if (at == std::string::npos) return 0;
+    return 1 + int(std::count(text.begin(), text.begin() + long(at), '\n'));
+}
+
+template <class Interface>
+StageChoice<Interface> checkSpec(const std::string& spec, const std::string& where) {
+    return chooseKernel<Interface>(spec, where);
+}
+
+template <class Interface>
+void addColumns(const StageChoice<Interface>& choice, const std::string& stage, std::vector<std::string>& columns) {
+    for (const auto& entry : choice.params.values()) {
+        const std::string column = stage + "." + entry.first;
+        if (std::find(columns.begin(), columns.end(), column) == columns.end()) columns.push_back(column);
+    }
+}
+
+Study expand(Study study, const std::vector<std::tuple<std::string, std::vector<std::string>, std::vector<std::string>,
+                                                        std::vector<std::string>, std::string>>& blocks) {
+    std::set<std::string> seen;
+    for (const auto& [name, meshers, form_factors, solvers, where] : blocks) {
+        for (const std::string& m : meshers) {
+            const auto mesher = checkSpec<Mesher>(m, where + ": mesher");
+            addColumns(mesher, "mesher", study.parameter_columns);
+            for (const std::string& f : form_factors) {
+                const auto ff = checkSpec<FormFactorKernel>(f, where + ": form_factors");
+                addColumns(ff, "form_factors", study.parameter_columns);
+                const bool random = ff.params.values().count("seed") > 0;
+                for (const std::string& s : solvers) {
+                    const auto solver = checkSpec<Solver>(s, where + ": solver");
+                    addColumns(solver, "solver", study.parameter_columns);
+                    for (int k = 1; k <= (random ? study.seeds : 1); ++k) {
+                        Configuration c{name, mesher.spec(), ff.spec(), solver.spec(), std::uint64_t(k)};
+                        if (seen.insert(c.key()).second) study.configurations.push_back(c);
+                    }
+                }
+            }
+        }
+    }
+    std::sort(study.parameter_columns.begin(), study.parameter_columns.end());
+    return study;
+}
+
+Study readStudy(const StudyOptions& options) {
+    Study study;
+    using Block = std::tuple<std::string, std::vector<std::string>, std::vector<std::string>, std::vector<std::string>,
+                             std::string>;
+    std::vector<Block> blocks;
+    if (options.study_file.empty()) {
+        if (options.scene.empty())
+            throw UserError("radiosity study: give a STUDY.json file, or --scene with --mesher/--form-factors/--solver");
+        study.scene = options.scene;
+        auto or_default = [](const std::vector<std::string>& given, const char* fallback) {
+            return given.empty() ? std::vector<std::string>{fallback} : given;
+        };
+        blocks.emplace_back("grid", or_default(options.meshers, DefaultKernels::mesher),
+                            or_default(options.form_factors, DefaultKernels::form_factors),
+                            or_default(options.solvers, DefaultKernels::solver), std::string("--"));
+    } else {
+        study.file = options.study_file;
+        std::ifstream in(study.file);
+        if (!in || fs::is_directory(study.file)) throw UserError(study.file.string() + ": cannot read the study file");
+        const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        nlohmann::ordered_json json;
+        try {
+            json = nlohmann::ordered_json::parse(text);
+        } catch (const nlohmann::json::parse_error& e) {
+            const std::string what = e.what();
+            const std::size_t at = what.find("line ");
+            int line = at == std::string::npos ? 0 : std::atoi(what.c_str() + at + 5);
+            throw UserError(SourceLocation{study.file.string(), line}.str() + ": not valid JSON (" +
+                            what.substr(what.find(':') == std::string::npos ? 0 : what.rfind(": ") + 2) + ")");
+        }
+        const std::string file = study.file.string();
+        auto fail = [&](const std::string& key, const std::string& what) -> void {
+            throw UserError(SourceLocation{file, lineOfKey(text, key)}.str() + ": " + what);
+        };
+        if (!json.is_object()) throw UserError(file + ":1: a study file is one JSON object {...}");
+        const std::vector<std::string> valid{"description", "scene", "seeds", "threads", "budget_s", "targets", "blocks"};
+        for (const auto& item : json.items())
+            if (std::find(valid.begin(), valid.end(), item.key()) == valid.end())
+                fail(item.key(), "unknown key \"" + item.key() +
+                                     "\"; valid keys: description, scene, seeds, threads, budget_s, targets, blocks");
+        if (!json.contains("scene") || !json["scene"].is_string()) fail("scene", "\"scene\" (a string: the scene file) is required");
+        if (!json.contains("blocks") || !json["blocks"].is_array() || json["blocks"].empty())
+            fail("blocks", "\"blocks\" (a non-empty array of {mesher, form_factors, solver}) is required");
+        study.description = json.value("description", "");
+        const fs::path scene = json["scene"].get<std::string>();
+        study.scene = (scene.is_absolute() ? scene : study.file.parent_path() / scene).lexically_normal().string();
+        auto integer = [&](const char* key, int low, int high, int fallback) {
+            if (!json.contains(key)) return fallback;
+            if (!json[key].is_number_integer() || json[key].get<long>() < low || json[key].get<long>() > high)
+                fail(key, std::string("\"") + key + "\" must be an integer in [" + std::to_string(low) + ", " +
+                              std::to_string(high) + "]");
+            return json[key].get<int>();
+        };
+        study.seeds = integer("seeds", 1, 1000, 1);
+        study.threads = integer("threads", 0, 1024, 0);
+        if (json.contains("budget_s")) {
+            if (!json["budget_s"].is_number() || !(json["budget_s"].get<double>() > 0))
+                fail("budget_s", "\"budget_s\" must be a positive number of seconds");
+            study.budget_s = json["budget_s"].get<double>();
+        }
+        if (json.contains("targets")) {
+            study.targets.clear();
+            if (!json["targets"].is_array()) fail("targets", "\"targets\" must be an array of relative errors, e.g. [0.1, 0.01]");
+            for (const auto& t : json["targets"]) {
+                if (!t.is_number() || !(t.get<double>() > 0 && t.get<double>() < 10))
+                    fail("targets", "\"targets\" must be relative errors in (0, 10), e.g. 0.01 for 1%");
+                study.targets.push_back(t.get<double>());
+            }
+        }
+        int index = 0;
+        for (const auto& block : json["blocks"]) {
+            const std::string where = SourceLocation{file, lineOfKey(text, "blocks")}.str() + ": blocks[" +
+                                      std::to_string(index) + "]";
+            if (!block.is_object()) throw UserError(where + ": must be an object {mesher, form_factors, solver}");
+            for (const auto& item : block.items())
+                if (item.key() != "name" && item.key() != "mesher" && item.key() != "form_factors" && item.key() != "solver")
+                    fail(item.key(), "unknown key \"" + item.key() + "\" in a block; valid keys: name, mesher, form_factors, solver");
+            auto list = [&](const char* key, const char* fallback) {
+                std::vector<std::string> out;
+                if (!block.contains(key)) return std::vector<std::string>{fallback};
+                const auto& value = block[key];
+                if (value.is_string()) return std::vector<std::string>{value.get<std::string>()};
+                if (!value.is_array() || value.empty()) throw UserError(where + ": \"" + key + "\" must be a SPEC or a non-empty array of SPECs");
+                for (const auto& v : value) {
+                    if (!v.is_string()) throw UserError(where + ": \"" + key + "\" entries must be strings \"NAME:key=value,...\"");
+                    out.push_back(v.get<std::string>());
+                }
+                return out;
+            };
+            blocks.emplace_back(block.value("name", "block " + std::to_string(index)), list("mesher", DefaultKernels::mesher),
+                                list("form_factors", DefaultKernels::form_factors), list("solver", DefaultKernels::solver),
+                                where);
+            ++index;
+        }
+    }
+    if (options.seeds > 0) study.seeds = options.seeds;
+    if (options.threads >= 0) study.threads = options.threads;
+    if (options.budget_s > 0) study.budget_s = options.budget_s;
+    if (!fs::is_regular_file(study.scene)) throw UserError(study.scene + ": no such scene file (the study's \"scene\")");
+    return expand(std::move(study), blocks);
+}
+
+// ---- CSV -----------------------------------------------------------------------------------
+
+std::vector<Row> readCsv(const fs::path& file) { return readCsvRows(file); }
+
+const std::vector<std::string> kLeadingColumns{"block", "status", "method", "mesher", "form_factors", "solver", "seed"};
+const std::vector<std::string> kResultColumns{
+    "elements", "wall_s", "cpu_s", "peak_memory_mb", "mesh_s", "form_factors_s", "solve_s", "output_s",
+    "form_factor_rows", "iterations", "converged", "residual", "tolerance",
+    "surface_max", "worst_surface", "surface_mean", "probe_l1", "probe_linf", "probe_flat_l1", "probe_flat_linf",
+    "noise_surface_max", "noise_probe_l1", "message"};
+
+void writeCsv(const fs::path& file, const std::vector<std::string>& columns, const std::vector<Row>& rows) {
+    const fs::path partial = file.string() + ".partial";
+    {
+        auto out = openForWriting(partial);
+        for (std::size_t k = 0; k < columns.size(); ++k) out << (k ? "," : "") << csvField(columns[k]);
+        out << '\n';
+        for (const Row& row : rows) {
+            for (std::size_t k = 0; k < columns.size(); ++k) {
+                const auto found = row.find(columns[k]);
+                out << (k ? "," : "") << (found == row.end() ? "" : csvField(found->second));
+            }
+            out << '\n';
+        }
+        out.flush();
+        if (!out) throw UserError(partial.string() + ": write failed");
+    }
+    fs::rename(partial, file);
+}
+
+std::string text(double v) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%.6g", v);
+    return buffer;
+}
+
+// "hemicube + southwell", "montecarlo pairs + gauss_seidel": the series a run belongs to.
+std::string methodOf(const Configuration& c) {
+    const auto ff = chooseKernel<FormFactorKernel>(c.form_factors, "study");
+    const auto solver = chooseKernel<Solver>(c.solver, "study");
+    std::string name = ff.entry->name;
+    if (ff.params.values().count("strategy")) name += " " + ff.params.word("strategy");
+    return name + " + " + solver.entry->name;
+}
+
+// ---- Running one configuration ----------------------------------------------------------------
+
+struct Outcome {
+    bool finished = false, timed_out = false;
+    int exit_status = -1;
+    double wall_s = 0, cpu_s = 0, peak_mb = 0;
+};
+
+Outcome runProcess(const std::vector<std::string>& args, const fs::path& log, double budget_s) {
+    std::vector<char*> argv;
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    const auto start = std::chrono::steady_clock::now();
+    const pid_t child = fork();
+    if (child < 0) throw UserError("radiosity study: cannot start a process (fork failed)");
+    if (child == 0) {
+        setpgid(0, 0);
+        std::FILE* out = std::freopen(log.c_str(), "w", stdout);
+        if (out) dup2(fileno(stdout), STDERR_FILENO);
+        execv(argv[0], argv.data());
+        _exit(127);
+    }
+    Outcome outcome;
+    int status = 0;
+    rusage usage{};
+    while (true) {
+        const pid_t done = wait4(child, &status, WNOHANG, &usage);
+        if (done == child) break;
+        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        if (elapsed > budget_s && !outcome.timed_out) {
+            kill(-child, SIGKILL);
+            kill(child, SIGKILL);
+            outcome.timed_out = true;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    outcome.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    outcome.cpu_s = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                    1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+    outcome.peak_mb = double(usage.ru_maxrss) * 1024.0 / 1e6;  // ru_maxrss: kilobytes
+    outcome.finished = WIFEXITED(status);
+    outcome.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return outcome;
+}
+
+std::string lastLine(const fs::path& file) {
+    std::ifstream in(file);
+    std::string line, last;
+    while (std::getline(in, line))
+        if (!line.empty()) last = line;
+    return last;
+}
+
+Row runConfiguration(const Study& study, const Configuration& c, const fs::path& work, const char* self) {
+    Row row;
+    row["block"] = c.block;
+    row["method"] = methodOf(c);
+    row["mesher"] = c.mesher;
+    row["form_factors"] = c.form_factors;
+    row["solver"] = c.solver;
+    row["seed"] = std::to_string(c.seed);
+    for (const auto& [stage, spec] : {std::pair{"mesher", c.mesher}, std::pair{"form_factors", c.form_factors},
+                                      std::pair{"solver", c.solver}}) {
+        Params params;
+        if (std::string(stage) == "mesher") params = chooseKernel<Mesher>(spec, "study").params;
+        else if (std::string(stage) == "form_factors") params = chooseKernel<FormFactorKernel>(spec, "study").params;
+        else params = chooseKernel<Solver>(spec, "study").params;
+        for (const auto& entry : params.values()) row[std::string(stage) + "." + entry.first] = toString(entry.second);
+    }
+    const fs::path out = work / "run";
+    std::error_code ignored;
+    fs::remove_all(out, ignored);
+    const fs::path log = work / "run.log";
+    const std::vector<std::string> args{self, "solve", study.scene, "--mesher", c.mesher, "--form-factors",
+                                        c.form_factors, "--solver", c.solver, "--seed", std::to_string(c.seed),
+                                        "--threads", std::to_string(study.threads), "--out", out.string(),
+                                        "--force", "--quiet"};
+    const Outcome outcome = runProcess(args, log, study.budget_s);
+    row["wall_s"] = text(outcome.wall_s);
+    row["cpu_s"] = text(outcome.cpu_s);
+    row["peak_memory_mb"] = text(outcome.peak_mb);
+    if (outcome.timed_out) {
+        row["status"] = "timeout";
+        row["message"] = "stopped after the budget of " + text(study.budget_s) + " s";
+    } else if (!outcome.finished || outcome.exit_status != 0) {
+        row["status"] = "failed";
+        const std::string line = lastLine(log);
+        row["message"] = line.empty() ? "exit status " + std::to_string(outcome.exit_status) : line;
+    } else {
+        try {
+            std::ifstream in(out / "run.json");
+            const nlohmann::json run = nlohmann::json::parse(in);
+            row["status"] = "ok";
+            row["elements"] = std::to_string(run.at("elements").get<long>());
+            for (const char* stage : {"mesh", "form_factors", "solve", "output"})
+                row[std::string(stage) + "_s"] = text(run.at("times_s").value(stage, 0.0));
+            row["form_factor_rows"] = std::to_string(run.value("form_factor_rows_computed", 0L));
+            row["iterations"] = std::to_string(run.at("iterations").get<long>());
+            row["converged"] = run.at("converged").get<bool>() ? "true" : "false";
+            row["residual"] = text(run.at("residual").get<double>());
+            row["tolerance"] = text(run.at("tolerance").get<double>());
+            if (run.contains("error")) {
+                const auto& e = run["error"];
+                row["surface_max"] = text(e.at("surface_max").get<double>());
+                row["worst_surface"] = e.at("worst_surface").get<std::string>();
+                row["surface_mean"] = text(e.at("surface_mean").get<double>());
+                row["probe_l1"] = text(e.at("probe_smooth_l1").get<double>());
+                row["probe_linf"] = text(e.at("probe_smooth_linf").get<double>());
+                row["probe_flat_l1"] = text(e.at("probe_flat_l1").get<double>());
+                row["probe_flat_linf"] = text(e.at("probe_flat_linf").get<double>());
+                row["noise_surface_max"] = text(e.at("reference_noise").at("surface_max").get<double>());
+                row["noise_probe_l1"] = text(e.at("reference_noise").at("probe_l1").get<double>());
+            } else {
+                row["message"] = "no reference: no error measured";
+            }
+        } catch (const std::exception& e) {
+            row["status"] = "failed";
+            row["message"] = std::string("unreadable run.json: ") + e.what();
+        }
+    }
+    fs::remove_all(out, ignored);
+    fs::remove(log, ignored);
+    return row;
+}
+
+// ---- Figures and the report -------------------------------------------------------------------
+
+double number(const Row& row, const std::string& column) {
+    const auto found = row.find(column);
+    if (found == row.end() || found->second.empty()) return std::nan("");
+    char* end = nullptr;
+    const double v = std::strtod(found->second.c_str(), &end);
+    return end && *end == '\0' ? v : std::nan("");
+}
+
+bool usable(const Row& row, const std::string& error_column) {
+    return row.count("status") && row.at("status") == "ok" && std::isfinite(number(row, error_column)) &&
+           std::isfinite(number(row, "wall_s"));
+}
+
+// Indices of the rows on the Pareto front of (wall_s, error): no other run is both faster and more accurate.
+std::vector<std::size_t> paretoFront(const std::vector<Row>& rows, const std::string& error_column) {
+    std::vector<std::size_t> order;
+    for (std::size_t k = 0; k < rows.size(); ++k)
+        if (usable(rows[k], error_column)) order.push_back(k);
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        const double ta = number(rows[a], "wall_s"), tb = number(rows[b], "wall_s");
+        return ta != tb ? ta < tb : number(rows[a], error_column) < number(rows[b], error_column);
+    });
+    std::vector<std::size_t> front;
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t k : order) {
+        const double e = number(rows[k], error_column);
+        if (e < best) {
+            front.push_back(k);
+            best = e;
+        }
+    }
+    return front;
+}
+
+std::vector<std::string> methodsOf(const std::vector<Row>& rows) {
+    std::vector<std::string> methods;
+    for (const Row& row : rows) {
+        const auto found = row.find("method");
+        if (found != row.end() && std::find(methods.begin(), methods.end(), found->second) == methods.end())
+            methods.push_back(found->second);
+    }
+    return methods;
+}
+
+double noiseOf(const std::vector<Row>& rows, const std::string& column) {
+    double noise = 0.0;
+    for (const Row& row : rows)
+        if (std::isfinite(number(row, column))) noise = std::max(noise, number(row, column));
+    return noise;
+}
+
+void paretoChart(const fs::path& file, const std::vector<Row>& rows, const std::string& error_column,
+                 const std::string& error_label, const std::string& noise_column, const std::string& scene,
+                 const std::vector<double>& targets) {
+    fig::Chart chart;
+    chart.title = "What accuracy costs in time: " + scene;
+    chart.x_label = "total time of radiosity solve (s, wall clock)";
+    chart.y_label = error_label + " (%)";
+    chart.log_x = chart.log_y = true;
+    const std::vector<std::string> methods = methodsOf(rows);
+    for (std::size_t m = 0; m < methods.size(); ++m) {
+        fig::Series series;
+        series.label = methods[m];
+        series.colour = fig::paletteColour(m);
+        for (const Row& row : rows)
+            if (row.at("method") == methods[m] && usable(row, error_column)) {
+                series.x.push_back(number(row, "wall_s"));
+                series.y.push_back(100.0 * number(row, error_column));
+            }
+        chart.series.push_back(series);
+    }
+    fig::Series front;
+    front.label = "Pareto front";
+    front.colour = {40, 40, 40};
+    front.markers = false;
+    front.line = true;
+    for (std::size_t k : paretoFront(rows, error_column)) {
+        front.x.push_back(number(rows[k], "wall_s"));
+        front.y.push_back(100.0 * number(rows[k], error_column));
+    }
+    chart.series.push_back(front);
+    for (double t : targets) chart.guides.push_back({100.0 * t, text(100.0 * t) + "%"});
+    const double noise = noiseOf(rows, noise_column);
+    if (noise > 0) chart.guides.push_back({200.0 * noise, "2x reference noise"});
+    fig::writeChartPng(file, chart);
+}
+
+void elementsChart(const fs::path& file, const std::vector<Row>& rows, const std::string& scene) {
+    fig::Chart chart;
+    chart.title = "Error against mesh size: " + scene;
+    chart.x_label = "elements";
+    chart.y_label = "worst surface error (%)";
+    chart.log_x = chart.log_y = true;
+    const std::vector<std::string> methods = methodsOf(rows);
+    for (std::size_t m = 0; m < methods.size(); ++m) {
+        // For each mesh size, the best run of the method (its most accurate setting).
+        std::map<double, double> best;
+        for (const Row& row : rows)
+            if (row.at("method") == methods[m] && usable(row, "surface_max")) {
+                const double n = number(row, "elements"), e = 100.0 * number(row, "surface_max");
+                if (!best.count(n) || e < best[n]) best[n] = e;
+            }
+        fig::Series series;
+        series.label = methods[m] + " (best setting per mesh)";
+        series.colour = fig::paletteColour(m);
+        series.line = true;
+        for (const auto& [n, e] : best) series.x.push_back(n), series.y.push_back(e);
+        chart.series.push_back(series);
+    }
+    const double noise = noiseOf(rows, "noise_surface_max");
+    if (noise > 0) chart.guides.push_back({200.0 * noise, "2x reference noise"});
+    fig::writeChartPng(file, chart);
+}
+
+std::string percent(double v) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, v < 0.01 ? "%.2f%%" : "%.1f%%", 100.0 * v);
+    return buffer;
+}
+
+std::string configurationText(const Row& row) {
+    return "`" + row.at("mesher") + "` `" + row.at("form_factors") + "` `" + row.at("solver") + "`" +
+           (row.at("seed") != "1" ? " seed " + row.at("seed") : "");
+}
+
+void writeReport(const fs::path& file, const Study& study, const std::vector<Row>& rows) {
+    std::ostringstream md;
+    const std::string scene = fs::path(study.scene).stem().string();
+    md << "# Study: " << scene << "\n\n";
+    if (!study.description.empty()) md << study.description << "\n\n";
+    std::size_t ok = 0, failed = 0;
+    for (const Row& row : rows) (row.at("status") == "ok" ? ok : failed)++;
+    md << ok << " runs measured, " << failed << " failed or stopped (their rows in `study.csv` say why). "
+       << "Each run is a separate `radiosity solve` process, timed from outside (wall clock, whole process: "
+          "meshing, form factors, solve, writing the outputs). Errors are against the scene's reference "
+          "(`reference.json`): the worst surface error is the largest relative error of a surface's mean "
+          "radiosity over all surfaces and channels; the probe error is the area-weighted mean relative error at "
+          "the reference's probe points, the solution read through Gouraud display.\n\n";
+    const double noise_surface = noiseOf(rows, "noise_surface_max"), noise_probe = noiseOf(rows, "noise_probe_l1");
+    md << "The reference's own noise: " << percent(noise_surface) << " per surface (worst), " << percent(noise_probe)
+       << " per probe (mean); errors below twice these cannot be told from zero.\n\n";
+    md << "![Pareto front, worst surface error](pareto.png)\n\n![Pareto front, mean probe error](pareto_probes.png)\n\n"
+       << "![Error against elements](error_vs_elements.png)\n\n";
+    for (const auto& [column, label, noise] :
+         {std::tuple{std::string("surface_max"), std::string("worst surface error"), noise_surface},
+          std::tuple{std::string("probe_l1"), std::string("mean probe error"), noise_probe}}) {
+        md << "## Fastest configuration for each target (" << label << ")\n\n"
+           << "| target | fastest run | time (s) | " << label << " | elements | peak memory (MB) |\n"
+           << "|---|---|---|---|---|---|\n";
+        for (double target : study.targets) {
+            const Row* best = nullptr;
+            for (const Row& row : rows)
+                if (usable(row, column) && number(row, column) <= target &&
+                    (!best || number(row, "wall_s") < number(*best, "wall_s")))
+                    best = &row;
+            md << "| " << percent(target) << (target < 2.0 * noise ? " (below 2x the reference's noise)" : "") << " | ";
+            if (best)
+                md << configurationText(*best) << " | " << text(number(*best, "wall_s")) << " | "
+                   << percent(number(*best, column)) << " | " << best->at("elements") << " | "
+                   << text(number(*best, "peak_memory_mb")) << " |\n";
+            else
+                md << "not reached | | | | |\n";
+        }
+        md << "\n## Pareto-optimal configurations (" << label << ")\n\n"
+           << "No other run is both faster and more accurate.\n\n"
+           << "| time (s) | " << label << " | method | configuration | elements | iterations |\n"
+           << "|---|---|---|---|---|---|\n";
+        for (std::size_t k : paretoFront(rows, column)) {
+            const Row& row = rows[k];
+            md << "| " << text(number(row, "wall_s")) << " | " << percent(number(row, column)) << " | " << row.at("method")
+               << " | " << configurationText(row) << " | " << row.at("elements") << " | " << row.at("iterations") << " |\n";
+        }
+        md << "\n";
+    }
+    md << "Reproduce: `build/bin/radiosity study " << (study.file.empty() ? "--scene " + study.scene : study.file.string())
+       << "`.\n";
+    auto out = openForWriting(file);
+    out << md.str();
+}
+
+void writeOutputs(const fs::path& folder, const Study& study, const std::vector<Row>& rows) {
+    const std::string scene = fs::path(study.scene).stem().string();
+    paretoChart(folder / "pareto.png", rows, "surface_max", "worst surface error", "noise_surface_max", scene,
+                study.targets);
+    paretoChart(folder / "pareto_probes.png", rows, "probe_l1", "mean probe error", "noise_probe_l1", scene,
+                study.targets);
+    elementsChart(folder / "error_vs_elements.png", rows, scene);
+    writeReport(folder / "study.md", study, rows);
+}
+
+std::string duration(double seconds) {
+    char buffer[32];
+    if (seconds < 60) std::snprintf(buffer, sizeof buffer, "%.0f s", seconds);
+    else std::snprintf(buffer, sizeof buffer, "%dm%02ds", int(seconds) / 60, int(seconds) % 60);
+    return buffer;
+}
+
+}  // namespace
+
+void addStudyOptions(CLI::App& command, StudyOptions& options) {
+    command.add_option("study", options.study_file, "study file (STUDY.json; see cli/study.h or the README)");
+    command.add_option("--out", options.out, "output folder (default: the study file's name); reused to resume");
+    command.add_option("--scene", options.scene, "quick grid: the scene (instead of a study file)");
+    command.add_option("--mesher", options.meshers, "quick grid: a mesher SPEC (repeat for several)");
+    command.add_option("--form-factors", options.form_factors, "quick grid: a form-factor SPEC (repeat for several)");
+    command.add_option("--solver", options.solvers, "quick grid: a solver SPEC (repeat for several)");
+    command.add_option("--seeds", options.seeds, "runs (seeds 1..N) of each configuration of a random kernel")
+        ->check(CLI::Range(1, 1000));
+    command.add_option("--threads", options.threads, "threads of each run (default: every core)")->check(CLI::Range(0, 1024));
+    command.add_option("--budget", options.budget_s, "seconds a run may take before it is stopped (default 600)")
+        ->check(CLI::PositiveNumber);
+    command.add_flag("--fresh", options.fresh, "start again: forget the runs already in study.csv");
+    command.add_flag("--figures-only", options.figures_only, "run nothing: redraw the figures and study.md from study.csv");
+    command.add_flag("--quiet", options.quiet, "no progress lines");
+}
+
+int runStudy(const StudyOptions& options, const char* self) {
+    const Study study = readStudy(options);
+    fs::path folder = options.out;
+    if (folder.empty()) folder = study.file.empty() ? fs::path("study-out") : fs::path(study.file.stem());
+    if (fs::exists(folder) && !fs::is_directory(folder))
+        throw UserError(folder.string() + ": exists and is not a folder (--out names a folder)");
+    std::error_code error;
+    fs::create_directories(folder, error);
+    if (error) throw UserError(folder.string() + ": cannot create (" + error.message() + ")");
+    const fs::path csv = folder / "study.csv";
+
+    std::vector<std::string> columns = kLeadingColumns;
+    columns.insert(columns.end(), study.parameter_columns.begin(), study.parameter_columns.end());
+    columns.insert(columns.end(), kResultColumns.begin(), kResultColumns.end());
+
+    // Resume: keep the rows of configurations of this study that are already there.
+    std::map<std::string, Row> done;
+    if (!options.fresh)
+        for (const Row& row : readCsv(csv)) {
+            if (!row.count("mesher") || !row.count("form_factors") || !row.count("solver") || !row.count("seed")) continue;
+            done[row.at("mesher") + " | " + row.at("form_factors") + " | " + row.at("solver") + " | " + row.at("seed")] = row;
+        }
+    std::vector<Row> rows;
+    std::vector<const Configuration*> pending;
+    for (const Configuration& c : study.configurations) {
+        const auto found = done.find(c.key());
+        if (found != done.end()) rows.push_back(found->second);
+        else pending.push_back(&c);
+    }
+    const std::string self_exe = fs::read_symlink("/proc/self/exe", error).string();
+    const std::string program = error ? std::string(self) : self_exe;
+    if (!options.quiet)
+        std::printf("study of %s: %zu configurations, %zu already in %s, %zu to run\n", study.scene.c_str(),
+                    study.configurations.size(), rows.size(), csv.string().c_str(), pending.size());
+    std::size_t failed = 0;
+    if (!options.figures_only) {
+        const fs::path work = folder / ".work";
+        fs::create_directories(work, error);
+        const auto start = std::chrono::steady_clock::now();
+        for (std::size_t k = 0; k < pending.size(); ++k) {
+            const Configuration& c = *pending[k];
+            const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            if (!options.quiet) {
+                const std::string left = k == 0 ? "?" : duration(elapsed / double(k) * double(pending.size() - k));
+                std::printf("[%zu/%zu] %s %s %s%s  (%s so far, about %s left)\n", k + 1, pending.size(),
+                            chooseKernel<Mesher>(c.mesher, "study").shortSpec().c_str(),
+                            chooseKernel<FormFactorKernel>(c.form_factors, "study").shortSpec().c_str(),
+                            chooseKernel<Solver>(c.solver, "study").shortSpec().c_str(),
+                            c.seed != 1 ? (" seed " + std::to_string(c.seed)).c_str() : "", duration(elapsed).c_str(),
+                            left.c_str());
+                std::fflush(stdout);
+            }
+            Row row = runConfiguration(study, c, work, program.c_str());
+            if (row["status"] != "ok") {
+                ++failed;
+                if (!options.quiet) std::printf("    %s: %s\n", row["status"].c_str(), row["message"].c_str());
+            } else if (!options.quiet) {
+                std::printf("    %s elements, %s s, worst surface %s, probes %s\n", row["elements"].c_str(),
+                            row["wall_s"].c_str(),
+                            row["surface_max"].empty() ? "-" : percent(number(row, "surface_max")).c_str(),
+                            row["probe_l1"].empty() ? "-" : percent(number(row, "probe_l1")).c_str());
+            }
+            rows.push_back(row);
+            writeCsv(csv, columns, rows);  // after every run: an interrupted study resumes here
+        }
+        fs::remove_all(work, error);
+    }
+    writeCsv(csv, columns, rows);
+    writeOutputs(folder, study, rows);
+    if (!options.quiet)
+        std::printf("wrote %s: study.csv (%zu runs, %zu failed), pareto.png, pareto_probes.png, error_vs_elements.png, "
+                    "study.md\n",
+                    folder.string().c_str(), rows.size(), failed);
+    return 0;
+}
+
+}  // namespace rad::cli
