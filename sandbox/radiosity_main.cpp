@@ -266,6 +266,34 @@ struct ReferenceOptions {
     bool force = false, quiet = false;
 };
 
+// A closed scene (the path tracer saw no ray escape and none hit a back face) with one grey
+// reflectance rho < 1 and one emission E everywhere has B = E / (1 - rho) at every point (the
+// furnace): the exact values replace the estimates, which stay in the provenance as a check.
+void useAnalyticValues(const Scene& scene, Reference& reference) {
+    const nlohmann::json& p = reference.provenance;
+    if (p.value("rays_escaped", 1L) != 0 || p.value("rays_back_face", 1L) != 0 || scene.surfaces.empty()) return;
+    const Surface& first = scene.surfaces.front();
+    for (const Surface& s : scene.surfaces)
+        if (s.reflectance != first.reflectance || s.emitted_radiosity != first.emitted_radiosity) return;
+    const Rgb rho = first.reflectance, e = first.emitted_radiosity;
+    if (rho.r != rho.g || rho.g != rho.b || !(rho.r < 1.0)) return;
+    const Rgb exact = e / (1.0 - rho.r);  // B = E + rho B
+    double worst_deviation = 0.0;  // of the path tracer, in its own standard errors
+    for (ReferenceSurface& s : reference.surfaces) {
+        for (int c = 0; c < 3; ++c)
+            if (s.standard_error[c] > 0) worst_deviation = std::max(worst_deviation, std::abs(s.mean[c] - exact[c]) / s.standard_error[c]);
+        s.mean = exact;
+        s.standard_error = Rgb(0.0);
+    }
+    for (ReferenceProbe& probe : reference.probes) {
+        probe.radiosity = exact;
+        probe.standard_error = Rgb(0.0);
+    }
+    reference.provenance["path_tracer_method"] = reference.method;
+    reference.provenance["path_tracer_worst_deviation_in_standard_errors"] = worst_deviation;
+    reference.method = "analytic: a closed scene with uniform grey rho and uniform E, B = E / (1 - rho) everywhere";
+}
+
 // `radiosity reference SCENE --out FILE`: the scene's mesh-independent reference by path tracing.
 int reference(const ReferenceOptions& options) {
     const Scene scene = loadScene(options.scene);
@@ -279,7 +307,8 @@ int reference(const ReferenceOptions& options) {
     context.warn = [&](const std::string& message) {
         if (!options.quiet) std::cerr << "warning: " << message << '\n';
     };
-    const Reference result = computeReference(scene, options.tracer, context);
+    Reference result = computeReference(scene, options.tracer, context);
+    useAnalyticValues(scene, result);
     writeReference(out, result);
     if (!options.quiet) {
         double worst = 0.0;

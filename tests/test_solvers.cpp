@@ -178,7 +178,8 @@ TEST(Solvers, DivergenceIsANumericalError) {
 }
 
 TEST(Solvers, SouthwellShootsTheMostUnshotPowerAndComputesOnlyThoseRows) {
-    auto driver = test::makeDriver(test::boxRoom(0.5, 1.0, 0.0), "uniform:max_edge=0.25", "exact", "southwell:max_iterations=5,tolerance=0");
+    auto driver = test::makeDriver(test::boxRoom(0.5, 1.0, 0.0), "uniform:max_edge=0.25", "exact",
+                                   "southwell:max_iterations=5,tolerance=0,rows_ahead=0");
     driver->solve();
     EXPECT_LE(driver->formFactors().rowsComputed(), 5u);
     // The first shot is from a floor element (the only emitters), all of equal power.
@@ -186,6 +187,20 @@ TEST(Solvers, SouthwellShootsTheMostUnshotPowerAndComputesOnlyThoseRows) {
     ASSERT_GE(history.size(), 2u);
     EXPECT_EQ(driver->mesh().elements[std::size_t(history[1]->last_element)].surface, 0);
     EXPECT_FALSE(std::isnan(driver->convergence().back().unshot_power));
+}
+
+// Rows computed ahead (in parallel, for the next shooters) change no number, and are bounded:
+// each missing row brings at most rows_ahead others.
+TEST(Solvers, SouthwellRowsAheadChangeNothingButWhenRowsAreComputed) {
+    const Scene room = test::boxRoom(0.5, 1.0, 0.0);
+    auto on_demand = test::makeDriver(room, "uniform:max_edge=0.25", "exact", "southwell:max_iterations=40,tolerance=0,rows_ahead=0");
+    auto ahead = test::makeDriver(room, "uniform:max_edge=0.25", "exact", "southwell:max_iterations=40,tolerance=0,rows_ahead=7");
+    on_demand->solve();
+    ahead->solve();
+    EXPECT_EQ(on_demand->latest()->radiosity, ahead->latest()->radiosity);
+    const std::size_t shot_rows = on_demand->formFactors().rowsComputed();
+    EXPECT_GT(ahead->formFactors().rowsComputed(), shot_rows);
+    EXPECT_LE(ahead->formFactors().rowsComputed(), 8 * shot_rows);
 }
 
 }  // namespace

@@ -6,8 +6,8 @@
 //   then          dB_i  = 0
 // Only row i of F is needed (columns come by reciprocity), so rows are computed on demand.
 // When the shooter's row is missing, it is computed together with the rows of the next
-// shooters (the elements with the most unshot power whose rows are missing, a few per core),
-// in parallel: on demand still, but on every core.
+// shooters (the `rows_ahead` elements with the most unshot power whose rows are missing), in
+// parallel: on demand still, but on every core. rows_ahead = 0 computes exactly the rows shot.
 //
 // Why power and not the lecture's argmax dB: what a shot moves is energy, A_i dB_i. A tiny
 // element with a large dB holds little energy; shooting it first wastes a step (and an
@@ -16,10 +16,8 @@
 //
 // Residual: the unshot radiosity dB is exactly the residual E + rho F S - S of the shot
 // solution S = B - dB, so its norm sum_i A_i sum_c |dB_ic| / sum A E costs O(N) per step.
-// Parameters: tolerance, max_iterations (one iteration = one shot).
+// Parameters: tolerance, max_iterations (one iteration = one shot), rows_ahead.
 #include <algorithm>
-
-#include <tbb/task_arena.h>
 
 #include "solvers/solver_support.h"
 
@@ -27,7 +25,7 @@ namespace rad {
 
 class Southwell final : public Solver {
 public:
-    explicit Southwell(const Params&) {}
+    explicit Southwell(const Params& params) : rows_ahead_(std::size_t(params.integer("rows_ahead"))) {}
 
     bool needsAllRows() const override { return false; }
 
@@ -64,8 +62,8 @@ public:
 
 private:
     // The shooter's row and those of the next shooters (most unshot power first), in parallel.
-    static void computeRowsAhead(RadiositySystem& system, const SolverState& state, std::size_t shooter) {
-        const std::size_t ahead = 8 * std::size_t(std::max(1, tbb::this_task_arena::max_concurrency()));
+    void computeRowsAhead(RadiositySystem& system, const SolverState& state, std::size_t shooter) const {
+        const std::size_t ahead = rows_ahead_ + 1;
         std::vector<std::pair<double, std::size_t>> candidates;
         for (std::size_t i = 0; i < system.size(); ++i) {
             if (i == shooter || system.form_factors.hasRow(i)) continue;
@@ -85,10 +83,20 @@ private:
         state.residual_norm = relativeNorm(system, state.unshot);
         state.unshot_power = power(system, state.unshot);
     }
+
+    std::size_t rows_ahead_;
 };
+
+std::vector<ParamSpec> southwellParams() {
+    auto specs = iterativeSolverParams();
+    specs.push_back(ParamSpec::integer("rows_ahead", 16, 0, 1 << 20,
+                                       "rows of the next shooters computed in parallel with a missing row (0: only "
+                                       "the rows shot)"));
+    return specs;
+}
 
 }  // namespace rad
 
 RAD_REGISTER_SOLVER(rad::Southwell, "southwell",
                     "progressive shooting of the element with the most unshot power",
-                    rad::iterativeSolverParams())
+                    rad::southwellParams())

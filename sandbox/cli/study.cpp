@@ -448,9 +448,15 @@ void paretoChart(const fs::path& file, const std::vector<Row>& rows, const std::
     front.colour = {40, 40, 40};
     front.markers = false;
     front.line = true;
+    // A staircase: each front point's error holds until the next, faster-to-better point.
     for (std::size_t k : paretoFront(rows, error_column)) {
-        front.x.push_back(number(rows[k], "wall_s"));
-        front.y.push_back(100.0 * number(rows[k], error_column));
+        const double t = number(rows[k], "wall_s"), e = 100.0 * number(rows[k], error_column);
+        if (!front.x.empty()) {
+            front.x.push_back(t);
+            front.y.push_back(front.y.back());
+        }
+        front.x.push_back(t);
+        front.y.push_back(e);
     }
     chart.series.push_back(front);
     for (double t : targets) chart.guides.push_back({100.0 * t, text(100.0 * t) + "%"});

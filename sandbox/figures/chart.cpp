@@ -5,9 +5,10 @@
 // labels. The margins are measured from the labels themselves, so nothing overlaps and the
 // plot takes the rest. Axis ranges are the data's (and the guides') with 5% padding on each
 // side, in log10 on a log axis. Ticks: decades on a log axis (with minor ticks at 2..9, or
-// every 2nd, 3rd... decade when there are many), 1-2-5 mantissas when the range holds less
-// than two decades; 1-2-5 steps on a linear axis. The tick count starts from the axis length
-// and drops until the labels stand apart.
+// every 2nd, 3rd... decade when there are many); when the range holds less than two decades,
+// 1-2-5 mantissas (or 1..9, or linear 1-2-5 steps on a very narrow range). On a linear axis,
+// 1-2-5 steps. The tick count starts from the axis length and drops until the labels stand
+// apart. The legend goes in the plot corner that hides the fewest points.
 #include "figures/chart.h"
 
 #include <algorithm>

@@ -10,6 +10,11 @@
 //   | Iteration scrubber (linked across the pipelines)                   |
 //   +------------------------------------------------------------------+
 //
+// The study plot (study_view.h; Pipeline panel > Study, or --study DIR) takes the
+// form-factor view's place while it is shown. With a reference beside the scene
+// (accuracy.h) the convergence view also shows the true error of every snapshot, the
+// status the error of the one shown, and the scene view can be coloured by it.
+//
 // The figure layout (--figure, a preset's "views": {"figure": true}, or the Display
 // panel) puts the lecture's figure (figure_view.h) where the scene views are: pipeline A
 // above pipeline B, each at the stop iterations, a tile each, drawn from the snapshot
@@ -26,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "accuracy.h"
 #include "convergence_view.h"
 #include "figure_view.h"
 #include "form_factor_view.h"
@@ -33,6 +39,7 @@
 #include "options.h"
 #include "pipeline.h"
 #include "scene_view.h"
+#include "study_view.h"
 
 struct GLFWwindow;
 
@@ -63,6 +70,9 @@ private:
         long runs_version = -1;
         bool exposure_set = false;
         long row_element = -2, row_generation = -1;  // the F_ij row the view has
+        long history_solve = -1;        // which solve `history` belongs to (-1: unknown)
+        ErrorTracker accuracy;          // the true error of its snapshots
+        bool accuracy_done = true;      // every snapshot of `history` measured
     };
 
     bool openWindow();
@@ -75,6 +85,12 @@ private:
     void drawFormFactorWindow(ImVec2 pos, ImVec2 size);
     void drawConvergenceWindow(ImVec2 pos, ImVec2 size);
     void drawScrubber(ImVec2 pos, ImVec2 size);
+    void drawStudyWindow(ImVec2 pos, ImVec2 size);
+    void drawAccuracyLine(Side& side);
+    void loadReference();  // the scene's reference, into every pipeline's tracker
+    void updateAccuracy(Side& side);
+    void loadStudy(const std::string& folder);
+    void runStudyConfiguration(std::size_t run);
     void drawFigureWindow(ImVec2 pos, ImVec2 size);
     void saveFigurePng(const std::string& path);
     void openScene(const std::string& path);
@@ -105,6 +121,14 @@ private:
     bool show_scene_ = true, show_ff_ = true, show_convergence_ = true;
     bool show_figure_ = false;
     std::unique_ptr<FigureView> figure_;
+    // The true error and the study plot.
+    SceneReference reference_;
+    bool show_error_ = true;
+    std::chrono::steady_clock::time_point last_reference_check_{};
+    StudyPlot study_;
+    bool show_study_ = false;
+    std::string study_path_text_, study_message_;
+    long study_loaded_run_ = -1;  // the study's run last loaded into pipeline A
 
     // Scripted mode.
     enum class Phase { Solving, Settling, Finishing, Done };

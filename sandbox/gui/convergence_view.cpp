@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <vtkAxis.h>
 #include <vtkChartLegend.h>
@@ -23,7 +24,19 @@ namespace {
 constexpr unsigned char kPalette[][3] = {{31, 119, 180}, {255, 127, 14}, {44, 160, 44}, {214, 39, 40},
                                          {148, 103, 189}, {140, 86, 75}, {227, 119, 194}, {23, 190, 207}};
 constexpr std::size_t kMaxPoints = 3000;  // per curve (thinned evenly beyond)
+constexpr double kErrorShade = 0.55;      // error curves: the run's colour at 55%
 }  // namespace
+
+std::array<unsigned char, 3> chartColour(std::size_t k) {
+    const unsigned char* c = kPalette[k % std::size(kPalette)];
+    return {c[0], c[1], c[2]};
+}
+
+std::array<unsigned char, 3> errorColour(std::size_t k) {
+    auto c = chartColour(k);
+    for (unsigned char& v : c) v = static_cast<unsigned char>(std::lround(kErrorShade * v));
+    return c;
+}
 
 ConvergenceView::ConvergenceView() {
     view_ = vtkSmartPointer<vtkContextView>::New();
@@ -84,6 +97,20 @@ void ConvergenceView::setShowUnshot(bool show) {
     markDirty();
 }
 
+void ConvergenceView::setErrors(std::vector<std::vector<ErrorPoint>> per_run, double noise_level) {
+    errors_ = std::move(per_run);
+    noise_level_ = noise_level;
+    plots_dirty_ = true;
+    markDirty();
+}
+
+void ConvergenceView::setShowError(bool show) {
+    if (show == show_error_) return;
+    show_error_ = show;
+    plots_dirty_ = true;
+    markDirty();
+}
+
 void ConvergenceView::prepareRender() {
     if (plots_dirty_) rebuild();
 }
@@ -94,66 +121,125 @@ void ConvergenceView::rebuild() {
     chart_->GetAxis(vtkAxis::BOTTOM)->SetTitle(against_time_ ? "time (s)" : "iteration");
     // Values must be positive on a log axis: clamp to a floor far below any tolerance.
     auto positive = [](double v) { return std::isfinite(v) ? std::max(v, 1e-16) : 1e-16; };
+    auto column = [](const std::string& name) {
+        auto array = vtkSmartPointer<vtkDoubleArray>::New();
+        array->SetName(name.c_str());
+        return array;
+    };
+    // One point drawn as a black dot (the shown iteration on a curve).
+    auto addMarker = [&](double x, double y, const char* name) {
+        auto marker = vtkSmartPointer<vtkTable>::New();
+        auto mx = column("marker x");
+        mx->InsertNextValue(x);
+        auto my = column(name);
+        my->InsertNextValue(positive(y));
+        marker->AddColumn(mx);
+        marker->AddColumn(my);
+        vtkPlot* point = chart_->AddPlot(vtkChart::POINTS);
+        point->SetInputData(marker, 0, 1);
+        point->SetColor(0, 0, 0, 255);
+        point->SetWidth(8.0);
+        point->SetLegendVisibility(false);
+    };
+    double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo;  // of the error curves
+    error_curves_drawn_ = 0;
     for (std::size_t r = 0; r < runs_.size(); ++r) {
         const RunRecord& run = runs_[r];
-        if (run.records.empty()) continue;
-        const std::size_t n = run.records.size();
-        const std::size_t stride = std::max<std::size_t>(1, n / kMaxPoints);
-        auto table = vtkSmartPointer<vtkTable>::New();
-        auto x = vtkSmartPointer<vtkDoubleArray>::New();
-        x->SetName(against_time_ ? "time" : "iteration");
-        auto residual = vtkSmartPointer<vtkDoubleArray>::New();
-        residual->SetName((run.label + " residual").c_str());
-        auto unshot = vtkSmartPointer<vtkDoubleArray>::New();
-        unshot->SetName((run.label + " unshot").c_str());
-        for (std::size_t k = 0; k < n; k += stride) {
-            const auto& rec = run.records[k];
-            x->InsertNextValue(against_time_ ? rec.time_s : double(rec.iteration));
-            residual->InsertNextValue(positive(rec.residual));
-            unshot->InsertNextValue(positive(rec.unshot_power));
+        const auto c = chartColour(r);
+        if (!run.records.empty()) {
+            const std::size_t n = run.records.size();
+            const std::size_t stride = std::max<std::size_t>(1, n / kMaxPoints);
+            auto table = vtkSmartPointer<vtkTable>::New();
+            auto x = column(against_time_ ? "time" : "iteration");
+            auto residual = column(run.label + " residual");
+            auto unshot = column(run.label + " unshot");
+            auto add = [&](const rad::ConvergenceRecord& rec) {
+                x->InsertNextValue(against_time_ ? rec.time_s : double(rec.iteration));
+                residual->InsertNextValue(positive(rec.residual));
+                unshot->InsertNextValue(positive(rec.unshot_power));
+            };
+            for (std::size_t k = 0; k < n; k += stride) add(run.records[k]);
+            if ((n - 1) % stride != 0) add(run.records.back());  // always end on the last record
+            table->AddColumn(x);
+            table->AddColumn(residual);
+            table->AddColumn(unshot);
+            if (x->GetNumberOfTuples() >= 2) {  // a line needs two points
+                vtkPlot* line = chart_->AddPlot(vtkChart::LINE);
+                line->SetInputData(table, 0, 1);
+                line->SetColor(c[0], c[1], c[2], 255);
+                line->SetWidth(2.0);
+                if (run.shooting && show_unshot_ && std::isfinite(run.records.back().unshot_power)) {
+                    vtkPlot* dashed = chart_->AddPlot(vtkChart::LINE);
+                    dashed->SetInputData(table, 0, 2);
+                    dashed->SetColor(c[0], c[1], c[2], 255);
+                    dashed->SetWidth(1.5);
+                    dashed->GetPen()->SetLineType(vtkPen::DASH_LINE);
+                }
+                if (r == marker_run_ && marker_iteration_ >= 0) {
+                    // The scrubbed iteration, as one point on the residual curve.
+                    auto it = std::lower_bound(run.records.begin(), run.records.end(), marker_iteration_,
+                                               [](const rad::ConvergenceRecord& a, long i) { return a.iteration < i; });
+                    if (it == run.records.end()) --it;
+                    addMarker(against_time_ ? it->time_s : double(it->iteration), it->residual, "shown iteration");
+                }
+            }
         }
-        if ((n - 1) % stride != 0) {  // always end on the last record
-            const auto& rec = run.records.back();
-            x->InsertNextValue(against_time_ ? rec.time_s : double(rec.iteration));
-            residual->InsertNextValue(positive(rec.residual));
-            unshot->InsertNextValue(positive(rec.unshot_power));
+        // The true error of the run's snapshots: worst surface (thick) and mean probe (dashed).
+        if (!show_error_ || r >= errors_.size() || errors_[r].size() < 2) continue;
+        const std::vector<ErrorPoint>& points = errors_[r];
+        auto table = vtkSmartPointer<vtkTable>::New();
+        auto x = column(against_time_ ? "time" : "iteration");
+        auto worst = column(run.label + " error (worst surface)");
+        auto probes = column(run.label + " error (mean probe)");
+        for (const ErrorPoint& p : points) {
+            const double at = against_time_ ? p.time_s : double(p.iteration);
+            x->InsertNextValue(at);
+            worst->InsertNextValue(positive(p.surface_max));
+            probes->InsertNextValue(positive(p.probe_l1));
+            x_lo = std::min(x_lo, at);
+            x_hi = std::max(x_hi, at);
         }
         table->AddColumn(x);
-        table->AddColumn(residual);
-        table->AddColumn(unshot);
-        const unsigned char* c = kPalette[r % std::size(kPalette)];
-        if (x->GetNumberOfTuples() < 2) continue;  // a line needs two points
+        table->AddColumn(worst);
+        table->AddColumn(probes);
+        const auto e = errorColour(r);
         vtkPlot* line = chart_->AddPlot(vtkChart::LINE);
         line->SetInputData(table, 0, 1);
-        line->SetColor(c[0], c[1], c[2], 255);
-        line->SetWidth(2.0);
-        if (run.shooting && show_unshot_ && std::isfinite(run.records.back().unshot_power)) {
-            vtkPlot* dashed = chart_->AddPlot(vtkChart::LINE);
-            dashed->SetInputData(table, 0, 2);
-            dashed->SetColor(c[0], c[1], c[2], 255);
-            dashed->SetWidth(1.5);
-            dashed->GetPen()->SetLineType(vtkPen::DASH_LINE);
-        }
+        line->SetColor(e[0], e[1], e[2], 255);
+        line->SetWidth(3.5);
+        vtkPlot* dashed = chart_->AddPlot(vtkChart::LINE);
+        dashed->SetInputData(table, 0, 2);
+        dashed->SetColor(e[0], e[1], e[2], 255);
+        dashed->SetWidth(2.0);
+        dashed->GetPen()->SetLineType(vtkPen::DASH_LINE);
+        ++error_curves_drawn_;
         if (r == marker_run_ && marker_iteration_ >= 0) {
-            // The scrubbed iteration, as one point on the residual curve.
-            auto it = std::lower_bound(run.records.begin(), run.records.end(), marker_iteration_,
-                                       [](const rad::ConvergenceRecord& a, long i) { return a.iteration < i; });
-            if (it == run.records.end()) --it;
-            auto marker = vtkSmartPointer<vtkTable>::New();
-            auto mx = vtkSmartPointer<vtkDoubleArray>::New();
-            mx->SetName("marker x");
-            mx->InsertNextValue(against_time_ ? it->time_s : double(it->iteration));
-            auto my = vtkSmartPointer<vtkDoubleArray>::New();
-            my->SetName("shown iteration");
-            my->InsertNextValue(positive(it->residual));
-            marker->AddColumn(mx);
-            marker->AddColumn(my);
-            vtkPlot* point = chart_->AddPlot(vtkChart::POINTS);
-            point->SetInputData(marker, 0, 1);
-            point->SetColor(0, 0, 0, 255);
-            point->SetWidth(8.0);
+            // The error at the shown iteration: the last snapshot at or before it.
+            auto it = std::upper_bound(points.begin(), points.end(), marker_iteration_,
+                                       [](long i, const ErrorPoint& p) { return i < p.iteration; });
+            if (it != points.begin()) --it;
+            addMarker(against_time_ ? it->time_s : double(it->iteration), it->surface_max, "shown error");
         }
     }
+    if (error_curves_drawn_ > 0 && std::isfinite(noise_level_) && noise_level_ > 0 && x_lo < x_hi) {
+        // Twice the reference's noise: below it the reference cannot tell an error from zero.
+        auto table = vtkSmartPointer<vtkTable>::New();
+        auto x = column("noise x");
+        auto y = column("2x reference noise");
+        for (double at : {x_lo, x_hi}) {
+            x->InsertNextValue(at);
+            y->InsertNextValue(noise_level_);
+        }
+        table->AddColumn(x);
+        table->AddColumn(y);
+        vtkPlot* line = chart_->AddPlot(vtkChart::LINE);
+        line->SetInputData(table, 0, 1);
+        line->SetColor(110, 110, 110, 255);
+        line->SetWidth(2.0);
+        line->GetPen()->SetLineType(vtkPen::DOT_LINE);
+    }
+    chart_->GetAxis(vtkAxis::LEFT)
+        ->SetTitle(error_curves_drawn_ > 0 ? "residual, unshot power, true error (relative)" : "residual, unshot power");
     chart_->RecalculateBounds();
 }
 

@@ -63,6 +63,14 @@ int parseCommandLine(int argc, char** argv, Options& o) {
     app.add_flag("--benchmark-fps", o.benchmark_fps,
                  "scripted: UI frame rate on the Cornell box at ~4000 elements while a solver runs");
     app.add_flag("--no-run", o.no_run, "do not start solving at start");
+    app.add_option("--colouring,--colour", o.colouring,
+                   "colour the scene view by: radiosity, residual, unshot, emission, reflectance, form-factor, error");
+    app.add_option("--reference", o.reference, "the scene's reference (default: reference.json beside the scene)");
+    auto* show = app.add_flag("--show-error", o.show_error,
+                              "the true error curves in the convergence chart (bad input when the scene has no "
+                              "usable reference)");
+    app.add_flag("--no-error", o.no_error, "hide the true error curves")->excludes(show);
+    app.add_option("--study", o.study, "open the study plot of this `radiosity study` folder");
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -160,7 +168,7 @@ void applyPreset(const std::string& path, Options& o, const Options& cli) {
         const auto& v = j["views"];
         checkKeys(path, "views", v,
                   {"scene", "form_factors", "convergence", "colouring", "smooth", "edges", "exposure", "font_scale",
-                   "figure"});
+                   "figure", "true_error"});
         auto flag = [&](const char* key, bool& target) {
             if (!v.contains(key)) return;
             if (!v[key].is_boolean()) fail(path, std::string("views.") + key + " must be true or false");
@@ -172,7 +180,12 @@ void applyPreset(const std::string& path, Options& o, const Options& cli) {
         flag("smooth", o.smooth);
         flag("edges", o.edges);
         if (!cli.figure) flag("figure", o.figure);
-        if (v.contains("colouring")) {
+        if (v.contains("true_error")) {
+            bool shown = true;
+            flag("true_error", shown);
+            o.true_error = shown;
+        }
+        if (v.contains("colouring") && cli.colouring == Options().colouring) {
             if (!v["colouring"].is_string()) fail(path, "views.colouring must be a word");
             o.colouring = v["colouring"].get<std::string>();
         }

@@ -6,6 +6,13 @@
 //                     [--stop-at N,N,...] [--pick ID] [--switch-solver SPEC] [--switch-form-factors SPEC]
 //                     [--frames N] [--scrub-to N] [--screenshot FILE] [--export DIR] [--timeout S]
 //                     [--width W] [--height H] [--font-scale F] [--figure] [--benchmark-fps] [--no-run]
+//                     [--colouring WORD] [--reference FILE] [--show-error | --no-error] [--study DIR]
+//
+// The true error (accuracy.h): with a usable reference (reference.json beside the scene, or
+// --reference FILE) the convergence chart shows every run's error curves; --no-error hides
+// them, --show-error insists on them (bad input, exit 2, when the scene has no usable
+// reference). --colouring error colours the scene view by the error per element. --study DIR
+// opens the study plot of a `radiosity study` folder.
 //
 // Scripted mode (any of --frames, --screenshot, --export, --benchmark-fps): the pipelines
 // run, and once every one has stopped (finished, at its last stop iteration, or failed) the
@@ -24,8 +31,9 @@
 //     "views": { "scene": true, "form_factors": true, "convergence": true,
 //                "colouring": "radiosity", "smooth": false, "edges": false,
 //                "exposure": 2.5, "font_scale": 1.0,
-//                "figure": true },                          (each optional; figure: the
-//                   lecture's figure layout, pipeline A above B at the stop_at iterations)
+//                "figure": true, "true_error": true },      (each optional; figure: the
+//                   lecture's figure layout, pipeline A above B at the stop_at iterations;
+//                   true_error: the error curves, when the scene has a reference)
 //     "stop_at": [1, 2, 24, 100],                           (optional)
 //     "pick": 10 }                                          (optional)
 // SPEC is "NAME:key=value,..." or {"kernel": "NAME", "key": value, ...}, as in scene files.
@@ -61,6 +69,12 @@ struct Options {
     bool smooth = false, edges = false;
     bool figure = false;  // the figure layout (figure_view.h)
     std::optional<double> exposure;
+    // The true error (accuracy.h).
+    std::string reference;           // empty: reference.json beside the scene
+    bool show_error = false;         // --show-error: the error curves, or exit 2 without a reference
+    bool no_error = false;           // --no-error: hide them
+    std::optional<bool> true_error;  // a preset's views.true_error
+    std::string study;               // --study DIR: open its study plot
 
     bool scripted() const { return frames >= 0 || !screenshot.empty() || !export_dir.empty() || benchmark_fps; }
 };

@@ -278,7 +278,13 @@ void Pipeline::work(long steps, bool complete_matrix) {
         if (complete_matrix) matrix.computeAll();
         if (steps != 0) {
             if (need_begin_ || driver_->finished()) {
-                driver_->beginSolve();
+                ++solve_sequence_;  // odd: the history is about to be the new solve's
+                try {
+                    driver_->beginSolve();
+                } catch (...) {
+                    --solve_sequence_;  // no new solve after all (cancelled while computing rows)
+                    throw;
+                }
                 need_begin_ = false;
                 history_valid_ = true;
                 RunRecord run;
@@ -288,6 +294,7 @@ void Pipeline::work(long steps, bool complete_matrix) {
                 runs_.push_back(std::move(run));
                 records_published_ = 0;
                 ++status_.solves;
+                ++solve_sequence_;  // even: runs_.back() is the solve the history holds
             }
             setStage("solve");
             publishRecords();
@@ -369,6 +376,14 @@ std::shared_ptr<const rad::Snapshot> Pipeline::latest() const {
 std::vector<std::shared_ptr<const rad::Snapshot>> Pipeline::history() const {
     if (!history_valid_) return {};
     return driver_->history();
+}
+
+std::vector<std::shared_ptr<const rad::Snapshot>> Pipeline::history(long* solve) const {
+    const long before = solve_sequence_.load();
+    auto out = history();
+    const long after = solve_sequence_.load();
+    *solve = before == after && before % 2 == 0 ? before / 2 - 1 : -1;
+    return out;
 }
 
 std::vector<RunRecord> Pipeline::runs() const {

@@ -108,6 +108,9 @@ public:
     // Snapshots of the current solve (empty before it begins, or after a kernel change).
     std::shared_ptr<const rad::Snapshot> latest() const;
     std::vector<std::shared_ptr<const rad::Snapshot>> history() const;
+    // The same, and which solve they belong to (the index of runs(); -1 when a new solve was
+    // beginning while they were read: ask again next frame).
+    std::vector<std::shared_ptr<const rad::Snapshot>> history(long* solve) const;
     // Every solve of this pipeline in the session (the current one last); `version` bumps
     // when anything in them changed.
     std::vector<RunRecord> runs() const;
@@ -147,6 +150,9 @@ private:
     std::vector<RunRecord> runs_;
     std::size_t records_published_ = 0;
     std::atomic<long> runs_version_{0};
+    // Odd while a solve begins (the driver's history is replaced), even otherwise; the solves
+    // begun are solve_sequence_ / 2. history(long*) reads it before and after the history.
+    std::atomic<long> solve_sequence_{0};
 
     // The background rows of computeRows().
     std::thread rows_thread_;

@@ -62,6 +62,7 @@ SceneView::SceneView() {
     mapper_->SetInputData(poly_);
     lut_ = vtkSmartPointer<vtkLookupTable>::New();
     lut_->SetHueRange(0.667, 0.0);  // blue (low) to red (high)
+    lut_->SetNanColor(0.55, 0.55, 0.55, 1.0);  // no value (an element without a probe): neutral grey
     lut_->Build();
     mapper_->SetLookupTable(lut_);
     actor_ = vtkSmartPointer<vtkActor>::New();
@@ -217,6 +218,21 @@ void SceneView::setRow(std::vector<double> row, std::string title) {
     }
 }
 
+void SceneView::setElementErrors(std::vector<double> errors) {
+    // NaN != NaN: compare by bits, else every frame would look like new content.
+    auto same = [](const std::vector<double>& a, const std::vector<double>& b) {
+        return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](double x, double y) {
+                   return x == y || (std::isnan(x) && std::isnan(y));
+               });
+    };
+    if (same(errors, element_errors_)) return;
+    element_errors_ = std::move(errors);
+    if (settings_.colouring == Colouring::Error) {
+        colours_dirty_ = true;
+        markDirty();
+    }
+}
+
 void SceneView::setPicked(long element) {
     if (element == picked_) return;
     picked_ = element;
@@ -259,7 +275,7 @@ void SceneView::prepareRender() {
 
 // One scalar per element for the scalar colourings (empty: not available).
 static std::vector<double> elementScalars(const rad::Mesh& mesh, const rad::Snapshot* snapshot, Colouring colouring,
-                                          const std::vector<double>& row) {
+                                          const std::vector<double>& row, const std::vector<double>& errors) {
     std::vector<double> out;
     auto channels = [](const rad::Rgb& v) { return std::fabs(v.r) + std::fabs(v.g) + std::fabs(v.b); };
     switch (colouring) {
@@ -279,6 +295,10 @@ static std::vector<double> elementScalars(const rad::Mesh& mesh, const rad::Snap
         break;
     case Colouring::FormFactorRow:
         if (row.size() == mesh.size()) out = row;
+        break;
+    case Colouring::Error:  // in percent; NaN stays NaN (grey)
+        if (errors.size() == mesh.size())
+            for (double e : errors) out.push_back(100.0 * e);
         break;
     case Colouring::Radiosity:
         break;
@@ -329,8 +349,10 @@ void SceneView::recolour() {
         return;
     }
 
-    std::vector<double> values = elementScalars(mesh, snap, settings_.colouring, row_);
-    if (values.empty()) {  // not available for this solver: plain grey, no bar
+    const bool error = settings_.colouring == Colouring::Error;
+    std::vector<double> values = elementScalars(mesh, snap, settings_.colouring, row_, element_errors_);
+    const bool any = std::any_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); });
+    if (!any) {  // not available (this solver, no reference): plain grey, no bar
         mapper_->ScalarVisibilityOff();
         actor_->GetProperty()->SetColor(0.45, 0.45, 0.45);
         bar_->SetVisibility(false);
@@ -339,6 +361,7 @@ void SceneView::recolour() {
     }
     double lo = 1e300, hi = 0, positive_lo = 1e300;
     for (double v : values) {
+        if (!std::isfinite(v)) continue;  // an element without a probe (error colouring)
         lo = std::min(lo, v);
         hi = std::max(hi, v);
         if (v > 0) positive_lo = std::min(positive_lo, v);
@@ -359,7 +382,10 @@ void SceneView::recolour() {
     auto scalars = vtkSmartPointer<vtkDoubleArray>::New();
     scalars->SetName(kColouringNames[int(settings_.colouring)]);
     std::vector<double> shown = values;
-    if (settings_.smooth) {
+    // The error colouring is per element (the probes inside it): always flat, and the
+    // elements without a probe stay grey instead of greying their neighbours' vertices.
+    const bool smooth = settings_.smooth && !error;
+    if (smooth) {
         std::vector<rad::Rgb> as_rgb;
         for (double v : values) as_rgb.emplace_back(v);
         shown.clear();
@@ -367,14 +393,23 @@ void SceneView::recolour() {
     }
     scalars->SetNumberOfTuples(vtkIdType(shown.size()));
     for (std::size_t k = 0; k < shown.size(); ++k) scalars->SetValue(vtkIdType(k), shown[k]);
-    attachScalars(scalars);
+    if (smooth) {
+        attachScalars(scalars);
+    } else {
+        poly_->GetCellData()->SetScalars(scalars);
+        mapper_->SetScalarModeToUseCellData();
+        actor_->GetProperty()->SetInterpolation(VTK_FLAT);
+    }
     mapper_->SetColorModeToMapScalars();
     mapper_->SetScalarRange(lo, hi);
     mapper_->UseLookupTableScalarRangeOn();
     mapper_->ScalarVisibilityOn();
     // A short title: it is centred over a narrow bar at the view's edge.
-    static const char* const kShortNames[] = {"B", "|r|", "|dB|", "E", "rho", "F_ij"};
+    static const char* const kShortNames[] = {"B", "|r|", "|dB|", "E", "rho", "F_ij", "error %"};
     bar_->SetTitle(kShortNames[int(settings_.colouring)]);
+    bar_->SetLabelFormat(error ? "%.2g" : "%.1e");
+    bar_->SetDrawNanAnnotation(error);
+    bar_->SetNanAnnotation("no probe");
     bar_->SetVisibility(bar_allowed_);
     poly_->Modified();
 }

@@ -1,6 +1,6 @@
 // The scene view: the mesh's elements coloured by radiosity (RGB, exposure, tone-mapped to
-// [0, 1]) or by a scalar (residual, unshot, emission, reflectance, or any per-element row
-// such as F_ij of the picked element) with a scalar bar; flat (cell colours) or smoothed
+// [0, 1]) or by a scalar (residual, unshot, emission, reflectance, any per-element row such
+// as F_ij of the picked element, or the error against the reference) with a scalar bar; flat (cell colours) or smoothed
 // (vertex-averaged point colours, Gouraud); mesh edges on or off; the picked element
 // outlined. Pipeline: vtkPolyData (points + one polygon per element) -> vtkPolyDataMapper
 // -> vtkActor, with one lookup table shared by the mapper and the scalar bar.
@@ -27,9 +27,13 @@
 
 namespace sandbox {
 
-enum class Colouring { Radiosity, Residual, Unshot, Emission, Reflectance, FormFactorRow };
-inline constexpr const char* kColouringNames[] = {"radiosity (RGB)", "residual |r|", "unshot |dB|",
-                                                  "emission", "reflectance", "form-factor row F_i*"};
+// Error: the true error per element against the scene's reference (accuracy.h), the mean
+// relative error of the reference's probes inside the element, in percent; elements that hold
+// no probe are drawn grey.
+enum class Colouring { Radiosity, Residual, Unshot, Emission, Reflectance, FormFactorRow, Error };
+inline constexpr const char* kColouringNames[] = {"radiosity (RGB)", "residual |r|",         "unshot |dB|",
+                                                  "emission",        "reflectance",          "form-factor row F_i*",
+                                                  "error vs reference"};
 enum class ToneMap { Clamp, Reinhard };
 
 struct DisplaySettings {
@@ -63,6 +67,9 @@ public:
     const DisplaySettings& settings() const { return settings_; }
     // Values for Colouring::FormFactorRow (one per element) and its bar title.
     void setRow(std::vector<double> row, std::string title);
+    // Values for Colouring::Error: the relative error per element (NaN: no probe inside it;
+    // empty: no reference, everything grey).
+    void setElementErrors(std::vector<double> errors);
     void setPicked(long element);
     long picked() const { return picked_; }
     void setCaption(const std::string& caption);
@@ -106,6 +113,7 @@ private:
     DisplaySettings settings_;
     std::vector<double> row_;
     std::string row_title_;
+    std::vector<double> element_errors_;
     long picked_ = -1;
     bool colours_dirty_ = true;
     float font_scale_ = 0;

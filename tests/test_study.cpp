@@ -1,0 +1,227 @@
+// `radiosity reference`, the error in `radiosity solve` and `radiosity study`, end to end
+// through the command: a reference is written with its provenance, a solve measures its error
+// against it (and writes no heavy outputs unless asked), a study of a small grid writes every
+// column and non-blank figures, resumes, and reports a run that fails in its row.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#define STB_IMAGE_STATIC
+#define STB_IMAGE_IMPLEMENTATION
+#include <stb_image.h>
+
+#include "io/output.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kRadiosity = std::string(RAD_BINARY_DIR) + "/bin/radiosity";
+
+struct Result {
+    int status;
+    std::string output;
+};
+
+Result run(const std::string& arguments) {
+    const fs::path log = fs::temp_directory_path() / ("rad_study_" + std::to_string(::getpid()) + ".log");
+    const int raw = std::system((kRadiosity + " " + arguments + " >" + log.string() + " 2>&1").c_str());
+    std::ifstream in(log);
+    std::stringstream text;
+    text << in.rdbuf();
+    fs::remove(log);
+    return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, text.str()};
+}
+
+// The empty Cornell box copied into a fresh folder, with a small reference beside it.
+class Study : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        dir_ = fs::temp_directory_path() / ("rad_study_test_" + std::to_string(::getpid()));
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+        for (const char* file : {"cornell_box_empty.json", "cornell_box_empty.obj", "cornell_box_empty.mtl"})
+            fs::copy_file(fs::path(RAD_SOURCE_DIR) / "scenes/cornell_box_empty" / file, dir_ / file);
+        scene_ = (dir_ / "cornell_box_empty.json").string();
+        reference_result_ = run("reference " + scene_ + " --probes 8 --paths-per-probe 128 --min-paths 4096 "
+                                "--max-paths 8192 --quiet");
+    }
+    static void TearDownTestSuite() { fs::remove_all(dir_); }
+    static fs::path dir_;
+    static std::string scene_;
+    static Result reference_result_;
+};
+fs::path Study::dir_;
+std::string Study::scene_;
+Result Study::reference_result_;
+
+// Pixel statistics of a PNG: its size, and the fraction of pixels that are not near-white.
+struct Picture {
+    int width = 0, height = 0;
+    double ink = 0;
+    std::size_t colours = 0;  // distinct colours (quantised), a blank or one-colour image has few
+};
+Picture look(const fs::path& png) {
+    Picture picture;
+    int channels = 0;
+    unsigned char* data = stbi_load(png.c_str(), &picture.width, &picture.height, &channels, 3);
+    if (!data) return picture;
+    std::size_t ink = 0;
+    std::set<int> colours;
+    const std::size_t n = std::size_t(picture.width) * std::size_t(picture.height);
+    for (std::size_t k = 0; k < n; ++k) {
+        const unsigned char* p = data + 3 * k;
+        if (p[0] < 200 || p[1] < 200 || p[2] < 200) ++ink;
+        colours.insert((p[0] / 32) * 64 + (p[1] / 32) * 8 + p[2] / 32);
+    }
+    stbi_image_free(data);
+    picture.ink = double(ink) / double(n);
+    picture.colours = colours.size();
+    return picture;
+}
+
+}  // namespace
+
+TEST_F(Study, ReferenceIsWrittenWithItsProvenance) {
+    ASSERT_EQ(reference_result_.status, 0) << reference_result_.output;
+    std::ifstream in(dir_ / "reference.json");
+    const nlohmann::json reference = nlohmann::json::parse(in);
+    EXPECT_EQ(reference["surfaces"].size(), 6u);
+    EXPECT_EQ(reference["probes"].size(), 6u * 8u);
+    for (const char* key : {"seed", "threads", "time_s"}) EXPECT_TRUE(reference["provenance"].contains(key)) << key;
+    EXPECT_EQ(reference["scene_hash"].get<std::string>().size(), 16u);
+    // A second run does not overwrite it without --force.
+    EXPECT_EQ(run("reference " + scene_ + " --quiet").status, 2);
+}
+
+TEST_F(Study, SolveMeasuresItsErrorAndWritesNoHeavyOutputsUnlessAsked) {
+    ASSERT_EQ(reference_result_.status, 0) << reference_result_.output;
+    const fs::path out = dir_ / "solve";
+    const Result r = run("solve " + scene_ + " --mesher uniform:max_edge=0.1 --form-factors hemicube:resolution=64 "
+                         "--solver southwell:tolerance=1e-4 --out " + out.string() + " --force");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("error: worst surface"), std::string::npos) << r.output;
+    std::ifstream in(out / "run.json");
+    const nlohmann::json runjson = nlohmann::json::parse(in);
+    ASSERT_TRUE(runjson.contains("error"));
+    const auto& error = runjson["error"];
+    EXPECT_GT(error["surface_max"].get<double>(), 0.0);
+    EXPECT_LT(error["surface_max"].get<double>(), 0.5);  // a converged hemicube solution is not far off
+    EXPECT_GE(error["surface_max"].get<double>(), error["surface_mean"].get<double>());
+    EXPECT_EQ(error["surfaces"].size(), 6u);
+    EXPECT_EQ(error["probes"].get<int>() + error["probes_left_out"].get<int>(), 48);
+    for (const char* key : {"mesh", "form_factors", "solve", "output", "total_wall", "total_cpu"})
+        EXPECT_TRUE(runjson["times_s"].contains(key)) << key;
+    EXPECT_FALSE(fs::exists(out / "form_factors.mtx"));
+    EXPECT_FALSE(fs::exists(out / "snapshots.pvd"));
+    // --reference none: no error block.
+    ASSERT_EQ(run("solve " + scene_ + " --mesher uniform:max_edge=0.2 --reference none --quiet --force --out " +
+                  out.string()).status, 0);
+    std::ifstream again(out / "run.json");
+    EXPECT_FALSE(nlohmann::json::parse(again).contains("error"));
+}
+
+TEST_F(Study, SolveRefusesAReferenceOfAnotherSceneVersionGivenExplicitly) {
+    ASSERT_EQ(reference_result_.status, 0) << reference_result_.output;
+    std::ifstream in(dir_ / "reference.json");
+    nlohmann::json reference = nlohmann::json::parse(in);
+    reference["scene_hash"] = "0123456789abcdef";
+    std::ofstream(dir_ / "stale.json") << reference.dump();
+    const Result r = run("solve " + scene_ + " --mesher uniform:max_edge=0.2 --out " + (dir_ / "stale_out").string() +
+                         " --reference " + (dir_ / "stale.json").string());
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find("another version"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir_ / "stale_out"));
+}
+
+TEST_F(Study, ASmallGridWritesEveryColumnFiguresAndResumes) {
+    ASSERT_EQ(reference_result_.status, 0) << reference_result_.output;
+    const fs::path out = dir_ / "grid";
+    const std::string grid = "study --scene " + scene_ +
+                             " --mesher uniform:max_edge=0.2 --mesher uniform:max_edge=0.1"
+                             " --form-factors hemicube:resolution=32 --form-factors montecarlo:strategy=hemisphere,samples=64"
+                             " --solver southwell:tolerance=1e-3 --seeds 2 --out " + out.string();
+    const Result first = run(grid);
+    ASSERT_EQ(first.status, 0) << first.output;
+    const auto rows = rad::readCsvRows(out / "study.csv");
+    ASSERT_EQ(rows.size(), 6u);  // 2 meshes x (hemicube + Monte Carlo with 2 seeds)
+    for (const auto& row : rows) {
+        EXPECT_EQ(row.at("status"), "ok") << row.at("message");
+        for (const char* column : {"mesher.max_edge", "form_factors.resolution", "form_factors.samples",
+                                   "solver.tolerance", "elements", "wall_s", "cpu_s", "peak_memory_mb", "iterations",
+                                   "residual", "surface_max", "surface_mean", "probe_l1", "probe_linf"})
+            EXPECT_TRUE(row.count(column)) << column;
+        EXPECT_FALSE(row.at("surface_max").empty());
+        EXPECT_GT(std::stod(row.at("peak_memory_mb")), 1.0);
+        EXPECT_GT(std::stod(row.at("wall_s")), 0.0);
+    }
+    // The two seeds of a Monte Carlo configuration give different errors.
+    std::set<std::string> monte_carlo_errors;
+    for (const auto& row : rows)
+        if (row.at("method").rfind("montecarlo", 0) == 0 && row.at("mesher.max_edge") == "0.2")
+            monte_carlo_errors.insert(row.at("surface_max"));
+    EXPECT_EQ(monte_carlo_errors.size(), 2u);
+    for (const char* figure : {"pareto.png", "pareto_probes.png", "error_vs_elements.png"}) {
+        const Picture p = look(out / figure);
+        EXPECT_EQ(p.width, 1280) << figure;
+        EXPECT_GT(p.ink, 0.02) << figure;  // axes, text and points
+        EXPECT_LT(p.ink, 0.5) << figure;   // on a white background
+        EXPECT_GT(p.colours, 6u) << figure;
+    }
+    std::ifstream md(out / "study.md");
+    std::stringstream report;
+    report << md.rdbuf();
+    EXPECT_NE(report.str().find("Pareto-optimal"), std::string::npos);
+    EXPECT_NE(report.str().find("| 10.0% |"), std::string::npos);
+    // Resumed: nothing left to run.
+    const Result again = run(grid);
+    ASSERT_EQ(again.status, 0) << again.output;
+    EXPECT_NE(again.output.find("6 already in"), std::string::npos) << again.output;
+    EXPECT_NE(again.output.find("0 to run"), std::string::npos) << again.output;
+}
+
+TEST_F(Study, ARunOverItsBudgetIsReportedInItsRowAndTheStudyGoesOn) {
+    ASSERT_EQ(reference_result_.status, 0) << reference_result_.output;
+    const fs::path out = dir_ / "budget";
+    // Exact form factors at ~3,000 elements take far longer than 2 s; the coarse hemicube run does not.
+    const Result r = run("study --scene " + scene_ +
+                         " --mesher uniform:max_edge=0.2 --mesher uniform:max_edge=0.02 --form-factors exact"
+                         " --form-factors hemicube:resolution=32 --solver southwell:tolerance=1e-3 --budget 2 --out " +
+                         out.string());
+    ASSERT_EQ(r.status, 0) << r.output;
+    const auto rows = rad::readCsvRows(out / "study.csv");
+    ASSERT_EQ(rows.size(), 4u);
+    int timeouts = 0;
+    for (const auto& row : rows) {
+        if (row.at("mesher.max_edge") == "0.02" && row.at("form_factors").rfind("exact", 0) == 0) {
+            EXPECT_EQ(row.at("status"), "timeout");
+            EXPECT_NE(row.at("message").find("budget"), std::string::npos);
+            ++timeouts;
+        }
+        if (row.at("mesher.max_edge") == "0.2") {
+            EXPECT_EQ(row.at("status"), "ok") << row.at("message");
+        }
+    }
+    EXPECT_EQ(timeouts, 1);
+    EXPECT_TRUE(fs::exists(out / "pareto.png"));
+}
+
+TEST_F(Study, BadStudyFilesAreOneLineErrorsWithTheirLine) {
+    const fs::path file = dir_ / "bad.json";
+    std::ofstream(file) << "{\n  \"scene\": \"cornell_box_empty.json\",\n  \"blocks\": [{\"mesher\": \"uniform\"}],\n"
+                           "  \"colour\": 1\n}\n";
+    Result r = run("study " + file.string() + " --out " + (dir_ / "bad_out").string());
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.output.find(file.string() + ":4: unknown key \"colour\""), std::string::npos) << r.output;
+    std::ofstream(file) << "{\n  \"scene\": \"cornell_box_empty.json\",\n  \"blocks\": [{\"solver\": \"sauthwell\"}]\n}\n";
+    r = run("study " + file.string() + " --out " + (dir_ / "bad_out").string());
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.output.find("sauthwell"), std::string::npos) << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+}
