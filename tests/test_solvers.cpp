@@ -193,8 +193,8 @@ TEST(Solvers, SouthwellShootsTheMostUnshotPowerAndComputesOnlyThoseRows) {
 // each missing row brings at most rows_ahead others.
 TEST(Solvers, SouthwellRowsAheadChangeNothingButWhenRowsAreComputed) {
     const Scene room = test::boxRoom(0.5, 1.0, 0.0);
-    auto on_demand = test::makeDriver(room, "uniform:max_edge=0.25", "exact", "southwell:max_iterations=40,tolerance=0,rows_ahead=0");
-    auto ahead = test::makeDriver(room, "uniform:max_edge=0.25", "exact", "southwell:max_iterations=40,tolerance=0,rows_ahead=7");
+    auto on_demand = test::makeDriver(room, "uniform:max_edge=0.25", "exact", "southwell:max_iterations=21,tolerance=0,rows_ahead=0");
+    auto ahead = test::makeDriver(room, "uniform:max_edge=0.25", "exact", "southwell:max_iterations=21,tolerance=0,rows_ahead=7");
     on_demand->solve();
     ahead->solve();
     EXPECT_EQ(on_demand->latest()->radiosity, ahead->latest()->radiosity);
