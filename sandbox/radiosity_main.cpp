@@ -266,12 +266,14 @@ struct ReferenceOptions {
     bool force = false, quiet = false;
 };
 
-// A closed scene (the path tracer saw no ray escape and none hit a back face) with one grey
+// A closed scene (the path tracer saw no ray escape and none hit a back face, but for single
+// precision at the cube's edges: at most one ray in a million) with one grey
 // reflectance rho < 1 and one emission E everywhere has B = E / (1 - rho) at every point (the
 // furnace): the exact values replace the estimates, which stay in the provenance as a check.
 void useAnalyticValues(const Scene& scene, Reference& reference) {
     const nlohmann::json& p = reference.provenance;
-    if (p.value("rays_escaped", 1L) != 0 || p.value("rays_back_face", 1L) != 0 || scene.surfaces.empty()) return;
+    const double leaked = p.value("rays_escaped", 1.0) + p.value("rays_back_face", 1.0);
+    if (!(leaked <= 1e-6 * p.value("rays_total", 0.0)) || scene.surfaces.empty()) return;
     const Surface& first = scene.surfaces.front();
     for (const Surface& s : scene.surfaces)
         if (s.reflectance != first.reflectance || s.emitted_radiosity != first.emitted_radiosity) return;

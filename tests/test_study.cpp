@@ -90,7 +90,7 @@ Picture look(const fs::path& png) {
 
 TEST_F(Study, ReferenceIsWrittenWithItsProvenance) {
     ASSERT_EQ(reference_result_.status, 0) << reference_result_.output;
-    std::ifstream in(dir_ / "reference.json");
+    std::ifstream in(dir_ / "cornell_box_empty.reference.json");
     const nlohmann::json reference = nlohmann::json::parse(in);
     EXPECT_EQ(reference["surfaces"].size(), 6u);
     EXPECT_EQ(reference["probes"].size(), 6u * 8u);
@@ -129,7 +129,7 @@ TEST_F(Study, SolveMeasuresItsErrorAndWritesNoHeavyOutputsUnlessAsked) {
 
 TEST_F(Study, SolveRefusesAReferenceOfAnotherSceneVersionGivenExplicitly) {
     ASSERT_EQ(reference_result_.status, 0) << reference_result_.output;
-    std::ifstream in(dir_ / "reference.json");
+    std::ifstream in(dir_ / "cornell_box_empty.reference.json");
     nlohmann::json reference = nlohmann::json::parse(in);
     reference["scene_hash"] = "0123456789abcdef";
     std::ofstream(dir_ / "stale.json") << reference.dump();

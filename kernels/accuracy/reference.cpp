@@ -279,7 +279,14 @@ std::string hashScene(const Scene& scene) {
 }
 
 std::filesystem::path defaultReferencePath(const Scene& scene) {
-    return std::filesystem::path(scene.path).parent_path() / "reference.json";
+    // scenes/NAME/NAME.json -> scenes/NAME/reference.json; any other scene (several in a folder,
+    // as in scenes/hard/) -> STEM.reference.json beside it. An existing STEM.reference.json wins.
+    const std::filesystem::path file(scene.path);
+    const std::filesystem::path own = file.parent_path() / (file.stem().string() + ".reference.json");
+    if (std::filesystem::exists(own)) return own;
+    const std::filesystem::path folder = file.parent_path();
+    const std::string folder_name = std::filesystem::absolute(file).parent_path().filename().string();
+    return folder_name == file.stem().string() ? folder / "reference.json" : own;
 }
 
 }  // namespace rad

@@ -60,7 +60,8 @@ void writeReference(const std::filesystem::path& file, const Reference& referenc
 // computed for another version of the scene is detected.
 std::string hashScene(const Scene& scene);
 
-// The reference that belongs to a scene: `reference.json` beside the scene file, if there.
+// Where a scene's reference lives: `reference.json` in the scene's own folder (scenes/NAME/NAME.json),
+// else `STEM.reference.json` beside the scene file (several scenes in one folder).
 std::filesystem::path defaultReferencePath(const Scene& scene);
 
 }  // namespace rad

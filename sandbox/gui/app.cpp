@@ -104,11 +104,36 @@ App::App(Options options) : options_(std::move(options)) {
     show_figure_ = options_.figure;
     display_.smooth = options_.smooth;
     display_.edges = options_.edges;
-    for (int c = 0; c < int(std::size(kColouringNames)); ++c)
-        if (std::string(kColouringNames[c]).rfind(options_.colouring, 0) == 0) display_.colouring = Colouring(c);
+    // A colouring by the first word(s) of its name: "radiosity", "residual", "error", ...
+    bool colouring_known = false;
+    for (int c = 0; c < int(std::size(kColouringNames)) && !colouring_known; ++c)
+        if (!options_.colouring.empty() && std::string(kColouringNames[c]).rfind(options_.colouring, 0) == 0) {
+            display_.colouring = Colouring(c);
+            colouring_known = true;
+        }
+    if (!colouring_known)
+        throw rad::UserError("--colouring " + options_.colouring +
+                             ": unknown; valid: radiosity, residual, unshot, emission, reflectance, form-factor, error");
     if (options_.exposure) display_.exposure = *options_.exposure;
     scene_files_ = sceneFiles();
     if (options_.pick >= 0) sides_[0].picked = sides_[1].picked = options_.pick;
+
+    // The true error: on when the scene has a usable reference (not while measuring the frame
+    // rate, unless asked); --show-error makes a missing one the user's to fix.
+    loadReference();
+    show_error_ = !options_.no_error && options_.true_error.value_or(!options_.benchmark_fps || options_.show_error);
+    if (options_.show_error) {
+        show_error_ = true;
+        if (!reference_.usable()) throw rad::UserError("--show-error: " + reference_.status);
+    }
+    const fs::path default_study = fs::path(RAD_SOURCE_DIR) / "docs" / "study";
+    std::error_code ignored;
+    study_path_text_ = fs::is_directory(default_study, ignored) ? default_study.string() : std::string("study");
+    if (!options_.study.empty()) {
+        study_.load(options_.study);  // a bad folder is the user's to fix, before any window
+        study_path_text_ = options_.study;
+        show_study_ = true;
+    }
 }
 
 App::~App() {
@@ -271,7 +296,7 @@ void App::poll() {
         }
         // While following a running solve, refresh at most live_updates_per_second_.
         if (follow_latest_ && status.running && !live_due && side.shown) continue;
-        side.history = side.pipeline->history();
+        side.history = side.pipeline->history(&side.history_solve);
     }
     // The scrubber: A's index picks the iteration; B follows by iteration when linked.
     Side& a = sides_[0];
@@ -287,8 +312,14 @@ void App::poll() {
             b.shown = b.scrub >= 0 ? b.history[std::size_t(b.scrub)] : nullptr;
         }
     }
+    if (now - last_reference_check_ > std::chrono::seconds(2)) {
+        // reference.json written (or rewritten) while the sandbox runs: use it from now on.
+        last_reference_check_ = now;
+        if (reference_.changedOnDisk()) loadReference();
+    }
     for (int k = 0; k < (compare_ ? 2 : 1); ++k) {
         Side& side = sides_[std::size_t(k)];
+        updateAccuracy(side);
         side.view->setSnapshot(side.shown);
         DisplaySettings s = display_;
         side.view->setSettings(s);
@@ -324,18 +355,31 @@ void App::poll() {
                             used ? side.pipeline->status().mesh_generation : 0, side.history, display_, font_scale_);
         }
     }
-    if (show_ff_) ff_view_->update(*a.pipeline, a.picked, display_, a.shown);
+    if (formFactorsShown()) ff_view_->update(*a.pipeline, a.picked, display_, a.shown);
     if (show_convergence_) {
-        const long version = a.pipeline->runsVersion() + (compare_ ? sides_[1].pipeline->runsVersion() * 1000003 : 0);
+        convergence_->setShowError(show_error_ && reference_.usable());
+        const long version = a.pipeline->runsVersion() + (compare_ ? sides_[1].pipeline->runsVersion() * 1000003 : 0) +
+                             a.accuracy.version() * 7919 + (compare_ ? sides_[1].accuracy.version() * 104729 : 0);
         const bool running = a.pipeline->status().running || (compare_ && sides_[1].pipeline->status().running);
         if (version != a.runs_version && (!running || now - last_chart_update_ > std::chrono::milliseconds(250))) {
             a.runs_version = version;
             last_chart_update_ = now;
             std::vector<RunRecord> runs = a.pipeline->runs();
-            const std::size_t current_a = runs.empty() ? 0 : runs.size() - 1;
+            const std::size_t runs_a = runs.size(), current_a = runs.empty() ? 0 : runs.size() - 1;
             if (compare_)
                 for (RunRecord& r : sides_[1].pipeline->runs()) runs.push_back(std::move(r));
+            // The error curves, run by run (B's runs follow A's in the chart).
+            std::vector<std::vector<ErrorPoint>> errors(runs.size());
+            for (std::size_t r = 0; r < runs.size(); ++r) {
+                const Side& side = sides_[r < runs_a ? 0 : 1];
+                const auto& curves = side.accuracy.curves();
+                auto it = curves.find(long(r < runs_a ? r : r - runs_a));
+                if (it != curves.end()) errors[r] = it->second;
+            }
+            const double noise = std::isfinite(a.accuracy.noiseLevel()) ? a.accuracy.noiseLevel()
+                                                                         : sides_[1].accuracy.noiseLevel();
             convergence_->setRuns(runs);
+            convergence_->setErrors(std::move(errors), noise);
             convergence_->setMarker(current_a, a.shown ? a.shown->iteration : -1);
         } else if (!running) {
             const std::size_t runs_a = a.pipeline->runs().size();
@@ -353,6 +397,83 @@ void App::pickElement(long id) {
     }
 }
 
+// ---- The true error -------------------------------------------------------------------
+
+void App::loadReference() {
+    reference_ = SceneReference::load(*scene_, options_.reference);
+    for (Side& side : sides_) {
+        side.accuracy.setReference(reference_.reference);
+        side.accuracy_done = false;
+    }
+}
+
+void App::updateAccuracy(Side& side) {
+    const rad::Mesh* mesh = side.pipeline->mesh();
+    // A few milliseconds a frame (a few snapshots of a few thousand elements): the UI keeps
+    // its frame rate, and the curve catches up with a fast solver once it has stopped.
+    side.accuracy_done = !show_error_ || side.accuracy.update(mesh, side.history_solve, side.history, 0.004);
+    const rad::ErrorReport* report = side.accuracy.reportFor(mesh, side.shown);
+    side.view->setElementErrors(report ? report->element_probe_error : std::vector<double>{});
+}
+
+void App::drawAccuracyLine(Side& side) {
+    const rad::ErrorReport* report = side.accuracy.reportFor(side.pipeline->mesh(), side.shown);
+    ImGui::PushTextWrapPos(0);
+    if (report)
+        ImGui::TextColored(report->surfaceMaxAtNoise() ? ImVec4(0.6f, 0.9f, 0.6f, 1) : ImVec4(1, 1, 1, 1),
+                           "true error: %s", errorLine(*report).c_str());
+    else if (!reference_.usable())
+        ImGui::TextDisabled("%s", reference_.status.c_str());
+    else if (!side.accuracy.message().empty())
+        ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "%s", side.accuracy.message().c_str());
+    else
+        ImGui::TextDisabled("true error: nothing solved yet");
+    ImGui::PopTextWrapPos();
+    helpMarker("The error of the shown iteration against the scene's reference (" + reference_.path.string() +
+               "): the worst relative error of a surface's mean radiosity, the area-weighted mean of them, and the "
+               "mean relative error at the reference's probe points (smooth display). Below twice the reference's "
+               "own noise an error cannot be told from zero. " + reference_.status);
+}
+
+// ---- The study plot -------------------------------------------------------------------
+
+void App::loadStudy(const std::string& folder) {
+    try {
+        study_.load(folder);
+        show_study_ = true;
+        study_loaded_run_ = -1;
+        study_message_.clear();
+    } catch (const rad::UserError& e) {
+        study_message_ = e.what();
+    }
+}
+
+void App::runStudyConfiguration(std::size_t run) {
+    const StudyRun& r = study_.runs()[run];
+    Side& a = sides_[0];
+    try {
+        // Every spec checked before anything changes: a study of other kernels is refused whole.
+        rad::chooseKernel<rad::Mesher>(r.mesher, "the study's mesher");
+        rad::chooseKernel<rad::FormFactorKernel>(r.form_factors, "the study's form factors");
+        rad::chooseKernel<rad::Solver>(r.solver, "the study's solver");
+        a.pipeline->pause();  // one restart, not one per stage
+        a.pipeline->wait();
+        a.pipeline->setMesher(r.mesher);
+        a.pipeline->setFormFactors(r.form_factors);
+        a.pipeline->setSolver(r.solver);
+        const PipelineSpec spec = a.pipeline->spec();
+        a.mesher.load(spec.mesher);
+        a.form_factors.load(spec.form_factors);
+        a.solver.load(spec.solver);
+        follow_latest_ = true;
+        a.pipeline->run();
+        study_loaded_run_ = long(run);
+        study_message_ = "pipeline A runs the study's " + r.method + " (" + r.mesher + ")";
+    } catch (const rad::UserError& e) {
+        study_message_ = e.what();
+    }
+}
+
 // ---- Frame and layout ----------------------------------------------------------------
 
 void App::frame() {
@@ -362,7 +483,9 @@ void App::frame() {
     const float left_w = std::clamp(display.x * 0.27f, 280.0f, 620.0f);
     const float scrub_h = ImGui::GetFrameHeightWithSpacing() * 2 + style.WindowPadding.y * 2;
     const float right_x = left_w, right_w = display.x - left_w, right_h = display.y - scrub_h;
-    const bool bottom = show_ff_ || show_convergence_;
+    const bool study = show_study_ && study_.loaded();
+    const bool ff = formFactorsShown();
+    const bool bottom = ff || study || show_convergence_;
     const bool top = show_scene_ || show_figure_;
     // The figure gets more of the height: two rows of tiles.
     const float top_share = show_figure_ ? 0.68f : 0.58f;
@@ -381,8 +504,10 @@ void App::frame() {
     }
     const float bottom_h = right_h - top_h;
     if (bottom) {
-        const float ff_w = show_ff_ ? (show_convergence_ ? std::floor(right_w * 0.58f) : right_w) : 0;
-        if (show_ff_) drawFormFactorWindow(ImVec2(right_x, top_h), ImVec2(ff_w, bottom_h));
+        // The study plot, when shown, takes the form-factor view's place.
+        const float ff_w = ff || study ? (show_convergence_ ? std::floor(right_w * 0.58f) : right_w) : 0;
+        if (study) drawStudyWindow(ImVec2(right_x, top_h), ImVec2(ff_w, bottom_h));
+        else if (ff) drawFormFactorWindow(ImVec2(right_x, top_h), ImVec2(ff_w, bottom_h));
         if (show_convergence_) drawConvergenceWindow(ImVec2(right_x + ff_w, top_h), ImVec2(right_w - ff_w, bottom_h));
     }
     drawScrubber(ImVec2(0, display.y - scrub_h), ImVec2(display.x, scrub_h));
@@ -444,6 +569,7 @@ void App::drawPipelineControls(Side& side) {
     if (std::isfinite(status.unshot_power)) ImGui::Text("unshot power %.4g W", status.unshot_power);
     ImGui::Text("time: mesh %.3f s, F %.3f s, solve %.3f s", status.times.mesh_s, status.times.form_factors_s,
                 status.times.solve_s);
+    drawAccuracyLine(side);
     if (rad::FormFactorMatrix* f = p.formFactors())
         ImGui::Text("F rows %zu/%zu (%s)   peak memory %s", f->rowsComputed(), f->size(),
                     megabytes(double(f->rowsComputed()) * double(f->size()) * 8).c_str(),
@@ -544,6 +670,20 @@ void App::drawPipelinePanel(ImVec2 pos, ImVec2 size) {
                                ImGuiInputTextFlags_EnterReturnsTrue))
             pickElement(picked);
     }
+    if (ImGui::CollapsingHeader("Study", ImGuiTreeNodeFlags_DefaultOpen)) {
+        ImGui::InputText("study folder", &study_path_text_);
+        if (ImGui::Button("Load study")) loadStudy(study_path_text_);
+        helpMarker("A folder written by `radiosity study` (its study.csv): every run's worst surface error against "
+                   "its wall time, one colour per method, and the Pareto front. Hover a point for its "
+                   "configuration; click it to load that configuration into pipeline A and run it. The plot takes "
+                   "the form-factor view's place.");
+        if (study_.loaded()) {
+            ImGui::SameLine();
+            ImGui::Checkbox("show the plot", &show_study_);
+        }
+        if (!study_message_.empty() && !(show_study_ && study_.loaded()))
+            ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", study_message_.c_str());
+    }
     if (ImGui::CollapsingHeader("Export", ImGuiTreeNodeFlags_DefaultOpen)) {
         ImGui::InputText("folder", &export_dir_text_);
         if (ImGui::Button("Export snapshot series")) exportAll(export_dir_text_);
@@ -624,7 +764,41 @@ void App::drawConvergenceWindow(ImVec2 pos, ImVec2 size) {
     ImGui::SameLine();
     bool unshot = convergence_->showUnshot();
     if (ImGui::Checkbox("unshot power (dashed)", &unshot)) convergence_->setShowUnshot(unshot);
+    ImGui::SameLine();
+    ImGui::BeginDisabled(!reference_.usable());
+    bool error = show_error_ && reference_.usable();
+    if (ImGui::Checkbox("true error (needs reference.json)", &error)) show_error_ = error;
+    ImGui::EndDisabled();
+    if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
+        ImGui::SetTooltip("%s", reference_.usable()
+                                    ? "Each run's error against the scene's reference, one point per snapshot: worst "
+                                      "surface (thick, darker) and mean probe (dashed, darker); the dotted line is "
+                                      "twice the reference's noise. The residual falls on; the error stops at the "
+                                      "discretisation's floor."
+                                    : reference_.status.c_str());
     convergence_->show(ImGui::GetContentRegionAvail(), false);
+    ImGui::End();
+}
+
+void App::drawStudyWindow(ImVec2 pos, ImVec2 size) {
+    beginFixedWindow("Study: worst surface error against time", pos, size, ImGuiWindowFlags_NoScrollbar);
+    std::size_t failed = 0, plotted = 0;
+    for (const StudyRun& r : study_.runs()) {
+        failed += r.status != "ok";
+        plotted += r.plotted;
+    }
+    ImGui::Text("%s: %zu runs, %zu on the Pareto front", fs::path(study_.folder()).filename().string().c_str(),
+                plotted, study_.front().size());
+    if (failed) {
+        ImGui::SameLine();
+        ImGui::TextDisabled("(%zu failed or timed out, not shown)", failed);
+    }
+    ImGui::SameLine();
+    if (ImGui::SmallButton("close")) show_study_ = false;
+    if (!study_message_.empty()) ImGui::TextDisabled("%s", study_message_.c_str());
+    else ImGui::TextDisabled("hover: the configuration; click: run it in pipeline A");
+    const long clicked = study_.draw(ImGui::GetContentRegionAvail(), study_loaded_run_);
+    if (clicked >= 0) runStudyConfiguration(std::size_t(clicked));
     ImGui::End();
 }
 
@@ -687,6 +861,8 @@ void App::openScene(const std::string& path) {
             side.pipeline->run();
         }
         options_.exposure.reset();
+        options_.reference.clear();  // --reference named the first scene's
+        loadReference();
         sides_[0].view->setSceneCamera(scene_->camera);
         glfwSetWindowTitle(window_, ("radiosity sandbox - " + scene_->name).c_str());
     } catch (const rad::UserError& e) {
@@ -780,9 +956,9 @@ void App::exportAll(const std::string& dir) {
             }
             writePng((out / (k == 0 ? "scene.png" : "scene_b.png")).string(), side.view->capture());
         }
-        if (show_ff_) saveViewPng(dir, "form_factors");
-        if (show_ff_ && ff_view_->heatMapReady()) saveViewPng(dir, "form_factor_matrix");
-        if (show_ff_ && ff_view_->hemicubeReady()) saveViewPng(dir, "hemicube");
+        if (formFactorsShown()) saveViewPng(dir, "form_factors");
+        if (formFactorsShown() && ff_view_->heatMapReady()) saveViewPng(dir, "form_factor_matrix");
+        if (formFactorsShown() && ff_view_->hemicubeReady()) saveViewPng(dir, "hemicube");
         if (show_convergence_) saveViewPng(dir, "convergence");
         if (show_figure_) saveFigurePng((fs::path(dir) / "figure.png").string());
         panel_message_.clear();
@@ -824,12 +1000,13 @@ void App::writeState(const std::string& path) {
         }
         state["figure"] = tiles;
     }
-    if (show_ff_) {
+    if (formFactorsShown()) {
         views["form_factor_scene"] = rectJson(ff_view_->scene().rect());
         if (ff_view_->heatMapReady()) views["form_factor_matrix"] = rectJson(ff_view_->heatMapRect());
         if (ff_view_->hemicubeReady()) views["hemicube"] = rectJson(ff_view_->hemicubeRect());
     }
     if (show_convergence_) views["convergence"] = rectJson(convergence_->rect());
+    if (show_study_ && study_.loaded()) views["study"] = rectJson(study_.rect());
     state["views"] = views;
     state["display"] = {{"exposure", display_.exposure},
                         {"gamma", display_.gamma},
@@ -860,9 +1037,60 @@ void App::writeState(const std::string& path) {
                             {"error", s.error},
                             {"runs", side.pipeline->runs().size()}};
         if (rad::FormFactorMatrix* f = side.pipeline->formFactors()) p["form_factor_rows"] = f->rowsComputed();
+        // The true error of the shown snapshot, and how many snapshots of this solve have a point.
+        nlohmann::json accuracy = {{"message", side.accuracy.message()}};
+        if (const rad::ErrorReport* r = side.accuracy.reportFor(side.pipeline->mesh(), side.shown)) {
+            std::size_t with_probe = 0;
+            for (double e : r->element_probe_error) with_probe += std::isfinite(e);
+            accuracy.update({{"surface_max", r->surface_max},
+                             {"worst_surface", r->worst_surface},
+                             {"surface_mean", r->surface_mean},
+                             {"probe_smooth_l1", r->probe_smooth_l1},
+                             {"probe_flat_l1", r->probe_flat_l1},
+                             {"noise_surface_max", r->noise_surface_max},
+                             {"noise_probe_l1", r->noise_probe_l1},
+                             {"surface_max_at_noise", r->surfaceMaxAtNoise()},
+                             {"elements_with_probe", with_probe},
+                             {"summary", r->summaryLine()}});
+        }
+        const auto& curves = side.accuracy.curves();
+        const auto curve = curves.find(side.history_solve);
+        accuracy["curve_points"] = curve == curves.end() ? 0 : curve->second.size();
+        p["accuracy"] = accuracy;
         pipelines.push_back(p);
     }
     state["pipelines"] = pipelines;
+    state["reference"] = {{"path", reference_.path.string()},
+                          {"usable", reference_.usable()},
+                          {"status", reference_.status}};
+    {
+        // The chart's colours of pipeline A's current run (its residual, its error curves).
+        const std::size_t runs_a = sides_[0].pipeline->runs().size();
+        const std::size_t run = runs_a ? runs_a - 1 : 0;
+        const auto residual = chartColour(run), error = errorColour(run);
+        state["convergence_chart"] = {{"true_error_shown", show_error_ && reference_.usable()},
+                                      {"error_curves", convergence_->errorCurvesDrawn()},
+                                      {"noise_level", std::isfinite(sides_[0].accuracy.noiseLevel())
+                                                          ? nlohmann::json(sides_[0].accuracy.noiseLevel())
+                                                          : nlohmann::json()},
+                                      {"residual_colour", {residual[0], residual[1], residual[2]}},
+                                      {"error_colour", {error[0], error[1], error[2]}}};
+    }
+    if (study_.loaded()) {
+        nlohmann::json points = nlohmann::json::array();
+        if (show_study_)
+            for (const auto& d : study_.drawnPoints())
+                points.push_back({{"run", d.run}, {"x", d.x}, {"y", d.y}, {"colour", {d.colour[0], d.colour[1], d.colour[2]}}});
+        std::size_t plotted = 0;
+        for (const StudyRun& r : study_.runs()) plotted += r.plotted;
+        state["study"] = {{"folder", study_.folder()},
+                          {"shown", show_study_},
+                          {"runs", study_.runs().size()},
+                          {"plotted", plotted},
+                          {"methods", study_.methods()},
+                          {"front", study_.front()},
+                          {"points", points}};
+    }
     const FormFactorStats& ff = ff_view_->stats();
     state["form_factor_view"] = {{"element", ff.element},
                                  {"row_sum", ff.row_sum},
@@ -981,6 +1209,9 @@ bool App::scriptStep() {
         }
         return false;
     case Phase::Settling:
+        // The error curves are measured a few snapshots a frame: wait for them to be complete.
+        for (int k = 0; k < (compare_ ? 2 : 1); ++k)
+            if (!sides_[std::size_t(k)].accuracy_done) return false;
         if (++settle_frames_ < std::max(1L, options_.frames)) return false;
         if (!options_.export_dir.empty()) exportAll(options_.export_dir);
         phase_ = Phase::Finishing;

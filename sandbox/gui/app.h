@@ -99,6 +99,8 @@ private:
     void exportAll(const std::string& dir);
     void saveViewPng(const std::string& dir, const std::string& name);
     void writeState(const std::string& path);
+    // The form-factor view is shown (the study plot takes its place while it is).
+    bool formFactorsShown() const { return show_ff_ && !(show_study_ && study_.loaded()); }
     // Scripted mode: what to do at the end of this frame (true: quit).
     bool scriptStep();
     int exitStatus() const;

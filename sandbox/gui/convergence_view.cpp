@@ -142,6 +142,7 @@ void ConvergenceView::rebuild() {
         point->SetLegendVisibility(false);
     };
     double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo;  // of the error curves
+    std::vector<vtkPlot*> error_legend;
     error_curves_drawn_ = 0;
     for (std::size_t r = 0; r < runs_.size(); ++r) {
         const RunRecord& run = runs_[r];
@@ -189,8 +190,9 @@ void ConvergenceView::rebuild() {
         const std::vector<ErrorPoint>& points = errors_[r];
         auto table = vtkSmartPointer<vtkTable>::New();
         auto x = column(against_time_ ? "time" : "iteration");
-        auto worst = column(run.label + " error (worst surface)");
-        auto probes = column(run.label + " error (mean probe)");
+        // Named once in the legend (the last run with errors): the colour says whose they are.
+        auto worst = column("true error, worst surface");
+        auto probes = column("true error, mean probe");
         for (const ErrorPoint& p : points) {
             const double at = against_time_ ? p.time_s : double(p.iteration);
             x->InsertNextValue(at);
@@ -212,6 +214,8 @@ void ConvergenceView::rebuild() {
         dashed->SetColor(e[0], e[1], e[2], 255);
         dashed->SetWidth(2.0);
         dashed->GetPen()->SetLineType(vtkPen::DASH_LINE);
+        error_legend.push_back(line);
+        error_legend.push_back(dashed);
         ++error_curves_drawn_;
         if (r == marker_run_ && marker_iteration_ >= 0) {
             // The error at the shown iteration: the last snapshot at or before it.
@@ -238,8 +242,13 @@ void ConvergenceView::rebuild() {
         line->SetWidth(2.0);
         line->GetPen()->SetLineType(vtkPen::DOT_LINE);
     }
-    chart_->GetAxis(vtkAxis::LEFT)
-        ->SetTitle(error_curves_drawn_ > 0 ? "residual, unshot power, true error (relative)" : "residual, unshot power");
+    for (std::size_t k = 0; k + 2 < error_legend.size(); ++k) error_legend[k]->SetLegendVisibility(false);
+    // The error curves flatten out at the top right, where the legend would go: it moves to the
+    // bottom left then, where falling curves never are.
+    const bool errors = error_curves_drawn_ > 0;
+    chart_->GetLegend()->SetHorizontalAlignment(errors ? vtkChartLegend::LEFT : vtkChartLegend::RIGHT);
+    chart_->GetLegend()->SetVerticalAlignment(errors ? vtkChartLegend::BOTTOM : vtkChartLegend::TOP);
+    chart_->GetAxis(vtkAxis::LEFT)->SetTitle(errors ? "relative residual, true error" : "residual, unshot power");
     chart_->RecalculateBounds();
 }
 

@@ -407,9 +407,12 @@ void SceneView::recolour() {
     // A short title: it is centred over a narrow bar at the view's edge.
     static const char* const kShortNames[] = {"B", "|r|", "|dB|", "E", "rho", "F_ij", "error %"};
     bar_->SetTitle(kShortNames[int(settings_.colouring)]);
-    bar_->SetLabelFormat(error ? "%.2g" : "%.1e");
+    bar_->SetLabelFormat(error ? "%.3g" : "%.1e");
+    // The grey of the elements without a probe, named beside its swatch below the bar (the
+    // bar moves left to leave that name room in the view).
     bar_->SetDrawNanAnnotation(error);
     bar_->SetNanAnnotation("no probe");
+    bar_->SetPosition(error ? 0.8 : 0.9, 0.16);
     bar_->SetVisibility(bar_allowed_);
     poly_->Modified();
 }
