@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "accuracy/error_measure.h"
+#include "scene/scene_loader.h"
 #include "scene_builders.h"
 
 using namespace rad;
@@ -119,4 +120,32 @@ TEST(ErrorMeasure, RefusesAReferenceOfAnotherScene) {
     Reference reference = analyticBox(scene, Rgb(2.0), 1);
     reference.surfaces[2].name = "door";
     EXPECT_THROW(measureError(mesh, std::vector<Rgb>(mesh.size(), Rgb(2.0)), reference), UserError);
+}
+
+// The shipped Cornell box reference against hemicube-256 solutions on finer and finer meshes:
+// the error falls with the mesh (until the hemicube's point-to-area floor, near 1%, which is
+// still far above the reference's noise of 0.1%).
+TEST(ErrorMeasure, CornellBoxErrorFallsAsTheMeshIsRefined) {
+    const Scene scene = loadScene(std::string(RAD_SOURCE_DIR) + "/scenes/cornell_box/cornell_box.json");
+    const Reference reference = readReference(defaultReferencePath(scene));
+    ASSERT_EQ(reference.scene_hash, hashScene(scene)) << "scenes/cornell_box/reference.json is stale";
+    std::vector<ErrorReport> reports;
+    for (const char* mesh : {"uniform:max_edge=0.2", "uniform:max_edge=0.1", "uniform:max_edge=0.05"}) {
+        auto driver = test::makeDriver(scene, mesh, "hemicube:resolution=256", "southwell:tolerance=1e-5");
+        driver->solve();
+        reports.push_back(measureError(driver->mesh(), driver->latest()->radiosity, reference));
+        std::printf("%s: %zu elements, worst surface %.2f%% (%s), mean %.2f%%, probes %.2f%% (noise %.2f%%, %.2f%%)\n",
+                    mesh, driver->mesh().size(), 100 * reports.back().surface_max, reports.back().worst_surface.c_str(),
+                    100 * reports.back().surface_mean, 100 * reports.back().probe_smooth_l1,
+                    100 * reports.back().noise_surface_max, 100 * reports.back().noise_probe_l1);
+    }
+    for (std::size_t k = 1; k < reports.size(); ++k) {
+        EXPECT_LT(reports[k].surface_mean, reports[k - 1].surface_mean) << k;
+        EXPECT_LT(reports[k].probe_smooth_l1, reports[k - 1].probe_smooth_l1) << k;
+        EXPECT_LT(reports[k].probe_flat_l1, reports[k - 1].probe_flat_l1) << k;
+    }
+    EXPECT_LT(reports.back().surface_max, reports.front().surface_max);
+    EXPECT_LT(reports.back().surface_max, 0.03);  // 1,287 elements: within 3% on every surface
+    EXPECT_LT(reports.back().noise_surface_max, 0.002);  // the reference is ten times finer than that
+    EXPECT_FALSE(reports.back().surfaceMaxAtNoise());
 }

@@ -212,6 +212,8 @@ ErrorReport measureError(const Mesh& mesh, const std::vector<Rgb>& radiosity, co
     for (std::size_t s = 0; s < surfaces; ++s) {
         if (!(reference_sum[s] > floor * double(probes_on[s])) || elements_of[s].empty()) continue;
         weight_sum += area[s];
+        report.surfaces[s].probe_l1 = smooth_sum[s] / reference_sum[s];
+        report.surfaces[s].probe_flat_l1 = flat_sum[s] / reference_sum[s];
         flat_l1 += area[s] * flat_sum[s] / reference_sum[s];
         smooth_l1 += area[s] * smooth_sum[s] / reference_sum[s];
         noise_l1 += area[s] * noise_sum[s] / reference_sum[s];
@@ -258,7 +260,9 @@ nlohmann::json ErrorReport::toJson() const {
                             {"reference", rgbOrNull(s.reference)},
                             {"relative_error", rgbOrNull(s.relative_error)},
                             {"worst_channel", numberOrNull(s.worst_channel)},
-                            {"reference_noise", s.reference_noise}});
+                            {"reference_noise", s.reference_noise},
+                            {"probe_l1", s.probe_l1 >= 0 ? nlohmann::json(s.probe_l1) : nlohmann::json(nullptr)},
+                            {"probe_flat_l1", s.probe_flat_l1 >= 0 ? nlohmann::json(s.probe_flat_l1) : nlohmann::json(nullptr)}});
     out["surfaces"] = surfaces;
     return out;
 }

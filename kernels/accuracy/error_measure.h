@@ -43,6 +43,8 @@ struct SurfaceError {
     Rgb relative_error{0.0};        // e_Sc per channel (NaN where left out)
     double worst_channel = 0.0;     // e_S = max_c e_Sc (NaN: every channel left out)
     double reference_noise = 0.0;   // max_c SE_Sc / R_Sc
+    double probe_l1 = kNotMeasured, probe_flat_l1 = kNotMeasured;  // e_S of its probes, smooth and flat
+    static constexpr double kNotMeasured = -1.0;
 };
 
 struct ErrorReport {

@@ -14,15 +14,23 @@ MeshBuilder::MeshBuilder(const Scene& scene) : scene_(scene) {
         for (const Vec3& v : p.vertices) { lo = glm::min(lo, v); hi = glm::max(hi, v); }
     const double extent = scene.polygons.empty() ? 1.0 : glm::length(hi - lo);
     weld_ = std::max(extent * 1e-9, 1e-300);
+    for (const InputPolygon& p : scene.polygons) polygon_normals_.push_back(polygonUnitNormal(p.vertices));
 }
 
-int MeshBuilder::point(int surface, const Vec3& position) {
-    // Quantise to the weld distance; points closer than that on one surface merge.
+int MeshBuilder::point(int polygon, const Vec3& position) {
+    // Quantise to the weld distance; points closer than that on one surface merge when their
+    // polygons' planes meet at less than the crease angle.
+    const int surface = scene_.polygons[std::size_t(polygon)].surface;
+    const Vec3& normal = polygon_normals_[std::size_t(polygon)];
     const auto key = std::make_tuple(surface, std::llround(position.x / weld_),
                                      std::llround(position.y / weld_), std::llround(position.z / weld_));
-    auto [it, inserted] = welded_.try_emplace(key, int(mesh_.points.size()));
-    if (inserted) mesh_.points.push_back(position);
-    return it->second;
+    static const double crease_cosine = std::cos(kCreaseDegrees * 3.14159265358979323846 / 180.0);
+    auto& here = welded_[key];
+    for (const auto& [id, other_normal] : here)
+        if (glm::dot(normal, other_normal) >= crease_cosine) return id;
+    here.emplace_back(int(mesh_.points.size()), normal);
+    mesh_.points.push_back(position);
+    return here.back().first;
 }
 
 void MeshBuilder::element(const std::vector<int>& vertex_ids, int polygon) {

@@ -11,7 +11,7 @@ public:
         MeshBuilder builder(scene);
         for (std::size_t p = 0; p < scene.polygons.size(); ++p) {
             std::vector<int> ids;
-            for (const Vec3& v : scene.polygons[p].vertices) ids.push_back(builder.point(scene.polygons[p].surface, v));
+            for (const Vec3& v : scene.polygons[p].vertices) ids.push_back(builder.point(int(p), v));
             builder.element(ids, int(p));
         }
         return builder.finish();

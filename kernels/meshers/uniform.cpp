@@ -43,7 +43,7 @@ private:
         auto at = [&](int iu, int iv) {  // bilinear P(u, v)
             const double u = double(iu) / nu, w = double(iv) / nv;
             const Vec3 position = (1 - u) * (1 - w) * v[0] + u * (1 - w) * v[1] + u * w * v[2] + (1 - u) * w * v[3];
-            return builder.point(polygon.surface, position);
+            return builder.point(index, position);
         };
         for (int iv = 0; iv < nv; ++iv)
             for (int iu = 0; iu < nu; ++iu)
@@ -56,13 +56,13 @@ private:
         for (std::size_t k = 0; k < v.size(); ++k) longest = std::max(longest, glm::length(v[(k + 1) % v.size()] - v[k]));
         for (std::size_t k = 2; k < v.size(); ++k) longest = std::max(longest, glm::length(v[k] - v[0]));
         const int n = divisions(longest);
-        for (std::size_t k = 1; k + 1 < v.size(); ++k) triangle(builder, polygon.surface, v[0], v[k], v[k + 1], n, index);
+        for (std::size_t k = 1; k + 1 < v.size(); ++k) triangle(builder, v[0], v[k], v[k + 1], n, index);
     }
 
     // Barycentric grid: point (a, b) = A + (B - A) a / n + (C - A) b / n, with a + b <= n.
-    static void triangle(MeshBuilder& builder, int surface, const Vec3& A, const Vec3& B, const Vec3& C, int n,
+    static void triangle(MeshBuilder& builder, const Vec3& A, const Vec3& B, const Vec3& C, int n,
                          int index) {
-        auto at = [&](int a, int b) { return builder.point(surface, A + (B - A) * (double(a) / n) + (C - A) * (double(b) / n)); };
+        auto at = [&](int a, int b) { return builder.point(index, A + (B - A) * (double(a) / n) + (C - A) * (double(b) / n)); };
         for (int b = 0; b < n; ++b) {
             for (int a = 0; a + b < n; ++a) {
                 builder.element({at(a, b), at(a + 1, b), at(a, b + 1)}, index);                       // upright

@@ -498,9 +498,18 @@ std::string percent(double v) {
     return buffer;
 }
 
+// The configuration as a user would type it: only the parameters not at their defaults.
 std::string configurationText(const Row& row) {
-    return "`" + row.at("mesher") + "` `" + row.at("form_factors") + "` `" + row.at("solver") + "`" +
+    return "`" + chooseKernel<Mesher>(row.at("mesher"), "study").shortSpec() + "` `" +
+           chooseKernel<FormFactorKernel>(row.at("form_factors"), "study").shortSpec() + "` `" +
+           chooseKernel<Solver>(row.at("solver"), "study").shortSpec() + "`" +
            (row.at("seed") != "1" ? " seed " + row.at("seed") : "");
+}
+
+std::string seconds(double v) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, v < 10 ? "%.3g" : "%.1f", v);
+    return buffer;
 }
 
 void writeReport(const fs::path& file, const Study& study, const std::vector<Row>& rows) {
@@ -535,9 +544,9 @@ void writeReport(const fs::path& file, const Study& study, const std::vector<Row
                     best = &row;
             md << "| " << percent(target) << (target < 2.0 * noise ? " (below 2x the reference's noise)" : "") << " | ";
             if (best)
-                md << configurationText(*best) << " | " << text(number(*best, "wall_s")) << " | "
+                md << configurationText(*best) << " | " << seconds(number(*best, "wall_s")) << " | "
                    << percent(number(*best, column)) << " | " << best->at("elements") << " | "
-                   << text(number(*best, "peak_memory_mb")) << " |\n";
+                   << std::lround(number(*best, "peak_memory_mb")) << " |\n";
             else
                 md << "not reached | | | | |\n";
         }
@@ -547,7 +556,7 @@ void writeReport(const fs::path& file, const Study& study, const std::vector<Row
            << "|---|---|---|---|---|---|\n";
         for (std::size_t k : paretoFront(rows, column)) {
             const Row& row = rows[k];
-            md << "| " << text(number(row, "wall_s")) << " | " << percent(number(row, column)) << " | " << row.at("method")
+            md << "| " << seconds(number(row, "wall_s")) << " | " << percent(number(row, column)) << " | " << row.at("method")
                << " | " << configurationText(row) << " | " << row.at("elements") << " | " << row.at("iterations") << " |\n";
         }
         md << "\n";

@@ -764,10 +764,14 @@ void App::drawConvergenceWindow(ImVec2 pos, ImVec2 size) {
     ImGui::SameLine();
     bool unshot = convergence_->showUnshot();
     if (ImGui::Checkbox("unshot power (dashed)", &unshot)) convergence_->setShowUnshot(unshot);
+    // On the same line where it fits (a narrow window wraps it).
+    const char* error_label = "true error (needs reference.json)";
+    const float error_w = ImGui::GetFrameHeight() + ImGui::GetStyle().ItemInnerSpacing.x + ImGui::CalcTextSize(error_label).x;
     ImGui::SameLine();
+    if (ImGui::GetContentRegionAvail().x < error_w) ImGui::NewLine();
     ImGui::BeginDisabled(!reference_.usable());
     bool error = show_error_ && reference_.usable();
-    if (ImGui::Checkbox("true error (needs reference.json)", &error)) show_error_ = error;
+    if (ImGui::Checkbox(error_label, &error)) show_error_ = error;
     ImGui::EndDisabled();
     if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
         ImGui::SetTooltip("%s", reference_.usable()
@@ -1089,6 +1093,7 @@ void App::writeState(const std::string& path) {
                           {"plotted", plotted},
                           {"methods", study_.methods()},
                           {"front", study_.front()},
+                          {"loaded_run", study_loaded_run_},
                           {"points", points}};
     }
     const FormFactorStats& ff = ff_view_->stats();

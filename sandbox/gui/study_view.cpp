@@ -202,9 +202,8 @@ long StudyPlot::draw(ImVec2 size, long loaded_run) {
     if (noise_level_ > 0) {
         const float y = sy(std::log10(noise_level_));
         dashedLine(dl, ImVec2(a0.x, y), ImVec2(a1.x, y), IM_COL32(110, 110, 110, 255), 1.5f, 0.35f * font);
-        const char* label = "2x reference noise";
-        dl->AddText(ImVec2(a1.x - ImGui::CalcTextSize(label).x - 0.3f * font, y - 1.1f * font),
-                    IM_COL32(90, 90, 90, 255), label);
+        const char* label = "2x reference noise";  // at the left: the legend is at the right
+        dl->AddText(ImVec2(a0.x + 0.3f * font, y - 1.1f * font), IM_COL32(90, 90, 90, 255), label);
     }
     // The front, fastest to most accurate.
     for (std::size_t k = 1; k < front_.size(); ++k) {

@@ -78,6 +78,21 @@ set_tests_properties(gui_cornell_box_views gui_pick_and_switch_solver gui_switch
   gui_bad_scene_status
   PROPERTIES LABELS gui TIMEOUT 300)
 
+# The true error: on the empty Cornell box with a reference and a study the test makes itself,
+# the convergence chart draws the error curves, the scene view is coloured by the error per
+# element, the state JSON has the error numbers, and the study plot draws its runs
+# (tests/sandbox/accuracy_check.cpp checks the pixels of the accuracy features); a click on a
+# run of the study (real mouse input) loads its configuration into pipeline A and solves it.
+add_executable(sandbox-accuracy-check ${PROJECT_SOURCE_DIR}/tests/sandbox/accuracy_check.cpp)
+target_include_directories(sandbox-accuracy-check PRIVATE /usr/include/stb)
+target_link_libraries(sandbox-accuracy-check PRIVATE nlohmann_json::nlohmann_json stb)
+add_test(NAME gui_true_error_and_study
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/sandbox/run_gui_accuracy.sh $<TARGET_FILE:radiosity>
+          $<TARGET_FILE:radiosity-sandbox> $<TARGET_FILE:sandbox-screenshot-check>
+          $<TARGET_FILE:sandbox-accuracy-check> $<TARGET_FILE:sandbox-x-input> ${PROJECT_SOURCE_DIR}
+          ${RAD_GUI_OUT}/true_error)
+set_tests_properties(gui_true_error_and_study PROPERTIES LABELS gui TIMEOUT 120)
+
 # Real mouse input through the X server (sandbox/tools/x_input.cpp): a click on an element
 # picks it, a drag orbits the camera and is not a click.
 add_test(NAME gui_mouse_pick_and_orbit
