@@ -1,36 +1,49 @@
-// bench_cornell: the Cornell box with both blocks, meshed uniformly into about 4096
-// elements, form factors + Southwell to a residual of 1e-4 through rad::Driver, for the
-// occluding form-factor kernels (issue 3's target: hemicube at resolution 128 under 4 s wall
-// on 2 cores and under 300 MB; the peer, a non-hierarchical RenderPark-family program,
-// needs 39 s and 918 MB for a 4096-quad Cornell box on the same machine).
+// bench_cornell: what a user waits for. The Cornell box with both blocks, meshed uniformly
+// into about 4096 elements, solved by the whole `radiosity solve` command (load, mesh, form
+// factors, Southwell to a residual of 1e-4, output files, error against the reference) for
+// the occluding form-factor kernels: hemicube:resolution=128 and
+// montecarlo:strategy=hemisphere,samples=1024.
 //
-// Each configuration runs in a fresh process (this program re-executed with --child), so
-// that peak memory (VmHWM) is its own. Rows are computed on demand by Southwell (one at a
-// time, on the solver's thread) or, with --prefetch (the default), all at once first by
-// FormFactorMatrix::computeAll on the driver's 2 threads: Southwell to 1e-4 needs nearly
-// every row anyway.
+// How it is measured: each run is the `radiosity` binary next to this program, started as
+// a child process (fork + execv) with
+//   radiosity solve SCENE --mesher uniform:max_edge=E --form-factors K
+//             --solver southwell:tolerance=1e-4 --threads T --out TMPDIR/out --force --quiet
+// and timed from outside: wall clock from before fork to after wait4, CPU (user + system)
+// and peak memory (ru_maxrss) from wait4's rusage. Nothing is cached between runs. Each
+// figure is the median of --repeats runs (3). The inside view comes from TMPDIR/out/run.json:
+// elements, times_s (mesh, form factors, solve, output) and its "error" block, written when
+// the scene has a path-traced reference (scenes/cornell_box/reference.json): the worst
+// surface's relative error (error.surface_max), the area-weighted mean over the surfaces
+// (error.surface_mean) and the probes' error of the Gouraud display (error.probe_smooth_l1).
+// max_edge is the uniform edge whose mesh is closest to --elements (bisection, counted in
+// this process; 4096 gives about 4,100 elements); --max-edge sets it directly.
 //
-// Error: per-surface mean radiosity (area-weighted, r + g + b) against a reference run, a
-// hemicube at resolution 512 on the same mesh solved to 1e-6 (cached in the build folder
-// between runs: bench_cornell_reference_<N>.txt next to the program). Printed: max and
-// area-weighted mean relative error over the surfaces.
+// Targets (issue 3), checked on the whole process: hemicube:resolution=128 under 4 s wall on
+// 2 threads and under 300 MB peak. PASS/FAIL is printed; the exit status is 1 when a target
+// is missed or a run fails. The peer figures printed after ours are RenderPark's C++ port
+// (rpkCpp), measured once on this machine on the same scene, the same way (whole process,
+// median of 3, errors against a path-traced reference); our fastest line is given as a
+// ratio to its first row. The machine is shared: wall times are noisy, CPU times less so.
 //
-// Usage: bench_cornell [--threads T] [--elements N] [--no-prefetch] [--reference-resolution R]
+// Usage: bench_cornell [--threads T] [--elements N | --max-edge E] [--repeats N]
 //                      [--scene FILE]   (default: the source tree's scenes/cornell_box/cornell_box.json)
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include <tbb/task_arena.h>
+#include <nlohmann/json.hpp>
 
 #include "core/driver.h"
 #include "scene/scene_loader.h"
@@ -38,16 +51,16 @@
 namespace {
 
 using namespace rad;
+namespace fs = std::filesystem;
 
 struct Options {
     int threads = 2;
     int elements = 4096;
-    bool prefetch = true;
-    int reference_resolution = 512;
+    double max_edge = 0;  // 0: chosen from `elements`
+    int repeats = 3;
 };
 
 std::string g_scene = std::string(RAD_SOURCE_DIR) + "/scenes/cornell_box/cornell_box.json";
-std::string scenePath() { return g_scene; }
 
 std::string num(double v) {
     char buffer[32];
@@ -72,230 +85,268 @@ double chooseMaxEdge(const Scene& scene, int target) {
     return std::llabs(long(nlo) - target) < std::llabs(long(nhi) - target) ? lo : hi;
 }
 
-// --- child: one configuration, results on stdout as "key value" lines ----------------------
-int runChild(const std::string& form_factors, double max_edge, int threads, bool prefetch, double tolerance) {
-    const auto start = std::chrono::steady_clock::now();
-    const Scene scene = loadScene(scenePath());
-    const std::string name = parseKernelChoice(form_factors).name;
-    if (!registry<FormFactorKernel>().find(name)) {
-        std::printf("skipped form-factor kernel '%s' is not registered\n", name.c_str());
-        return 0;
-    }
-    DriverOptions options;
-    options.threads = threads;
-    options.snapshot_every = 1 << 30;  // keep only the first and the last snapshot
-    options.history_capacity = 4;
-    Driver driver(std::make_shared<Scene>(scene), options, RunContext{});
-    driver.setMesher(chooseKernel<Mesher>("uniform:max_edge=" + num(max_edge), "bench"));
-    driver.setFormFactors(chooseKernel<FormFactorKernel>(form_factors, "bench"));
-    driver.setSolver(chooseKernel<Solver>("southwell:tolerance=" + num(tolerance) + ",max_iterations=10000000", "bench"));
-    const Mesh& mesh = driver.mesh();
-    double prefetch_s = 0.0;
-    if (prefetch) {
-        const auto t0 = std::chrono::steady_clock::now();
-        tbb::task_arena arena(threads > 0 ? threads : int(tbb::task_arena::automatic));
-        arena.execute([&] { driver.formFactors().computeAll(); });
-        prefetch_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    }
-    const SolveSummary summary = driver.solve();
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const auto snapshot = driver.latest();
-    std::vector<double> area(mesh.surfaces.size(), 0.0), power(mesh.surfaces.size(), 0.0);
-    for (std::size_t i = 0; i < mesh.size(); ++i) {
-        const Element& e = mesh.elements[i];
-        const Rgb& b = snapshot->radiosity[i];
-        area[e.surface] += e.area;
-        power[e.surface] += e.area * (b.r + b.g + b.b);
-    }
-    std::printf("elements %zu\n", mesh.size());
-    std::printf("wall %.6f\n", wall);
-    std::printf("mesh_s %.6f\nform_factors_s %.6f\nsolve_s %.6f\n", driver.times().mesh_s,
-                prefetch_s + driver.times().form_factors_s, driver.times().solve_s);
-    std::printf("iterations %ld\nconverged %d\nresidual %.3e\n", summary.iterations, int(summary.converged),
-                summary.residual);
-    std::printf("rows %zu\n", driver.formFactors().rowsComputed());
-    std::printf("peak %.0f\n", peakMemoryBytes());
-    rusage usage{};
-    getrusage(RUSAGE_SELF, &usage);
-    std::printf("cpu %.6f\n", double(usage.ru_utime.tv_sec) + 1e-6 * double(usage.ru_utime.tv_usec) +
-                                   double(usage.ru_stime.tv_sec) + 1e-6 * double(usage.ru_stime.tv_usec));
-    std::printf("stats %s\n", driver.formFactors().kernel().statistics().dump().c_str());
-    std::printf("surfaces %zu", mesh.surfaces.size());
-    for (std::size_t s = 0; s < area.size(); ++s) std::printf(" %.17g %.17g", area[s], area[s] > 0 ? power[s] / area[s] : 0.0);
-    std::printf("\n");
-    return 0;
+double median(std::vector<double> values) {
+    if (values.empty()) return NAN;
+    std::sort(values.begin(), values.end());
+    const std::size_t n = values.size();
+    return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
-// --- parent -------------------------------------------------------------------------------
-struct Result {
-    bool ok = false, skipped = false;
-    std::string skip_message, stats;
-    double wall = 0, cpu = 0, mesh_s = 0, ff_s = 0, solve_s = 0, peak = 0, residual = 0;
-    long iterations = 0, rows = 0, elements = 0;
-    std::vector<double> area, mean;  // per surface
+// --- one `radiosity solve` process ---------------------------------------------------------
+struct Run {
+    bool ok = false;
+    std::string failure;  // why not ok: the exit status and the command's own output
+    double wall = 0, cpu = 0, peak = 0;  // from outside: seconds, seconds, bytes
+    nlohmann::json report;               // run.json
 };
 
-Result runConfiguration(const char* self, const std::string& form_factors, double max_edge, int threads,
-                        bool prefetch, double tolerance) {
-    int fds[2];
-    if (pipe(fds) != 0) std::abort();
+Run runSolve(const fs::path& radiosity, const std::vector<std::string>& arguments, const fs::path& work) {
+    const fs::path out = work / "out", log = work / "log.txt";
+    std::vector<std::string> args = {radiosity.string(), "solve", g_scene};
+    args.insert(args.end(), arguments.begin(), arguments.end());
+    for (const char* a : {"--out", out.c_str(), "--force", "--quiet"}) args.emplace_back(a);
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+
+    Run r;
+    std::fflush(stdout);
+    std::fflush(stderr);
+    const auto start = std::chrono::steady_clock::now();
     const pid_t pid = fork();
+    if (pid < 0) {
+        r.failure = "fork failed";
+        return r;
+    }
     if (pid == 0) {
-        dup2(fds[1], STDOUT_FILENO);
-        close(fds[0]);
-        close(fds[1]);
-        const std::string e = num(max_edge), t = std::to_string(threads), tol = num(tolerance);
-        execl(self, self, "--child", form_factors.c_str(), e.c_str(), t.c_str(), prefetch ? "1" : "0", tol.c_str(),
-              g_scene.c_str(), static_cast<char*>(nullptr));
+        if (std::freopen(log.c_str(), "w", stdout)) dup2(STDOUT_FILENO, STDERR_FILENO);
+        execv(argv[0], argv.data());
         std::_Exit(127);
     }
-    close(fds[1]);
-    std::string text;
-    char buffer[4096];
-    for (ssize_t got; (got = read(fds[0], buffer, sizeof buffer)) > 0;) text.append(buffer, std::size_t(got));
-    close(fds[0]);
     int status = 0;
-    waitpid(pid, &status, 0);
-    Result r;
-    std::istringstream in(text);
-    std::string line;
-    while (std::getline(in, line)) {
-        std::istringstream words(line);
-        std::string key;
-        words >> key;
-        if (key == "skipped") { r.skipped = true; std::getline(words, r.skip_message); }
-        else if (key == "wall") words >> r.wall;
-        else if (key == "cpu") words >> r.cpu;
-        else if (key == "elements") words >> r.elements;
-        else if (key == "mesh_s") words >> r.mesh_s;
-        else if (key == "form_factors_s") words >> r.ff_s;
-        else if (key == "solve_s") words >> r.solve_s;
-        else if (key == "iterations") words >> r.iterations;
-        else if (key == "residual") words >> r.residual;
-        else if (key == "rows") words >> r.rows;
-        else if (key == "peak") words >> r.peak;
-        else if (key == "stats") std::getline(words, r.stats);
-        else if (key == "surfaces") {
-            std::size_t n = 0;
-            words >> n;
-            r.area.resize(n);
-            r.mean.resize(n);
-            for (std::size_t s = 0; s < n; ++s) words >> r.area[s] >> r.mean[s];
-            r.ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
-        }
+    rusage usage{};
+    while (wait4(pid, &status, 0, &usage) < 0 && errno == EINTR) {}
+    r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    r.cpu = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+            1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+    r.peak = double(usage.ru_maxrss) * 1024.0;  // ru_maxrss: kilobytes
+
+    std::ostringstream said;
+    said << std::ifstream(log).rdbuf();
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        r.failure = (WIFEXITED(status) ? "exit status " + std::to_string(WEXITSTATUS(status))
+                                       : "killed by signal " + std::to_string(WTERMSIG(status))) +
+                    ": " + said.str();
+        return r;
     }
-    if (!r.ok && !r.skipped) std::fprintf(stderr, "child for %s failed (status %d):\n%s\n", form_factors.c_str(), status, text.c_str());
+    try {
+        std::ifstream in(out / "run.json");
+        r.report = nlohmann::json::parse(in);
+        r.ok = true;
+    } catch (const std::exception& e) {
+        r.failure = (out / "run.json").string() + ": " + e.what();
+    }
     return r;
 }
 
-void compare(const Result& r, const Result& reference, double& max_error, double& mean_error) {
-    max_error = 0.0;
-    double weighted = 0.0, total = 0.0;
-    for (std::size_t s = 0; s < r.mean.size() && s < reference.mean.size(); ++s) {
-        if (reference.mean[s] <= 0.0) continue;
-        const double e = std::abs(r.mean[s] / reference.mean[s] - 1.0);
-        max_error = std::max(max_error, e);
-        weighted += reference.area[s] * e;
-        total += reference.area[s];
-    }
-    mean_error = total > 0 ? weighted / total : 0.0;
+double number(const nlohmann::json& j, const char* key) {
+    return j.is_object() && j.contains(key) && j[key].is_number() ? j[key].get<double>() : NAN;
 }
+
+// --- one configuration: the median of the repeats ------------------------------------------
+struct Result {
+    std::string spec;
+    bool ok = false, skipped = false;
+    std::string message;
+    std::vector<double> walls;
+    double wall = 0, cpu = 0, peak = 0;
+    nlohmann::json report;  // run.json of the run with the median wall time
+};
+
+Result measure(const fs::path& radiosity, const std::string& spec, double max_edge, const Options& options,
+               const fs::path& work) {
+    Result result;
+    result.spec = spec;
+    const std::string name = parseKernelChoice(spec).name;
+    if (!registry<FormFactorKernel>().find(name)) {
+        result.skipped = true;
+        result.message = "form-factor kernel '" + name + "' is not registered";
+        return result;
+    }
+    const std::vector<std::string> arguments = {"--mesher", "uniform:max_edge=" + num(max_edge),
+                                                "--form-factors", spec,
+                                                "--solver", "southwell:tolerance=1e-4",
+                                                "--threads", std::to_string(options.threads)};
+    std::vector<Run> runs;
+    for (int k = 0; k < options.repeats; ++k) {
+        Run run = runSolve(radiosity, arguments, work);
+        if (!run.ok) {
+            result.message = run.failure;
+            return result;
+        }
+        runs.push_back(std::move(run));
+    }
+    std::vector<double> cpus, peaks;
+    for (const Run& run : runs) {
+        result.walls.push_back(run.wall);
+        cpus.push_back(run.cpu);
+        peaks.push_back(run.peak);
+    }
+    result.wall = median(result.walls);
+    result.cpu = median(cpus);
+    result.peak = median(peaks);
+    std::vector<std::size_t> order(runs.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return runs[a].wall < runs[b].wall; });
+    result.report = runs[order[order.size() / 2]].report;
+    result.ok = true;
+    return result;
+}
+
+const char* verdict(bool pass) { return pass ? "PASS" : "FAIL"; }
+
+// RenderPark's C++ port on the same scene, measured once on this machine.
+struct Peer {
+    const char *method, *leaves, *time, *memory, *worst, *mean;
+    double time_s;
+};
+const Peer kPeers[] = {
+    {"hierarchical Galerkin, default", "3,059", "0.29 s", "16 MB", "7.5%", "0.59%", 0.29},
+    {"hierarchical, link error 1e-7", "34,292", "7.0 s", "172 MB", "7.0%", "0.40%", 7.0},
+    {"stochastic Jacobi (hierarchical), 100 rays/unit", "827", "0.18 s", "9 MB", "8.8%", "0.91%", 0.18},
+    {"random walk, 4k elements", "3,997", "9.3 s", "46 MB", "2.1%", "0.25%", 9.3},
+    {"Galerkin Gauss-Seidel, 4k elements, no hierarchy, occlusion fixed", "3,997", "141 s", "1.2 GB", "7.8%", "1.7%",
+     141.0},
+};
 
 }  // namespace
 
 int main(int argc, char** argv) {
-    if (argc >= 2 && std::string(argv[1]) == "--child" && argc == 8) {
-        g_scene = argv[7];
-        return runChild(argv[2], std::atof(argv[3]), std::atoi(argv[4]), std::string(argv[5]) == "1", std::atof(argv[6]));
-    }
     Options options;
     for (int k = 1; k < argc; ++k) {
         const std::string a = argv[k];
         if (a == "--threads" && k + 1 < argc) options.threads = std::atoi(argv[++k]);
         else if (a == "--elements" && k + 1 < argc) options.elements = std::atoi(argv[++k]);
-        else if (a == "--no-prefetch") options.prefetch = false;
+        else if (a == "--max-edge" && k + 1 < argc) options.max_edge = std::atof(argv[++k]);
+        else if (a == "--repeats" && k + 1 < argc) options.repeats = std::atoi(argv[++k]);
         else if (a == "--scene" && k + 1 < argc) g_scene = argv[++k];
-        else if (a == "--reference-resolution" && k + 1 < argc) options.reference_resolution = std::atoi(argv[++k]);
         else {
-            std::fprintf(stderr, "usage: %s [--threads T] [--elements N] [--no-prefetch] [--reference-resolution R] [--scene FILE]\n", argv[0]);
+            std::fprintf(stderr, "usage: %s [--threads T] [--elements N | --max-edge E] [--repeats N] [--scene FILE]\n",
+                         argv[0]);
             return 2;
         }
     }
-    const char* self = "/proc/self/exe";
-    std::string self_path;
-    {
-        char buffer[4096];
-        const ssize_t got = readlink(self, buffer, sizeof buffer - 1);
-        self_path = got > 0 ? std::string(buffer, std::size_t(got)) : std::string(argv[0]);
+    if (options.repeats < 1 || options.threads < 0 || options.elements < 1 || options.max_edge < 0) {
+        std::fprintf(stderr, "bench_cornell: --repeats and --elements take a positive number, --threads and --max-edge "
+                             "one that is not negative\n");
+        return 2;
+    }
+    std::error_code error;
+    const fs::path self = fs::read_symlink("/proc/self/exe", error);
+    const fs::path radiosity = (error ? fs::path(argv[0]) : self).parent_path() / "radiosity";
+    if (access(radiosity.c_str(), X_OK) != 0) {
+        std::fprintf(stderr, "bench_cornell: %s: not found (build the `radiosity` target too)\n", radiosity.c_str());
+        return 1;
     }
     Scene scene;
     try {
-        scene = loadScene(scenePath());
+        scene = loadScene(g_scene);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_cornell: %s\n", e.what());
         return 1;
     }
-    const double max_edge = chooseMaxEdge(scene, options.elements);
-    std::printf("Cornell box (both blocks), uniform:max_edge=%.5f -> %zu elements, %d threads, Southwell to 1e-4, %s\n",
-                max_edge, elementsFor(scene, max_edge), options.threads,
-                options.prefetch ? "rows prefetched in parallel" : "rows on demand");
+    const double max_edge = options.max_edge > 0 ? options.max_edge : chooseMaxEdge(scene, options.elements);
+    const std::size_t elements = elementsFor(scene, max_edge);
 
-    // Reference: a high-resolution hemicube on the same mesh, cached next to the program.
-    const std::string cache = self_path + "_reference_" + std::to_string(options.elements) + "_" +
-                              std::to_string(options.reference_resolution) + ".txt";
-    Result reference;
-    {
-        std::ifstream in(cache);
-        std::size_t n = 0;
-        if (in >> n) {
-            reference.area.resize(n);
-            reference.mean.resize(n);
-            for (std::size_t s = 0; s < n; ++s) in >> reference.area[s] >> reference.mean[s];
-            reference.ok = bool(in);
-        }
+    std::string work_name = (fs::temp_directory_path() / "bench_cornell.XXXXXX").string();
+    if (!mkdtemp(work_name.data())) {
+        std::fprintf(stderr, "bench_cornell: cannot create a folder like %s\n", work_name.c_str());
+        return 1;
     }
-    if (!reference.ok) {
-        const std::string spec = "hemicube:resolution=" + std::to_string(options.reference_resolution);
-        std::printf("computing the reference (%s, Southwell to 1e-6) ...\n", spec.c_str());
-        std::fflush(stdout);
-        reference = runConfiguration(self_path.c_str(), spec, max_edge, 0, true, 1e-6);
-        if (reference.ok) {
-            std::ofstream out(cache);
-            out.precision(17);
-            out << reference.area.size();
-            for (std::size_t s = 0; s < reference.area.size(); ++s) out << " " << reference.area[s] << " " << reference.mean[s];
-            out << "\n";
-            std::printf("reference: %.2f s wall, cached in %s\n", reference.wall, cache.c_str());
-        }
-    } else {
-        std::printf("reference: hemicube:resolution=%d, read from %s\n", options.reference_resolution, cache.c_str());
-    }
+    const fs::path work = work_name;
 
-    const double target_s = 4.0, target_bytes = 300e6, peer_s = 39.0, peer_bytes = 918e6;
-    const std::vector<std::string> configs = {"hemicube:resolution=128", "montecarlo:strategy=hemisphere,samples=1024"};
+    std::printf("Cornell box (both blocks), uniform:max_edge=%.5f -> %zu elements, %d threads, Southwell to 1e-4\n",
+                max_edge, elements, options.threads);
+    std::printf("each line: the whole `%s solve` process timed from outside, median of %d run%s "
+                "(the machine is shared and noisy: wall times vary)\n",
+                radiosity.c_str(), options.repeats, options.repeats == 1 ? "" : "s");
+
+    const double target_s = 4.0, target_bytes = 300e6;
+    const std::string target_spec = "hemicube:resolution=128";
+    const std::vector<std::string> configs = {target_spec, "montecarlo:strategy=hemisphere,samples=1024"};
+    bool all_pass = true, target_checked = false;
+    const Result* best = nullptr;
+    std::vector<Result> results;
+    results.reserve(configs.size());
     for (const std::string& spec : configs) {
-        const Result r = runConfiguration(self_path.c_str(), spec, max_edge, options.threads, options.prefetch, 1e-4);
+        results.push_back(measure(radiosity, spec, max_edge, options, work));
+        const Result& r = results.back();
         if (r.skipped) {
-            std::printf("%-46s skipped:%s\n", spec.c_str(), r.skip_message.c_str());
+            std::printf("%-46s skipped: %s\n", spec.c_str(), r.message.c_str());
             continue;
         }
         if (!r.ok) {
-            std::printf("%-46s FAILED\n", spec.c_str());
+            std::printf("%-46s FAILED: %s\n", spec.c_str(), r.message.c_str());
+            all_pass = false;
             continue;
         }
-        double max_error = NAN, mean_error = NAN;
-        if (reference.ok) compare(r, reference, max_error, mean_error);
-        std::printf("%-46s %7.3f s wall (%.2fx the 4 s target, %.1fx faster than the peer's 39 s)  "
-                    "peak %6.1f MB (%.2fx the 300 MB target, peer 918 MB)\n",
-                    spec.c_str(), r.wall, r.wall / target_s, peer_s / r.wall, r.peak / 1e6, r.peak / target_bytes);
-        (void)peer_bytes;
-        std::printf("%-46s   cpu %.3f s (user + system; the machine's load makes wall times noisy)\n", "", r.cpu);
-        std::printf("%-46s   mesh %.3f s, form factors %.3f s, solve %.3f s; %ld shots, %ld of %ld rows, residual %.2e\n", "",
-                    r.mesh_s, r.ff_s, r.solve_s, r.iterations, r.rows, r.elements, r.residual);
-        std::printf("%-46s   per-surface mean radiosity vs reference: max %.2f%%, area-weighted %.2f%%\n", "",
-                    100 * max_error, 100 * mean_error);
-        if (!r.stats.empty()) std::printf("%-46s   statistics:%s\n", "", r.stats.c_str());
+        if (!best || r.wall < best->wall) best = &r;
+        std::string time_verdict, memory_verdict;
+        if (spec == target_spec) {
+            const bool time_ok = r.wall < target_s, memory_ok = r.peak < target_bytes;
+            all_pass = all_pass && time_ok && memory_ok;
+            target_checked = true;
+            time_verdict = std::string(" ") + verdict(time_ok);
+            memory_verdict = std::string(" ") + verdict(memory_ok);
+        }
+        std::printf("%-46s %7.3f s wall (%.2fx the 4 s target)%s  peak %6.1f MB (%.2fx the 300 MB target)%s\n",
+                    spec.c_str(), r.wall, r.wall / target_s, time_verdict.c_str(), r.peak / 1e6, r.peak / target_bytes,
+                    memory_verdict.c_str());
+        std::string walls;
+        for (double w : r.walls) {
+            char buffer[32];
+            std::snprintf(buffer, sizeof buffer, "%s%.3f", walls.empty() ? "" : ", ", w);
+            walls += buffer;
+        }
+        std::printf("%-46s   cpu %.3f s (user + system); walls %s s\n", "", r.cpu, walls.c_str());
+        const nlohmann::json& j = r.report;
+        const nlohmann::json times = j.value("times_s", nlohmann::json::object());
+        std::printf("%-46s   run.json: %ld elements; mesh %.3f s, form factors %.3f s, solve %.3f s, output %.3f s; "
+                    "%ld shots, %ld rows, residual %.2e; its own peak %.1f MB\n",
+                    "", j.value("elements", 0L), number(times, "mesh"), number(times, "form_factors"),
+                    number(times, "solve"), number(times, "output"), j.value("iterations", 0L),
+                    j.value("form_factor_rows_computed", 0L), number(j, "residual"),
+                    number(j, "peak_memory_bytes") / 1e6);
+        if (j.contains("error") && j["error"].is_object()) {
+            const nlohmann::json& e = j["error"];
+            std::printf("%-46s   error vs the path-traced reference: worst surface %.2f%% (%s%s), area-weighted mean "
+                        "%.2f%%, probes (Gouraud) %.2f%%\n",
+                        "", 100 * number(e, "surface_max"), e.value("worst_surface", std::string("?")).c_str(),
+                        e.value("surface_max_at_reference_noise", false) ? ", at the reference's noise" : "",
+                        100 * number(e, "surface_mean"), 100 * number(e, "probe_smooth_l1"));
+        } else {
+            std::printf("%-46s   error: not measured (no reference beside the scene)\n", "");
+        }
+        if (j.contains("form_factor_statistics") && !j["form_factor_statistics"].empty())
+            std::printf("%-46s   statistics: %s\n", "", j["form_factor_statistics"].dump().c_str());
         std::fflush(stdout);
     }
-    return 0;
+    fs::remove_all(work, error);
+
+    std::printf("\npeer: rpkCpp (RenderPark's C++ port), same scene, measured on this machine "
+                "(whole process, median of 3, errors against a path-traced reference):\n");
+    std::printf("  %-66s %7s %8s %8s %6s %6s\n", "rpkCpp method", "leaves", "time", "memory", "worst", "mean");
+    for (const Peer& p : kPeers)
+        std::printf("  %-66s %7s %8s %8s %6s %6s\n", p.method, p.leaves, p.time, p.memory, p.worst, p.mean);
+    if (best) {
+        const nlohmann::json& e = best->report.value("error", nlohmann::json::object());
+        std::printf("ours, fastest (%s): %.3f s = %.1fx the time of rpkCpp's %s (%s); worst %.1f%% vs %s, mean %.2f%% "
+                    "vs %s\n",
+                    best->spec.c_str(), best->wall, best->wall / kPeers[0].time_s, kPeers[0].method, kPeers[0].time,
+                    100 * number(e, "surface_max"), kPeers[0].worst, 100 * number(e, "surface_mean"), kPeers[0].mean);
+    }
+    all_pass = all_pass && target_checked;
+    std::printf("targets (%s: 4 s wall, 300 MB, whole process): %s%s\n", target_spec.c_str(), verdict(all_pass),
+                target_checked ? "" : " (not measured)");
+    return all_pass ? 0 : 1;
 }

@@ -9,7 +9,8 @@ target_include_directories(rad_figures SYSTEM PUBLIC /usr/include/stb)
 
 # The command-line front end `radiosity` (headless: no VTK, no window).
 find_package(CLI11 REQUIRED)
-add_executable(radiosity radiosity_main.cpp cli/study.cpp cli/progress.cpp)
+file(GLOB RAD_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+add_executable(radiosity radiosity_main.cpp ${RAD_CLI_SOURCES})
 target_link_libraries(radiosity PRIVATE rad_kernels CLI11::CLI11)
 target_link_libraries(radiosity PRIVATE rad_figures)
 target_include_directories(radiosity PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

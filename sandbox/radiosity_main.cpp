@@ -26,6 +26,7 @@
 
 #include "accuracy/error_measure.h"
 #include "accuracy/path_tracer.h"
+#include "cli/lesson_command.h"
 #include "cli/progress.h"
 #include "cli/study.h"
 #include "core/driver.h"
@@ -452,6 +453,9 @@ int main(int argc, char** argv) {
     cli::StudyOptions study_options;
     auto* study_cmd = app.add_subcommand("study", "sweep kernels and parameters: time against error, Pareto front");
     cli::addStudyOptions(*study_cmd, study_options);
+    cli::LessonOptions lesson_options;
+    auto* lesson_cmd = app.add_subcommand("lesson", "run a lesson of lessons/ headless: its report, figures and claim");
+    cli::addLessonOptions(*lesson_cmd, lesson_options);
     app.add_subcommand("kernels", "list every kernel with its parameters");
     std::string info_scene, info_mesher;
     auto* info_cmd = app.add_subcommand("info", "surfaces, elements, areas, emitters, materials, warnings");
@@ -470,6 +474,7 @@ int main(int argc, char** argv) {
         if (*solve_cmd) return solve(options);
         if (*ref_cmd) return reference(ref_options);
         if (*study_cmd) return cli::runStudy(study_options, argv[0]);
+        if (*lesson_cmd) return cli::runLessonCommand(lesson_options);
         if (app.got_subcommand("kernels")) return listKernels();
         if (*info_cmd) return info(info_scene, info_mesher);
     } catch (const UserError& e) {

@@ -96,14 +96,22 @@ bool ErrorTracker::update(const rad::Mesh* mesh, long solve,
         if (!measure(*mesh, *snapshot, report)) return true;
         curve.insert(at, {snapshot->iteration, snapshot->time_s, report.surface_max, report.probe_smooth_l1});
         ++version_;
+        if (snapshot == history.back()) {
+            // Kept for reportFor(): the newest snapshot is the one a following view shows.
+            report_ = std::move(report);
+            report_snapshot_ = snapshot;
+            report_mesh_ = mesh;
+            report_valid_ = true;
+        }
     }
     return done;
 }
 
 const rad::ErrorReport* ErrorTracker::reportFor(const rad::Mesh* mesh,
-                                                const std::shared_ptr<const rad::Snapshot>& snapshot) {
+                                                const std::shared_ptr<const rad::Snapshot>& snapshot, bool measure_new) {
     if (!reference_ || !mesh || !snapshot) return nullptr;
-    if (snapshot != report_snapshot_ || mesh != report_mesh_) {
+    if (mesh != report_mesh_) report_valid_ = false;  // of another mesh: no use, even as a stale value
+    if ((snapshot != report_snapshot_ || mesh != report_mesh_) && (measure_new || !report_valid_)) {
         report_snapshot_ = snapshot;
         report_mesh_ = mesh;
         report_valid_ = measure(*mesh, *snapshot, report_);

@@ -63,9 +63,12 @@ public:
     // point yet, until `budget_s` seconds are spent. True when none is left to measure.
     bool update(const rad::Mesh* mesh, long solve, const std::vector<std::shared_ptr<const rad::Snapshot>>& history,
                 double budget_s);
-    // The error of `snapshot` (measured once and kept while it is the one asked for); null
-    // when there is no reference, no snapshot, or the reference does not fit the mesh.
-    const rad::ErrorReport* reportFor(const rad::Mesh* mesh, const std::shared_ptr<const rad::Snapshot>& snapshot);
+    // The error of `snapshot` (measured once and kept while it is the one asked for; the last
+    // snapshot update() measured costs nothing); null when there is no reference, no snapshot,
+    // or the reference does not fit the mesh. `measure_new` false: the report kept so far,
+    // even if of another snapshot (a running solve: a measure a frame would cost frames).
+    const rad::ErrorReport* reportFor(const rad::Mesh* mesh, const std::shared_ptr<const rad::Snapshot>& snapshot,
+                                      bool measure_new = true);
 
     // Every solve's points, by solve index, in iteration order.
     const std::map<long, std::vector<ErrorPoint>>& curves() const { return curves_; }

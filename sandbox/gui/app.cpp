@@ -411,13 +411,19 @@ void App::updateAccuracy(Side& side) {
     const rad::Mesh* mesh = side.pipeline->mesh();
     // A few milliseconds a frame (a few snapshots of a few thousand elements): the UI keeps
     // its frame rate, and the curve catches up with a fast solver once it has stopped.
-    side.accuracy_done = !show_error_ || side.accuracy.update(mesh, side.history_solve, side.history, 0.004);
-    const rad::ErrorReport* report = side.accuracy.reportFor(mesh, side.shown);
+    const bool running = side.pipeline->status().running;
+    side.accuracy_done =
+        !show_error_ || side.accuracy.update(mesh, side.history_solve, side.history, running ? 0.004 : 0.012);
+    // The shown snapshot's error: while a solve runs, a new one at most 5 times a second.
+    const auto now = Clock::now();
+    const bool measure_new = !running || now - side.last_report > std::chrono::milliseconds(200);
+    if (measure_new) side.last_report = now;
+    const rad::ErrorReport* report = side.accuracy.reportFor(mesh, side.shown, measure_new);
     side.view->setElementErrors(report ? report->element_probe_error : std::vector<double>{});
 }
 
 void App::drawAccuracyLine(Side& side) {
-    const rad::ErrorReport* report = side.accuracy.reportFor(side.pipeline->mesh(), side.shown);
+    const rad::ErrorReport* report = side.accuracy.reportFor(side.pipeline->mesh(), side.shown, false);
     ImGui::PushTextWrapPos(0);
     if (report)
         ImGui::TextColored(report->surfaceMaxAtNoise() ? ImVec4(0.6f, 0.9f, 0.6f, 1) : ImVec4(1, 1, 1, 1),

@@ -73,6 +73,7 @@ private:
         long history_solve = -1;        // which solve `history` belongs to (-1: unknown)
         ErrorTracker accuracy;          // the true error of its snapshots
         bool accuracy_done = true;      // every snapshot of `history` measured
+        std::chrono::steady_clock::time_point last_report{};  // the shown snapshot's error measured
     };
 
     bool openWindow();

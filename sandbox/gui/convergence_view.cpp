@@ -142,7 +142,9 @@ void ConvergenceView::rebuild() {
         point->SetLegendVisibility(false);
     };
     double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo;  // of the error curves
-    std::vector<vtkPlot*> error_legend;
+    // The legend names each run once (its residual); the dashed unshot power and the error
+    // curves, drawn in every run's colour, are named once, for the last run that has them.
+    std::vector<vtkPlot*> error_legend, unshot_legend;
     error_curves_drawn_ = 0;
     for (std::size_t r = 0; r < runs_.size(); ++r) {
         const RunRecord& run = runs_[r];
@@ -153,7 +155,7 @@ void ConvergenceView::rebuild() {
             auto table = vtkSmartPointer<vtkTable>::New();
             auto x = column(against_time_ ? "time" : "iteration");
             auto residual = column(run.label + " residual");
-            auto unshot = column(run.label + " unshot");
+            auto unshot = column("unshot power");  // named once in the legend, as the error curves
             auto add = [&](const rad::ConvergenceRecord& rec) {
                 x->InsertNextValue(against_time_ ? rec.time_s : double(rec.iteration));
                 residual->InsertNextValue(positive(rec.residual));
@@ -175,6 +177,7 @@ void ConvergenceView::rebuild() {
                     dashed->SetColor(c[0], c[1], c[2], 255);
                     dashed->SetWidth(1.5);
                     dashed->GetPen()->SetLineType(vtkPen::DASH_LINE);
+                    unshot_legend.push_back(dashed);
                 }
                 if (r == marker_run_ && marker_iteration_ >= 0) {
                     // The scrubbed iteration, as one point on the residual curve.
@@ -243,6 +246,7 @@ void ConvergenceView::rebuild() {
         line->GetPen()->SetLineType(vtkPen::DOT_LINE);
     }
     for (std::size_t k = 0; k + 2 < error_legend.size(); ++k) error_legend[k]->SetLegendVisibility(false);
+    for (std::size_t k = 0; k + 1 < unshot_legend.size(); ++k) unshot_legend[k]->SetLegendVisibility(false);
     // The error curves flatten out at the top right, where the legend would go: it moves to the
     // bottom left then, where falling curves never are.
     const bool errors = error_curves_drawn_ > 0;
