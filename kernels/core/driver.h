@@ -29,7 +29,7 @@ namespace rad {
 // Cornell-box study (studies/cornell_box.json, docs/study/): see the README's "Defaults".
 struct DefaultKernels {
     static constexpr const char* mesher = "uniform";
-    static constexpr const char* form_factors = "auto";
+    static constexpr const char* form_factors = "hemicube";
     static constexpr const char* solver = "southwell";
 };
 

@@ -498,12 +498,39 @@ std::string percent(double v) {
     return buffer;
 }
 
-// The configuration as a user would type it: only the parameters not at their defaults.
-std::string configurationText(const Row& row) {
-    return "`" + chooseKernel<Mesher>(row.at("mesher"), "study").shortSpec() + "` `" +
-           chooseKernel<FormFactorKernel>(row.at("form_factors"), "study").shortSpec() + "` `" +
-           chooseKernel<Solver>(row.at("solver"), "study").shortSpec() + "`" +
+// The configuration as a user would type it: the parameters not at their defaults, and those
+// the study varies (so that every row of a table names its mesh size and resolution).
+template <class Interface>
+std::string specText(const std::string& full, const std::string& stage, const std::set<std::string>& varying) {
+    const StageChoice<Interface> choice = chooseKernel<Interface>(full, "study");
+    std::string out = choice.entry->name;
+    bool first = true;
+    for (const ParamSpec& p : choice.entry->params) {
+        const bool shown = choice.params.value(p.name) != p.default_value || varying.count(stage + "." + p.name);
+        if (!shown || p.name == "seed") continue;
+        out += (first ? ":" : ",") + p.name + "=" + toString(choice.params.value(p.name));
+        first = false;
+    }
+    return out;
+}
+
+std::string configurationText(const Row& row, const std::set<std::string>& varying) {
+    return "`" + specText<Mesher>(row.at("mesher"), "mesher", varying) + "` `" +
+           specText<FormFactorKernel>(row.at("form_factors"), "form_factors", varying) + "` `" +
+           specText<Solver>(row.at("solver"), "solver", varying) + "`" +
            (row.at("seed") != "1" ? " seed " + row.at("seed") : "");
+}
+
+// Parameter columns that take more than one value among the rows.
+std::set<std::string> varyingColumns(const std::vector<Row>& rows) {
+    std::map<std::string, std::set<std::string>> values;
+    for (const Row& row : rows)
+        for (const auto& [column, value] : row)
+            if (column.find('.') != std::string::npos && !value.empty()) values[column].insert(value);
+    std::set<std::string> out;
+    for (const auto& [column, seen] : values)
+        if (seen.size() > 1) out.insert(column);
+    return out;
 }
 
 std::string seconds(double v) {
@@ -513,6 +540,7 @@ std::string seconds(double v) {
 }
 
 void writeReport(const fs::path& file, const Study& study, const std::vector<Row>& rows) {
+    const std::set<std::string> varying = varyingColumns(rows);
     std::ostringstream md;
     const std::string scene = fs::path(study.scene).stem().string();
     md << "# Study: " << scene << "\n\n";
@@ -544,7 +572,7 @@ void writeReport(const fs::path& file, const Study& study, const std::vector<Row
                     best = &row;
             md << "| " << percent(target) << (target < 2.0 * noise ? " (below 2x the reference's noise)" : "") << " | ";
             if (best)
-                md << configurationText(*best) << " | " << seconds(number(*best, "wall_s")) << " | "
+                md << configurationText(*best, varying) << " | " << seconds(number(*best, "wall_s")) << " | "
                    << percent(number(*best, column)) << " | " << best->at("elements") << " | "
                    << std::lround(number(*best, "peak_memory_mb")) << " |\n";
             else
@@ -557,7 +585,7 @@ void writeReport(const fs::path& file, const Study& study, const std::vector<Row
         for (std::size_t k : paretoFront(rows, column)) {
             const Row& row = rows[k];
             md << "| " << seconds(number(row, "wall_s")) << " | " << percent(number(row, column)) << " | " << row.at("method")
-               << " | " << configurationText(row) << " | " << row.at("elements") << " | " << row.at("iterations") << " |\n";
+               << " | " << configurationText(row, varying) << " | " << row.at("elements") << " | " << row.at("iterations") << " |\n";
         }
         md << "\n";
     }
