@@ -254,7 +254,8 @@ TEST_F(Cli, AnalyticScenesNotInTheRepositoryMatchTheirExactValues) {
     const fs::path pair = write("pair.json", R"({"surfaces": [
       {"name": "bottom", "reflectance": 0.6, "emitted_radiosity": 1, "polygons": [[[0,0,0],[0,0,1],[2,0,1],[2,0,0]]]},
       {"name": "top", "reflectance": 0.6, "polygons": [[[0,1,0],[2,1,0],[2,1,1],[0,1,1]]]}]})");
-    const Result r = run("solve " + pair.string() + " --mesher none --solver direct --out " + (dir_ / "pair").string() + " --quiet");
+    const Result r = run("solve " + pair.string() + " --mesher none --form-factors auto --solver direct --out " +
+                         (dir_ / "pair").string() + " --quiet");
     ASSERT_EQ(r.status, 0) << r.output;
     const double f = 0.2858753849, b1 = 1.0 / (1.0 - 0.36 * f * f), b2 = 0.6 * f * b1;
     const auto rows = areaAndRed(dir_ / "pair" / "elements.csv");

@@ -6,6 +6,8 @@
 // 1 - rho. Form factors are computed once per (scene, kernel) and shared by the solvers.
 #include <gtest/gtest.h>
 
+#include "accuracy/reference.h"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -46,7 +48,8 @@ std::vector<MethodError> formFactorKernels() {
 std::vector<std::string> hardScenes() {
     std::vector<std::string> out;
     for (const auto& entry : std::filesystem::directory_iterator(std::string(RAD_SOURCE_DIR) + "/scenes/hard"))
-        if (entry.path().extension() == ".json") out.push_back(entry.path().stem().string());
+        if (entry.path().extension() == ".json" && !isReferenceFile(entry.path()))
+            out.push_back(entry.path().stem().string());
     std::sort(out.begin(), out.end());
     return out;
 }

@@ -278,6 +278,13 @@ std::string hashScene(const Scene& scene) {
     return digits;
 }
 
+bool isReferenceFile(const std::filesystem::path& file) {
+    const std::string name = file.filename().string();
+    const std::string suffix = ".reference.json";
+    return name == "reference.json" ||
+           (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0);
+}
+
 std::filesystem::path defaultReferencePath(const Scene& scene) {
     // scenes/NAME/NAME.json -> scenes/NAME/reference.json; any other scene (several in a folder,
     // as in scenes/hard/) -> STEM.reference.json beside it. An existing STEM.reference.json wins.

@@ -63,5 +63,8 @@ std::string hashScene(const Scene& scene);
 // Where a scene's reference lives: `reference.json` in the scene's own folder (scenes/NAME/NAME.json),
 // else `STEM.reference.json` beside the scene file (several scenes in one folder).
 std::filesystem::path defaultReferencePath(const Scene& scene);
+// Is this file a reference (reference.json, STEM.reference.json) rather than a scene? For
+// listings of the scene folders.
+bool isReferenceFile(const std::filesystem::path& file);
 
 }  // namespace rad

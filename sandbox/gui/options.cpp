@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "accuracy/reference.h"
 #include "core/errors.h"
 
 namespace fs = std::filesystem;
@@ -26,7 +27,8 @@ std::vector<std::string> sceneFiles() {
     for (const auto& folder : fs::directory_iterator(root, error)) {
         if (!folder.is_directory()) continue;
         for (const auto& file : fs::directory_iterator(folder.path(), error))
-            if (file.path().extension() == ".json") out.push_back(file.path().string());
+            if (file.path().extension() == ".json" && !rad::isReferenceFile(file.path()))
+                out.push_back(file.path().string());
     }
     std::sort(out.begin(), out.end());
     return out;

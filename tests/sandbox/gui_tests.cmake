@@ -92,6 +92,23 @@ add_test(NAME gui_true_error_and_study
           $<TARGET_FILE:sandbox-accuracy-check> $<TARGET_FILE:sandbox-x-input> ${PROJECT_SOURCE_DIR}
           ${RAD_GUI_OUT}/true_error)
 set_tests_properties(gui_true_error_and_study PROPERTIES LABELS gui TIMEOUT 120)
+# Bad accuracy input is the user's to fix (exit 2, one line), checked before any window.
+add_test(NAME gui_show_error_without_reference
+  COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY $<TARGET_FILE:radiosity-sandbox> --show-error
+          --reference /nonexistent/reference.json)
+add_test(NAME gui_bad_study
+  COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY $<TARGET_FILE:radiosity-sandbox> --study /nonexistent/study)
+add_test(NAME gui_bad_colouring
+  COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY $<TARGET_FILE:radiosity-sandbox> --colour nonsense)
+set_tests_properties(gui_show_error_without_reference PROPERTIES
+  PASS_REGULAR_EXPRESSION "--show-error: no true error: /nonexistent/reference.json: no such file")
+set_tests_properties(gui_bad_study PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent/study: no study here")
+set_tests_properties(gui_bad_colouring PROPERTIES PASS_REGULAR_EXPRESSION "--colouring nonsense: unknown; valid:")
+add_test(NAME gui_bad_study_status
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/sandbox/expect_status.sh 2 ${CMAKE_COMMAND} -E env --unset=DISPLAY
+          $<TARGET_FILE:radiosity-sandbox> --study /nonexistent/study)
+set_tests_properties(gui_show_error_without_reference gui_bad_study gui_bad_colouring gui_bad_study_status
+  PROPERTIES LABELS gui TIMEOUT 60)
 
 # Real mouse input through the X server (sandbox/tools/x_input.cpp): a click on an element
 # picks it, a drag orbits the camera and is not a click.
