@@ -44,7 +44,8 @@ struct TracerPoint {
 
 TracerPoint traceAt(const Scene& scene, const Reference& truth, long paths_per_probe, long surface_paths) {
     PathTracerOptions options;
-    options.seed = 7;  // not the shipped reference's seed: independent noise
+    options.seed = 7;        // not the shipped reference's seed: independent noise,
+    options.probe_seed = 1;  // at the shipped reference's probes (it was made with seed 1)
     options.probes_per_surface = int(truth.probes.size() / std::max<std::size_t>(1, truth.surfaces.size()));
     options.paths_per_probe = paths_per_probe;
     options.min_paths_per_surface = surface_paths;
@@ -113,14 +114,14 @@ int main(int argc, char** argv) {
         probe_runs.emplace_back(p.seconds, p.probe_l1);
         std::printf("%-10s %12ld %10.3f %14s %11.2f%%\n", "probes", paths, p.seconds, "-", 100 * p.probe_l1);
         std::fflush(stdout);
-        if (p.probe_l1 < 0.01) break;
+        if (p.probe_l1 < 0.01 || p.seconds > 60) break;
     }
     for (long paths = 64; paths <= (1L << 22); paths *= 4) {
         const TracerPoint p = traceAt(scene, truth, 1, paths);
         surface_runs.emplace_back(p.seconds, p.surface_max);
         std::printf("%-10s %12ld %10.3f %13.2f%% %12s\n", "surfaces", paths, p.seconds, 100 * p.surface_max, "-");
         std::fflush(stdout);
-        if (p.surface_max < 0.01) break;
+        if (p.surface_max < 0.01 || p.seconds > 60) break;
     }
     // The time the tracer needs for an error: the first budget that reached it.
     auto tracerTime = [&](double target, bool probes) {
@@ -141,30 +142,31 @@ int main(int argc, char** argv) {
                               {"probe_l1", "probe mean", 0.01}};
     std::printf("\ntime of the whole radiosity solve to reach each error (fastest run of the study), beside the path "
                 "tracer's:\n");
-    std::printf("%-32s", "method");
-    for (const Target& t : targets) std::printf(" %9s %4.0f%%", t.label, 100 * t.value);
+    std::printf("%-34s", "method");
+    for (const Target& t : targets) std::printf(" %12s %3.0f%%", t.label, 100 * t.value);
     std::printf("\n");
     double best_probe_3 = std::nan(""), best_surface_3 = std::nan("");
     for (const auto& [method, unused] : methods) {
-        std::printf("%-32s", method.c_str());
+        std::printf("%-34s", method.c_str());
         for (const Target& t : targets) {
             double best = std::nan("");
             for (const Row& row : rows)
                 if (row.at("method") == method && row.at("status") == "ok" && number(row, t.column) <= t.value &&
                     !(number(row, "wall_s") >= best))
                     best = number(row, "wall_s");
-            if (std::isnan(best)) std::printf(" %15s", "not reached");
-            else std::printf(" %13.2f s", best);
+            if (std::isnan(best)) std::printf(" %17s", "not reached");
+            else std::printf(" %15.2f s", best);
+            if (std::isnan(best)) continue;
             if (t.value == 0.03 && !std::strcmp(t.column, "probe_l1") && !(best >= best_probe_3)) best_probe_3 = best;
             if (t.value == 0.03 && !std::strcmp(t.column, "surface_max") && !(best >= best_surface_3)) best_surface_3 = best;
         }
         std::printf("\n");
     }
-    std::printf("%-32s", "path tracer (same probes)");
+    std::printf("%-34s", "path tracer (same probes)");
     for (const Target& t : targets) {
         const double s = tracerTime(t.value, !std::strcmp(t.column, "probe_l1"));
-        if (std::isnan(s)) std::printf(" %15s", "not reached");
-        else std::printf(" %13.2f s", s);
+        if (std::isnan(s)) std::printf(" %17s", "not reached");
+        else std::printf(" %15.2f s", s);
     }
     std::printf("\n\n");
     const double tracer_probe_3 = tracerTime(0.03, true);

@@ -516,7 +516,7 @@ Reference computeReference(const Scene& scene, const PathTracerOptions& options,
     const int rows = columns > 0 ? (per_surface + columns - 1) / columns : 0;
     for (std::size_t s = 0; s < surface_count; ++s) {
         if (!(tracer.surfaces()[s].area > 0.0)) continue;
-        Rng rng(options.seed, kProbePlacementStream + s);
+        Rng rng(options.probe_seed != 0 ? options.probe_seed : options.seed, kProbePlacementStream + s);
         for (int k = 0; k < per_surface; ++k) {  // jittered columns x rows grid over (u1, u2)
             const double u1 = (double(k % columns) + rng.uniform()) / columns;
             const double u2 = (double(k / columns) + rng.uniform()) / rows;

@@ -24,6 +24,8 @@ struct PathTracerOptions {
     std::uint64_t seed = 1;
     int threads = 0;                       // 0: every core; the result does not depend on it
     int probes_per_surface = 64;           // stratified over each surface's area, from the seed
+    std::uint64_t probe_seed = 0;          // where the probes lie: from this seed (0: from `seed`), so that
+                                           // independent estimates can be made at another run's probes
     long paths_per_probe = 4096;           // radiosity estimates at each probe
     long min_paths_per_surface = 1 << 16;  // area-mean estimates, at least
     long max_paths_per_surface = 1 << 24;  // and at most
