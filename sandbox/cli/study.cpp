@@ -494,7 +494,7 @@ void elementsChart(const fs::path& file, const std::vector<Row>& rows, const std
 
 std::string percent(double v) {
     char buffer[32];
-    std::snprintf(buffer, sizeof buffer, v < 0.01 ? "%.2f%%" : "%.1f%%", 100.0 * v);
+    std::snprintf(buffer, sizeof buffer, v >= 0.01 ? "%.1f%%" : v >= 1e-4 ? "%.2f%%" : "%.2g%%", 100.0 * v);
     return buffer;
 }
 
