@@ -399,7 +399,20 @@ int info(const std::string& path, const std::string& mesher_spec) {
 
 }  // namespace
 
+// A kernel name registered twice (two files, or a copy left behind) is refused by the
+// registry; say which, before anything runs.
+template <class Interface>
+bool reportDuplicateKernels() {
+    for (const std::string& name : registry<Interface>().refusedDuplicates())
+        std::cerr << "radiosity: two " << Interface::kStage << " kernels are registered as '" << name
+                  << "'; rename one (the second was refused)\n";
+    return registry<Interface>().refusedDuplicates().empty();
+}
+
 int main(int argc, char** argv) {
+    if (!(reportDuplicateKernels<Mesher>() & reportDuplicateKernels<FormFactorKernel>() &
+          reportDuplicateKernels<Solver>()))
+        return 4;
     CLI::App app{"radiosity: classical radiosity, step by step (mesh, form factors, solve)"};
     app.require_subcommand(1);
     SolveOptions options;

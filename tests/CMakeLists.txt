@@ -25,3 +25,7 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/test_form_factor_math.cp
 if(RAD_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
+
+# The lessons: the runner's format tests (test_lessons.cpp) and every lesson as a test.
+target_link_libraries(rad_tests PRIVATE rad_lessons)
+include(${CMAKE_CURRENT_SOURCE_DIR}/lessons/lessons.cmake)

@@ -27,6 +27,22 @@ TEST(Registry, EveryStageHasItsReferenceAndTheKernelsOfIssue2) {
         EXPECT_NE(registry<Solver>().find(name), nullptr) << name;
 }
 
+TEST(Registry, RefusesANameRegisteredTwiceAndRemembersIt) {
+    Registry<Solver> local;
+    const auto& southwell = *registry<Solver>().find("southwell");
+    EXPECT_TRUE(local.add(southwell));
+    KernelEntry<Solver> impostor = *registry<Solver>().find("jacobi");
+    impostor.name = "southwell";
+    EXPECT_FALSE(local.add(impostor));
+    EXPECT_EQ(local.find("southwell")->summary, southwell.summary);  // the first stays
+    ASSERT_EQ(local.refusedDuplicates().size(), 1u);
+    EXPECT_EQ(local.refusedDuplicates()[0], "southwell");
+    // The project's own kernels have no duplicates.
+    EXPECT_TRUE(registry<Mesher>().refusedDuplicates().empty());
+    EXPECT_TRUE(registry<FormFactorKernel>().refusedDuplicates().empty());
+    EXPECT_TRUE(registry<Solver>().refusedDuplicates().empty());
+}
+
 TEST(Registry, EveryParameterHasADocAndAValidDefault) {
     auto check = [](const auto& entries) {
         for (const auto& [name, entry] : entries) {

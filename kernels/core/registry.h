@@ -36,11 +36,19 @@ public:
         return registry;
     }
 
+    // Registers a kernel; a name that is taken is refused (false) and remembered, so that the
+    // programs can say so at start (registration runs before main, where nothing can be thrown).
     bool add(KernelEntry<Interface> entry) {
         const std::string name = entry.name;
+        if (entries_.count(name)) {
+            refused_.push_back(name);
+            return false;
+        }
         entries_[name] = std::move(entry);
         return true;
     }
+    // Names registered twice (the second registration was refused).
+    const std::vector<std::string>& refusedDuplicates() const { return refused_; }
 
     const KernelEntry<Interface>* find(const std::string& name) const {
         auto it = entries_.find(name);
@@ -65,6 +73,7 @@ public:
 
 private:
     std::map<std::string, KernelEntry<Interface>> entries_;
+    std::vector<std::string> refused_;
 };
 
 template <class Interface>

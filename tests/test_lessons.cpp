@@ -1,0 +1,217 @@
+// The lesson format (sandbox/lessons/): its checks name the file and line, the expression
+// language of measures and claims, and a tiny lesson run end to end.
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "core/errors.h"
+#include "lessons/expression.h"
+#include "lessons/json_lines.h"
+#include "lessons/lesson.h"
+#include "lessons/report.h"
+#include "lessons/runner.h"
+
+namespace fs = std::filesystem;
+using namespace rad;
+using namespace rad::lessons;
+
+namespace {
+
+// Writes DIR/NN_slug/lesson.json under the build folder and returns the folder.
+fs::path writeLesson(const std::string& slug, const std::string& text) {
+    const fs::path folder = fs::path(RAD_BINARY_DIR) / "test-lessons" / slug;
+    fs::create_directories(folder);
+    std::ofstream(folder / "lesson.json") << text;
+    return folder;
+}
+
+const std::string kFurnace = std::string(RAD_SOURCE_DIR) + "/scenes/furnace_cube/furnace_cube.json";
+
+// A complete small lesson: the furnace, 6 elements, exact form factors, Jacobi. `claim` is its check.
+std::string furnaceLesson(const std::string& claim, const std::string& extra_step_key = "") {
+    return R"J({
+  "title": {"en": "Furnace", "cs": "Pec"},
+  "steps": [
+    {
+      "narration": {"en": "Solve.", "cs": "Řeš."},
+      "label": "jacobi",
+      "pipeline": {"scene": ")J" + kFurnace + R"J(", "mesher": "none", "form_factors": "exact",
+                   "solver": "jacobi:tolerance=1e-8"},)J" + extra_step_key + R"J(
+      "actions": ["run"],
+      "show": {"views": ["scene", "convergence"], "width": 64, "height": 64},
+      "measure": {"B": "radiosity(floor)", "it": "iterations()", "n": "elements()"}
+    }
+  ],
+  "claim": {"check": ")J" + claim + R"J(", "en": "B = 2.", "cs": "B = 2."}
+}
+)J";
+}
+
+std::string errorOf(const fs::path& folder) {
+    try {
+        loadLesson(folder);
+    } catch (const UserError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+double eval(const std::string& text, const std::map<std::string, Value>& names = {}) {
+    const Expression e = Expression::parse(text, "test");
+    return e.number([&](const std::string& n) { return names.at(n); },
+                    [](const Node& c) -> Value { throw UserError("no function " + c.text); });
+}
+
+}  // namespace
+
+TEST(LessonExpression, ArithmeticPrecedenceAndComparisons) {
+    EXPECT_DOUBLE_EQ(eval("1 + 2 * 3"), 7.0);
+    EXPECT_DOUBLE_EQ(eval("(1 + 2) * 3"), 9.0);
+    EXPECT_DOUBLE_EQ(eval("-2 * -3"), 6.0);
+    EXPECT_DOUBLE_EQ(eval("10 / 4 - 1"), 1.5);
+    EXPECT_DOUBLE_EQ(eval("1e-3 * 2"), 0.002);
+    EXPECT_DOUBLE_EQ(eval("abs(1 - 3)"), 2.0);
+    EXPECT_DOUBLE_EQ(eval("2 < 3"), 1.0);
+    EXPECT_DOUBLE_EQ(eval("3 <= 3 and 4 > 5"), 0.0);
+    EXPECT_DOUBLE_EQ(eval("3 >= 4 or 1 < 2"), 1.0);
+    EXPECT_DOUBLE_EQ(eval("not 0"), 1.0);
+    EXPECT_DOUBLE_EQ(eval("1 + 1 < 3 and 2 * 2 == 4"), 1.0);  // comparisons bind looser than arithmetic
+}
+
+TEST(LessonExpression, WithinIsARangeCheck) {
+    EXPECT_DOUBLE_EQ(eval("-0.45 within -0.5 +- 0.1"), 1.0);
+    EXPECT_DOUBLE_EQ(eval("-0.65 within -0.5 +- 0.1"), 0.0);
+    EXPECT_DOUBLE_EQ(eval("3.05 within 3 ± 0.1"), 1.0);  // the UTF-8 sign works too
+    EXPECT_DOUBLE_EQ(eval("x within 2 * y +- 1", {{"x", Value::number(5)}, {"y", Value::number(2)}}), 1.0);
+}
+
+TEST(LessonExpression, NamesAndSeriesFunctions) {
+    const std::map<std::string, Value> v{{"gs", Value::number(58)},
+                                         {"jacobi", Value::number(112)},
+                                         {"n", Value::of({100, 200, 400, 800})},
+                                         {"t", Value::of({1, 4, 16, 64})}};
+    EXPECT_DOUBLE_EQ(eval("gs < 0.7 * jacobi", v), 1.0);
+    EXPECT_NEAR(eval("slope(n, t)", v), 2.0, 1e-12);  // t = N^2 / 10^4: log-log slope 2
+    EXPECT_DOUBLE_EQ(eval("last(t) / first(t)", v), 64.0);
+    EXPECT_DOUBLE_EQ(eval("at(n, 2) + count(n) + max(t) + min(n)", v), 400.0 + 4 + 64 + 100);
+    EXPECT_DOUBLE_EQ(eval("mean(t)", v), 85.0 / 4.0);
+    const std::map<std::string, Value> cross{{"x", Value::of({1, 10, 100})},
+                                             {"cubic", Value::of({1e-3, 1, 1e3})},
+                                             {"square", Value::of({1e-2, 1, 1e2})}};
+    EXPECT_NEAR(eval("crossing(x, cubic, square)", cross), 10.0, 1e-9);  // 1e-3 x^3 = 1e-2 x^2 at x = 10
+    // A series where a number is needed is an error, not a silent first value.
+    EXPECT_THROW(eval("n < 3", v), UserError);
+}
+
+TEST(LessonExpression, SyntaxErrorsNameTheColumn) {
+    try {
+        Expression::parse("a < (b + ", "lesson.json:7: claim.check");
+        FAIL() << "no error";
+    } catch (const UserError& e) {
+        EXPECT_NE(std::string(e.what()).find("lesson.json:7: claim.check: column 10"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(Expression::parse("a within b", "w"), UserError);  // the range is missing
+    EXPECT_THROW(Expression::parse("a $ b", "w"), UserError);
+    EXPECT_THROW(Expression::parse("a b", "w"), UserError);
+    EXPECT_THROW(Expression::parse("f(1,", "w"), UserError);
+}
+
+TEST(LessonExpression, NamesInSkipTheWordsOfRunFunctions) {
+    const Expression e = Expression::parse("time(form_factors) / t_exact + slope(n, t)", "w");
+    EXPECT_EQ(namesIn(*e.root()), (std::vector<std::string>{"t_exact", "n", "t"}));
+    ASSERT_EQ(externalCallsIn(*e.root()).size(), 1u);
+    EXPECT_EQ(externalCallsIn(*e.root())[0]->text, "time");
+}
+
+TEST(LessonJsonLines, KeysAndElementsHaveTheirLines) {
+    const std::string text = "{\n  \"a\": 1,\n  \"steps\": [\n    {\"x\": 2},\n    {\n      \"y\": [3,\n 4]\n    }\n  ]\n}\n";
+    const JsonLines lines(text);
+    EXPECT_EQ(lines.line("/a"), 2);
+    EXPECT_EQ(lines.line("/steps"), 3);
+    EXPECT_EQ(lines.line("/steps/0"), 4);
+    EXPECT_EQ(lines.line("/steps/0/x"), 4);
+    EXPECT_EQ(lines.line("/steps/1"), 5);
+    EXPECT_EQ(lines.line("/steps/1/y"), 6);
+    EXPECT_EQ(lines.line("/steps/1/y/1"), 7);
+    EXPECT_EQ(lines.line("/steps/1/y/9"), 6);  // no such element: its nearest parent
+}
+
+TEST(LessonFormat, UnknownKeyNamesFileAndLine) {
+    const fs::path folder = writeLesson("90_unknown_key", furnaceLesson("B > 0", "\n      \"colour\": \"red\","));
+    const std::string error = errorOf(folder);
+    // The key is on line 9 of the file written above.
+    EXPECT_NE(error.find((folder / "lesson.json").string() + ":9: steps[0]: unknown key \"colour\""), std::string::npos)
+        << error;
+    EXPECT_NE(error.find("valid keys: narration, label, pipeline"), std::string::npos) << error;
+}
+
+TEST(LessonFormat, MissingSceneNamesFileAndLine) {
+    std::string text = furnaceLesson("B > 0");
+    text.replace(text.find(kFurnace), kFurnace.size(), "no/such/scene.json");
+    const fs::path folder = writeLesson("91_missing_scene", text);
+    const std::string error = errorOf(folder);
+    EXPECT_NE(error.find((folder / "lesson.json").string() + ":7: steps[0].pipeline.scene: no such scene file"), std::string::npos)
+        << error;
+}
+
+TEST(LessonFormat, ClaimOverAnUnknownQuantityIsRefused) {
+    const fs::path folder = writeLesson("92_unknown_quantity", furnaceLesson("abs(B_floor / 2 - 1) < 1e-6"));
+    const std::string error = errorOf(folder);
+    EXPECT_NE(error.find((folder / "lesson.json").string() + ":14: claim.check: unknown quantity 'B_floor'"), std::string::npos)
+        << error;
+    EXPECT_NE(error.find("measured before it: B, it, n"), std::string::npos) << error;
+}
+
+TEST(LessonFormat, BadMeasuresAndSpecsAreRefused) {
+    auto refused = [](const std::string& slug, const std::string& from, const std::string& to, const std::string& what) {
+        std::string text = furnaceLesson("B > 0");
+        text.replace(text.find(from), from.size(), to);
+        const std::string error = errorOf(writeLesson(slug, text));
+        EXPECT_NE(error.find(what), std::string::npos) << slug << ": " << error;
+    };
+    refused("93_bad_stage", "\"iterations()\"", "\"time(meshing)\"", ":11: steps[0].measure.it: time(STAGE): unknown word 'meshing'");
+    refused("94_bad_surface", "radiosity(floor)", "radiosity(roof)", "no surface 'roof'");
+    refused("95_bad_function", "\"elements()\"", "\"element_count()\"", "unknown function 'element_count'");
+    refused("96_bad_spec", "jacobi:tolerance=1e-8", "jacobi:tolerence=1e-8", ":8: steps[0].pipeline.solver");
+    refused("97_bad_action", "[\"run\"]", "[\"solve\"]", ":9: steps[0].actions[0]: unknown action \"solve\"");
+    refused("98_no_czech", "\"en\": \"Solve.\", \"cs\": \"Řeš.\"", "\"en\": \"Solve.\"", "needs \"cs\"");
+}
+
+TEST(LessonRun, TinyLessonEndToEnd) {
+    const fs::path folder = writeLesson("99_tiny", furnaceLesson("abs(B / 2 - 1) < 1e-6 and n == 6"));
+    const Lesson lesson = loadLesson(folder);
+    EXPECT_EQ(lesson.number, 99);
+    EXPECT_EQ(lesson.title.in(Language::cs), "Pec");
+    const fs::path out = fs::path(RAD_BINARY_DIR) / "test-lessons" / "99_tiny-out";
+    fs::remove_all(out);
+    RunnerOptions options;
+    options.figures = out;
+    LessonRunner runner(lesson, options);
+    const Outcome& outcome = runner.runAll();
+    EXPECT_TRUE(outcome.held) << outcome.explanation;
+    EXPECT_NEAR(outcome.values.at("B").numbers.at(0), 2.0, 1e-6);  // B = B_e / (1 - rho) = 1 / 0.5
+    EXPECT_GT(outcome.values.at("it").numbers.at(0), 10.0);
+    ASSERT_EQ(outcome.steps.size(), 1u);
+    ASSERT_EQ(outcome.steps[0].figures.size(), 2u);  // the scene and the convergence chart
+    for (const Figure& f : outcome.steps[0].figures) EXPECT_GT(fs::file_size(out / f.file), 500u) << f.file;
+    writeReport(out / "report.md", lesson, outcome, Language::cs, 0);
+    std::ifstream report(out / "report.md");
+    const std::string text((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("Tvrzení platí."), std::string::npos) << text;
+    EXPECT_NE(text.find("| `B` |"), std::string::npos) << text;
+}
+
+TEST(LessonRun, FalseClaimDoesNotHold) {
+    const Lesson lesson = loadLesson(writeLesson("89_false", furnaceLesson("B > 3")));
+    LessonRunner runner(lesson, RunnerOptions{});
+    EXPECT_FALSE(runner.runAll().held);
+    EXPECT_NE(runner.outcome().explanation.find("(fails)"), std::string::npos) << runner.outcome().explanation;
+}
+
+TEST(LessonFiles, EveryShippedLessonLoads) {
+    const auto folders = listLessons(fs::path(RAD_SOURCE_DIR) / "lessons");
+    EXPECT_FALSE(folders.empty());
+    for (const fs::path& folder : folders) EXPECT_NO_THROW(loadLesson(folder)) << folder;
+}
