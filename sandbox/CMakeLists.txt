@@ -50,3 +50,14 @@ if(RAD_BUILD_SANDBOX)
     include(${PROJECT_SOURCE_DIR}/tests/sandbox/gui_tests.cmake)
   endif()
 endif()
+
+# The lesson runner (lessons/*.cpp): the lesson format, the runner on the driver, headless
+# figures (scene images by rays, charts) and the report. No VTK, no ImGui: `radiosity lesson`
+# links it, and the sandbox's lesson panel will. Like rad_figures, only the kernels' include
+# directory (the programs that link it link rad_kernels themselves).
+file(GLOB RAD_LESSONS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lessons/*.cpp)
+add_library(rad_lessons STATIC ${RAD_LESSONS_SOURCES})
+target_include_directories(rad_lessons PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/kernels)
+target_link_libraries(rad_lessons PUBLIC rad_figures glm::glm TBB::tbb nlohmann_json::nlohmann_json embree Eigen3::Eigen)
+target_link_libraries(radiosity PRIVATE rad_lessons)
+target_compile_definitions(radiosity PRIVATE RAD_LESSONS_DIR="${PROJECT_SOURCE_DIR}/lessons")

@@ -18,8 +18,11 @@ SceneReference SceneReference::load(const rad::Scene& scene, const fs::path& pat
     std::error_code error;
     out.file_exists = fs::is_regular_file(out.path, error);
     if (!out.file_exists) {
-        out.status = "no true error: no " + out.path.filename().string() + " beside the scene (make one with "
-                     "`radiosity reference SCENE --out " + out.path.string() + "`)";
+        out.status = path_override.empty()
+                         ? "no true error: no " + out.path.filename().string() +
+                               " beside the scene (make one with `radiosity reference SCENE --out " +
+                               out.path.string() + "`)"
+                         : "no true error: " + out.path.string() + ": no such file";
         return out;
     }
     out.modified = fs::last_write_time(out.path, error);
@@ -119,13 +122,14 @@ const rad::ErrorReport* ErrorTracker::reportFor(const rad::Mesh* mesh,
     return report_valid_ ? &report_ : nullptr;
 }
 
-std::string errorLine(const rad::ErrorReport& r) {
+std::string errorLine(const rad::ErrorReport& r, const char* separator) {
     auto percent = [](double v) {
         char text[32];
         std::snprintf(text, sizeof text, v < 0.0995 ? "%.2g%%" : "%.3g%%", 100.0 * v);
         return std::string(text);
     };
-    return "worst surface " + percent(r.surface_max) + " (" + r.worst_surface + "), mean " + percent(r.surface_mean) +
+    return "worst surface " + percent(r.surface_max) + " (" + r.worst_surface + ")" + separator + "mean " +
+           percent(r.surface_mean) +
            ", probes " + percent(r.probe_smooth_l1) + "; reference noise " + percent(r.noise_surface_max) +
            (r.surfaceMaxAtNoise() ? " (at the noise)" : "");
 }

@@ -2,7 +2,7 @@
 //
 // The residual says how well the discrete system B = E + diag(rho) F B is solved; it does not
 // say how far B is from the light in the room. That is the error against a reference
-// (kernels/accuracy/reference.h: reference.json beside the scene file, made by
+// (kernels/accuracy/reference.h: the scene's reference.json, rad::defaultReferencePath, made by
 // `radiosity reference`), measured by accuracy/error_measure.h: the worst surface error
 // (area means) and the mean probe error (the smooth display at the reference's probe points).
 // A student sees the residual fall on and on while the error stops at the floor the mesh and
@@ -32,12 +32,12 @@ namespace sandbox {
 struct SceneReference {
     std::shared_ptr<const rad::Reference> reference;  // null: none usable
     std::filesystem::path path;                       // where it was looked for
-    std::string status;  // one line: what it is ("reference.json: path tracing, 128 probes"), or why none
+    std::string status;  // one line: what it is ("reference: reference.json (path tracing, 128 probes)"), or why none
     std::filesystem::file_time_type modified{};       // of `path` when read (to notice a new file)
     bool file_exists = false;
 
     bool usable() const { return reference != nullptr; }
-    // `path_override` empty: reference.json beside the scene file (rad::defaultReferencePath).
+    // `path_override` empty: the scene's own (rad::defaultReferencePath).
     static SceneReference load(const rad::Scene& scene, const std::filesystem::path& path_override);
     // True when the file appeared, went away or was rewritten since load().
     bool changedOnDisk() const;
@@ -94,7 +94,8 @@ private:
     bool report_valid_ = false;
 };
 
-// "worst surface 3.2% (short_block), mean 0.48%, probes 1.9%; noise 1.6%": the status line.
-std::string errorLine(const rad::ErrorReport& report);
+// "worst surface 3.2% (short_block), mean 0.48%, probes 1.9%; reference noise 1.6%": the status
+// line (`separator` between the worst surface and the rest: "\n" for two lines).
+std::string errorLine(const rad::ErrorReport& report, const char* separator = ", ");
 
 }  // namespace sandbox

@@ -113,7 +113,8 @@ App::App(Options options) : options_(std::move(options)) {
         }
     if (!colouring_known)
         throw rad::UserError("--colouring " + options_.colouring +
-                             ": unknown; valid: radiosity, residual, unshot, emission, reflectance, form-factor, error");
+                             ": unknown (or a preset's views.colouring); valid: radiosity, residual, unshot, emission, "
+                             "reflectance, form-factor, error");
     if (options_.exposure) display_.exposure = *options_.exposure;
     scene_files_ = sceneFiles();
     if (options_.pick >= 0) sides_[0].picked = sides_[1].picked = options_.pick;
@@ -409,11 +410,12 @@ void App::loadReference() {
 
 void App::updateAccuracy(Side& side) {
     const rad::Mesh* mesh = side.pipeline->mesh();
-    // A few milliseconds a frame (a few snapshots of a few thousand elements): the UI keeps
-    // its frame rate, and the curve catches up with a fast solver once it has stopped.
+    // A few milliseconds a frame (while solving about one snapshot of a few thousand elements,
+    // a few when idle): the UI keeps its frame rate, and the curve catches up with a fast
+    // solver once it has stopped.
     const bool running = side.pipeline->status().running;
     side.accuracy_done =
-        !show_error_ || side.accuracy.update(mesh, side.history_solve, side.history, running ? 0.004 : 0.012);
+        !show_error_ || side.accuracy.update(mesh, side.history_solve, side.history, running ? 0.002 : 0.012);
     // The shown snapshot's error: while a solve runs, a new one at most 5 times a second.
     const auto now = Clock::now();
     const bool measure_new = !running || now - side.last_report > std::chrono::milliseconds(200);
@@ -424,10 +426,26 @@ void App::updateAccuracy(Side& side) {
 
 void App::drawAccuracyLine(Side& side) {
     const rad::ErrorReport* report = side.accuracy.reportFor(side.pipeline->mesh(), side.shown, false);
+    // "(?)" first: after a wrapped line it would land beyond the wrap, out of sight.
+    ImGui::TextDisabled("(?)");
+    if (ImGui::IsItemHovered()) {
+        ImGui::BeginTooltip();
+        ImGui::PushTextWrapPos(ImGui::GetFontSize() * 30.0f);
+        ImGui::TextUnformatted(("The error of the shown iteration against the scene's reference (" +
+                                reference_.path.string() +
+                                "): the worst relative error of a surface's mean radiosity, the area-weighted mean of "
+                                "them, and the mean relative error at the reference's probe points (smooth display). "
+                                "Below twice the reference's own noise an error cannot be told from zero. " +
+                                reference_.status)
+                                   .c_str());
+        ImGui::PopTextWrapPos();
+        ImGui::EndTooltip();
+    }
+    ImGui::SameLine();
     ImGui::PushTextWrapPos(0);
     if (report)
         ImGui::TextColored(report->surfaceMaxAtNoise() ? ImVec4(0.6f, 0.9f, 0.6f, 1) : ImVec4(1, 1, 1, 1),
-                           "true error: %s", errorLine(*report).c_str());
+                           "true error: %s", errorLine(*report, "\n").c_str());  // '.' breaks ImGui's wrap
     else if (!reference_.usable())
         ImGui::TextDisabled("%s", reference_.status.c_str());
     else if (!side.accuracy.message().empty())
@@ -435,10 +453,6 @@ void App::drawAccuracyLine(Side& side) {
     else
         ImGui::TextDisabled("true error: nothing solved yet");
     ImGui::PopTextWrapPos();
-    helpMarker("The error of the shown iteration against the scene's reference (" + reference_.path.string() +
-               "): the worst relative error of a surface's mean radiosity, the area-weighted mean of them, and the "
-               "mean relative error at the reference's probe points (smooth display). Below twice the reference's "
-               "own noise an error cannot be told from zero. " + reference_.status);
 }
 
 // ---- The study plot -------------------------------------------------------------------
@@ -511,7 +525,8 @@ void App::frame() {
     const float bottom_h = right_h - top_h;
     if (bottom) {
         // The study plot, when shown, takes the form-factor view's place.
-        const float ff_w = ff || study ? (show_convergence_ ? std::floor(right_w * 0.58f) : right_w) : 0;
+        const float share = study ? 0.5f : 0.58f;  // the study plot needs less room than the form factors
+        const float ff_w = ff || study ? (show_convergence_ ? std::floor(right_w * share) : right_w) : 0;
         if (study) drawStudyWindow(ImVec2(right_x, top_h), ImVec2(ff_w, bottom_h));
         else if (ff) drawFormFactorWindow(ImVec2(right_x, top_h), ImVec2(ff_w, bottom_h));
         if (show_convergence_) drawConvergenceWindow(ImVec2(right_x + ff_w, top_h), ImVec2(right_w - ff_w, bottom_h));
@@ -797,11 +812,12 @@ void App::drawStudyWindow(ImVec2 pos, ImVec2 size) {
         failed += r.status != "ok";
         plotted += r.plotted;
     }
-    ImGui::Text("%s: %zu runs, %zu on the Pareto front", fs::path(study_.folder()).filename().string().c_str(),
-                plotted, study_.front().size());
+    ImGui::Text("%s: %zu of %zu runs plotted, %zu on the Pareto front",
+                fs::path(study_.folder()).filename().string().c_str(), plotted, study_.runs().size(),
+                study_.front().size());
     if (failed) {
         ImGui::SameLine();
-        ImGui::TextDisabled("(%zu failed or timed out, not shown)", failed);
+        ImGui::TextDisabled("(%zu failed or timed out)", failed);
     }
     ImGui::SameLine();
     if (ImGui::SmallButton("close")) show_study_ = false;

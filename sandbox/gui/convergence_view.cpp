@@ -65,7 +65,7 @@ void ConvergenceView::setFontScale(float scale) {
         chart_->GetAxis(axis)->GetLabelProperties()->SetFontSize(int(std::lround(13 * scale)));
         chart_->GetAxis(axis)->GetTitleProperties()->SetFontSize(int(std::lround(14 * scale)));
     }
-    chart_->GetLegend()->SetLabelSize(int(std::lround(13 * scale)));
+    chart_->GetLegend()->SetLabelSize(int(std::lround(12 * scale)));
     markDirty();
 }
 
@@ -142,6 +142,13 @@ void ConvergenceView::rebuild() {
         point->SetLegendVisibility(false);
     };
     double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo;  // of the error curves
+    double y_lo = std::numeric_limits<double>::infinity(), y_hi = 0;       // of every curve drawn
+    auto track = [&](vtkDoubleArray* values) {
+        for (vtkIdType k = 0; k < values->GetNumberOfTuples(); ++k) {
+            y_lo = std::min(y_lo, values->GetValue(k));
+            y_hi = std::max(y_hi, values->GetValue(k));
+        }
+    };
     // The legend names each run once (its residual); the dashed unshot power and the error
     // curves, drawn in every run's colour, are named once, for the last run that has them.
     std::vector<vtkPlot*> error_legend, unshot_legend;
@@ -171,7 +178,9 @@ void ConvergenceView::rebuild() {
                 line->SetInputData(table, 0, 1);
                 line->SetColor(c[0], c[1], c[2], 255);
                 line->SetWidth(2.0);
+                track(residual);
                 if (run.shooting && show_unshot_ && std::isfinite(run.records.back().unshot_power)) {
+                    track(unshot);
                     vtkPlot* dashed = chart_->AddPlot(vtkChart::LINE);
                     dashed->SetInputData(table, 0, 2);
                     dashed->SetColor(c[0], c[1], c[2], 255);
@@ -194,8 +203,8 @@ void ConvergenceView::rebuild() {
         auto table = vtkSmartPointer<vtkTable>::New();
         auto x = column(against_time_ ? "time" : "iteration");
         // Named once in the legend (the last run with errors): the colour says whose they are.
-        auto worst = column("true error, worst surface");
-        auto probes = column("true error, mean probe");
+        auto worst = column("error, worst surface");
+        auto probes = column("error, mean probe");
         for (const ErrorPoint& p : points) {
             const double at = against_time_ ? p.time_s : double(p.iteration);
             x->InsertNextValue(at);
@@ -207,6 +216,8 @@ void ConvergenceView::rebuild() {
         table->AddColumn(x);
         table->AddColumn(worst);
         table->AddColumn(probes);
+        track(worst);
+        track(probes);
         const auto e = errorColour(r);
         vtkPlot* line = chart_->AddPlot(vtkChart::LINE);
         line->SetInputData(table, 0, 1);
@@ -253,6 +264,33 @@ void ConvergenceView::rebuild() {
     chart_->GetLegend()->SetHorizontalAlignment(errors ? vtkChartLegend::LEFT : vtkChartLegend::RIGHT);
     chart_->GetLegend()->SetVerticalAlignment(errors ? vtkChartLegend::BOTTOM : vtkChartLegend::TOP);
     chart_->GetAxis(vtkAxis::LEFT)->SetTitle(errors ? "relative residual, true error" : "residual, unshot power");
+    if (errors) {
+        // Room below the curves for the legend: an invisible point extends the log axis down
+        // by about the legend's share of the plot's height.
+        if (std::isfinite(noise_level_) && noise_level_ > 0) y_lo = std::min(y_lo, noise_level_);
+        int entries = 0;
+        for (vtkIdType p = 0; p < chart_->GetNumberOfPlots(); ++p) entries += chart_->GetPlot(p)->GetLegendVisibility();
+        const double label = chart_->GetLegend()->GetLabelSize();
+        const double plot_h = std::max(60.0, double(height()) - 5.0 * 14.0 * std::max(font_scale_, 0.5f));
+        const double share = std::min(0.45, (entries * 1.3 * label + 16.0) / plot_h + 0.04);
+        // Not so many decades that the axis labels (one per decade) would overlap.
+        const double most_decades = plot_h / (1.9 * 13.0 * std::max(font_scale_, 0.5f));
+        if (y_lo > 0 && y_hi > y_lo && std::isfinite(x_lo)) {
+            const double decades = std::log10(y_hi / y_lo);
+            const double extend = std::min(decades * share / (1.0 - share), std::max(0.0, most_decades - decades));
+            auto table = vtkSmartPointer<vtkTable>::New();
+            auto x = column("room x");
+            x->InsertNextValue(x_lo);
+            auto y = column("room for the legend");
+            y->InsertNextValue(y_lo / std::pow(10.0, extend));
+            table->AddColumn(x);
+            table->AddColumn(y);
+            vtkPlot* room = chart_->AddPlot(vtkChart::POINTS);
+            room->SetInputData(table, 0, 1);
+            room->SetColor(255, 255, 255, 0);
+            room->SetLegendVisibility(false);
+        }
+    }
     chart_->RecalculateBounds();
 }
 

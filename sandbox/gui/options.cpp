@@ -67,7 +67,8 @@ int parseCommandLine(int argc, char** argv, Options& o) {
     app.add_flag("--no-run", o.no_run, "do not start solving at start");
     app.add_option("--colouring,--colour", o.colouring,
                    "colour the scene view by: radiosity, residual, unshot, emission, reflectance, form-factor, error");
-    app.add_option("--reference", o.reference, "the scene's reference (default: reference.json beside the scene)");
+    app.add_option("--reference", o.reference,
+                   "the scene's reference (default: reference.json in the scene's folder, or STEM.reference.json)");
     auto* show = app.add_flag("--show-error", o.show_error,
                               "the true error curves in the convergence chart (bad input when the scene has no "
                               "usable reference)");

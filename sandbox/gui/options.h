@@ -8,7 +8,7 @@
 //                     [--width W] [--height H] [--font-scale F] [--figure] [--benchmark-fps] [--no-run]
 //                     [--colouring WORD] [--reference FILE] [--show-error | --no-error] [--study DIR]
 //
-// The true error (accuracy.h): with a usable reference (reference.json beside the scene, or
+// The true error (accuracy.h): with a usable reference (the scene's reference.json, or
 // --reference FILE) the convergence chart shows every run's error curves; --no-error hides
 // them, --show-error insists on them (bad input, exit 2, when the scene has no usable
 // reference). --colouring error colours the scene view by the error per element. --study DIR
@@ -70,7 +70,7 @@ struct Options {
     bool figure = false;  // the figure layout (figure_view.h)
     std::optional<double> exposure;
     // The true error (accuracy.h).
-    std::string reference;           // empty: reference.json beside the scene
+    std::string reference;           // empty: the scene's own (rad::defaultReferencePath)
     bool show_error = false;         // --show-error: the error curves, or exit 2 without a reference
     bool no_error = false;           // --no-error: hide them
     std::optional<bool> true_error;  // a preset's views.true_error
