@@ -25,6 +25,8 @@
 #include "core/errors.h"
 #include "figures/chart.h"
 #include "io/output.h"
+#include "accuracy/reference.h"
+#include "scene/scene_loader.h"
 
 namespace fs = std::filesystem;
 
@@ -45,6 +47,7 @@ struct Study {
     fs::path file;  // empty for a quick grid
     std::string description;
     std::string scene;  // as the runs get it
+    std::string scene_hash;  // hashScene() of it: a study.csv row says which version of the scene it measured
     int seeds = 1, threads = 0;
     double budget_s = 600;
     std::vector<double> targets{0.1, 0.03, 0.01, 0.003};
@@ -197,6 +200,7 @@ Study readStudy(const StudyOptions& options) {
     if (options.threads >= 0) study.threads = options.threads;
     if (options.budget_s > 0) study.budget_s = options.budget_s;
     if (!fs::is_regular_file(study.scene)) throw UserError(study.scene + ": no such scene file (the study's \"scene\")");
+    study.scene_hash = hashScene(loadScene(study.scene));
     return expand(std::move(study), blocks);
 }
 
@@ -204,7 +208,8 @@ Study readStudy(const StudyOptions& options) {
 
 std::vector<Row> readCsv(const fs::path& file) { return readCsvRows(file); }
 
-const std::vector<std::string> kLeadingColumns{"block", "status", "method", "mesher", "form_factors", "solver", "seed"};
+const std::vector<std::string> kLeadingColumns{"block", "status", "method", "mesher", "form_factors", "solver", "seed",
+                                                "scene", "scene_hash"};
 const std::vector<std::string> kResultColumns{
     "elements", "wall_s", "cpu_s", "peak_memory_mb", "mesh_s", "form_factors_s", "solve_s", "output_s",
     "form_factor_rows", "iterations", "converged", "residual", "tolerance",
@@ -306,6 +311,8 @@ Row runConfiguration(const Study& study, const Configuration& c, const fs::path&
     row["form_factors"] = c.form_factors;
     row["solver"] = c.solver;
     row["seed"] = std::to_string(c.seed);
+    row["scene"] = study.scene;
+    row["scene_hash"] = study.scene_hash;
     for (const auto& [stage, spec] : {std::pair{"mesher", c.mesher}, std::pair{"form_factors", c.form_factors},
                                       std::pair{"solver", c.solver}}) {
         Params params;
