@@ -310,6 +310,11 @@ int reference(const ReferenceOptions& options) {
     context.warn = [&](const std::string& message) {
         if (!options.quiet) std::cerr << "warning: " << message << '\n';
     };
+    bool emits = false;
+    for (const Surface& surface : scene.surfaces) emits = emits || surface.emitted_radiosity != Rgb(0.0);
+    if (!emits)
+        context.warning(scene.path + ": nothing emits light in this scene, so its reference is B = 0 everywhere "
+                                     "(add an emitter: Ke in the MTL, or emitted_radiance in a JSON scene)");
     Reference result = computeReference(scene, options.tracer, context);
     useAnalyticValues(scene, result);
     writeReference(out, result);
@@ -328,7 +333,8 @@ int reference(const ReferenceOptions& options) {
         if (!result.probes.empty()) probe_noise /= double(result.probes.size());
         std::fprintf(stderr, "%zu surfaces, %zu probes: worst relative standard error %.3g%% (%s), probes %.3g%% on "
                              "average; %.1f s; wrote %s\n",
-                     result.surfaces.size(), result.probes.size(), 100.0 * worst, worst_name.c_str(),
+                     result.surfaces.size(), result.probes.size(), 100.0 * worst,
+                     worst_name.empty() ? "exact" : worst_name.c_str(),
                      100.0 * probe_noise, result.provenance.value("time_s", 0.0), out.string().c_str());
     }
     return 0;
