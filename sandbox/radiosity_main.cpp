@@ -416,9 +416,10 @@ bool reportDuplicateKernels() {
 }
 
 int main(int argc, char** argv) {
-    if (!(reportDuplicateKernels<Mesher>() & reportDuplicateKernels<FormFactorKernel>() &
-          reportDuplicateKernels<Solver>()))
-        return 4;
+    const bool meshers_ok = reportDuplicateKernels<Mesher>();  // each reports its own duplicates
+    const bool form_factors_ok = reportDuplicateKernels<FormFactorKernel>();
+    const bool solvers_ok = reportDuplicateKernels<Solver>();
+    if (!meshers_ok || !form_factors_ok || !solvers_ok) return 4;
     CLI::App app{"radiosity: classical radiosity, step by step (mesh, form factors, solve)"};
     app.require_subcommand(1);
     SolveOptions options;
