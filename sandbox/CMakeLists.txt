@@ -32,7 +32,7 @@ if(RAD_BUILD_SANDBOX)
   add_executable(radiosity-sandbox ${RAD_SANDBOX_SOURCES})
   target_include_directories(radiosity-sandbox PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/gui /usr/include/imgui/backends)
   target_link_libraries(radiosity-sandbox PRIVATE rad_kernels CLI11::CLI11 ${VTK_LIBRARIES}
-    PkgConfig::IMGUI glfw GLEW::GLEW OpenGL::GL)
+    PkgConfig::IMGUI glfw GLEW::GLEW OpenGL::GL rad_lessons)
   target_compile_definitions(radiosity-sandbox PRIVATE RAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   vtk_module_autoinit(TARGETS radiosity-sandbox MODULES ${VTK_LIBRARIES})
 

@@ -189,17 +189,18 @@ TEST_F(Study, ASmallGridWritesEveryColumnFiguresAndResumes) {
 TEST_F(Study, ARunOverItsBudgetIsReportedInItsRowAndTheStudyGoesOn) {
     ASSERT_EQ(reference_result_.status, 0) << reference_result_.output;
     const fs::path out = dir_ / "budget";
-    // Exact form factors at ~3,000 elements take far longer than 2 s; the coarse hemicube run does not.
+    // Exact form factors at ~15,000 elements take minutes on any machine; the coarse hemicube run
+    // takes a fraction of a second (a few under AddressSanitizer on a loaded machine).
     const Result r = run("study --scene " + scene_ +
-                         " --mesher uniform:max_edge=0.2 --mesher uniform:max_edge=0.02 --form-factors exact"
-                         " --form-factors hemicube:resolution=32 --solver southwell:tolerance=1e-3 --budget 2 --out " +
+                         " --mesher uniform:max_edge=0.2 --mesher uniform:max_edge=0.01 --form-factors exact"
+                         " --form-factors hemicube:resolution=32 --solver southwell:tolerance=1e-3 --budget 15 --out " +
                          out.string());
     ASSERT_EQ(r.status, 0) << r.output;
     const auto rows = rad::readCsvRows(out / "study.csv");
     ASSERT_EQ(rows.size(), 4u);
     int timeouts = 0;
     for (const auto& row : rows) {
-        if (row.at("mesher.max_edge") == "0.02" && row.at("form_factors").rfind("exact", 0) == 0) {
+        if (row.at("mesher.max_edge") == "0.01" && row.at("form_factors").rfind("exact", 0) == 0) {
             EXPECT_EQ(row.at("status"), "timeout");
             EXPECT_NE(row.at("message").find("budget"), std::string::npos);
             ++timeouts;

@@ -135,6 +135,22 @@ App::App(Options options) : options_(std::move(options)) {
         study_path_text_ = options_.study;
         show_study_ = true;
     }
+    // A lesson: read and checked now (a bad one is the user's to fix, exit 2, before any window).
+    lessons_.setLanguage(rad::lessons::parseLanguage(options_.lang));
+    if (!options_.lesson.empty()) {
+        fs::path lesson = options_.lesson;
+        std::error_code error;
+        if (!fs::exists(lesson, error) && lesson.is_relative() && fs::exists(fs::path(RAD_SOURCE_DIR) / lesson, error))
+            lesson = fs::path(RAD_SOURCE_DIR) / lesson;
+        lessons_.open(lesson);
+        const std::size_t steps = lessons_.lesson().steps.size();
+        if (options_.lesson_step > long(steps))
+            throw rad::UserError("--lesson-step " + std::to_string(options_.lesson_step) + ": " +
+                                 lessons_.lesson().file.string() + " has " + std::to_string(steps) + " steps");
+        if (options_.lesson_step > 0) walk_next_ = 0;
+    } else if (options_.lesson_step > 0) {
+        throw rad::UserError("--lesson-step needs --lesson FOLDER");
+    }
 }
 
 App::~App() {
@@ -190,6 +206,7 @@ bool App::openWindow() {
     IMGUI_CHECKVERSION();
     ImGui::CreateContext();
     ImGui::GetIO().IniFilename = nullptr;  // layout is computed, nothing to remember
+    LessonPanel::loadFonts();
     ImGui::StyleColorsDark();
     ImGui_ImplGlfw_InitForOpenGL(window_, true);
     ImGui_ImplOpenGL3_Init("#version 150");
@@ -230,7 +247,8 @@ int App::run() {
         return 1;
     }
     start_time_ = Clock::now();
-    if (!options_.no_run && !options_.benchmark_fps)
+    // With a lesson open, pipeline A waits for the lesson's steps.
+    if (!options_.no_run && !options_.benchmark_fps && !lessons_.isOpen())
         for (Side& side : sides_)
             if (side.pipeline) side.pipeline->run();
     last_frame_time_ = Clock::now();
@@ -240,6 +258,7 @@ int App::run() {
         ImGui_ImplGlfw_NewFrame();
         ImGui::GetIO().FontGlobalScale = font_scale_;
         ImGui::NewFrame();
+        if (walk_next_ >= 0) lessonWalk();
         frame();
         ImGui::Render();
         int w = 0, h = 0;
@@ -498,9 +517,12 @@ void App::runStudyConfiguration(std::size_t run) {
 
 void App::frame() {
     poll();
-    const ImVec2 display = ImGui::GetIO().DisplaySize;
+    const float y0 = drawMenuBar();
+    const ImVec2 display(ImGui::GetIO().DisplaySize.x, ImGui::GetIO().DisplaySize.y - y0);
     const ImGuiStyle& style = ImGui::GetStyle();
-    const float left_w = std::clamp(display.x * 0.27f, 280.0f, 620.0f);
+    // A lesson's narration needs a wider column (the pipeline panel below it).
+    const bool lesson = lessons_.isOpen();
+    const float left_w = lesson ? std::clamp(display.x * 0.34f, 360.0f, 820.0f) : std::clamp(display.x * 0.27f, 280.0f, 620.0f);
     const float scrub_h = ImGui::GetFrameHeightWithSpacing() * 2 + style.WindowPadding.y * 2;
     const float right_x = left_w, right_w = display.x - left_w, right_h = display.y - scrub_h;
     const bool study = show_study_ && study_.loaded();
@@ -510,16 +532,27 @@ void App::frame() {
     // The figure gets more of the height: two rows of tiles.
     const float top_share = show_figure_ ? 0.68f : 0.58f;
     const float top_h = !top ? 0 : bottom ? std::floor(right_h * top_share) : right_h;
-    drawPipelinePanel(ImVec2(0, 0), ImVec2(left_w, display.y - scrub_h));
+    if (lesson) {
+        const float lesson_h = std::floor((display.y - scrub_h) * 0.72f);
+        const LessonPanel::Request request =
+            lessons_.draw(ImVec2(0, y0), ImVec2(left_w, lesson_h), highlighted_ == "chart");
+        if (request == LessonPanel::Request::Back && lessons_.shown() > 0) lessons_.show(lessons_.shown() - 1);
+        if (request == LessonPanel::Request::Next) lessons_.show(lessons_.shown() + 1);
+        if (request == LessonPanel::Request::RunStep) runLessonStep();
+        if (request == LessonPanel::Request::Back || request == LessonPanel::Request::Next) highlighted_.clear();
+        drawPipelinePanel(ImVec2(0, y0 + lesson_h), ImVec2(left_w, display.y - scrub_h - lesson_h));
+    } else {
+        drawPipelinePanel(ImVec2(0, y0), ImVec2(left_w, display.y - scrub_h));
+    }
     if (show_figure_) {
-        drawFigureWindow(ImVec2(right_x, 0), ImVec2(right_w, top_h));
+        drawFigureWindow(ImVec2(right_x, y0), ImVec2(right_w, top_h));
     } else if (show_scene_) {
         if (compare_) {
             const float half = std::floor(right_w / 2);
-            drawSceneWindow(sides_[0], 0, ImVec2(right_x, 0), ImVec2(half, top_h));
-            drawSceneWindow(sides_[1], 1, ImVec2(right_x + half, 0), ImVec2(right_w - half, top_h));
+            drawSceneWindow(sides_[0], 0, ImVec2(right_x, y0), ImVec2(half, top_h));
+            drawSceneWindow(sides_[1], 1, ImVec2(right_x + half, y0), ImVec2(right_w - half, top_h));
         } else {
-            drawSceneWindow(sides_[0], 0, ImVec2(right_x, 0), ImVec2(right_w, top_h));
+            drawSceneWindow(sides_[0], 0, ImVec2(right_x, y0), ImVec2(right_w, top_h));
         }
     }
     const float bottom_h = right_h - top_h;
@@ -527,11 +560,12 @@ void App::frame() {
         // The study plot, when shown, takes the form-factor view's place.
         const float share = study ? 0.5f : 0.58f;  // the study plot needs less room than the form factors
         const float ff_w = ff || study ? (show_convergence_ ? std::floor(right_w * share) : right_w) : 0;
-        if (study) drawStudyWindow(ImVec2(right_x, top_h), ImVec2(ff_w, bottom_h));
-        else if (ff) drawFormFactorWindow(ImVec2(right_x, top_h), ImVec2(ff_w, bottom_h));
-        if (show_convergence_) drawConvergenceWindow(ImVec2(right_x + ff_w, top_h), ImVec2(right_w - ff_w, bottom_h));
+        if (study) drawStudyWindow(ImVec2(right_x, y0 + top_h), ImVec2(ff_w, bottom_h));
+        else if (ff) drawFormFactorWindow(ImVec2(right_x, y0 + top_h), ImVec2(ff_w, bottom_h));
+        if (show_convergence_)
+            drawConvergenceWindow(ImVec2(right_x + ff_w, y0 + top_h), ImVec2(right_w - ff_w, bottom_h));
     }
-    drawScrubber(ImVec2(0, display.y - scrub_h), ImVec2(display.x, scrub_h));
+    drawScrubber(ImVec2(0, y0 + display.y - scrub_h), ImVec2(display.x, scrub_h));
 }
 
 static void beginFixedWindow(const char* title, ImVec2 pos, ImVec2 size, ImGuiWindowFlags extra = 0) {
@@ -722,6 +756,7 @@ void App::drawPipelinePanel(ImVec2 pos, ImVec2 size) {
 
 void App::drawSceneWindow(Side& side, int index, ImVec2 pos, ImVec2 size) {
     beginFixedWindow(index == 0 ? "Scene view (A)" : "Scene view (B)", pos, size);
+    if (index == 0) highlightIfPointedAt("scene");
     if (ImGui::Button("Reset camera")) side.view->resetCamera();
     ImGui::SameLine();
     if (side.picked >= 0 && side.pipeline->mesh() && side.picked < long(side.pipeline->mesh()->size())) {
@@ -772,12 +807,14 @@ void App::saveFigurePng(const std::string& path) {
 
 void App::drawFormFactorWindow(ImVec2 pos, ImVec2 size) {
     beginFixedWindow("Form factors (A)", pos, size);
+    highlightIfPointedAt("form_factors");
     ff_view_->draw(ImGui::GetContentRegionAvail(), *sides_[0].pipeline);
     ImGui::End();
 }
 
 void App::drawConvergenceWindow(ImVec2 pos, ImVec2 size) {
     beginFixedWindow("Convergence", pos, size);
+    highlightIfPointedAt("convergence");
     bool time = convergence_->againstTime();
     if (ImGui::RadioButton("vs iteration", !time)) convergence_->setAgainstTime(false);
     ImGui::SameLine();
@@ -869,9 +906,180 @@ void App::drawScrubber(ImVec2 pos, ImVec2 size) {
     ImGui::End();
 }
 
+// ---- Lessons --------------------------------------------------------------------------
+
+float App::drawMenuBar() {
+    float height = 0;
+    if (!ImGui::BeginMainMenuBar()) return height;
+    height = ImGui::GetWindowSize().y;
+    const bool cs = lessons_.language() == rad::lessons::Language::cs;
+    if (ImGui::BeginMenu(cs ? "Lekce###lessons" : "Lessons###lessons")) {
+        if (ImFont* font = LessonPanel::textFont()) ImGui::PushFont(font);
+        for (const LessonEntry& entry : lessons_.catalogue()) {
+            char number[16];
+            std::snprintf(number, sizeof number, "%02d  ", entry.number);
+            const std::string label = number + entry.title.in(lessons_.language());
+            const bool current = lessons_.isOpen() && lessons_.lesson().folder == entry.folder;
+            if (ImGui::MenuItem(label.c_str(), nullptr, current, entry.error.empty() && !lessons_.busy()))
+                openLesson(entry.folder.string());
+            if (!entry.error.empty() && ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
+                ImGui::SetTooltip("%s", entry.error.c_str());
+        }
+        ImGui::Separator();
+        if (ImGui::MenuItem(cs ? "Zavřít lekci" : "Close the lesson", nullptr, false,
+                            lessons_.isOpen() && !lessons_.busy()) &&
+            lessons_.close())
+            highlighted_.clear();
+        if (LessonPanel::textFont()) ImGui::PopFont();
+        ImGui::EndMenu();
+    }
+    if (ImGui::BeginMenu("Language / Jazyk###language")) {
+        if (ImFont* font = LessonPanel::textFont()) ImGui::PushFont(font);
+        if (ImGui::MenuItem("English", nullptr, !cs)) lessons_.setLanguage(rad::lessons::Language::en);
+        if (ImGui::MenuItem(LessonPanel::textFont() ? "Čeština" : "Cestina", nullptr, cs))
+            lessons_.setLanguage(rad::lessons::Language::cs);
+        if (LessonPanel::textFont()) ImGui::PopFont();
+        ImGui::EndMenu();
+    }
+    if (!lesson_message_.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", lesson_message_.c_str());
+    ImGui::EndMainMenuBar();
+    return height;
+}
+
+void App::openLesson(const std::string& path) {
+    try {
+        if (!lessons_.open(path)) return;  // a measurement runs
+        lesson_scene_.clear();
+        highlighted_.clear();
+        lesson_message_.clear();
+    } catch (const rad::UserError& e) {
+        lesson_message_ = e.what();
+    }
+}
+
+void App::highlightIfPointedAt(const char* view) {
+    if (!lessons_.isOpen() || highlighted_ != view) return;
+    // An orange frame inside the window's border, over everything.
+    const ImVec2 p = ImGui::GetWindowPos(), s = ImGui::GetWindowSize();
+    ImGui::GetForegroundDrawList()->AddRect(ImVec2(p.x + 2, p.y + 2), ImVec2(p.x + s.x - 2, p.y + s.y - 2),
+                                            IM_COL32(245, 150, 0, 255), 0, 0, 5.0f);
+    highlight_rect_ = {p.x, p.y, p.x + s.x, p.y + s.y};
+}
+
+void App::applyLessonStep(std::size_t k) {
+    using rad::lessons::Action;
+    const rad::lessons::Step& step = lessons_.lesson().steps[k];
+    const LessonPipeline target = lessons_.pipelineAt(k);
+    Side& a = sides_[0];
+    lesson_message_.clear();
+    try {
+        setCompare(false);
+        a.pipeline->pause();  // one restart, not one per stage
+        a.pipeline->wait();
+        bool changed = false, scene_changed = false;
+        if (!target.scene.empty() && target.scene != lesson_scene_) {
+            openScene(target.scene, false);
+            if (!panel_message_.empty()) throw rad::UserError(panel_message_);
+            lesson_scene_ = target.scene;
+            changed = scene_changed = true;
+        }
+        // As the runner: a kernel the lesson has not set is the scene's, else the default; a
+        // kernel whose SPEC is unchanged is kept (and with it the mesh and the form factors).
+        auto choose = [&](const std::optional<std::string>& given, const std::optional<std::string>& from_scene,
+                          const char* fallback) { return given ? *given : from_scene ? *from_scene : std::string(fallback); };
+        const std::string where = lessons_.lesson().file.string();
+        const std::string mesher =
+            rad::chooseKernel<rad::Mesher>(choose(target.mesher, scene_->pipeline.mesher, kDefaultMesher), where).spec();
+        const std::string form_factors = rad::chooseKernel<rad::FormFactorKernel>(
+            choose(target.form_factors, scene_->pipeline.form_factors, kDefaultFormFactors), where).spec();
+        const std::string solver =
+            rad::chooseKernel<rad::Solver>(choose(target.solver, scene_->pipeline.solver, kDefaultSolver), where).spec();
+        const PipelineSpec now = a.pipeline->spec();
+        if (mesher != now.mesher) a.pipeline->setMesher(mesher), changed = true;
+        if (form_factors != now.form_factors) a.pipeline->setFormFactors(form_factors), changed = true;
+        if (solver != now.solver) a.pipeline->setSolver(solver), changed = true;
+        const PipelineSpec spec = a.pipeline->spec();
+        a.mesher.load(spec.mesher);
+        a.form_factors.load(spec.form_factors);
+        a.solver.load(spec.solver);
+
+        // The actions: a reset restarts the solve; the last run / run until / step is what
+        // pipeline A does (run until iteration K: a stop at K); a pick picks once the mesh is there.
+        bool reset = false;
+        const Action* solve = nullptr;
+        for (const Action& action : step.actions) {
+            if (action.kind == Action::Kind::reset) reset = true, solve = nullptr;
+            else if (action.kind == Action::Kind::pick) options_.pick = action.element, pick_applied_ = false;
+            else solve = &action;
+        }
+        if (reset) a.pipeline->reset();
+        std::vector<long> stops = options_.stop_at;
+        if (solve && solve->kind == Action::Kind::run_until && solve->iteration >= 0) stops = {solve->iteration};
+        a.pipeline->setStopAt(stops);
+        follow_latest_ = true;
+        if (solve && solve->kind == Action::Kind::step) a.pipeline->step(solve->count);
+        else if (solve) a.pipeline->run();
+        else if (changed || reset || !a.pipeline->mesh()) a.pipeline->computeAllFormFactors();  // mesh and F, B = B_e
+
+        // What to show.
+        const rad::lessons::Show& show = step.show;
+        // A step that names views of the sandbox shows those only; one that names none (or only
+        // the headless chart, whose numbers are the panel's) leaves the views as they are.
+        auto named = [&](const char* view) { return std::find(show.views.begin(), show.views.end(), view) != show.views.end(); };
+        if (named("scene") || named("form_factors") || named("convergence")) {
+            show_scene_ = named("scene");
+            show_ff_ = named("form_factors");
+            show_convergence_ = named("convergence");
+            show_figure_ = false;
+            if (show_ff_) show_study_ = false;
+        } else if (scene_changed) {
+            show_scene_ = show_convergence_ = true;  // a new scene: show it and its solve
+            show_figure_ = false;
+        }
+        highlighted_ = !show.point_at.empty() ? show.point_at : show.views.size() == 1 ? show.views.front() : "";
+        display_.colouring = show.colouring == "unshot"         ? Colouring::Unshot
+                             : show.colouring == "form_factors" ? Colouring::FormFactorRow
+                                                                : Colouring::Radiosity;
+        display_.edges = show.colouring == "elements";  // the elements: their edges drawn
+        display_.smooth = show.display == "smooth";
+        if (show.exposure > 0) display_.exposure = show.exposure;
+    } catch (const rad::UserError& e) {
+        lesson_message_ = e.what();
+    }
+}
+
+void App::runLessonStep() {
+    if (!lessons_.isOpen() || lessons_.busy()) return;
+    applyLessonStep(lessons_.shown());
+    lessons_.measureUpTo(lessons_.shown());
+}
+
+void App::lessonWalk() {
+    if (!walk_waiting_) {
+        lessons_.show(std::size_t(walk_next_));
+        runLessonStep();
+        walk_waiting_ = true;
+        walk_frames_ = 0;
+        return;
+    }
+    if (lessons_.busy() || sides_[0].pipeline->status().running) {
+        walk_frames_ = 0;
+        return;
+    }
+    if (++walk_frames_ < 3) return;  // the panel drawn with the step's narration and numbers
+    WalkRecord record;
+    record.step = lessons_.drawnStep() + 1;
+    record.narration = lessons_.drawnNarration();
+    for (const auto& [name, value] : lessons_.published().values) record.measured.push_back(name);
+    walk_.push_back(std::move(record));
+    walk_waiting_ = false;
+    if (walk_next_ + 1 >= options_.lesson_step) walk_next_ = -1;  // done: scripted mode goes on
+    else ++walk_next_;
+}
+
 // ---- Actions --------------------------------------------------------------------------
 
-void App::openScene(const std::string& path) {
+void App::openScene(const std::string& path, bool run) {
     try {
         auto scene = std::make_shared<rad::Scene>(rad::loadScene(path));
         scene_ = scene;
@@ -880,12 +1088,14 @@ void App::openScene(const std::string& path) {
         for (Side& side : sides_) {
             if (!side.pipeline) continue;
             side.pipeline->setScene(scene_);
+            if (side.view) side.view->forgetMesh();  // the old driver, and its mesh, are gone
             side.picked = -1;
             side.exposure_set = false;
             side.history.clear();
             side.shown.reset();
-            side.pipeline->run();
+            if (run) side.pipeline->run();
         }
+        if (ff_view_) ff_view_->scene().forgetMesh();
         options_.exposure.reset();
         options_.reference.clear();  // --reference named the first scene's
         loadReference();
@@ -1131,6 +1341,31 @@ void App::writeState(const std::string& path) {
             probes.push_back({probe.id, r[0] + probe.x, r[3] - probe.y});
     }
     state["probes"] = probes;
+    if (lessons_.isOpen()) {
+        const auto& lesson = lessons_.lesson();
+        const LessonPanel::Published p = lessons_.published();
+        nlohmann::json values = nlohmann::json::object();
+        for (const auto& [name, value] : p.values)
+            values[name] = value.series ? nlohmann::json(value.numbers)
+                                        : nlohmann::json(value.numbers.empty() ? 0.0 : value.numbers.front());
+        nlohmann::json walk = nlohmann::json::array();
+        for (const WalkRecord& r : walk_) walk.push_back({{"step", r.step}, {"narration", r.narration}, {"measured", r.measured}});
+        state["views"]["lesson_panel"] = rectJson(lessons_.rect());
+        state["lesson"] = {{"id", lesson.slug},
+                           {"title", lesson.title.in(lessons_.language())},
+                           {"language", rad::lessons::code(lessons_.language())},
+                           {"steps", lesson.steps.size()},
+                           {"step", lessons_.drawnStep() + 1},
+                           {"narration", lessons_.drawnNarration()},
+                           {"measured_steps", p.measured},
+                           {"busy", lessons_.busy()},
+                           {"values", values},
+                           {"claim", {{"checked", p.claim_checked}, {"held", p.held}, {"explanation", p.explanation}}},
+                           {"error", p.error.empty() ? lesson_message_ : p.error},
+                           {"highlighted", highlighted_},
+                           {"highlight_rect", rectJson(highlight_rect_)},
+                           {"walk", walk}};
+    }
     std::ofstream out(path);
     out << state.dump(1) << '\n';
     if (!out) throw rad::UserError(path + ": cannot write");
@@ -1142,6 +1377,7 @@ bool App::scriptStep() {
         script_error_ = "timed out after " + std::to_string(int(options_.timeout_s)) + " s (--timeout)";
         return true;
     }
+    if (walk_next_ >= 0) return false;  // --lesson-step: the walk first (lessonWalk)
     bool idle = true;
     for (int k = 0; k < (compare_ ? 2 : 1); ++k) idle = idle && !sides_[std::size_t(k)].pipeline->status().running;
 
@@ -1260,6 +1496,15 @@ int App::exitStatus() const {
     }
     if (!options_.scripted()) return 0;
     if (options_.benchmark_fps && bench_failed_) return 1;  // below the target frame rate
+    if (lessons_.isOpen()) {
+        // A lesson whose measurement failed (a scene without its reference, a solve that did not
+        // reach an iteration it shows) is the lesson file's to fix.
+        const std::string error = lessons_.published().error;
+        if (!error.empty() || !lesson_message_.empty()) {
+            std::fprintf(stderr, "radiosity-sandbox: %s\n", (error.empty() ? lesson_message_ : error).c_str());
+            return 2;
+        }
+    }
     for (int k = 0; k < (compare_ ? 2 : 1); ++k) {
         const PipelineStatus s = sides_[std::size_t(k)].pipeline->status();
         if (s.error.empty()) continue;

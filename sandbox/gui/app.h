@@ -20,6 +20,12 @@
 // above pipeline B, each at the stop iterations, a tile each, drawn from the snapshot
 // histories; Export also writes it as one PNG (figure.png).
 //
+// Lessons (lesson_panel.h; the Lessons menu of the menu bar, --lesson): the narration panel
+// takes the top of a wider left column, the pipeline panel the rest; "Run this step" applies
+// the step's pipeline to pipeline A (scene, kernels, its actions as run / stop at / step /
+// reset / pick, the views it names opened and the one it points at framed in orange) and
+// measures the step with the headless runner on the panel's worker thread.
+//
 // Each frame the UI polls every pipeline (status, snapshot history), picks the snapshot
 // the scrubber points at, and hands it to the views; a view re-renders only when what it
 // shows changed. Scripted mode (options.h) drives the same frame loop without a user.
@@ -36,6 +42,7 @@
 #include "figure_view.h"
 #include "form_factor_view.h"
 #include "kernel_editor.h"
+#include "lesson_panel.h"
 #include "options.h"
 #include "pipeline.h"
 #include "scene_view.h"
@@ -94,7 +101,14 @@ private:
     void runStudyConfiguration(std::size_t run);
     void drawFigureWindow(ImVec2 pos, ImVec2 size);
     void saveFigurePng(const std::string& path);
-    void openScene(const std::string& path);
+    void openScene(const std::string& path, bool run = true);
+    // Lessons.
+    float drawMenuBar();  // returns its height
+    void openLesson(const std::string& path);
+    void applyLessonStep(std::size_t step);  // the step's pipeline, actions and views, on pipeline A
+    void runLessonStep();                    // the shown step: applied and measured
+    void lessonWalk();                       // --lesson-step: one frame of the walk
+    void highlightIfPointedAt(const char* view);
     void setCompare(bool on);
     void pickElement(long id);
     void exportAll(const std::string& dir);
@@ -132,6 +146,22 @@ private:
     bool show_study_ = false;
     std::string study_path_text_, study_message_;
     long study_loaded_run_ = -1;  // the study's run last loaded into pipeline A
+
+    // Lessons.
+    LessonPanel lessons_;
+    std::string lesson_scene_;    // the scene the lesson last set on pipeline A
+    std::string highlighted_;     // the view the shown step points at
+    std::array<float, 4> highlight_rect_{0, 0, 0, 0};
+    std::string lesson_message_;  // the last error of applying a step
+    long walk_next_ = -1;         // --lesson-step: the step (0-based) the walk is at (-1: not walking)
+    bool walk_waiting_ = false;
+    long walk_frames_ = 0;
+    struct WalkRecord {
+        std::size_t step = 0;  // 1-based
+        std::string narration;
+        std::vector<std::string> measured;  // the names measured when it was shown
+    };
+    std::vector<WalkRecord> walk_;
 
     // Scripted mode.
     enum class Phase { Solving, Settling, Finishing, Done };

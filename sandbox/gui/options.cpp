@@ -74,6 +74,10 @@ int parseCommandLine(int argc, char** argv, Options& o) {
                               "usable reference)");
     app.add_flag("--no-error", o.no_error, "hide the true error curves")->excludes(show);
     app.add_option("--study", o.study, "open the study plot of this `radiosity study` folder");
+    app.add_option("--lesson", o.lesson, "open this lesson (lessons/NN_slug or its lesson.json) in the narration panel");
+    app.add_option("--lesson-step", o.lesson_step, "walk the lesson's steps 1..K: show, apply and measure each")
+        ->check(CLI::NonNegativeNumber);
+    app.add_option("--lang", o.lang, "language of the lessons: en or cs")->check(CLI::IsMember({"en", "cs"}));
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -7,6 +7,12 @@
 //                     [--frames N] [--scrub-to N] [--screenshot FILE] [--export DIR] [--timeout S]
 //                     [--width W] [--height H] [--font-scale F] [--figure] [--benchmark-fps] [--no-run]
 //                     [--colouring WORD] [--reference FILE] [--show-error | --no-error] [--study DIR]
+//                     [--lesson lessons/NN_slug] [--lesson-step K] [--lang en|cs]
+//
+// --lesson opens a lesson's narration panel (lesson_panel.h) at its first step; --lesson-step K
+// walks it: steps 1 to K in turn, each shown, applied to pipeline A and measured, waiting for
+// both before the next (in scripted mode the state JSON lists what each step showed). --lang
+// picks the language of the lesson titles and narration (the Language menu switches it).
 //
 // The true error (accuracy.h): with a usable reference (the scene's reference.json, or
 // --reference FILE) the convergence chart shows every run's error curves; --no-error hides
@@ -75,6 +81,10 @@ struct Options {
     bool no_error = false;           // --no-error: hide them
     std::optional<bool> true_error;  // a preset's views.true_error
     std::string study;               // --study DIR: open its study plot
+    // Lessons (lesson_panel.h).
+    std::string lesson;              // --lesson FOLDER: open it
+    long lesson_step = 0;            // --lesson-step K: walk steps 1..K (0: none run)
+    std::string lang = "en";         // --lang en|cs
 
     bool scripted() const { return frames >= 0 || !screenshot.empty() || !export_dir.empty() || benchmark_fps; }
 };

@@ -149,6 +149,14 @@ void SceneView::resetCamera() {
     markDirty();
 }
 
+void SceneView::forgetMesh() {
+    mesh_ = nullptr;
+    generation_ = -1;
+    snapshot_.reset();
+    poly_->Initialize();
+    markDirty();
+}
+
 void SceneView::setMesh(const rad::Mesh* mesh, long generation) {
     if (!mesh) return;  // keep showing the old mesh while a new one is built
     if (generation == generation_ && mesh == mesh_) return;

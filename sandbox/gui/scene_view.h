@@ -60,6 +60,9 @@ public:
 
     // The mesh to show; rebuilt when `generation` differs from the last one.
     void setMesh(const rad::Mesh* mesh, long generation);
+    // The mesh is gone (its pipeline got a new scene, and with it a new driver): show nothing
+    // until setMesh() gives the new one.
+    void forgetMesh();
     const rad::Mesh* mesh() const { return mesh_; }
     void setSnapshot(std::shared_ptr<const rad::Snapshot> snapshot);
     const std::shared_ptr<const rad::Snapshot>& snapshot() const { return snapshot_; }

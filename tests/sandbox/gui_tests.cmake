@@ -116,3 +116,22 @@ add_test(NAME gui_mouse_pick_and_orbit
   COMMAND ${PROJECT_SOURCE_DIR}/tests/sandbox/run_gui_mouse.sh $<TARGET_FILE:radiosity-sandbox>
           $<TARGET_FILE:sandbox-screenshot-check> $<TARGET_FILE:sandbox-x-input> ${RAD_GUI_OUT}/mouse)
 set_tests_properties(gui_mouse_pick_and_orbit PROPERTIES LABELS gui TIMEOUT 600)
+
+# The lessons in the sandbox (lesson_panel.h): every lesson of lessons/ opens under Xvfb with
+# its narration panel (every second one in Czech), and a few cheap ones are walked step by step
+# with --lesson-step (each step shown, applied to pipeline A and measured); the state JSON says
+# which narration was drawn at each step, which numbers arrived and whether the claim was
+# checked; the panel and the view pointed at are rendered. RAD_GUI_LESSONS_FULL=all walks every
+# lesson to its end (minutes).
+add_test(NAME gui_lessons_walk
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/sandbox/run_gui_lessons.sh $<TARGET_FILE:radiosity-sandbox>
+          $<TARGET_FILE:sandbox-screenshot-check> ${PROJECT_SOURCE_DIR} ${RAD_GUI_OUT}/lessons)
+set_tests_properties(gui_lessons_walk PROPERTIES LABELS gui TIMEOUT 300)
+# A lesson that is not there, or a step it does not have, is the user's to fix (exit 2, one line).
+add_test(NAME gui_bad_lesson
+  COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY $<TARGET_FILE:radiosity-sandbox> --lesson /nonexistent/lesson)
+add_test(NAME gui_bad_lesson_status
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/sandbox/expect_status.sh 2 ${CMAKE_COMMAND} -E env --unset=DISPLAY
+          $<TARGET_FILE:radiosity-sandbox> --lesson ${PROJECT_SOURCE_DIR}/lessons/01_furnace --lesson-step 99)
+set_tests_properties(gui_bad_lesson PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent/lesson")
+set_tests_properties(gui_bad_lesson gui_bad_lesson_status PROPERTIES LABELS gui TIMEOUT 60)
