@@ -26,6 +26,7 @@
 
 #include "accuracy/error_measure.h"
 #include "accuracy/path_tracer.h"
+#include "cli/interrupt.h"
 #include "cli/lesson_command.h"
 #include "cli/progress.h"
 #include "cli/study.h"
@@ -150,6 +151,7 @@ int solve(const SolveOptions& options) {
         if (!options.quiet) std::cerr << "warning: " << w << '\n';
     ProgressLine progress(options.quiet);
     RunContext context;
+    context.cancel = cli::interruptToken();
     context.full_computation = options.effects == "all";
     context.progress = [&](const std::string& stage, double fraction) { progress(stage, fraction); };
     context.warn = [&](const std::string& message) {
@@ -306,6 +308,7 @@ int reference(const ReferenceOptions& options) {
         throw UserError(out.parent_path().string() + ": no such folder for --out");
     ProgressLine progress(options.quiet);
     RunContext context;
+    context.cancel = cli::interruptToken();
     context.progress = [&](const std::string& stage, double fraction) { progress(stage, fraction); };
     context.warn = [&](const std::string& message) {
         if (!options.quiet) std::cerr << "warning: " << message << '\n';
@@ -416,6 +419,7 @@ bool reportDuplicateKernels() {
 }
 
 int main(int argc, char** argv) {
+    cli::watchForInterrupts();
     const bool meshers_ok = reportDuplicateKernels<Mesher>();  // each reports its own duplicates
     const bool form_factors_ok = reportDuplicateKernels<FormFactorKernel>();
     const bool solvers_ok = reportDuplicateKernels<Solver>();
@@ -500,6 +504,9 @@ int main(int argc, char** argv) {
     } catch (const UserError& e) {
         std::cerr << "radiosity: " << e.what() << '\n';
         return 2;
+    } catch (const Cancelled&) {
+        std::cerr << "\nradiosity: interrupted (no output folder is left; a study resumes where it stopped)\n";
+        return cli::kInterruptedExitStatus;
     } catch (const NumericalError& e) {
         std::cerr << "radiosity: numerical failure: " << e.what() << '\n';
         return 3;

@@ -4,11 +4,14 @@
 // column and non-blank figures, resumes, and reports a run that fails in its row.
 #include <gtest/gtest.h>
 
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -225,4 +228,36 @@ TEST_F(Study, BadStudyFilesAreOneLineErrorsWithTheirLine) {
     EXPECT_EQ(r.status, 2);
     EXPECT_NE(r.output.find("sauthwell"), std::string::npos) << r.output;
     EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+}
+
+// Ctrl-C during a solve: the run stops within a second or two (the form-factor rows check the
+// cancel token), exits 130 and leaves neither the output folder nor its partial twin.
+TEST_F(Study, InterruptedSolveExits130AndLeavesNothing) {
+    const fs::path out = dir_ / "interrupted";
+    const pid_t child = fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+        std::freopen("/dev/null", "w", stderr);
+        execl(kRadiosity.c_str(), kRadiosity.c_str(), "solve", scene_.c_str(), "--mesher", "uniform:max_edge=0.01",
+              "--form-factors", "exact", "--out", out.c_str(), "--quiet", static_cast<char*>(nullptr));
+        _exit(127);
+    }
+    std::this_thread::sleep_for(std::chrono::seconds(2));
+    kill(child, SIGINT);
+    const auto sent = std::chrono::steady_clock::now();
+    int status = 0;
+    // Wait at most a minute (a solve this size takes many minutes if the signal is ignored).
+    while (waitpid(child, &status, WNOHANG) == 0) {
+        if (std::chrono::steady_clock::now() - sent > std::chrono::seconds(60)) {
+            kill(child, SIGKILL);
+            waitpid(child, &status, 0);
+            FAIL() << "the solve did not stop within a minute of SIGINT";
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 130);
+    EXPECT_FALSE(fs::exists(out));
+    for (const auto& entry : fs::directory_iterator(dir_))
+        EXPECT_EQ(entry.path().filename().string().find(".interrupted.partial"), std::string::npos) << entry.path();
 }

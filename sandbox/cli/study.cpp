@@ -2,6 +2,8 @@
 // from outside; the rows into study.csv, the figures and study.md from the rows.
 #include "cli/study.h"
 
+#include "cli/interrupt.h"
+
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -253,7 +255,7 @@ std::string methodOf(const Configuration& c) {
 // ---- Running one configuration ----------------------------------------------------------------
 
 struct Outcome {
-    bool finished = false, timed_out = false;
+    bool finished = false, timed_out = false, interrupted = false;
     int exit_status = -1;
     double wall_s = 0, cpu_s = 0, peak_mb = 0;
 };
@@ -279,6 +281,11 @@ Outcome runProcess(const std::vector<std::string>& args, const fs::path& log, do
         const pid_t done = wait4(child, &status, WNOHANG, &usage);
         if (done == child) break;
         const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        if (interruptToken().cancelled() && !outcome.timed_out) {  // Ctrl-C: stop the run, then the study
+            kill(-child, SIGKILL);
+            kill(child, SIGKILL);
+            outcome.interrupted = outcome.timed_out = true;
+        }
         if (elapsed > budget_s && !outcome.timed_out) {
             kill(-child, SIGKILL);
             kill(child, SIGKILL);
@@ -330,6 +337,7 @@ Row runConfiguration(const Study& study, const Configuration& c, const fs::path&
                                         "--threads", std::to_string(study.threads), "--out", out.string(),
                                         "--force", "--quiet"};
     const Outcome outcome = runProcess(args, log, study.budget_s);
+    if (outcome.interrupted) throw Cancelled();  // the runs so far are in study.csv: it resumes there
     row["wall_s"] = text(outcome.wall_s);
     row["cpu_s"] = text(outcome.cpu_s);
     row["peak_memory_mb"] = text(outcome.peak_mb);
