@@ -29,8 +29,20 @@ common=("$scene" --mesher uniform:max_edge=0.1 --form-factors hemicube:resolutio
         --solver southwell:tolerance=0.0001 --colour error --show-error --study "$out/study"
         --width 1280 --height 800 --timeout 120)
 screen=(-s "-screen 0 1280x800x24")
-xvfb-run -a "${screen[@]}" "$sandbox" "${common[@]}" --frames 3 --screenshot "$out/shot.png"
-status=$?
+# Under AddressSanitizer on a loaded machine, LeakSanitizer's own tracer has crashed at this
+# run's exit ("Tracer caught signal 11 ... LeakSanitizer has encountered a fatal error": the
+# leak check could not run, nothing was reported about our code). That one failure, and only
+# it, is retried once; any other failure, or a leak LSan does report, fails the test.
+for attempt in 1 2; do
+  xvfb-run -a "${screen[@]}" "$sandbox" "${common[@]}" --frames 3 --screenshot "$out/shot.png" 2> "$out/shot.log"
+  status=$?
+  cat "$out/shot.log" >&2
+  if [ $status -ne 0 ] && [ $attempt -eq 1 ] && grep -q "LeakSanitizer has encountered a fatal error" "$out/shot.log"; then
+    echo "LeakSanitizer's tracer crashed (not a finding); running once more"
+    continue
+  fi
+  break
+done
 if [ $status -ne 0 ]; then echo "radiosity-sandbox exited with $status"; exit 1; fi
 "$screenshot_check" "$out/shot.png" "$out/shot.json" --expect-pipelines 1 --expect-view scene \
   --expect-view convergence --expect-view study || exit 1
