@@ -62,5 +62,15 @@ app=\$!
 wait \$app
 SCRIPT
 chmod +x "$out/with_mouse.sh"
-xvfb-run -a "${screen[@]}" "$out/with_mouse.sh" || { echo "the run with the mouse failed"; exit 1; }
+for attempt in 1 2; do  # the same single retry as above, for LeakSanitizer's tracer only
+  xvfb-run -a "${screen[@]}" "$out/with_mouse.sh" > "$out/mouse.log" 2>&1
+  status=$?
+  cat "$out/mouse.log"
+  if [ $status -ne 0 ] && [ $attempt -eq 1 ] && grep -q "LeakSanitizer has encountered a fatal error" "$out/mouse.log"; then
+    echo "LeakSanitizer's tracer crashed (not a finding); running once more"
+    continue
+  fi
+  break
+done
+if [ $status -ne 0 ]; then echo "the run with the mouse failed"; exit 1; fi
 exec "$accuracy_check" "$out/clicked.png" "$out/clicked.json" --expect-study-run 0 --expect-mesher uniform:max_edge=0.2
