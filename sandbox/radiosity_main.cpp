@@ -169,6 +169,7 @@ int solve(const SolveOptions& options) {
     driver.setSolver(solver);
 
     const std::optional<Reference> reference = findReference(*scene, options.reference, context);
+    driver.checkPredictedSize(true);  // refuse a mesh that cannot fit before building it
     const Mesh& mesh = driver.mesh();
 
     // Every snapshot the driver publishes becomes snapshots/iteration_NNNNNN.vtp.
@@ -394,6 +395,7 @@ int info(const std::string& path, const std::string& mesher_spec) {
     Driver driver(scene_ptr, {}, {});
     driver.setMesher(chooseKernel<Mesher>(pick(mesher_spec, scene.pipeline.mesher, DefaultKernels::mesher),
                                           mesher_spec.empty() ? scene.pipeline.where(scene.path, "mesher") : "--mesher"));
+    driver.checkPredictedSize(false);  // `info` never builds a mesh it cannot afford
     std::printf("elements with %s: %zu\n", driver.mesher().spec().c_str(), driver.mesh().size());
     std::printf("effects (what this scene needs simulated):\n");
     const Effects& effects = driver.effects();

@@ -8,6 +8,7 @@
 
 #include "core/geometry.h"
 #include "meshers/mesh_builder.h"
+#include "scene/scene_loader.h"
 #include "scene_builders.h"
 
 namespace rad {
@@ -114,5 +115,19 @@ TEST(UniformMesher, QuadGridIsRowByRow) {
     EXPECT_NEAR(mesh.elements[2].centroid.x, 0.75, 1e-12);
 }
 
+}  // namespace
+}  // namespace rad
+
+namespace rad {
+namespace {
+// A mesher's prediction (what the memory guard checks before meshing) is the count it builds.
+TEST(Meshers, PredictedElementsAreTheElementsBuilt) {
+    const Scene scene = loadScene(std::string(RAD_SOURCE_DIR) + "/scenes/cornell_box/cornell_box.json");
+    for (const char* spec : {"none", "uniform:max_edge=0.2", "uniform:max_edge=0.05", "uniform:max_edge=0.0275"}) {
+        const auto choice = chooseKernel<Mesher>(spec, "test");
+        const auto mesher = choice.entry->create(choice.params);
+        EXPECT_EQ(mesher->predictElements(scene), double(mesher->build(scene, RunContext{}).size())) << spec;
+    }
+}
 }  // namespace
 }  // namespace rad

@@ -261,3 +261,37 @@ TEST_F(Study, InterruptedSolveExits130AndLeavesNothing) {
     for (const auto& entry : fs::directory_iterator(dir_))
         EXPECT_EQ(entry.path().filename().string().find(".interrupted.partial"), std::string::npos) << entry.path();
 }
+
+// The Cornell box in millimetres with the default mesh: refused at once, before meshing, with the
+// predicted size and a max_edge that fits (it used to be killed for memory after minutes).
+TEST_F(Study, AMeshThatCannotFitIsRefusedBeforeItIsBuilt) {
+    std::ifstream in(fs::path(RAD_SOURCE_DIR) / "scenes/cornell_box/cornell_box.obj");
+    std::ofstream out(dir_ / "cornell_mm.obj");
+    for (std::string line; std::getline(in, line);) {
+        if (line.rfind("v ", 0) == 0) {
+            std::istringstream fields(line.substr(2));
+            double x, y, z;
+            fields >> x >> y >> z;
+            out << "v " << 1000 * x << ' ' << 1000 * y << ' ' << 1000 * z << '\n';
+        } else {
+            out << line << '\n';
+        }
+    }
+    out.close();
+    fs::copy_file(fs::path(RAD_SOURCE_DIR) / "scenes/cornell_box/cornell_box.mtl", dir_ / "cornell_box.mtl",
+                  fs::copy_options::overwrite_existing);
+    for (const char* command : {"info", "solve"}) {
+        const auto start = std::chrono::steady_clock::now();
+        const Result r = run(std::string(command) + " " + (dir_ / "cornell_mm.obj").string() + " --mesher uniform" +
+                             (std::string(command) == "solve" ? " --out " + (dir_ / "mm_out").string() : ""));
+        EXPECT_EQ(r.status, 2) << command << ": " << r.output;
+        // info: the mesh alone does not fit; solve: its dense form-factor matrix does not either.
+        EXPECT_NE(r.output.find(std::string(command) == "info" ? "would make about 2.85e+08 elements"
+                                                               : "284519998 elements need"),
+                  std::string::npos)
+            << r.output;
+        EXPECT_NE(r.output.find("max_edge="), std::string::npos) << r.output;
+        EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 10.0);
+        EXPECT_FALSE(fs::exists(dir_ / "mm_out"));
+    }
+}

@@ -148,10 +148,39 @@ void Driver::checkMemory(std::size_t n) const {
         std::ostringstream msg;
         msg.precision(3);
         msg << scene_->path << ": " << n << " elements need " << bytes / 1e9
-            << " GB for a dense form-factor matrix, over the memory budget of " << memoryBudget() / 1e9
-            << " GB; use a coarser mesh (a larger uniform max_edge) or raise --memory-budget";
+            << " GB for a dense form-factor matrix, over the memory budget of " << memoryBudget() / 1e9 << " GB; ";
+        // Elements go as 1 / max_edge^2 and F as their square: the max_edge whose F fits.
+        const double fits = std::sqrt(memoryBudget() / (8.0 * factor));
+        if (mesher_.params.values().count("max_edge"))
+            msg << "use " << mesher_.entry->name << ":max_edge=" << mesher_.params.real("max_edge") * std::sqrt(double(n) / (0.9 * fits))
+                << " or more, or raise --memory-budget";
+        else
+            msg << "use a coarser mesh (a larger uniform max_edge) or raise --memory-budget";
         throw UserError(msg.str());
     }
+}
+
+void Driver::checkPredictedSize(bool with_form_factors) const {
+    const double n = mesher_.entry->create(mesher_.params)->predictElements(*scene_);
+    if (n < 0) return;
+    if (with_form_factors) checkMemory(std::size_t(std::min(n, 1e15)));  // the dense F first: the larger need
+    const double mesh_bytes = n * kMeshBytesPerElement;
+    const double budget = memoryBudget();
+    if (mesh_bytes <= budget) return;
+    Vec3 lo(INFINITY), hi(-INFINITY);
+    for (const InputPolygon& p : scene_->polygons)
+        for (const Vec3& v : p.vertices) lo = glm::min(lo, v), hi = glm::max(hi, v);
+    std::ostringstream msg;
+    msg.precision(3);
+    msg << scene_->path << ": the scene is " << glm::length(hi - lo) << " units across; " << mesher_.spec()
+        << " would make about " << n << " elements, needing " << mesh_bytes / 1e9
+        << " GB for the mesh, over the memory budget of " << budget / 1e9 << " GB";
+    // The element count that fits, and the max_edge that gives it (elements ~ 1 / max_edge^2).
+    if (mesher_.params.values().count("max_edge"))
+        msg << "; use max_edge=" << mesher_.params.real("max_edge") * std::sqrt(n / (0.8 * budget / kMeshBytesPerElement))
+            << " or more";
+    msg << " (or raise --memory-budget)";
+    throw UserError(msg.str());
 }
 
 FormFactorMatrix& Driver::formFactors() {

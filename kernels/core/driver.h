@@ -124,6 +124,11 @@ public:
     const DriverOptions& options() const { return options_; }
     RunContext& context() { return context_; }
     double memoryBudget() const;
+    // Before meshing: the mesher's predicted element count against the memory budget (the mesh
+    // itself, and a dense form-factor matrix when `with_form_factors`); a UserError naming the
+    // scene's size, the predicted elements and memory, and a max_edge that fits.
+    void checkPredictedSize(bool with_form_factors) const;
+    static constexpr double kMeshBytesPerElement = 400.0;  // element, points and the weld map while building
 
 private:
     void checkMemory(std::size_t n) const;

@@ -33,6 +33,9 @@ public:
     virtual ~Mesher() = default;
     // Elements ordered by input polygon, then as the kernel documents.
     virtual Mesh build(const Scene& scene, const RunContext& context) = 0;
+    // How many elements build() would make, known before making them (so that a mesh that
+    // cannot fit in memory is refused instead of built); negative: the mesher cannot tell.
+    virtual double predictElements(const Scene& scene) const { (void)scene; return -1.0; }
 };
 
 // ---------------------------------------------------------------------------------------

@@ -16,6 +16,7 @@ public:
         }
         return builder.finish();
     }
+    double predictElements(const Scene& scene) const override { return double(scene.polygons.size()); }
 };
 
 }  // namespace rad

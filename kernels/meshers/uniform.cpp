@@ -31,7 +31,29 @@ public:
         return builder.finish();
     }
 
+    // Exactly the elements build() makes (less any degenerate sliver it drops), counted in
+    // double so that an absurd max_edge cannot overflow: quads nu x nv, triangles n^2 each.
+    double predictElements(const Scene& scene) const override {
+        double total = 0.0;
+        for (const InputPolygon& polygon : scene.polygons) {
+            const auto& v = polygon.vertices;
+            if (v.size() == 4) {
+                total += divisionsReal(std::max(glm::length(v[1] - v[0]), glm::length(v[2] - v[3]))) *
+                         divisionsReal(std::max(glm::length(v[3] - v[0]), glm::length(v[2] - v[1])));
+                continue;
+            }
+            double longest = 0.0;
+            for (std::size_t k = 0; k < v.size(); ++k) longest = std::max(longest, glm::length(v[(k + 1) % v.size()] - v[k]));
+            for (std::size_t k = 2; k < v.size(); ++k) longest = std::max(longest, glm::length(v[k] - v[0]));
+            const double n = divisionsReal(longest);
+            total += double(v.size() - 2) * n * n;
+        }
+        return total;
+    }
+
 private:
+    double divisionsReal(double length) const { return std::max(1.0, std::ceil(length / max_edge_ - 1e-9)); }
+
     int divisions(double length) const {
         return std::max(1, int(std::ceil(length / max_edge_ - 1e-9)));
     }
