@@ -37,18 +37,26 @@ double outsideDistance(const Mesh& mesh, std::size_t id, const Vec3& point) {
     return plane + outside;
 }
 
-}  // namespace
-
-long locateProbe(const Mesh& mesh, int surface, const Vec3& position) {
+// Of the candidate elements, the one holding `point` (the first with outside distance 0), else
+// the nearest; -1 when there are none.
+long holderOf(const Mesh& mesh, const std::vector<std::size_t>& candidates, const Vec3& point) {
     long best = -1;
     double best_distance = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < mesh.size(); ++i) {
-        if (mesh.elements[i].surface != surface) continue;
-        const double d = outsideDistance(mesh, i, position);
+    for (std::size_t i : candidates) {
+        const double d = outsideDistance(mesh, i, point);
         if (d < best_distance) best_distance = d, best = long(i);
         if (d == 0.0) break;
     }
     return best;
+}
+
+}  // namespace
+
+long locateProbe(const Mesh& mesh, int surface, const Vec3& position) {
+    std::vector<std::size_t> on_surface;
+    for (std::size_t i = 0; i < mesh.size(); ++i)
+        if (mesh.elements[i].surface == surface) on_surface.push_back(i);
+    return holderOf(mesh, on_surface, position);
 }
 
 Rgb interpolateInElement(const Mesh& mesh, long element, const std::vector<Rgb>& vertex_values, const Vec3& point) {
@@ -187,13 +195,7 @@ ErrorReport measureError(const Mesh& mesh, const std::vector<Rgb>& radiosity, co
             ++report.probes_left_out;
             continue;
         }
-        std::size_t holder = candidates.front();
-        double best = std::numeric_limits<double>::infinity();
-        for (std::size_t i : candidates) {
-            const double d = outsideDistance(mesh, i, p.position);
-            if (d < best) best = d, holder = i;
-            if (d == 0.0) break;
-        }
+        const std::size_t holder = std::size_t(holderOf(mesh, candidates, p.position));
         const Rgb flat = radiosity[holder];
         const Rgb smooth = interpolateInElement(mesh, long(holder), at_vertices, p.position);
         const double flat_error = channelSum(glm::abs(flat - p.radiosity));  // sum_c |B_c(p) - R_c(p)|

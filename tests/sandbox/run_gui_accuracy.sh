@@ -29,20 +29,26 @@ common=("$scene" --mesher uniform:max_edge=0.1 --form-factors hemicube:resolutio
         --solver southwell:tolerance=0.0001 --colour error --show-error --study "$out/study"
         --width 1280 --height 800 --timeout 120)
 screen=(-s "-screen 0 1280x800x24")
-# Under AddressSanitizer on a loaded machine, LeakSanitizer's own tracer has crashed at this
-# run's exit ("Tracer caught signal 11 ... LeakSanitizer has encountered a fatal error": the
+# Under AddressSanitizer on a loaded machine, LeakSanitizer's own tracer has crashed at a
+# sandbox's exit ("Tracer caught signal 11 ... LeakSanitizer has encountered a fatal error": the
 # leak check could not run, nothing was reported about our code). That one failure, and only
 # it, is retried once; any other failure, or a leak LSan does report, fails the test.
-for attempt in 1 2; do
-  xvfb-run -a "${screen[@]}" "$sandbox" "${common[@]}" --frames 3 --screenshot "$out/shot.png" 2> "$out/shot.log"
-  status=$?
-  cat "$out/shot.log" >&2
-  if [ $status -ne 0 ] && [ $attempt -eq 1 ] && grep -q "LeakSanitizer has encountered a fatal error" "$out/shot.log"; then
-    echo "LeakSanitizer's tracer crashed (not a finding); running once more"
-    continue
-  fi
-  break
-done
+# run_retrying_lsan_tracer LOG COMMAND...: runs it (output into LOG, then shown), sets status.
+run_retrying_lsan_tracer() {
+  local log=$1; shift
+  for attempt in 1 2; do
+    "$@" > "$log" 2>&1
+    status=$?
+    cat "$log"
+    if [ $status -ne 0 ] && [ $attempt -eq 1 ] && grep -q "LeakSanitizer has encountered a fatal error" "$log"; then
+      echo "LeakSanitizer's tracer crashed (not a finding); running once more"
+      continue
+    fi
+    break
+  done
+}
+run_retrying_lsan_tracer "$out/shot.log" \
+  xvfb-run -a "${screen[@]}" "$sandbox" "${common[@]}" --frames 3 --screenshot "$out/shot.png"
 if [ $status -ne 0 ]; then echo "radiosity-sandbox exited with $status"; exit 1; fi
 "$screenshot_check" "$out/shot.png" "$out/shot.json" --expect-pipelines 1 --expect-view scene \
   --expect-view convergence --expect-view study || exit 1
@@ -62,15 +68,6 @@ app=\$!
 wait \$app
 SCRIPT
 chmod +x "$out/with_mouse.sh"
-for attempt in 1 2; do  # the same single retry as above, for LeakSanitizer's tracer only
-  xvfb-run -a "${screen[@]}" "$out/with_mouse.sh" > "$out/mouse.log" 2>&1
-  status=$?
-  cat "$out/mouse.log"
-  if [ $status -ne 0 ] && [ $attempt -eq 1 ] && grep -q "LeakSanitizer has encountered a fatal error" "$out/mouse.log"; then
-    echo "LeakSanitizer's tracer crashed (not a finding); running once more"
-    continue
-  fi
-  break
-done
+run_retrying_lsan_tracer "$out/mouse.log" xvfb-run -a "${screen[@]}" "$out/with_mouse.sh"
 if [ $status -ne 0 ]; then echo "the run with the mouse failed"; exit 1; fi
 exec "$accuracy_check" "$out/clicked.png" "$out/clicked.json" --expect-study-run 0 --expect-mesher uniform:max_edge=0.2
