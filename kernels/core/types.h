@@ -112,6 +112,7 @@ struct Mesh {
     std::vector<InputPolygon> polygons;  // the input polygons the elements were cut from
     std::vector<Vec3> points;
     std::vector<Element> elements;
+    std::vector<std::array<Vec3, 2>> boundaries;  // discontinuity segments, for display (discontinuity mesher)
 
     std::size_t size() const { return elements.size(); }
     // The element's vertices as positions.
