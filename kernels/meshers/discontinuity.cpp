@@ -1,0 +1,164 @@
+// discontinuity: meshes that follow the shadows. Radiosity B(x) on a receiver is smooth except
+// along curves where the view of the emitters changes; an element that straddles such a curve
+// averages two different regimes (lit and shadowed floor around a block's foot) and no amount
+// of refinement elsewhere fixes it. This mesher finds those curves for polygonal emitters and
+// cuts the receivers along them before meshing (lecture, section 4):
+//   D0  contact boundaries: where an occluder touches the receiver (an edge of another polygon
+//       in the receiver's plane: the Cornell blocks' footprints); B itself jumps there.
+//   D1  umbra and penumbra boundaries, from EV events (an emitter vertex and a silhouette edge
+//       of an occluder) and VE events (an occluder vertex and an emitter edge): the edge
+//       projected through the vertex onto the receiver (similar triangles). Across them the
+//       derivative of B jumps.
+//   D2  the same events inside the penumbra, where the second derivative jumps.
+// (meshers/shadow_boundaries.h computes the segments: conservative, an event hidden behind
+// another occluder is kept too.) Each receiver polygon is split recursively along the segments
+// (meshers/polygon_split.h: every convex piece that a segment crosses is cut by the segment's
+// line), and each piece is meshed with the uniform rule (meshers/uniform.cpp): a piece of 4
+// vertices as its nu x nv bilinear grid, any other piece as its fan of barycentric grids, no
+// element edge longer than max_edge. So no element straddles a boundary. The segments are kept
+// in Mesh::boundaries for display. Elements of one polygon are ordered piece by piece.
+// The pieces of a polygon do not conform to each other (T-vertices along the cuts), as the
+// uniform mesher's polygons do not.
+//
+// Parameters: max_edge (as uniform); contact, vertex_edge, edge_vertex (which events to use);
+// max_segments (per receiver polygon: the first that many, D0 first then the longest, cut it).
+// predictElements() computes the boundaries and pieces (independent of max_edge, cheap next to
+// the form factors) and counts the uniform rule's elements on them: exact.
+//
+// References: P. Heckbert, "Discontinuity meshing for radiosity", Third Eurographics Workshop
+// on Rendering, 1992; D. Lischinski, F. Tampieri, D. P. Greenberg, "Discontinuity meshing for
+// accurate radiosity", IEEE Computer Graphics and Applications 12(6), 1992.
+#include <algorithm>
+#include <cmath>
+
+#include "core/geometry.h"
+#include "meshers/mesh_builder.h"
+#include "meshers/polygon_split.h"
+#include "meshers/shadow_boundaries.h"
+
+namespace rad {
+
+class DiscontinuityMeshing final : public Mesher {
+public:
+    explicit DiscontinuityMeshing(const Params& params)
+        : max_edge_(params.real("max_edge")), max_segments_(std::size_t(params.integer("max_segments"))) {
+        options_.contact = params.boolean("contact");
+        options_.vertex_edge = params.boolean("vertex_edge");
+        options_.edge_vertex = params.boolean("edge_vertex");
+    }
+
+    Mesh build(const Scene& scene, const RunContext& context) override {
+        const auto pieces = cut(scene, context);
+        MeshBuilder builder(scene);
+        for (std::size_t p = 0; p < scene.polygons.size(); ++p) {
+            for (const auto& piece : pieces.pieces[p]) {
+                if (piece.size() == 4) quad(builder, piece, int(p));
+                else fan(builder, piece, int(p));
+            }
+            context.throwIfCancelled();
+            context.report("mesh", 0.5 + 0.5 * double(p + 1) / double(scene.polygons.size()));
+        }
+        Mesh mesh = builder.finish();
+        mesh.boundaries = pieces.boundaries;
+        return mesh;
+    }
+
+    // The uniform rule's count on each piece: quads nu x nv, other pieces (k - 2) n^2.
+    double predictElements(const Scene& scene) const override {
+        const auto pieces = cut(scene, RunContext{});
+        double total = 0.0;
+        for (const auto& polygon_pieces : pieces.pieces)
+            for (const auto& v : polygon_pieces) {
+                if (v.size() == 4) {
+                    total += double(quadDivisions(v, 0)) * double(quadDivisions(v, 1));
+                } else {
+                    const double n = fanDivisions(v);
+                    total += double(v.size() - 2) * n * n;
+                }
+            }
+        return total;
+    }
+
+private:
+    struct Pieces {
+        std::vector<std::vector<std::vector<Vec3>>> pieces;  // per input polygon
+        std::vector<std::array<Vec3, 2>> boundaries;         // every segment used
+    };
+
+    Pieces cut(const Scene& scene, const RunContext& context) const {
+        const auto segments = shadowBoundaries(scene, options_, context);
+        const double tolerance = boundaryTolerance(scene, options_);
+        Pieces out;
+        out.pieces.resize(scene.polygons.size());
+        for (std::size_t p = 0; p < scene.polygons.size(); ++p) {
+            // D0 first (shadowBoundaries lists them first), then the longest events.
+            std::vector<BoundarySegment> used = segments[p];
+            std::stable_sort(used.begin(), used.end(), [](const BoundarySegment& a, const BoundarySegment& b) {
+                const bool a0 = a.kind == BoundaryKind::Contact, b0 = b.kind == BoundaryKind::Contact;
+                if (a0 != b0) return a0;
+                return glm::length(a.b - a.a) > glm::length(b.b - b.a);
+            });
+            if (used.size() > max_segments_) used.resize(max_segments_);
+            std::vector<std::array<Vec3, 2>> lines;
+            for (const BoundarySegment& s : used) lines.push_back({s.a, s.b});
+            const auto& polygon = scene.polygons[p].vertices;
+            out.pieces[p] = splitAlongSegments(polygon, polygonUnitNormal(polygon), lines, tolerance);
+            out.boundaries.insert(out.boundaries.end(), lines.begin(), lines.end());
+        }
+        return out;
+    }
+
+    int divisions(double length) const { return int(std::max(1.0, std::ceil(length / max_edge_ - 1e-9))); }
+
+    // nu (axis 0: edges 0 and 2) or nv (axis 1: edges 1 and 3) of a quad, as uniform.cpp.
+    int quadDivisions(const std::vector<Vec3>& v, int axis) const {
+        return axis == 0 ? divisions(std::max(glm::length(v[1] - v[0]), glm::length(v[2] - v[3])))
+                         : divisions(std::max(glm::length(v[3] - v[0]), glm::length(v[2] - v[1])));
+    }
+
+    // One n for the whole fan (its inner edges conform): the longest edge or diagonal from vertex 0.
+    int fanDivisions(const std::vector<Vec3>& v) const {
+        double longest = 0.0;
+        for (std::size_t k = 0; k < v.size(); ++k) longest = std::max(longest, glm::length(v[(k + 1) % v.size()] - v[k]));
+        for (std::size_t k = 2; k < v.size(); ++k) longest = std::max(longest, glm::length(v[k] - v[0]));
+        return divisions(longest);
+    }
+
+    void quad(MeshBuilder& builder, const std::vector<Vec3>& v, int index) const {
+        const int nu = quadDivisions(v, 0), nv = quadDivisions(v, 1);
+        auto at = [&](int iu, int iv) {  // bilinear P(u, v)
+            const double u = double(iu) / nu, w = double(iv) / nv;
+            return builder.point(index, (1 - u) * (1 - w) * v[0] + u * (1 - w) * v[1] + u * w * v[2] + (1 - u) * w * v[3]);
+        };
+        for (int iv = 0; iv < nv; ++iv)
+            for (int iu = 0; iu < nu; ++iu) builder.element({at(iu, iv), at(iu + 1, iv), at(iu + 1, iv + 1), at(iu, iv + 1)}, index);
+    }
+
+    void fan(MeshBuilder& builder, const std::vector<Vec3>& v, int index) const {
+        const int n = fanDivisions(v);
+        for (std::size_t k = 1; k + 1 < v.size(); ++k) {
+            // Barycentric grid of triangle (A, B, C): point (a, b) = A + (B - A) a / n + (C - A) b / n.
+            const Vec3 &A = v[0], &B = v[k], &C = v[k + 1];
+            auto at = [&](int a, int b) { return builder.point(index, A + (B - A) * (double(a) / n) + (C - A) * (double(b) / n)); };
+            for (int b = 0; b < n; ++b)
+                for (int a = 0; a + b < n; ++a) {
+                    builder.element({at(a, b), at(a + 1, b), at(a, b + 1)}, index);                               // upright
+                    if (a + b + 1 < n) builder.element({at(a + 1, b), at(a + 1, b + 1), at(a, b + 1)}, index);  // inverted
+                }
+        }
+    }
+
+    double max_edge_;
+    std::size_t max_segments_;
+    ShadowBoundaryOptions options_;
+};
+
+}  // namespace rad
+
+RAD_REGISTER_MESHER(rad::DiscontinuityMeshing, "discontinuity",
+                    "shadow boundaries (D0 contact, EV / VE events) cut the polygons, pieces meshed as uniform",
+                    {rad::ParamSpec::real("max_edge", 0.1, 1e-9, 1e12, "longest element edge, scene units"),
+                     rad::ParamSpec::boolean("contact", true, "D0: cut along occluder edges lying on a receiver"),
+                     rad::ParamSpec::boolean("vertex_edge", true, "EV events: emitter vertex x occluder silhouette edge"),
+                     rad::ParamSpec::boolean("edge_vertex", true, "VE events: occluder vertex x emitter edge"),
+                     rad::ParamSpec::integer("max_segments", 512, 0, 1000000, "most boundary segments cutting one polygon")})
