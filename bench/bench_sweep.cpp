@@ -76,7 +76,7 @@ double sweepBytesPerSecond(const std::string& solver_spec, std::size_t n, int sw
     tbb::task_arena arena(threads);
     FormFactorMatrix matrix(kernel, mesh, RunContext{});
     arena.execute([&] { matrix.computeAll(); });
-    RadiositySystem system{mesh, matrix};
+    RadiositySystem system{mesh, &matrix};
     const auto choice = registry<Solver>().get(solver_spec, "bench");
     auto solver = choice.create(resolveParams(choice.params, {solver_spec, {}}, "bench"));
     SolverState state;

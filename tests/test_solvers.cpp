@@ -78,7 +78,7 @@ TEST_P(EverySolver, AgreesWithDirectWithinTheResidualBound) {
     const auto& expected = reference->latest()->radiosity;
     const auto& got = driver->latest()->radiosity;
     // |error| <= |r| / (1 - rho_max), in the area-weighted L1 norm relative to sum A E.
-    RadiositySystem system{reference->mesh(), reference->formFactors()};
+    RadiositySystem system{reference->mesh(), &reference->formFactors()};
     std::vector<Rgb> difference(got.size());
     for (std::size_t i = 0; i < got.size(); ++i) difference[i] = got[i] - expected[i];
     EXPECT_LE(relativeNorm(system, difference), tolerance / (1.0 - 0.8) * 1.01) << spec;
@@ -96,7 +96,7 @@ TEST_P(EverySolver, ClosedRoomEnergyIdentity) {
     }
     auto driver = test::makeDriver(scene, "uniform:max_edge=0.6", "exact", spec);
     ASSERT_TRUE(driver->solve().converged);
-    RadiositySystem system{driver->mesh(), driver->formFactors()};
+    RadiositySystem system{driver->mesh(), &driver->formFactors()};
     std::vector<Rgb> emission;
     for (const Element& e : driver->mesh().elements) emission.push_back(e.emission);
     const double emitted = power(system, emission);

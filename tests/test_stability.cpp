@@ -152,7 +152,7 @@ TEST_P(HardScenes, StayStableAndMatchWhatIsKnown) {
         std::vector<Rgb> mean(surfaces, Rgb(0.0));
         for (std::size_t i = 0; i < n; ++i)
             mean[std::size_t(mesh.elements[i].surface)] += mesh.elements[i].area * B[i] / area[std::size_t(mesh.elements[i].surface)];
-        const bool shoots = !driver->solver().entry->create(driver->solver().params)->needsAllRows();
+        const bool shoots = driver->solver().entry->traits.shoots;
         for (const auto& expected : scene.expected.radiosity) {
             const std::size_t s = surfaceIndex(expected.surface);
             const Rgb& got = mean[s];

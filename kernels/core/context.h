@@ -24,6 +24,7 @@ private:
 };
 
 struct OcclusionSummary;  // core/occlusion.h
+class SceneServices;      // core/services.h
 
 struct RunContext {
     CancelToken cancel;
@@ -39,6 +40,9 @@ struct RunContext {
     // The mesh's conservative occlusion analysis when the caller (the driver) has it already,
     // valid during FormFactorKernel::prepare(); null: a kernel that needs it computes it.
     const OcclusionSummary* occlusion = nullptr;
+    // The mesh's shared services (rays, occlusion) when the caller (the driver) has them, valid
+    // during FormFactorKernel::prepare() and the solve; null: a kernel builds what it needs itself.
+    SceneServices* services = nullptr;
 
     void throwIfCancelled() const {
         if (cancel.cancelled()) throw Cancelled();

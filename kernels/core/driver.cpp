@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "core/occlusion.h"
+#include "core/services.h"
 
 namespace rad {
 
@@ -96,11 +97,11 @@ double Driver::memoryBudget() const {
 
 void Driver::setMesher(StageChoice<Mesher> choice) {
     mesher_ = std::move(choice);
-    mesh_.reset();
-    occlusion_.reset();
-    effects_.reset();
     ff_matrix_.reset();
     ff_kernel_.reset();
+    effects_.reset();
+    services_.reset();
+    mesh_.reset();
     finished_ = true;
 }
 
@@ -123,7 +124,8 @@ const Mesh& Driver::mesh() {
         context_.report("mesh", 0.0);
         Mesh built = arena_->execute([&] { return mesher->build(*scene_, context_); });
         if (built.elements.empty()) throw UserError(scene_->path + ": the mesh has no elements");
-        mesh_ = std::move(built);
+        mesh_ = std::make_shared<const Mesh>(std::move(built));
+        services_ = std::make_unique<SceneServices>(*mesh_);
         context_.report("mesh", 1.0);
         times_.mesh_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     }
@@ -131,8 +133,13 @@ const Mesh& Driver::mesh() {
 }
 
 const OcclusionSummary& Driver::occlusion() {
-    if (!occlusion_) occlusion_ = analyseOcclusion(mesh());
-    return *occlusion_;
+    mesh();
+    return services_->occlusion();
+}
+
+SceneServices& Driver::services() {
+    mesh();
+    return *services_;
 }
 
 const Effects& Driver::effects() {
@@ -140,15 +147,30 @@ const Effects& Driver::effects() {
     return *effects_;
 }
 
-void Driver::checkMemory(std::size_t n) const {
+double Driver::formFactorBytes(std::size_t n) const {
+    if (!solver_.entry) return FormFactorMatrix::denseBytes(n);
+    const SolverTraits& traits = solver_.entry->traits;
+    switch (traits.form_factors) {
+    case FormFactorAccess::None: return 0.0;  // the method stores what it declares itself
+    case FormFactorAccess::RowsOnDemand: {
+        // A shooter stores the rows it shoots: at most one per iteration (and every row).
+        const double rows = std::min(double(n), double(solverLimits(*solver_.entry, solver_.params).max_iterations));
+        return rows * double(n) * sizeof(double);
+    }
+    case FormFactorAccess::AllRows: break;
+    }
     // A dense F of doubles, and for a direct solver one more matrix per LU in flight.
-    const double factor = solver_.entry && solver_.entry->create(solver_.params)->isDirect() ? 3.0 : 1.0;
-    const double bytes = factor * FormFactorMatrix::denseBytes(n);
+    return (traits.direct ? 3.0 : 1.0) * FormFactorMatrix::denseBytes(n);
+}
+
+void Driver::checkMemory(std::size_t n) const {
+    const double bytes = formFactorBytes(n);
+    const double factor = std::max(bytes / std::max(FormFactorMatrix::denseBytes(n), 1.0), 1e-30);
     if (bytes > memoryBudget()) {
         std::ostringstream msg;
         msg.precision(3);
         msg << scene_->path << ": " << n << " elements need " << bytes / 1e9
-            << " GB for a dense form-factor matrix, over the memory budget of " << memoryBudget() / 1e9 << " GB; ";
+            << " GB for the form factors solver '" << solver_.entry->name << "' stores, over the memory budget of " << memoryBudget() / 1e9 << " GB; ";
         // Elements go as 1 / max_edge^2 and F as their square: the max_edge whose F fits.
         const double fits = std::sqrt(memoryBudget() / (8.0 * factor));
         if (mesher_.params.values().count("max_edge"))
@@ -191,6 +213,7 @@ FormFactorMatrix& Driver::formFactors() {
         const auto start = std::chrono::steady_clock::now();
         RunContext prepare_context = context_;
         prepare_context.occlusion = &occlusion();  // computed once, shared with the scene analysis
+        prepare_context.services = services_.get();
         arena_->execute([&] { ff_kernel_->prepare(m, prepare_context); });
         ff_matrix_ = std::make_unique<FormFactorMatrix>(ff_kernel_, m, context_);
         times_.form_factors_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -216,30 +239,33 @@ SolveSummary Driver::solve() {
 }
 
 void Driver::beginSolve() {
-    FormFactorMatrix& f = formFactors();
+    const Mesh& m = mesh();
     solver_instance_ = solver_.entry->create(solver_.params);
-    const bool direct = solver_instance_->isDirect();
-    const auto& values = solver_.params.values();
+    const SolverTraits& traits = solver_.entry->traits;
+    const bool direct = traits.direct;
+    const SolverLimits limits = solverLimits(*solver_.entry, solver_.params);
     summary_ = {};
-    summary_.tolerance = values.count("tolerance") ? solver_.params.real("tolerance") : 0.0;
-    summary_.max_iterations = direct ? 1 : values.count("max_iterations") ? solver_.params.integer("max_iterations") : 1000;
+    summary_.tolerance = limits.tolerance;
+    summary_.max_iterations = limits.max_iterations;
     // Nothing emits, or nothing reflects: B = E is the solution, no form factor needed.
     const Effects& needed = effects();
     const bool trivial = !needed.emitters.simulated || !needed.interreflection.simulated;
     if (!needed.emitters.simulated) context_.warning("nothing emits light in this scene: the solution is B = 0");
-    if (solver_instance_->needsAllRows() && !all_rows_ && !trivial) {
-        const double before = f.secondsComputing();
+    // The form-factor matrix only for the methods that declare they use one.
+    FormFactorMatrix* f = traits.form_factors == FormFactorAccess::None ? nullptr : &formFactors();
+    if (f && traits.form_factors == FormFactorAccess::AllRows && !all_rows_ && !trivial) {
+        const double before = f->secondsComputing();
         // A row with rho_i = 0 is never gathered (B_i = E_i), so it is not computed.
         const bool every_row = context_.full_computation;
         arena_->execute([&] {
-            f.computeAll([&](std::size_t i) { return every_row || mesh_->elements[i].reflectance != Rgb(0.0); });
+            f->computeAll([&](std::size_t i) { return every_row || m.elements[i].reflectance != Rgb(0.0); });
         });
-        times_.form_factors_s += f.secondsComputing() - before;
+        times_.form_factors_s += f->secondsComputing() - before;
         all_rows_ = true;
     }
-    ff_seconds_before_solve_ = f.secondsComputing();
+    ff_seconds_before_solve_ = f ? f->secondsComputing() : 0.0;
     system_ = std::make_unique<RadiositySystem>(
-        RadiositySystem{*mesh_, f, context_.full_computation, !needed.color.simulated});
+        RadiositySystem{m, f, context_.full_computation, !needed.color.simulated, &context_, services_.get()});
     state_ = SolverState{};
     iteration_ = 0;
     convergence_.clear();
@@ -251,7 +277,7 @@ void Driver::beginSolve() {
     solve_start_ = std::chrono::steady_clock::now();
     if (trivial) {
         // B = E exactly (E = 0 when nothing emits): r = E + rho F B - B = 0 with rho F B = 0.
-        for (const Element& e : mesh_->elements) state_.radiosity.push_back(e.emission);
+        for (const Element& e : m.elements) state_.radiosity.push_back(e.emission);
         state_.residual_norm = 0.0;
         initial_residual_ = 0.0;
         record(true);
@@ -285,7 +311,7 @@ bool Driver::advance(long steps) {
         if (state_.residual_norm > 1e8 * std::max(initial_residual_, 1.0))
             throw NumericalError("solver '" + solver_.entry->name + "' diverged: residual " +
                                  std::to_string(state_.residual_norm) + " at iteration " + std::to_string(iteration_));
-        const bool converged = solver_instance_->isDirect() || state_.residual_norm <= summary_.tolerance;
+        const bool converged = solver_.entry->traits.direct || state_.residual_norm <= summary_.tolerance;
         const bool out_of_steps = iteration_ >= summary_.max_iterations;
         finished_ = converged || out_of_steps;
         if (finished_) summary_.converged = converged;
@@ -303,10 +329,11 @@ bool Driver::advance(long steps) {
     summary_.iterations = iteration_;
     summary_.residual = state_.residual_norm;
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start_).count();
-    const double ff_during = ff_matrix_->secondsComputing() - ff_seconds_before_solve_;
+    const double ff_now = system_ && system_->matrix ? system_->matrix->secondsComputing() : 0.0;
+    const double ff_during = ff_now - ff_seconds_before_solve_;
     times_.solve_s = elapsed - ff_during;
     times_.form_factors_s += ff_during;
-    ff_seconds_before_solve_ = ff_matrix_->secondsComputing();
+    ff_seconds_before_solve_ = ff_now;
     return !finished_;
 }
 
@@ -326,6 +353,8 @@ void Driver::record(bool force_snapshot) {
     snapshot->radiosity = state_.radiosity;
     snapshot->unshot = state_.unshot;
     snapshot->residual_per_element = state_.residual;
+    snapshot->standard_error = state_.standard_error;
+    snapshot->mesh = mesh_;
     std::shared_ptr<const Snapshot> frozen = std::move(snapshot);
     {
         std::lock_guard<std::mutex> lock(history_mutex_);

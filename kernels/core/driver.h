@@ -20,6 +20,7 @@
 #include <tbb/task_arena.h>
 
 #include "core/effects.h"
+#include "core/services.h"
 #include "core/stages.h"
 
 namespace rad {
@@ -42,6 +43,10 @@ struct Snapshot {
     std::vector<Rgb> radiosity;
     std::vector<Rgb> unshot;    // shooting solvers
     std::vector<Rgb> residual_per_element;  // where the solver keeps it
+    std::vector<Rgb> standard_error;        // stochastic solvers' estimate of B's standard error
+    // The mesh the values belong to (shared, immutable): a run that refines its mesh
+    // has snapshots of several meshes, and every view draws the one its snapshot holds.
+    std::shared_ptr<const Mesh> mesh;
 };
 
 struct ConvergenceRecord {
@@ -100,6 +105,9 @@ public:
 
     // Each runs its stage (and those before it) if not cached.
     const Mesh& mesh();
+    std::shared_ptr<const Mesh> sharedMesh() { mesh(); return mesh_; }
+    // Rays and the occlusion analysis over the mesh, shared by every stage (core/services.h).
+    SceneServices& services();
     // What the scene needs simulated, and why (core/effects.h); cached with the mesh.
     const Effects& effects();
     const OcclusionSummary& occlusion();
@@ -132,6 +140,8 @@ public:
 
 private:
     void checkMemory(std::size_t n) const;
+    // Bytes of form factors the chosen solver stores for n elements (its traits decide).
+    double formFactorBytes(std::size_t n) const;
     void record(bool force_snapshot);
 
     std::shared_ptr<const Scene> scene_;
@@ -141,8 +151,8 @@ private:
     StageChoice<FormFactorKernel> form_factors_;
     StageChoice<Solver> solver_;
 
-    std::optional<Mesh> mesh_;
-    std::optional<OcclusionSummary> occlusion_;
+    std::shared_ptr<const Mesh> mesh_;
+    std::unique_ptr<SceneServices> services_;
     std::optional<Effects> effects_;
     std::shared_ptr<FormFactorKernel> ff_kernel_;
     std::unique_ptr<FormFactorMatrix> ff_matrix_;

@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "core/errors.h"
@@ -18,13 +19,50 @@
 
 namespace rad {
 
+// What a stage's kernels declare about themselves besides their parameters: the stage's
+// `Interface::Traits` (e.g. SolverTraits: which form factors a solver needs, whether it
+// shoots), read from the registry without constructing a kernel. Stages without traits get
+// NoTraits; a kernel declares its own as `static constexpr Interface::Traits kTraits{...}`.
+struct NoTraits {};
+
+template <class Interface, class = void>
+struct StageTraits {
+    using type = NoTraits;
+};
+template <class Interface>
+struct StageTraits<Interface, std::void_t<typename Interface::Traits>> {
+    using type = typename Interface::Traits;
+};
+
 template <class Interface>
 struct KernelEntry {
     std::string name;
     std::string summary;  // one line
     std::vector<ParamSpec> params;
     std::function<std::unique_ptr<Interface>(const Params&)> create;
+    typename StageTraits<Interface>::type traits{};
 };
+
+// The kernel's kTraits when it declares them, else the stage's defaults.
+template <class Interface, class Class, class = void>
+struct DeclaredTraits {
+    static constexpr typename StageTraits<Interface>::type value{};
+};
+template <class Interface, class Class>
+struct DeclaredTraits<Interface, Class, std::void_t<decltype(Class::kTraits)>> {
+    static constexpr typename StageTraits<Interface>::type value = Class::kTraits;
+};
+
+template <class Interface, class Class>
+KernelEntry<Interface> makeKernelEntry(std::string name, std::string summary, std::vector<ParamSpec> params) {
+    KernelEntry<Interface> entry;
+    entry.name = std::move(name);
+    entry.summary = std::move(summary);
+    entry.params = std::move(params);
+    entry.create = [](const Params& p) -> std::unique_ptr<Interface> { return std::make_unique<Class>(p); };
+    entry.traits = DeclaredTraits<Interface, Class>::value;
+    return entry;
+}
 
 // Stage traits: each interface says what its stage is called and which kernel is its
 // reference (the one a student's kernel is compared with).
@@ -83,11 +121,8 @@ Registry<Interface>& registry() {
 
 }  // namespace rad
 
-#define RAD_REGISTER_KERNEL_(Interface, Class, Name, Summary, ...)                        \
-    namespace {                                                                             \
-    [[maybe_unused]] const bool registered_kernel_ = ::rad::registry<Interface>().add(       \
-        {Name, Summary, __VA_ARGS__,                                                              \
-         [](const ::rad::Params& p) -> std::unique_ptr<Interface> {                         \
-             return std::make_unique<Class>(p);                                             \
-         }});                                                                               \
+#define RAD_REGISTER_KERNEL_(Interface, Class, Name, Summary, ...)                              \
+    namespace {                                                                                   \
+    [[maybe_unused]] const bool registered_kernel_ =                                              \
+        ::rad::registry<Interface>().add(::rad::makeKernelEntry<Interface, Class>(Name, Summary, __VA_ARGS__)); \
     }

@@ -11,6 +11,7 @@
 #include <memory>
 #include <mutex>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -98,16 +99,48 @@ private:
 
 // ---------------------------------------------------------------------------------------
 // 3. Solvers
-// The linear system B = E + diag(rho) F B, channel by channel (r, g, b).
+// What a solver needs and is, as registry data (KernelEntry::traits), so that the driver,
+// the sandbox and the tests never construct a solver to ask, nor look for parameter names.
+enum class FormFactorAccess {
+    AllRows,       // gathers over every row of F: the driver computes them all before the solve
+    RowsOnDemand,  // asks for the rows it needs (shooting): F is held, rows computed when asked
+    None,          // stores no F (rays, links of its own): no matrix is made, none is budgeted
+};
+enum class ErrorModel {
+    Converges,   // iterates to the tolerance (or is direct): |B - B*| <= |r| / (1 - rho_max)
+    Stochastic,  // a Monte Carlo estimate: reports a standard error per element (SolverState)
+};
+struct SolverTraits {
+    FormFactorAccess form_factors = FormFactorAccess::AllRows;
+    bool shoots = false;   // keeps an unshot radiosity dB (progressive refinement)
+    bool direct = false;   // finishes in one step
+    ErrorModel error_model = ErrorModel::Converges;
+};
+
+// The system B = E + diag(rho) F B, channel by channel (r, g, b), and what a solver may use
+// to solve it: the form-factor matrix when its traits ask for one, the run's context (seed,
+// threads, cancel) and the scene's shared services (rays, occlusion: core/services.h).
+class SceneServices;
 struct RadiositySystem {
     const Mesh& mesh;
-    FormFactorMatrix& form_factors;
+    FormFactorMatrix* matrix = nullptr;  // null when the solver's traits say FormFactorAccess::None
     bool full_computation = false;  // --effects all: skip no work (e.g. rows with rho = 0)
     bool grey = false;              // every rho and E grey: one channel is computed, then copied
+    const RunContext* context = nullptr;
+    SceneServices* services = nullptr;
     std::size_t size() const { return mesh.size(); }
     double area(std::size_t i) const { return mesh.elements[i].area; }
     const Rgb& emission(std::size_t i) const { return mesh.elements[i].emission; }
     const Rgb& reflectance(std::size_t i) const { return mesh.elements[i].reflectance; }
+    // F, for the solvers that declared they need it.
+    FormFactorMatrix& formFactors() const {
+        if (!matrix) throw std::logic_error("this solver declared FormFactorAccess::None but asked for F");
+        return *matrix;
+    }
+    const RunContext& run() const {
+        static const RunContext none;
+        return context ? *context : none;
+    }
 };
 
 // What a solver works on. The driver copies it into immutable snapshots.
@@ -115,6 +148,7 @@ struct SolverState {
     std::vector<Rgb> radiosity;  // B
     std::vector<Rgb> unshot;     // dB, for shooting solvers (else empty)
     std::vector<Rgb> residual;   // r = E + rho F B - B where the solver keeps it (else empty)
+    std::vector<Rgb> standard_error;  // stochastic solvers: the estimated standard error of B (else empty)
     double residual_norm = 0.0;  // sum_i A_i sum_c |r_ic| / sum_i A_i sum_c E_ic
     double unshot_power = std::numeric_limits<double>::quiet_NaN();  // sum_i A_i sum_c dB_ic
     long last_element = -1;      // the element shot or gathered in the last step (-1: all)
@@ -124,17 +158,22 @@ class Solver {
 public:
     static constexpr const char* kStage = "solver";
     static constexpr const char* kReference = "direct";
+    using Traits = SolverTraits;  // a kernel declares `static constexpr SolverTraits kTraits{...}`
     virtual ~Solver() = default;
     // Iteration 0: B = E, and whatever else the solver keeps. Must set residual_norm.
     virtual void init(RadiositySystem& system, SolverState& state) = 0;
     // One iteration (a sweep, a row or a shot, as the kernel documents); must update
     // residual_norm (and unshot_power for shooting solvers).
     virtual void step(RadiositySystem& system, SolverState& state) = 0;
-    // Does step() need every row of F (gathering), or only some (shooting)?
-    virtual bool needsAllRows() const { return true; }
-    // Direct solvers finish in one step.
-    virtual bool isDirect() const { return false; }
 };
+
+// The driver's loop limits, read from a solver's parameters (tolerance, max_iterations: see
+// solvers/solver_support.h); a direct solver takes one step.
+struct SolverLimits {
+    double tolerance = 0.0;
+    long max_iterations = 1000;
+};
+SolverLimits solverLimits(const KernelEntry<Solver>& entry, const Params& params);
 
 }  // namespace rad
 

@@ -60,6 +60,7 @@
 #include "core/random.h"
 #include "core/stages.h"
 #include "core/occlusion.h"
+#include "core/services.h"
 #include "formfactors/embree_scene.h"
 
 namespace rad {
@@ -81,7 +82,14 @@ public:
           seed_(std::uint64_t(params.integer("seed"))) {}
 
     void prepare(const Mesh& mesh, const RunContext& context) override {
-        scene_ = std::make_unique<EmbreeScene>(mesh);
+        // The run's shared Embree scene (core/services.h) when there is one, else our own.
+        owned_scene_.reset();
+        if (context.services) {
+            scene_ = &context.services->rays();
+        } else {
+            owned_scene_ = std::make_unique<EmbreeScene>(mesh);
+            scene_ = owned_scene_.get();
+        }
         const std::size_t n = mesh.size();
         elements_.clear();
         elements_.reserve(n);
@@ -281,7 +289,8 @@ private:
 
     Strategy strategy_;
     std::uint64_t samples_, seed_;
-    std::unique_ptr<EmbreeScene> scene_;
+    const EmbreeScene* scene_ = nullptr;
+    std::unique_ptr<EmbreeScene> owned_scene_;
     std::vector<ElementData> elements_;
     std::vector<std::uint8_t> blocked_;  // polygons x polygons: may a third polygon block?
     std::size_t polygon_count_ = 0;

@@ -16,7 +16,7 @@ class Direct final : public Solver {
 public:
     explicit Direct(const Params&) {}
 
-    bool isDirect() const override { return true; }
+    static constexpr SolverTraits kTraits{.form_factors = FormFactorAccess::AllRows, .direct = true};
 
     void init(RadiositySystem& system, SolverState& state) override {
         startFromEmission(system, state);
@@ -30,7 +30,7 @@ public:
             const Rgb& rho = system.reflectance(std::size_t(i));
             grey &= rho.r == rho.g && rho.g == rho.b;
             if (rho == Rgb(0.0) && !system.full_computation) continue;  // row i of rho F is zero
-            const std::span<const double> row = system.form_factors.row(std::size_t(i));
+            const std::span<const double> row = system.formFactors().row(std::size_t(i));
             for (Eigen::Index j = 0; j < n; ++j) f(i, j) = row[std::size_t(j)];
         }
         // One factorisation per distinct matrix: a grey scene has one I - rho F for all

@@ -45,7 +45,7 @@ public:
                     const std::size_t i = first + k;
                     before[k] = state.radiosity[i];
                     if (gathers(system, i)) {
-                        const std::span<const double> row = system.form_factors.row(i);
+                        const std::span<const double> row = system.formFactors().row(i);
                         for (std::size_t m = 0; m < k; ++m)
                             gathered[k] += row[first + m] * (state.radiosity[first + m] - before[m]);
                     }

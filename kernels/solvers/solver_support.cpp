@@ -17,6 +17,15 @@ std::vector<ParamSpec> iterativeSolverParams() {
     };
 }
 
+SolverLimits solverLimits(const KernelEntry<Solver>& entry, const Params& params) {
+    SolverLimits limits;
+    const auto& values = params.values();
+    if (values.count("tolerance")) limits.tolerance = params.real("tolerance");
+    if (values.count("max_iterations")) limits.max_iterations = params.integer("max_iterations");
+    if (entry.traits.direct) limits.max_iterations = 1;
+    return limits;
+}
+
 std::vector<ParamSpec> gatheringSolverParams() {
     auto specs = iterativeSolverParams();
     specs.push_back(ParamSpec::word("step", "sweep", {"sweep", "row"},
@@ -86,7 +95,7 @@ void gatherRows(RadiositySystem& system, std::size_t first, std::size_t count, c
     for (std::size_t k = 0; k < count; ++k) {
         gathered[k] = Rgb(0.0);
         if (!gathers(system, first + k)) continue;
-        rows[wanted] = system.form_factors.row(first + k).data();
+        rows[wanted] = system.formFactors().row(first + k).data();
         which[wanted++] = k;
     }
     if (wanted == 0) return;
@@ -118,7 +127,7 @@ void updateResidual(RadiositySystem& system, SolverState& state, std::size_t i, 
     const std::size_t n = system.size();
     for (std::size_t k = 0; k < n; ++k) {
         if (!gathers(system, k)) continue;  // rho_k F_ki = 0
-        const double f_ki = system.form_factors.row(k)[i];
+        const double f_ki = system.formFactors().row(k)[i];
         if (f_ki != 0.0) state.residual[k] += system.reflectance(k) * f_ki * delta;  // rho_k F_ki dB_i
     }
     state.residual[i] -= delta;

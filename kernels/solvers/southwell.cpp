@@ -27,7 +27,7 @@ class Southwell final : public Solver {
 public:
     explicit Southwell(const Params& params) : rows_ahead_(std::size_t(params.integer("rows_ahead"))) {}
 
-    bool needsAllRows() const override { return false; }
+    static constexpr SolverTraits kTraits{.form_factors = FormFactorAccess::RowsOnDemand, .shoots = true};
 
     void init(RadiositySystem& system, SolverState& state) override {
         for (std::size_t i = 0; i < system.size(); ++i) state.radiosity.push_back(system.emission(i));
@@ -45,8 +45,8 @@ public:
             const double unshot_power = system.area(i) * (d.r + d.g + d.b);
             if (unshot_power > most) { most = unshot_power; shooter = i; }
         }
-        if (!system.form_factors.hasRow(shooter)) computeRowsAhead(system, state, shooter);
-        const std::span<const double> row = system.form_factors.row(shooter);
+        if (!system.formFactors().hasRow(shooter)) computeRowsAhead(system, state, shooter);
+        const std::span<const double> row = system.formFactors().row(shooter);
         const Rgb shot = state.unshot[shooter];
         const double area_i = system.area(shooter);
         state.unshot[shooter] = Rgb(0.0);
@@ -66,7 +66,7 @@ private:
         const std::size_t ahead = rows_ahead_ + 1;
         std::vector<std::pair<double, std::size_t>> candidates;
         for (std::size_t i = 0; i < system.size(); ++i) {
-            if (i == shooter || system.form_factors.hasRow(i)) continue;
+            if (i == shooter || system.formFactors().hasRow(i)) continue;
             const Rgb& d = state.unshot[i];
             const double unshot_power = system.area(i) * (d.r + d.g + d.b);
             if (unshot_power > 0.0) candidates.emplace_back(unshot_power, i);
@@ -76,7 +76,7 @@ private:
                           [](const auto& a, const auto& b) { return a.first > b.first; });
         std::vector<std::size_t> rows{shooter};
         for (std::size_t k = 0; k < take; ++k) rows.push_back(candidates[k].second);
-        system.form_factors.computeRows(rows);
+        system.formFactors().computeRows(rows);
     }
 
     static void measure(RadiositySystem& system, SolverState& state) {

@@ -289,7 +289,7 @@ void Pipeline::work(long steps, bool complete_matrix) {
                 history_valid_ = true;
                 RunRecord run;
                 run.label = label_ + ": " + driver_->solver().shortSpec();  // short: it is the legend
-                run.shooting = !driver_->solver().entry->create(driver_->solver().params)->needsAllRows();
+                run.shooting = driver_->solver().entry->traits.shoots;
                 std::lock_guard<std::mutex> lock(mutex_);
                 runs_.push_back(std::move(run));
                 records_published_ = 0;
