@@ -15,8 +15,9 @@
 // (meshers/polygon_split.h: every convex piece that a segment crosses is cut by the segment's
 // line), and each piece is meshed with the uniform rule (meshers/uniform.cpp): a piece of 4
 // vertices as its nu x nv bilinear grid, any other piece as its fan of barycentric grids, no
-// element edge longer than max_edge. So no element straddles a boundary. The segments are kept
-// in Mesh::boundaries for display. Elements of one polygon are ordered piece by piece.
+// element edge longer than max_edge. So no element straddles a boundary. Across a D0 boundary
+// elements share no points (B jumps there: Gouraud display must not average the lit floor with
+// the dark floor under a block). The segments are kept in Mesh::boundaries for display. Elements of one polygon are ordered piece by piece.
 // The pieces of a polygon do not conform to each other (T-vertices along the cuts), as the
 // uniform mesher's polygons do not.
 //
@@ -30,6 +31,7 @@
 // accurate radiosity", IEEE Computer Graphics and Applications 12(6), 1992.
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "core/geometry.h"
 #include "meshers/mesh_builder.h"
@@ -60,6 +62,7 @@ public:
         }
         Mesh mesh = builder.finish();
         mesh.boundaries = pieces.boundaries;
+        separateAtContacts(mesh, pieces.contact, 10.0 * boundaryTolerance(scene, options_));
         return mesh;
     }
 
@@ -83,6 +86,7 @@ private:
     struct Pieces {
         std::vector<std::vector<std::vector<Vec3>>> pieces;  // per input polygon
         std::vector<std::array<Vec3, 2>> boundaries;         // every segment used
+        std::vector<std::vector<std::array<Vec3, 2>>> contact;  // the D0 segments, per input polygon
     };
 
     Pieces cut(const Scene& scene, const RunContext& context) const {
@@ -90,6 +94,7 @@ private:
         const double tolerance = boundaryTolerance(scene, options_);
         Pieces out;
         out.pieces.resize(scene.polygons.size());
+        out.contact.resize(scene.polygons.size());
         for (std::size_t p = 0; p < scene.polygons.size(); ++p) {
             // D0 first (shadowBoundaries lists them first), then the longest events.
             std::vector<BoundarySegment> used = segments[p];
@@ -100,12 +105,64 @@ private:
             });
             if (used.size() > max_segments_) used.resize(max_segments_);
             std::vector<std::array<Vec3, 2>> lines;
-            for (const BoundarySegment& s : used) lines.push_back({s.a, s.b});
+            for (const BoundarySegment& s : used) {
+                lines.push_back({s.a, s.b});
+                if (s.kind == BoundaryKind::Contact) out.contact[p].push_back({s.a, s.b});
+            }
             const auto& polygon = scene.polygons[p].vertices;
             out.pieces[p] = splitAlongSegments(polygon, polygonUnitNormal(polygon), lines, tolerance);
             out.boundaries.insert(out.boundaries.end(), lines.begin(), lines.end());
         }
         return out;
+    }
+
+    // B itself jumps across a D0 boundary (lit floor outside a block's foot, dark floor under it),
+    // so the display must not average across one: a point on D0 segments is shared only by the
+    // elements of one sector between the D0 rays leaving it; every other sector gets its own copy.
+    static void separateAtContacts(Mesh& mesh, const std::vector<std::vector<std::array<Vec3, 2>>>& contact, double tolerance) {
+        std::vector<std::vector<std::size_t>> incident(mesh.points.size());
+        for (std::size_t i = 0; i < mesh.size(); ++i)
+            for (int v : mesh.elements[i].vertex_ids) incident[std::size_t(v)].push_back(i);
+        const std::size_t original = mesh.points.size();
+        for (std::size_t p = 0; p < original; ++p) {
+            if (incident[p].empty()) continue;
+            const Vec3 P = mesh.points[p];
+            std::vector<Vec3> rays;  // directions of the D0 segments leaving P
+            std::vector<int> polygons;
+            for (std::size_t i : incident[p]) polygons.push_back(mesh.elements[i].polygon);
+            std::sort(polygons.begin(), polygons.end());
+            polygons.erase(std::unique(polygons.begin(), polygons.end()), polygons.end());
+            for (int polygon : polygons)
+                for (const auto& [a, b] : contact[std::size_t(polygon)]) {
+                    const double t = std::clamp(glm::dot(P - a, b - a) / glm::dot(b - a, b - a), 0.0, 1.0);
+                    if (glm::length(a + t * (b - a) - P) > tolerance) continue;
+                    if (glm::length(a - P) > tolerance) rays.push_back(glm::normalize(a - P));
+                    if (glm::length(b - P) > tolerance) rays.push_back(glm::normalize(b - P));
+                }
+            if (rays.size() < 2) continue;
+            const Vec3 normal = mesh.elements[incident[p][0]].normal;
+            const Vec3 u = rays[0], w = glm::cross(normal, u);
+            auto angle = [&](const Vec3& d) {  // around P, in [0, 2 pi), from the first ray
+                const double a = std::atan2(glm::dot(d, w), glm::dot(d, u));
+                return a < 0.0 ? a + 2.0 * 3.14159265358979323846 : a;
+            };
+            std::vector<double> cuts;
+            for (const Vec3& r : rays) cuts.push_back(r == rays[0] ? 0.0 : angle(r));
+            std::sort(cuts.begin(), cuts.end());
+            std::map<long, int> copy_of_sector;
+            for (std::size_t i : incident[p]) {
+                // The element's centroid lies inside its corner at P, so it names the sector.
+                const long sector = long(std::upper_bound(cuts.begin(), cuts.end(), angle(mesh.elements[i].centroid - P)) - cuts.begin());
+                auto found = copy_of_sector.find(sector);
+                if (found == copy_of_sector.end()) {
+                    const int id = copy_of_sector.empty() ? int(p) : int(mesh.points.size());
+                    if (id != int(p)) mesh.points.push_back(P);
+                    found = copy_of_sector.emplace(sector, id).first;
+                }
+                for (int& v : mesh.elements[i].vertex_ids)
+                    if (v == int(p)) v = found->second;
+            }
+        }
     }
 
     int divisions(double length) const { return int(std::max(1.0, std::ceil(length / max_edge_ - 1e-9))); }
