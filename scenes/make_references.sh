@@ -8,7 +8,7 @@ RADIOSITY=${1:-build/bin/radiosity}
 # The Cornell box: surfaces to 0.1% relative standard error, probes to about 0.2%.
 "$RADIOSITY" reference scenes/cornell_box/cornell_box.json --force \
   --paths-per-probe 262144 --target-error 0.001 --max-paths 67108864
-for s in cornell_box_empty cube_room furnace_cube parallel_squares perpendicular_squares shadow_plates; do
+for s in cornell_box_empty cube_room furnace_cube parallel_squares perpendicular_squares shadow_plates square_shadow; do
   "$RADIOSITY" reference scenes/$s/$s.json --force --paths-per-probe 65536 --target-error 0.001 --max-paths 16777216
 done
 # The hard cases: smaller budgets (the furnaces' values are analytic, the tracer only checks closure).

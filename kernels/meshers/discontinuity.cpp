@@ -11,20 +11,28 @@
 //       derivative of B jumps.
 //   D2  the same events inside the penumbra, where the second derivative jumps.
 // (meshers/shadow_boundaries.h computes the segments: conservative, an event hidden behind
-// another occluder is kept too.) Each receiver polygon is split recursively along the segments
-// (meshers/polygon_split.h: every convex piece that a segment crosses is cut by the segment's
-// line), and each piece is meshed with the uniform rule (meshers/uniform.cpp): a piece of 4
-// vertices as its nu x nv bilinear grid, any other piece as its fan of barycentric grids, no
-// element edge longer than max_edge. So no element straddles a boundary. Across a D0 boundary
-// elements share no points (B jumps there: Gouraud display must not average the lit floor with
-// the dark floor under a block). The segments are kept in Mesh::boundaries for display. Elements of one polygon are ordered piece by piece.
-// The pieces of a polygon do not conform to each other (T-vertices along the cuts), as the
-// uniform mesher's polygons do not.
+// another occluder is kept too.) Two ways to cut, parameter `order`
+// (meshers/polygon_split.h: a convex polygon that a segment crosses is cut by the segment's line,
+// recursively, one segment after the other):
+//   grid_then_cut (default): the polygon's uniform grid (meshers/uniform.cpp: a quad's nu x nv
+//       bilinear grid, any other polygon's fan of barycentric grids, no edge longer than
+//       max_edge), then each cell that segments cross is cut along them. The grid stays
+//       conforming wherever a boundary runs on through the neighbouring cell.
+//   cut_then_grid: the polygon is cut into pieces along the segments first, each piece then
+//       meshed with the uniform rule. The pieces do not conform to each other (T-vertices along
+//       the cuts), and thin pieces get whole grids of thin elements: on the Cornell box at
+//       max_edge 0.05 it makes 3,280 elements where grid_then_cut makes 1,955 (uniform: 1,287),
+//       with a larger probe error (2.9% against 3.2% at 1,955; uniform 3.8% at 1,934).
+// Either way no element straddles a boundary. Across a D0 boundary elements share no points
+// (B jumps there: Gouraud display must not average the lit floor with the dark floor under a
+// block; on the Cornell box this alone took the mean probe error from 3.44% to 2.94%). The
+// segments are kept in Mesh::boundaries for display. Elements are ordered by input polygon,
+// then cell by cell (grid_then_cut) or piece by piece (cut_then_grid).
 //
 // Parameters: max_edge (as uniform); contact, vertex_edge, edge_vertex (which events to use);
-// max_segments (per receiver polygon: the first that many, D0 first then the longest, cut it).
-// predictElements() computes the boundaries and pieces (independent of max_edge, cheap next to
-// the form factors) and counts the uniform rule's elements on them: exact.
+// max_segments (per receiver polygon: the first that many, D0 first then the longest, cut it);
+// order. predictElements() computes the boundaries (independent of max_edge, cheap next to the
+// form factors) and counts the elements exactly (see predictElements for the one exception).
 //
 // References: P. Heckbert, "Discontinuity meshing for radiosity", Third Eurographics Workshop
 // on Rendering, 1992; D. Lischinski, F. Tampieri, D. P. Greenberg, "Discontinuity meshing for
@@ -43,58 +51,63 @@ namespace rad {
 class DiscontinuityMeshing final : public Mesher {
 public:
     explicit DiscontinuityMeshing(const Params& params)
-        : max_edge_(params.real("max_edge")), max_segments_(std::size_t(params.integer("max_segments"))) {
+        : max_edge_(params.real("max_edge")), max_segments_(std::size_t(params.integer("max_segments"))),
+          grid_first_(params.word("order") == "grid_then_cut") {
         options_.contact = params.boolean("contact");
         options_.vertex_edge = params.boolean("vertex_edge");
         options_.edge_vertex = params.boolean("edge_vertex");
     }
 
     Mesh build(const Scene& scene, const RunContext& context) override {
-        const auto pieces = cut(scene, context);
+        const Cuts cuts = cut(scene, context);
         MeshBuilder builder(scene);
         for (std::size_t p = 0; p < scene.polygons.size(); ++p) {
-            for (const auto& piece : pieces.pieces[p]) {
-                if (piece.size() == 4) quad(builder, piece, int(p));
-                else fan(builder, piece, int(p));
+            for (const auto& element : elementsOf(scene, cuts, p)) {
+                std::vector<int> ids;
+                for (const Vec3& v : element) ids.push_back(builder.point(int(p), v));
+                builder.element(ids, int(p));
             }
             context.throwIfCancelled();
             context.report("mesh", 0.5 + 0.5 * double(p + 1) / double(scene.polygons.size()));
         }
         Mesh mesh = builder.finish();
-        mesh.boundaries = pieces.boundaries;
-        separateAtContacts(mesh, pieces.contact, 10.0 * boundaryTolerance(scene, options_));
+        for (const auto& lines : cuts.lines) mesh.boundaries.insert(mesh.boundaries.end(), lines.begin(), lines.end());
+        separateAtContacts(mesh, cuts.contact, 10.0 * boundaryTolerance(scene, options_));
         return mesh;
     }
 
-    // The uniform rule's count on each piece: quads nu x nv, other pieces (k - 2) n^2.
+    // cut_then_grid: the uniform rule's count on each piece, quads nu x nv, other pieces (k - 2) n^2
+    // (exact). grid_then_cut: the cut cells counted one by one while there are at most 2 million
+    // cells; above that the uncut cells alone (a lower bound, already far beyond any memory).
     double predictElements(const Scene& scene) const override {
-        const auto pieces = cut(scene, RunContext{});
+        const Cuts cuts = cut(scene, RunContext{});
         double total = 0.0;
-        for (const auto& polygon_pieces : pieces.pieces)
-            for (const auto& v : polygon_pieces) {
-                if (v.size() == 4) {
-                    total += double(quadDivisions(v, 0)) * double(quadDivisions(v, 1));
-                } else {
-                    const double n = fanDivisions(v);
-                    total += double(v.size() - 2) * n * n;
-                }
+        for (std::size_t p = 0; p < scene.polygons.size(); ++p) {
+            if (grid_first_) {
+                const double cells = cellCount(scene.polygons[p].vertices);
+                total += cells > 2e6 ? cells : double(elementsOf(scene, cuts, p).size());
+                continue;
             }
+            for (const auto& piece : cuts.pieces[p]) total += cellCount(piece);
+        }
         return total;
     }
 
 private:
-    struct Pieces {
-        std::vector<std::vector<std::vector<Vec3>>> pieces;  // per input polygon
-        std::vector<std::array<Vec3, 2>> boundaries;         // every segment used
-        std::vector<std::vector<std::array<Vec3, 2>>> contact;  // the D0 segments, per input polygon
+    struct Cuts {
+        std::vector<std::vector<std::array<Vec3, 2>>> lines;    // the segments used, per input polygon
+        std::vector<std::vector<std::array<Vec3, 2>>> contact;  // the D0 segments among them
+        std::vector<std::vector<std::vector<Vec3>>> pieces;     // cut_then_grid: the polygon's pieces
+        double tolerance = 0.0;
     };
 
-    Pieces cut(const Scene& scene, const RunContext& context) const {
+    Cuts cut(const Scene& scene, const RunContext& context) const {
         const auto segments = shadowBoundaries(scene, options_, context);
-        const double tolerance = boundaryTolerance(scene, options_);
-        Pieces out;
-        out.pieces.resize(scene.polygons.size());
+        Cuts out;
+        out.tolerance = boundaryTolerance(scene, options_);
+        out.lines.resize(scene.polygons.size());
         out.contact.resize(scene.polygons.size());
+        out.pieces.resize(scene.polygons.size());
         for (std::size_t p = 0; p < scene.polygons.size(); ++p) {
             // D0 first (shadowBoundaries lists them first), then the longest events.
             std::vector<BoundarySegment> used = segments[p];
@@ -104,16 +117,52 @@ private:
                 return glm::length(a.b - a.a) > glm::length(b.b - b.a);
             });
             if (used.size() > max_segments_) used.resize(max_segments_);
-            std::vector<std::array<Vec3, 2>> lines;
             for (const BoundarySegment& s : used) {
-                lines.push_back({s.a, s.b});
+                out.lines[p].push_back({s.a, s.b});
                 if (s.kind == BoundaryKind::Contact) out.contact[p].push_back({s.a, s.b});
             }
             const auto& polygon = scene.polygons[p].vertices;
-            out.pieces[p] = splitAlongSegments(polygon, polygonUnitNormal(polygon), lines, tolerance);
-            out.boundaries.insert(out.boundaries.end(), lines.begin(), lines.end());
+            if (!grid_first_) out.pieces[p] = splitAlongSegments(polygon, polygonUnitNormal(polygon), out.lines[p], out.tolerance);
         }
         return out;
+    }
+
+    // The elements of input polygon p, as corner positions.
+    std::vector<std::vector<Vec3>> elementsOf(const Scene& scene, const Cuts& cuts, std::size_t p) const {
+        std::vector<std::vector<Vec3>> out;
+        if (!grid_first_) {
+            for (const auto& piece : cuts.pieces[p]) {
+                auto cells = uniformCells(piece);
+                out.insert(out.end(), cells.begin(), cells.end());
+            }
+            return out;
+        }
+        const auto& polygon = scene.polygons[p].vertices;
+        const Vec3 normal = polygonUnitNormal(polygon);
+        for (const auto& cell : uniformCells(polygon)) {
+            // Only the segments whose bounding box meets the cell's can cut it.
+            Vec3 lo(INFINITY), hi(-INFINITY);
+            for (const Vec3& v : cell) { lo = glm::min(lo, v); hi = glm::max(hi, v); }
+            std::vector<std::array<Vec3, 2>> near;
+            for (const auto& s : cuts.lines[p])
+                if (glm::all(glm::lessThanEqual(glm::min(s[0], s[1]), hi + cuts.tolerance)) &&
+                    glm::all(glm::greaterThanEqual(glm::max(s[0], s[1]), lo - cuts.tolerance)))
+                    near.push_back(s);
+            if (near.empty()) {
+                out.push_back(cell);
+                continue;
+            }
+            auto pieces = splitAlongSegments(cell, normal, near, cuts.tolerance);
+            out.insert(out.end(), pieces.begin(), pieces.end());
+        }
+        return out;
+    }
+
+    // The uniform rule's element count on a polygon, without making them.
+    double cellCount(const std::vector<Vec3>& v) const {
+        if (v.size() == 4) return double(quadDivisions(v, 0)) * double(quadDivisions(v, 1));
+        const double n = fanDivisions(v);
+        return double(v.size() - 2) * n * n;
     }
 
     // B itself jumps across a D0 boundary (lit floor outside a block's foot, dark floor under it),
@@ -181,32 +230,37 @@ private:
         return divisions(longest);
     }
 
-    void quad(MeshBuilder& builder, const std::vector<Vec3>& v, int index) const {
-        const int nu = quadDivisions(v, 0), nv = quadDivisions(v, 1);
-        auto at = [&](int iu, int iv) {  // bilinear P(u, v)
-            const double u = double(iu) / nu, w = double(iv) / nv;
-            return builder.point(index, (1 - u) * (1 - w) * v[0] + u * (1 - w) * v[1] + u * w * v[2] + (1 - u) * w * v[3]);
-        };
-        for (int iv = 0; iv < nv; ++iv)
-            for (int iu = 0; iu < nu; ++iu) builder.element({at(iu, iv), at(iu + 1, iv), at(iu + 1, iv + 1), at(iu, iv + 1)}, index);
-    }
-
-    void fan(MeshBuilder& builder, const std::vector<Vec3>& v, int index) const {
+    // The uniform rule (meshers/uniform.cpp) on one convex polygon: a quad's nu x nv bilinear grid,
+    // row by row; any other polygon's fan of barycentric grids, one n for the whole fan.
+    std::vector<std::vector<Vec3>> uniformCells(const std::vector<Vec3>& v) const {
+        std::vector<std::vector<Vec3>> out;
+        if (v.size() == 4) {
+            const int nu = quadDivisions(v, 0), nv = quadDivisions(v, 1);
+            auto at = [&](int iu, int iv) {  // bilinear P(u, v)
+                const double u = double(iu) / nu, w = double(iv) / nv;
+                return (1 - u) * (1 - w) * v[0] + u * (1 - w) * v[1] + u * w * v[2] + (1 - u) * w * v[3];
+            };
+            for (int iv = 0; iv < nv; ++iv)
+                for (int iu = 0; iu < nu; ++iu) out.push_back({at(iu, iv), at(iu + 1, iv), at(iu + 1, iv + 1), at(iu, iv + 1)});
+            return out;
+        }
         const int n = fanDivisions(v);
         for (std::size_t k = 1; k + 1 < v.size(); ++k) {
             // Barycentric grid of triangle (A, B, C): point (a, b) = A + (B - A) a / n + (C - A) b / n.
             const Vec3 &A = v[0], &B = v[k], &C = v[k + 1];
-            auto at = [&](int a, int b) { return builder.point(index, A + (B - A) * (double(a) / n) + (C - A) * (double(b) / n)); };
+            auto at = [&](int a, int b) { return A + (B - A) * (double(a) / n) + (C - A) * (double(b) / n); };
             for (int b = 0; b < n; ++b)
                 for (int a = 0; a + b < n; ++a) {
-                    builder.element({at(a, b), at(a + 1, b), at(a, b + 1)}, index);                               // upright
-                    if (a + b + 1 < n) builder.element({at(a + 1, b), at(a + 1, b + 1), at(a, b + 1)}, index);  // inverted
+                    out.push_back({at(a, b), at(a + 1, b), at(a, b + 1)});                               // upright
+                    if (a + b + 1 < n) out.push_back({at(a + 1, b), at(a + 1, b + 1), at(a, b + 1)});  // inverted
                 }
         }
+        return out;
     }
 
     double max_edge_;
     std::size_t max_segments_;
+    bool grid_first_;
     ShadowBoundaryOptions options_;
 };
 
@@ -218,4 +272,6 @@ RAD_REGISTER_MESHER(rad::DiscontinuityMeshing, "discontinuity",
                      rad::ParamSpec::boolean("contact", true, "D0: cut along occluder edges lying on a receiver"),
                      rad::ParamSpec::boolean("vertex_edge", true, "EV events: emitter vertex x occluder silhouette edge"),
                      rad::ParamSpec::boolean("edge_vertex", true, "VE events: occluder vertex x emitter edge"),
-                     rad::ParamSpec::integer("max_segments", 512, 0, 1000000, "most boundary segments cutting one polygon")})
+                     rad::ParamSpec::integer("max_segments", 512, 0, 1000000, "most boundary segments cutting one polygon"),
+                     rad::ParamSpec::word("order", "grid_then_cut", {"grid_then_cut", "cut_then_grid"},
+                                          "cut the polygon then grid each piece, or grid the polygon then cut the cells")})
