@@ -199,7 +199,9 @@ TEST(DiscontinuityMesher, SquareShadowSceneFileIsTheSceneBuiltHere) {
 
 TEST(DiscontinuityMesher, CornellBoxFootprintsNoStraddlingAreasAddUp) {
     const Scene scene = loadScene(std::string(RAD_SOURCE_DIR) + "/scenes/cornell_box/cornell_box.json");
-    const Mesh mesh = meshWith(scene, "discontinuity:max_edge=0.05");
+    for (const std::string spec : {"discontinuity:max_edge=0.05", "discontinuity:max_edge=0.05,order=cut_then_grid"}) {
+    SCOPED_TRACE(spec);
+    const Mesh mesh = meshWith(scene, spec);
     // D0: every footprint edge of both blocks (their side faces' edges on the floor, y = 0).
     std::size_t footprint_edges = 0;
     for (const InputPolygon& p : scene.polygons) {
@@ -217,10 +219,11 @@ TEST(DiscontinuityMesher, CornellBoxFootprintsNoStraddlingAreasAddUp) {
     EXPECT_EQ(footprint_edges, 8u);
     EXPECT_EQ(straddlingElements(mesh, 1e-9), 0u);
     expectAreasAddUp(scene, mesh);
-    const auto choice = chooseKernel<Mesher>("discontinuity:max_edge=0.05", "test");
+    const auto choice = chooseKernel<Mesher>(spec, "test");
     EXPECT_EQ(choice.entry->create(choice.params)->predictElements(scene), double(mesh.size()));
-    std::printf("Cornell box, discontinuity:max_edge=0.05: %zu boundary segments, %zu elements (uniform: %zu)\n",
+    std::printf("Cornell box, %s: %zu boundary segments, %zu elements (uniform: %zu)\n", spec.c_str(),
                 mesh.boundaries.size(), mesh.size(), meshWith(scene, "uniform:max_edge=0.05").size());
+    }
 }
 
 namespace {
@@ -252,5 +255,17 @@ Accuracy cornellAccuracy(const std::string& mesher) {
 TEST(DiscontinuityMesher, CornellAccuracyAgainstUniform) {
     const Accuracy uniform = cornellAccuracy("uniform:max_edge=0.05");
     const Accuracy disc = cornellAccuracy("discontinuity:max_edge=0.05");
+    const Accuracy pieces = cornellAccuracy("discontinuity:max_edge=0.05,order=cut_then_grid");
+    // Uniform at about discontinuity's element count: the max_edge whose predicted count is closest.
+    const Scene scene = loadScene(std::string(RAD_SOURCE_DIR) + "/scenes/cornell_box/cornell_box.json");
+    double lo = 0.01, hi = 0.05;
+    for (int k = 0; k < 30; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        const auto choice = chooseKernel<Mesher>("uniform:max_edge=" + test::num(mid), "test");
+        (choice.entry->create(choice.params)->predictElements(scene) > double(disc.elements) ? lo : hi) = mid;
+    }
+    const Accuracy similar = cornellAccuracy("uniform:max_edge=" + test::num(hi));
     EXPECT_LT(disc.blocks, uniform.blocks) << "the blocks' worst surface error, same max_edge";
+    EXPECT_LT(pieces.blocks, uniform.blocks) << "the blocks' worst surface error, same max_edge";
+    EXPECT_LT(disc.blocks, similar.blocks) << "the blocks' worst surface error, about as many elements";
 }
