@@ -3,6 +3,7 @@
 // energy identity of closed scenes with uniform reflectance.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "scene_builders.h"
@@ -17,10 +18,64 @@ double toleranceFor(double error, double rho) { return error * (1.0 - rho) * 0.5
 
 class EverySolver : public ::testing::TestWithParam<std::string> {};
 
+// Stochastic solvers (ErrorModel::Stochastic) estimate B with a standard error per element
+// instead of converging to a tolerance: they are run with enough rays to be quick, and every
+// element must lie within 5 of its own standard errors of the exact value, plus the bias the
+// iteration leaves: the power still unshot at the end (relative r: the shooting solvers'
+// residual, stochastic_jacobi's burn_in if larger) moves B_i by at most r sum A E / ((1 - rho_max) A_i).
+bool isStochastic(const std::string& spec) {
+    return chooseKernel<Solver>(spec, "test").entry->traits.error_model == ErrorModel::Stochastic;
+}
+
+// A stochastic solver's settings for a scene of reflectance up to rho.
+std::string stochasticSpec(const std::string& spec, double rho) {
+    const std::string name = chooseKernel<Solver>(spec, "test").entry->name;
+    if (name == "stochastic_jacobi") {
+        // The incremental start reaches burn_in after log(burn_in) / log(rho) steps (closed
+        // grey rooms), then 20 averaged regular iterations.
+        const long start = long(std::ceil(std::log(1e-3) / std::log(rho))) + 1;
+        return name + ":rays=20000,burn_in=1e-3,tolerance=0,max_iterations=" + std::to_string(start + 20);
+    }
+    if (name == "stochastic_southwell") return name + ":rays=100,tolerance=1e-2,max_iterations=10000000";
+    return name + ":rays=20000,tolerance=1e-4,max_iterations=10000000";
+}
+
+double stochasticBias(Driver& driver, const SolveSummary& summary, double rho_max, std::size_t i) {
+    const Params& params = driver.solver().params;
+    const double r = std::max(params.values().count("burn_in") ? params.real("burn_in") : 0.0, summary.residual);
+    double emitted = 0.0;
+    for (const Element& e : driver.mesh().elements) emitted += e.area * std::max({e.emission.r, e.emission.g, e.emission.b});
+    return 1.01 * r * emitted / ((1.0 - rho_max) * driver.mesh().elements[i].area);
+}
+
+// Every B_i within 5 standard errors plus the bias bound of `expected(i)`.
+template <class Expected>
+void expectWithinStandardErrors(Driver& driver, const SolveSummary& summary, double rho_max, Expected expected,
+                                const std::string& what) {
+    const auto& b = driver.latest()->radiosity;
+    const auto& se = driver.latest()->standard_error;
+    ASSERT_EQ(se.size(), b.size()) << what << ": no standard error";
+    for (std::size_t i = 0; i < b.size(); ++i) {
+        const double bias = stochasticBias(driver, summary, rho_max, i);
+        for (int c = 0; c < 3; ++c) {
+            ASSERT_NEAR(b[i][c], expected(i)[c], 5.0 * se[i][c] + bias) << what << " element " << i << " channel " << c;
+        }
+    }
+}
+
 TEST_P(EverySolver, FurnaceGivesEOverOneMinusRho) {
     for (double rho : {0.5, 0.9, 0.99}) {
         const Scene scene = test::boxRoom(rho, 1.0, 1.0);
         std::string spec = GetParam();
+        if (isStochastic(spec)) {
+            for (const char* mesher : {"none", "uniform:max_edge=0.25"}) {
+                auto driver = test::makeDriver(scene, mesher, "exact", stochasticSpec(spec, rho));
+                const SolveSummary summary = driver->solve();
+                expectWithinStandardErrors(*driver, summary, rho, [&](std::size_t) { return Rgb(1.0 / (1.0 - rho)); },
+                                           spec + " rho=" + test::num(rho) + " " + mesher);
+            }
+            continue;
+        }
         // Set the tolerance from the error bound: 1e-6 relative needs tol ~ 1e-6 (1 - rho).
         const auto choice = chooseKernel<Solver>(spec, "test");
         if (choice.params.values().count("tolerance")) {
@@ -45,6 +100,13 @@ TEST_P(EverySolver, CubeRoomMatchesReference) {
                           Case{0.9, 2.3728813748, 1.5253105511, 1.5254520185}}) {
         auto choice = chooseKernel<Solver>(GetParam(), "test");
         std::string spec = GetParam();
+        if (isStochastic(spec)) {
+            auto driver = test::makeDriver(test::boxRoom(c.rho, 1.0, 0.0), "none", "exact", stochasticSpec(spec, c.rho));
+            const SolveSummary summary = driver->solve();
+            const double wall[] = {c.floor, c.ceiling, c.wall, c.wall, c.wall, c.wall};
+            expectWithinStandardErrors(*driver, summary, c.rho, [&](std::size_t i) { return Rgb(wall[i]); }, spec);
+            continue;
+        }
         if (choice.params.values().count("tolerance")) {
             spec = choice.entry->name + ":tolerance=1e-11,max_iterations=10000000";
             if (choice.params.values().count("step")) spec += ",step=" + choice.params.word("step");
@@ -73,6 +135,14 @@ TEST_P(EverySolver, AgreesWithDirectWithinTheResidualBound) {
     }
     auto reference = test::makeDriver(scene, "uniform:max_edge=0.5", "exact", "direct");
     reference->solve();
+    if (isStochastic(spec)) {
+        // rho_max 0.8 (the red wall's red channel).
+        auto driver = test::makeDriver(scene, "uniform:max_edge=0.5", "exact", stochasticSpec(spec, 0.8));
+        const SolveSummary summary = driver->solve();
+        const auto& expected = reference->latest()->radiosity;
+        expectWithinStandardErrors(*driver, summary, 0.8, [&](std::size_t i) { return expected[i]; }, spec);
+        return;
+    }
     auto driver = test::makeDriver(scene, "uniform:max_edge=0.5", "exact", spec);
     ASSERT_TRUE(driver->solve().converged);
     const auto& expected = reference->latest()->radiosity;
@@ -90,6 +160,26 @@ TEST_P(EverySolver, ClosedRoomEnergyIdentity) {
     scene.surfaces[4].emitted_radiosity = Rgb(1.0, 0.5, 0.25);
     auto choice = chooseKernel<Solver>(GetParam(), "test");
     std::string spec = GetParam();
+    if (isStochastic(spec)) {
+        // The total power within 5 of its standard error sqrt(sum A_i^2 SE_i^2) (an upper
+        // bound: the hits of one ray set are negatively correlated) plus the unshot bias.
+        auto driver = test::makeDriver(scene, "uniform:max_edge=0.6", "exact", stochasticSpec(spec, 0.7));
+        const SolveSummary summary = driver->solve();
+        const auto& mesh = driver->mesh();
+        const auto& se = driver->latest()->standard_error;
+        ASSERT_EQ(se.size(), mesh.size()) << spec;
+        RadiositySystem system{mesh};
+        std::vector<Rgb> emission;
+        for (const Element& e : mesh.elements) emission.push_back(e.emission);
+        const double emitted = power(system, emission);
+        double variance = 0.0;
+        for (std::size_t i = 0; i < mesh.size(); ++i)
+            for (int c = 0; c < 3; ++c) variance += std::pow(mesh.elements[i].area * se[i][c], 2);
+        const double bias = stochasticBias(*driver, summary, 0.7, 0) * mesh.elements[0].area * 3.0;
+        EXPECT_NEAR(power(system, driver->latest()->radiosity), emitted / (1.0 - 0.7), 5.0 * std::sqrt(variance) + bias)
+            << spec;
+        return;
+    }
     if (choice.params.values().count("tolerance")) {
         spec = choice.entry->name + ":tolerance=1e-10,max_iterations=10000000";
         if (choice.params.values().count("step")) spec += ",step=" + choice.params.word("step");

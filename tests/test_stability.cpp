@@ -54,6 +54,14 @@ std::vector<std::string> hardScenes() {
     return out;
 }
 
+// A stochastic solver's budget here: rays enough to be quick, iterations capped so that the
+// scenes near rho = 1 stay fast (their bias bound then grows, honestly, with the unshot power).
+std::string stochasticSettings(const std::string& solver) {
+    if (solver == "stochastic_jacobi") return "rays=20000,burn_in=1e-3,tolerance=0,max_iterations=120";
+    if (solver == "stochastic_southwell") return "rays=256,tolerance=1e-3,max_iterations=8000";
+    return "rays=20000,tolerance=1e-4,max_iterations=200";
+}
+
 struct Case {
     std::string scene;
     MethodError method;
@@ -133,14 +141,42 @@ TEST_P(HardScenes, StayStableAndMatchWhatIsKnown) {
     for (const std::string& solver : registry<Solver>().names()) {
         std::string spec = solver;
         const auto choice = chooseKernel<Solver>(solver, "test");
+        // Stochastic solvers use no F, so the form-factor kernel cannot change their result:
+        // they run once per scene (with `exact`), on a budget of rays, and are held to their
+        // own standard errors below instead of a tolerance.
+        const bool stochastic = choice.entry->traits.error_model == ErrorModel::Stochastic;
+        if (stochastic && c.method.spec != "exact") continue;
         // A tolerance whose error bound |r| / (1 - rho) stays below the expected accuracy.
         const double tolerance = std::max(1e-14, 0.1 * scene.expected.relative_tolerance * (1.0 - rho_max));
-        if (choice.params.values().count("tolerance"))
+        if (stochastic) spec += ":" + stochasticSettings(solver);
+        else if (choice.params.values().count("tolerance"))
             spec += ":tolerance=" + test::num(tolerance) + ",max_iterations=5000000";
         driver->setSolver(chooseKernel<Solver>(spec, "test"));
         const SolveSummary summary = driver->solve();
-        EXPECT_TRUE(summary.converged) << spec << ": did not converge after " << summary.iterations
-                                       << " iterations, residual " << summary.residual;
+        if (!stochastic)
+            EXPECT_TRUE(summary.converged) << spec << ": did not converge after " << summary.iterations
+                                           << " iterations, residual " << summary.residual;
+        // A stochastic solver's bias: the power left unshot (relative r: its residual, or
+        // stochastic_jacobi's burn_in if larger) moves B by at most r sum A E / (1 - rho_max) in
+        // the area-weighted L1 norm, so a surface's mean by at most that over A_S.
+        const auto& standard_error = driver->latest()->standard_error;
+        double stochastic_r = 0.0, emitted_power = 0.0;
+        if (stochastic) {
+            // None when the driver solved it without the solver (nothing reflects: B = E exactly).
+            ASSERT_TRUE(standard_error.size() == n || (standard_error.empty() && summary.iterations == 0))
+                << spec << ": no standard error";
+            const Params& params = driver->solver().params;
+            stochastic_r = std::max(params.values().count("burn_in") ? params.real("burn_in") : 0.0, summary.residual);
+            for (const Element& e : mesh.elements) emitted_power += e.area * (e.emission.r + e.emission.g + e.emission.b);
+        }
+        auto stochasticAllowance = [&](std::size_t s, int ch) {
+            double variance = 0.0;  // of the surface mean: sum A_i^2 SE_i^2 / A_S^2
+            for (std::size_t i = 0; i < standard_error.size(); ++i)
+                if (std::size_t(mesh.elements[i].surface) == s)
+                    variance += std::pow(mesh.elements[i].area * standard_error[i][ch] / area[s], 2);
+            const double bias = 1.01 * stochastic_r * emitted_power / ((1.0 - rho_max) * area[s]);
+            return 5.0 * std::sqrt(variance) + bias;
+        };
         const auto& B = driver->latest()->radiosity;
         for (std::size_t i = 0; i < n; ++i)
             for (int ch = 0; ch < 3; ++ch)
@@ -166,12 +202,22 @@ TEST_P(HardScenes, StayStableAndMatchWhatIsKnown) {
                     if (t != s) seen = std::max(seen, exchange[s][t] / area[t]);
                 if (seen < c.method.ff_absolute) continue;
             }
+            if (stochastic) {
+                // Rays reach S from T with probability F_{T->S}; where every one is below 3 over
+                // the rays of a step, S gets (almost) no hits: its estimate is 0 with a standard
+                // error of 0 (no per-ray contribution to estimate one from), unresolved as above.
+                double seen = 0.0;
+                for (std::size_t t = 0; t < surfaces; ++t)
+                    if (t != s) seen = std::max(seen, exchange[s][t] / area[t]);
+                if (seen * double(driver->solver().params.integer("rays")) < 3.0) continue;
+            }
             for (int ch = 0; ch < 3; ++ch) {
                 const double value = expected.value[ch];
                 const double row_sum_bound = rho_max * worst_row_deficit * value / (1.0 - rho_max);
                 const double method = c.method.spec == "exact" ? scene.expected.relative_tolerance
                                                                 : c.method.radiosity_relative;
-                const double allowed = method * std::abs(value) + row_sum_bound + 1e-12 * emission_max;
+                double allowed = method * std::abs(value) + row_sum_bound + 1e-12 * emission_max;
+                if (stochastic) allowed = scene.expected.relative_tolerance * std::abs(value) + stochasticAllowance(s, ch);
                 EXPECT_NEAR(got[ch], value, allowed) << spec << " surface " << expected.surface;
             }
         }
@@ -183,7 +229,14 @@ TEST_P(HardScenes, StayStableAndMatchWhatIsKnown) {
                 emitted += mesh.elements[i].area * mesh.elements[i].emission.r;
             }
             const double expected_power = emitted / (1.0 - rho_max);
-            const double allowed = (1e-6 + rho_max * c.method.row_sum / (1.0 - rho_max)) * expected_power;
+            double allowed = (1e-6 + rho_max * c.method.row_sum / (1.0 - rho_max)) * expected_power;
+            if (stochastic) {
+                double variance = 0.0;  // of sum A B (red): sum A_i^2 SE_i^2
+                for (std::size_t i = 0; i < standard_error.size(); ++i)
+                    variance += std::pow(mesh.elements[i].area * standard_error[i].r, 2);
+                allowed = 1e-6 * expected_power + 5.0 * std::sqrt(variance) +
+                          1.01 * stochastic_r * emitted_power / (1.0 - rho_max);
+            }
             EXPECT_NEAR(power, expected_power, allowed) << spec << ": energy balance";
         }
     }

@@ -18,6 +18,9 @@
 // Per element the batch returns the sum S_j = sum_k X_kj and the sum of squares Q_j, so that
 // the variance of S_j is estimated from the per-ray contributions as
 //     Var(S_jc) ~ Q_jc - S_jc^2 / R                                   (R i.i.d. rays).
+// Its limit: an element that no ray of the batch hits (expected hits R p_j F well below 1, e.g.
+// a 1e-4-wide square seen from 1 m, scenes/hard/tiny_far) gets S = Q = 0, an estimate of 0 and a
+// standard error of 0. Rays cannot resolve what receives less than about one ray per batch.
 //
 // Determinism: rays go in blocks of kBlockRays; block b draws from its own generator keyed by
 // (seed, stream, b), writes only its own slots of a per-ray table, and the table is summed in
