@@ -2,10 +2,12 @@
 // (uniform, discontinuity, and adaptive when it is registered), max_edge is swept downwards
 // (x 0.8 a step, from --start) until the mean smooth probe error (Gouraud display against
 // scenes/cornell_box/reference.json, accuracy/error_measure.h) is below 1%, or the mesh would
-// pass --max-elements. Each step is a whole pipeline in this process (mesh, hemicube:resolution=128
-// form factors, southwell:tolerance=1e-5), timed on the wall clock; printed: elements, time,
-// worst surface error, the blocks' worst surface error, probe L1.
+// pass --max-elements (predicted; built, for a mesher that cannot predict; at most 16 steps).
+// Each step is a whole pipeline in this process (mesh, hemicube:resolution=128 form factors,
+// southwell:tolerance=1e-5), timed on the wall clock; printed: elements, time, worst surface
+// error, the blocks' worst surface error, probe L1.
 //
+// Also printed: the same comparison at 3% and 2%, levels both reach within the default cap.
 // Targets (issue 12): discontinuity reaches 1% probe error with at most half the elements of
 // uniform; discontinuity's worst error on the blocks' sides is below 1% there (or at its finest
 // mesh when 1% is not reached). PASS/FAIL is printed; exit status 1 when a target is missed.
@@ -108,6 +110,11 @@ int main(int argc, char** argv) {
                             100 * s.worst, 100 * s.blocks, 100 * s.probes);
                 std::fflush(stdout);
                 if (s.probes < 0.01) break;
+                // A mesher that cannot predict its count (or ignores max_edge) stops on what it built.
+                if (double(s.elements) > max_elements || sweep.steps.size() >= 16) {
+                    std::printf("  stop: %zu elements built, %zu steps\n", s.elements, sweep.steps.size());
+                    break;
+                }
             }
             sweeps.push_back(std::move(sweep));
         }
@@ -122,6 +129,22 @@ int main(int argc, char** argv) {
             else if (!s.steps.empty())
                 std::printf("  %-14s not reached up to %zu elements (probes %.2f%% there)\n", s.mesher.c_str(),
                             s.steps.back().elements, 100 * s.steps.back().probes);
+        }
+        // The same comparison at the levels both reach (no target: what the sweep shows on the way).
+        for (double level : {0.03, 0.02}) {
+            auto first = [&](const Sweep& s) -> const Step* {
+                for (const Step& step : s.steps)
+                    if (step.probes < level) return &step;
+                return nullptr;
+            };
+            std::printf("to %.0f%%:", 100 * level);
+            for (const Sweep& s : sweeps) {
+                if (const Step* at = first(s)) std::printf("  %s %zu elements, %.2f s;", s.mesher.c_str(), at->elements, at->seconds);
+                else std::printf("  %s not reached;", s.mesher.c_str());
+            }
+            if (first(sweeps[0]) && first(sweeps[1]))
+                std::printf("  discontinuity / uniform elements %.3f", double(first(sweeps[1])->elements) / double(first(sweeps[0])->elements));
+            std::printf("\n");
         }
         const Sweep& uniform = sweeps[0];
         const Sweep& disc = sweeps[1];
