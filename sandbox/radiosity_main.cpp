@@ -6,6 +6,7 @@
 //                         [--reference FILE|none] [--snapshots]
 //   radiosity reference SCENE [--out FILE] [--seed N] [--probes N] [--paths-per-probe N] ...
 //   radiosity study STUDY.json [--out DIR]   (or a quick grid: --scene S --mesher ... --solver ...)
+//   radiosity render OUT_DIR [--display SPEC] [--camera ...] [--size WxH] [--out FILE.png]
 //   radiosity kernels
 //   radiosity info SCENE [--mesher SPEC]
 //
@@ -29,7 +30,9 @@
 #include "cli/interrupt.h"
 #include "cli/lesson_command.h"
 #include "cli/progress.h"
+#include "cli/render_command.h"
 #include "cli/study.h"
+#include "core/display.h"
 #include "core/driver.h"
 #include "core/geometry.h"
 #include "io/output.h"
@@ -360,6 +363,7 @@ int listKernels() {
     printStage<Mesher>("meshers (--mesher)");
     printStage<FormFactorKernel>("form factors (--form-factors)");
     printStage<Solver>("solvers (--solver)");
+    printStage<Display>("displays (radiosity render --display)");
     std::cout << "Select a kernel as NAME or NAME:key=value,key=value.\n";
     return 0;
 }
@@ -425,7 +429,8 @@ int main(int argc, char** argv) {
     const bool meshers_ok = reportDuplicateKernels<Mesher>();  // each reports its own duplicates
     const bool form_factors_ok = reportDuplicateKernels<FormFactorKernel>();
     const bool solvers_ok = reportDuplicateKernels<Solver>();
-    if (!meshers_ok || !form_factors_ok || !solvers_ok) return 4;
+    const bool displays_ok = reportDuplicateKernels<Display>();
+    if (!meshers_ok || !form_factors_ok || !solvers_ok || !displays_ok) return 4;
     CLI::App app{"radiosity: classical radiosity, step by step (mesh, form factors, solve)"};
     app.require_subcommand(1);
     SolveOptions options;
@@ -482,6 +487,9 @@ int main(int argc, char** argv) {
     cli::LessonOptions lesson_options;
     auto* lesson_cmd = app.add_subcommand("lesson", "run a lesson of lessons/ headless: its report, figures and claim");
     cli::addLessonOptions(*lesson_cmd, lesson_options);
+    cli::RenderOptions render_options;
+    auto* render_cmd = app.add_subcommand("render", "a solve output folder as a PNG, by rays, through a display kernel");
+    cli::addRenderOptions(*render_cmd, render_options);
     app.add_subcommand("kernels", "list every kernel with its parameters");
     std::string info_scene, info_mesher;
     auto* info_cmd = app.add_subcommand("info", "surfaces, elements, areas, emitters, materials, warnings");
@@ -501,6 +509,7 @@ int main(int argc, char** argv) {
         if (*ref_cmd) return reference(ref_options);
         if (*study_cmd) return cli::runStudy(study_options, argv[0]);
         if (*lesson_cmd) return cli::runLessonCommand(lesson_options);
+        if (*render_cmd) return cli::runRenderCommand(render_options);
         if (app.got_subcommand("kernels")) return listKernels();
         if (*info_cmd) return info(info_scene, info_mesher);
     } catch (const UserError& e) {

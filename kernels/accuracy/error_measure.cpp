@@ -4,8 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 
+#include <tbb/parallel_for.h>
+
+#include "core/display.h"
 #include "core/errors.h"
 #include "io/output.h"
 
@@ -98,7 +102,13 @@ Rgb interpolateInElement(const Mesh& mesh, long element, const std::vector<Rgb>&
     return weights != 0.0 ? sum / weights : vertex_values[std::size_t(e.vertex_ids[0])];
 }
 
-ErrorReport measureError(const Mesh& mesh, const std::vector<Rgb>& radiosity, const Reference& reference) {
+namespace {
+
+// The measure, with the smooth reconstruction at probe k (held by element `holder`) given by `smooth`.
+using SmoothAt = std::function<Rgb(std::size_t probe, long holder)>;
+
+ErrorReport measureErrorWith(const Mesh& mesh, const std::vector<Rgb>& radiosity, const Reference& reference,
+                             const SmoothAt& smooth_at) {
     if (radiosity.size() != mesh.size()) throw UserError("error measure: the solution does not match the mesh");
     if (reference.surfaces.size() != mesh.surfaces.size())
         throw UserError("reference for scene '" + reference.scene_name + "' has " +
@@ -183,11 +193,11 @@ ErrorReport measureError(const Mesh& mesh, const std::vector<Rgb>& radiosity, co
         reference_sum[std::size_t(p.surface)] += channelSum(p.radiosity);
         ++probes_on[std::size_t(p.surface)];
     }
-    const std::vector<Rgb> at_vertices = vertexAveraged(mesh, radiosity);
     report.element_probe_error.assign(mesh.size(), kNaN);
     std::vector<double> element_error_sum(mesh.size(), 0.0);
     std::vector<int> element_probe_count(mesh.size(), 0);
-    for (const ReferenceProbe& p : reference.probes) {
+    for (std::size_t k = 0; k < reference.probes.size(); ++k) {
+        const ReferenceProbe& p = reference.probes[k];
         const std::size_t s = std::size_t(p.surface);
         const double level = reference_sum[s] / double(probes_on[s]);  // mean_{q in S} sum_c R_c(q)
         const auto& candidates = elements_of[s];
@@ -197,7 +207,7 @@ ErrorReport measureError(const Mesh& mesh, const std::vector<Rgb>& radiosity, co
         }
         const std::size_t holder = std::size_t(holderOf(mesh, candidates, p.position));
         const Rgb flat = radiosity[holder];
-        const Rgb smooth = interpolateInElement(mesh, long(holder), at_vertices, p.position);
+        const Rgb smooth = smooth_at(k, long(holder));
         const double flat_error = channelSum(glm::abs(flat - p.radiosity));  // sum_c |B_c(p) - R_c(p)|
         const double smooth_error = channelSum(glm::abs(smooth - p.radiosity));
         flat_sum[s] += flat_error;
@@ -228,6 +238,33 @@ ErrorReport measureError(const Mesh& mesh, const std::vector<Rgb>& radiosity, co
     for (std::size_t i = 0; i < mesh.size(); ++i)
         if (element_probe_count[i] > 0) report.element_probe_error[i] = element_error_sum[i] / element_probe_count[i];
     return report;
+}
+
+}  // namespace
+
+ErrorReport measureError(const Mesh& mesh, const std::vector<Rgb>& radiosity, const Reference& reference) {
+    if (radiosity.size() != mesh.size()) throw UserError("error measure: the solution does not match the mesh");
+    const std::vector<Rgb> at_vertices = vertexAveraged(mesh, radiosity);
+    return measureErrorWith(mesh, radiosity, reference, [&](std::size_t probe, long holder) {
+        return interpolateInElement(mesh, holder, at_vertices, reference.probes[probe].position);
+    });
+}
+
+ErrorReport measureError(const Mesh& mesh, const std::vector<Rgb>& radiosity, const Reference& reference,
+                         const Display& display) {
+    if (radiosity.size() != mesh.size()) throw UserError("error measure: the solution does not match the mesh");
+    // The display at every probe first, in parallel (final gathering traces rays there), each
+    // probe keyed by its index so the values do not depend on the threads.
+    std::vector<std::vector<std::size_t>> elements_of(mesh.surfaces.size());
+    for (std::size_t i = 0; i < mesh.size(); ++i) elements_of[std::size_t(mesh.elements[i].surface)].push_back(i);
+    std::vector<Rgb> shown(reference.probes.size(), Rgb(0.0));
+    tbb::parallel_for(std::size_t(0), reference.probes.size(), [&](std::size_t k) {
+        const ReferenceProbe& p = reference.probes[k];
+        if (p.surface < 0 || std::size_t(p.surface) >= elements_of.size()) return;  // measureErrorWith says so
+        const long holder = holderOf(mesh, elements_of[std::size_t(p.surface)], p.position);
+        if (holder >= 0) shown[k] = display.radiosityAt(holder, p.position, k);
+    });
+    return measureErrorWith(mesh, radiosity, reference, [&](std::size_t probe, long) { return shown[probe]; });
 }
 
 namespace {

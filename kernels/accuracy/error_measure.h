@@ -36,6 +36,8 @@
 
 namespace rad {
 
+class Display;  // core/display.h
+
 struct SurfaceError {
     std::string name;
     double area = 0.0;
@@ -71,6 +73,12 @@ struct ErrorReport {
 
 // Throws UserError when the reference does not fit the mesh (other surfaces).
 ErrorReport measureError(const Mesh& mesh, const std::vector<Rgb>& radiosity, const Reference& reference);
+// The same, with the probes' "smooth" values (probe_smooth_*, SurfaceError::probe_l1,
+// element_probe_error) shown by a display kernel (core/display.h, prepared on this mesh and B)
+// instead of Gouraud: display.radiosityAt(holder, probe position, probe index). The surface
+// errors and the flat probe values are those of the other overload.
+ErrorReport measureError(const Mesh& mesh, const std::vector<Rgb>& radiosity, const Reference& reference,
+                         const Display& display);
 
 // Where a probe lies: the element of `surface` whose polygon holds `position` (nearest if none
 // holds it exactly), or -1 when the surface has no elements.
