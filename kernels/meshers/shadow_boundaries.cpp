@@ -179,6 +179,10 @@ std::vector<std::vector<BoundarySegment>> shadowBoundaries(const Scene& scene, c
             const Vec3 inward = glm::cross(receiver.normal, receiver.polygon[(k + 1) % receiver.polygon.size()] - receiver.polygon[k]);
             receiver.inward.push_back(glm::length(inward) > 0.0 ? glm::normalize(inward) : Vec3(0.0));
         }
+        // Occluders wholly on or behind the receiver's plane cast nothing on it (EV, VE).
+        std::vector<char> above(count, 0);
+        for (std::size_t o = 0; o < count; ++o)
+            for (const Vec3& x : scene.polygons[o].vertices) above[o] |= receiver.height(x) > tolerance;
         auto& segments = out[r];
         auto add = [&](const std::array<Vec3, 2>& s, BoundaryKind kind, int occluder, int emitter) {
             if (!segmentCrossesInterior(receiver.polygon, receiver.normal, s[0], s[1], tolerance)) return;
@@ -222,7 +226,7 @@ std::vector<std::vector<BoundarySegment>> shadowBoundaries(const Scene& scene, c
                     if (receiver.height(ev[i]) <= tolerance) continue;  // v below the receiver's plane
                     const Silhouettes& s = seen[e][i];
                     for (std::size_t o = 0; o < count; ++o) {
-                        if (o == r || o == E || s.facing[o] == 0) continue;
+                        if (o == r || o == E || s.facing[o] == 0 || !above[o]) continue;
                         const auto& v = scene.polygons[o].vertices;
                         for (std::size_t k = 0; k < v.size(); ++k) {
                             if (!s.edge[o][k]) continue;
@@ -239,7 +243,7 @@ std::vector<std::vector<BoundarySegment>> shadowBoundaries(const Scene& scene, c
                     const std::size_t j = (i + 1) % ev.size();
                     const Silhouettes &si = seen[e][i], &sj = seen[e][j];
                     for (std::size_t o = 0; o < count; ++o) {
-                        if (o == r || o == E) continue;
+                        if (o == r || o == E || !above[o]) continue;
                         const auto& v = scene.polygons[o].vertices;
                         for (std::size_t k = 0; k < v.size(); ++k) {
                             if (!si.vertex[o][k] && !sj.vertex[o][k]) continue;

@@ -11,6 +11,8 @@
 //   VE: an occluder vertex w (an endpoint of a silhouette edge) and an emitter edge: the edge
 //       projected through w onto the receiver's plane.
 // Each is clipped to the receiver polygon and kept only where it runs through its interior.
+// Cost: receivers x emitter vertices (and edges) x occluder edges, no acceleration structure:
+// meant for classroom scenes (the Cornell box: 22 polygons, 110 segments, milliseconds).
 // The boundaries are conservative: an event hidden by another occluder is kept too (it only
 // costs a split). Heckbert, "Discontinuity meshing for radiosity", EG Rendering Workshop 1992;
 // Lischinski, Tampieri, Greenberg, "Discontinuity meshing for accurate radiosity", IEEE CG&A 1992.
