@@ -9,7 +9,9 @@
 // before the clock starts: at points uniform by area on the mesh, 64 cosine-weighted
 // closest-hit rays and 16 shadow rays to points on the light, per point, traced with bare
 // rtcIntersect1 / rtcOccluded1 and with 16-ray packets (rtcIntersect16 / rtcOccluded16); the
-// faster is the baseline. Prints both rates, the ratio and PASS when it is at least 0.6.
+// faster is the baseline. The render and the raw runs alternate, --repeat times, and the best
+// of each counts (a slow spell of the shared machine then hits both alike). Prints both rates,
+// the ratio and PASS when it is at least 0.6.
 //
 //   bench_render [--threads N] [--repeat R] [--size WxH] [--display SPEC] [--mesher SPEC]
 #include <unistd.h>
@@ -227,9 +229,24 @@ int main(int argc, char** argv) {
         return 1;
     }
 
-    // `radiosity render`, best of --repeat: its own figures "in T s: N rays".
+    // The raw rays, made once before any clock starts, on the mesh the render rebuilds.
+    const Scene scene = loadScene(options.scene);
+    Driver driver(std::make_shared<Scene>(scene), {}, {});
+    driver.setMesher(chooseKernel<Mesher>(options.mesher, "--mesher"));
+    const Mesh& mesh = driver.mesh();
+    tbb::task_arena arena = options.threads > 0 ? tbb::task_arena(options.threads) : tbb::task_arena();
+    const EmbreeScene embree(mesh);
+    int width = 640, height = 480;
+    std::sscanf(options.size.c_str(), "%dx%d", &width, &height);
+    std::vector<RawPacket> packets;
+    arena.execute([&] { packets = makeRays(mesh, embree, std::max(1000, width * height / 4), options); });
+
+    // Interleaved, best of --repeat each (the machine is shared: a slow spell hits both alike):
+    // `radiosity render` (its own figures "in T s: N rays"), then raw Embree, single and 16-wide.
     double render_rate = 0.0, render_s = 0.0;
     unsigned long long render_rays = 0;
+    double raw_best[2] = {0.0, 0.0};
+    std::size_t raw_rays = 0;
     for (int r = 0; r < options.repeat; ++r) {
         const Run run = shell(radiosity.string() + " render " + (work / "solved").string() + " --display " +
                               options.display + " --size " + options.size + " --out " + (work / "render.png").string() +
@@ -243,40 +260,26 @@ int main(int argc, char** argv) {
             fs::remove_all(work);
             return 1;
         }
-        if (r == 0) std::printf("%s", run.output.c_str());
+        if (r == 0) std::printf("%s", run.output.substr(run.output.rfind("rendered")).c_str());
         if (double(rays) / s > render_rate) render_rate = double(rays) / s, render_s = s, render_rays = rays;
-    }
-
-    // Raw Embree on the same mesh, the same kinds of rays, the same threads.
-    const Scene scene = loadScene(options.scene);
-    Driver driver(std::make_shared<Scene>(scene), {}, {});
-    driver.setMesher(chooseKernel<Mesher>(options.mesher, "--mesher"));
-    const Mesh& mesh = driver.mesh();
-    tbb::task_arena arena = options.threads > 0 ? tbb::task_arena(options.threads) : tbb::task_arena();
-    double raw_rate = 0.0;
-    std::string raw_api;
-    arena.execute([&] {
-        const EmbreeScene embree(mesh);
-        const std::size_t points = std::max<std::size_t>(1000, std::size_t(render_rays / (options.hemisphere + options.shadow)) / 4);
-        const std::vector<RawPacket> packets = makeRays(mesh, embree, points, options);
-        for (bool wide : {false, true}) {
-            double best = 0.0;
-            std::size_t traced = 0;
-            for (int r = 0; r < options.repeat; ++r) {
+        for (int wide = 0; wide < 2; ++wide)
+            arena.execute([&] {
                 const auto start = std::chrono::steady_clock::now();
-                const auto [rays, hits] = traceRaw(embree, packets, wide);
-                const double s = seconds(start);
-                traced = rays;
-                best = std::max(best, double(rays) / s);
+                const auto [traced, hits] = traceRaw(embree, packets, wide == 1);
+                const double raw_s = seconds(start);
                 (void)hits;
-            }
-            const char* name = wide ? "rtcIntersect16 / rtcOccluded16" : "rtcIntersect1 / rtcOccluded1";
-            std::printf("  raw %-32s %12.3e rays/s (%zu rays)\n", name, best, traced);
-            if (best > raw_rate) raw_rate = best, raw_api = name;
-        }
-        std::printf("bench_render: %s, %zu elements, %d threads, best of %d\n", options.scene.c_str(), mesh.size(),
-                    arena.max_concurrency(), options.repeat);
-    });
+                raw_rays = traced;
+                raw_best[wide] = std::max(raw_best[wide], double(traced) / raw_s);
+            });
+    }
+    const char* names[2] = {"rtcIntersect1 / rtcOccluded1", "rtcIntersect16 / rtcOccluded16"};
+    for (int wide = 0; wide < 2; ++wide)
+        std::printf("  raw %-32s %12.3e rays/s (%zu rays)\n", names[wide], raw_best[wide], raw_rays);
+    const int best = raw_best[1] > raw_best[0] ? 1 : 0;
+    const double raw_rate = raw_best[best];
+    const std::string raw_api = names[best];
+    std::printf("bench_render: %s, %zu elements, %d threads, best of %d\n", options.scene.c_str(), mesh.size(),
+                arena.max_concurrency(), options.repeat);
     fs::remove_all(work);
 
     const double ratio = render_rate / raw_rate;
