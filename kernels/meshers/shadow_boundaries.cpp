@@ -115,7 +115,7 @@ std::optional<std::array<Vec3, 2>> projectAndClip(const Receiver& r, const Vec3&
 }  // namespace
 
 double boundaryTolerance(const Scene& scene, const ShadowBoundaryOptions& options) {
-    return options.tolerance > 0.0 ? options.tolerance : 1e-10 * sceneDiameter(scene);
+    return options.tolerance > 0.0 ? options.tolerance : 1e-9 * sceneDiameter(scene);
 }
 
 std::vector<std::vector<std::vector<int>>> edgeNeighbours(const Scene& scene, double weld) {

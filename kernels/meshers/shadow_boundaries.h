@@ -37,8 +37,8 @@ struct BoundarySegment {
 
 struct ShadowBoundaryOptions {
     bool contact = true, vertex_edge = true, edge_vertex = true;
-    // Lengths below this count as zero (points this close to a line lie on it); <= 0: 1e-10 of the
-    // scene's diameter.
+    // Lengths below this count as zero (points this close to a line lie on it); <= 0: 1e-9 of the
+    // scene's diameter, MeshBuilder's weld distance, so that no cut makes two points it would merge.
     double tolerance = 0.0;
 };
 
