@@ -173,7 +173,7 @@ int solve(const SolveOptions& options) {
 
     const std::optional<Reference> reference = findReference(*scene, options.reference, context);
     driver.checkPredictedSize(true);  // refuse a mesh that cannot fit before building it
-    const Mesh& mesh = driver.mesh();
+    driver.mesh();
 
     // Every snapshot the driver publishes becomes snapshots/iteration_NNNNNN.vtp.
     std::vector<std::pair<double, std::string>> series;
@@ -182,7 +182,7 @@ int solve(const SolveOptions& options) {
         char name[64];
         std::snprintf(name, sizeof name, "snapshots/iteration_%06ld.vtp", snapshot->iteration);
         if (!series.empty() && series.back().second == name) return;
-        writeVtp(folder.path() / name, mesh, *snapshot);
+        writeVtp(folder.path() / name, *snapshot->mesh, *snapshot);  // the mesh of that iteration
         series.emplace_back(double(snapshot->iteration), name);
     });
 
@@ -195,7 +195,8 @@ int solve(const SolveOptions& options) {
     }
 
     const auto final_snapshot = driver.latest();
-    FormFactorMatrix& matrix = driver.formFactors();
+    const Mesh& mesh = *final_snapshot->mesh;  // the last mesh, when the mesher refined it
+    FormFactorMatrix* matrix = driver.builtFormFactors();  // none for a method that stores no F
     const auto output_start = std::chrono::steady_clock::now();
     writeElementsCsv(folder.path() / "elements.csv", mesh, final_snapshot->radiosity);
     writeConvergenceCsv(folder.path() / "convergence.csv", driver.convergence());
@@ -203,7 +204,7 @@ int solve(const SolveOptions& options) {
     const Effects& effects = driver.effects();
     const bool needs_matrix = effects.emitters.simulated && effects.interreflection.simulated;
     const bool write_matrix = needs_matrix && options.write_form_factors;
-    if (write_matrix) writeMatrixMarket(folder.path() / "form_factors.mtx", matrix);
+    if (write_matrix && matrix) writeMatrixMarket(folder.path() / "form_factors.mtx", *matrix);
     writeVtp(folder.path() / "solution.vtp", mesh, *final_snapshot);
     if (write_snapshots) writePvd(folder.path() / "snapshots.pvd", series);
     std::optional<ErrorReport> error;
@@ -228,8 +229,15 @@ int solve(const SolveOptions& options) {
                       {"output", output_s},
                       {"total_wall", wall_s},
                       {"total_cpu", cpuSeconds()}};
-    run["form_factor_rows_computed"] = matrix.rowsComputed();
-    run["form_factor_statistics"] = matrix.kernel().statistics();
+    run["form_factor_rows_computed"] = matrix ? matrix->rowsComputed() : 0;
+    run["form_factor_statistics"] = matrix ? matrix->kernel().statistics() : nlohmann::json::object();
+    run["refinements"] = nlohmann::json::array();
+    for (const RefinementRecord& r : driver.refinements())
+        run["refinements"].push_back({{"iteration", r.iteration},
+                                      {"elements_before", r.elements_before},
+                                      {"elements_after", r.elements_after},
+                                      {"mesh_s", r.mesh_s},
+                                      {"form_factors_s", r.form_factors_s}});
     run["iterations"] = summary.iterations;
     run["converged"] = summary.converged;
     run["tolerance"] = summary.tolerance;
@@ -237,7 +245,7 @@ int solve(const SolveOptions& options) {
     run["peak_memory_bytes"] = peakMemoryBytes();
     run["files"] = {"elements.csv", "convergence.csv", "solution.vtp"};
     if (write_snapshots) run["files"].push_back("snapshots.pvd");
-    if (write_matrix) run["files"].push_back("form_factors.mtx");
+    if (write_matrix && matrix) run["files"].push_back("form_factors.mtx");
     if (error) {
         run["error"] = error->toJson();
         run["error"]["reference"] = {{"file", options.reference.empty() ? defaultReferencePath(*scene).string()

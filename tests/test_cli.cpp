@@ -85,7 +85,7 @@ TEST_F(Cli, SolveWritesEveryFile) {
     std::getline(elements, header);
     EXPECT_EQ(header,
               "id,surface,area,cx,cy,cz,nx,ny,nz,rho_r,rho_g,rho_b,emission_r,emission_g,emission_b,radiosity_r,"
-              "radiosity_g,radiosity_b");
+              "radiosity_g,radiosity_b,parent");
     std::vector<std::vector<std::string>> rows;
     for (std::string line; std::getline(elements, line);) {
         std::vector<std::string> fields;

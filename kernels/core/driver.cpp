@@ -120,9 +120,10 @@ void Driver::setSolver(StageChoice<Solver> choice) {
 const Mesh& Driver::mesh() {
     if (!mesh_) {
         const auto start = std::chrono::steady_clock::now();
-        auto mesher = mesher_.entry->create(mesher_.params);
+        mesher_instance_ = mesher_.entry->create(mesher_.params);
+        refinements_.clear();
         context_.report("mesh", 0.0);
-        Mesh built = arena_->execute([&] { return mesher->build(*scene_, context_); });
+        Mesh built = arena_->execute([&] { return mesher_instance_->build(*scene_, context_); });
         if (built.elements.empty()) throw UserError(scene_->path + ": the mesh has no elements");
         mesh_ = std::make_shared<const Mesh>(std::move(built));
         services_ = std::make_unique<SceneServices>(*mesh_);
@@ -216,7 +217,8 @@ FormFactorMatrix& Driver::formFactors() {
         prepare_context.services = services_.get();
         arena_->execute([&] { ff_kernel_->prepare(m, prepare_context); });
         ff_matrix_ = std::make_unique<FormFactorMatrix>(ff_kernel_, m, context_);
-        times_.form_factors_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        times_.form_factors_s = (refining_ ? times_.form_factors_s : 0.0) +
+                                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         all_rows_ = false;
         if (!ff_kernel_->accountsForOcclusion()) {
             const OcclusionSummary& blocked = occlusion();
@@ -238,19 +240,9 @@ SolveSummary Driver::solve() {
     return summary_;
 }
 
-void Driver::beginSolve() {
+void Driver::buildSystem(bool trivial) {
     const Mesh& m = mesh();
-    solver_instance_ = solver_.entry->create(solver_.params);
     const SolverTraits& traits = solver_.entry->traits;
-    const bool direct = traits.direct;
-    const SolverLimits limits = solverLimits(*solver_.entry, solver_.params);
-    summary_ = {};
-    summary_.tolerance = limits.tolerance;
-    summary_.max_iterations = limits.max_iterations;
-    // Nothing emits, or nothing reflects: B = E is the solution, no form factor needed.
-    const Effects& needed = effects();
-    const bool trivial = !needed.emitters.simulated || !needed.interreflection.simulated;
-    if (!needed.emitters.simulated) context_.warning("nothing emits light in this scene: the solution is B = 0");
     // The form-factor matrix only for the methods that declare they use one.
     FormFactorMatrix* f = traits.form_factors == FormFactorAccess::None ? nullptr : &formFactors();
     if (f && traits.form_factors == FormFactorAccess::AllRows && !all_rows_ && !trivial) {
@@ -265,7 +257,72 @@ void Driver::beginSolve() {
     }
     ff_seconds_before_solve_ = f ? f->secondsComputing() : 0.0;
     system_ = std::make_unique<RadiositySystem>(
-        RadiositySystem{m, f, context_.full_computation, !needed.color.simulated, &context_, services_.get()});
+        RadiositySystem{m, f, context_.full_computation, !effects().color.simulated, &context_, services_.get()});
+}
+
+bool Driver::refineMesh() {
+    if (!mesher_instance_) return false;
+    const auto start = std::chrono::steady_clock::now();
+    std::optional<Mesh> finer =
+        arena_->execute([&] { return mesher_instance_->refine(*mesh_, state_.radiosity, context_); });
+    if (!finer) return false;
+    if (finer->elements.empty()) throw UserError(scene_->path + ": the refined mesh has no elements");
+    // Warm start: each element begins at the value of the element it was cut from.
+    std::vector<Rgb> guess;
+    guess.reserve(finer->size());
+    for (const Element& e : finer->elements)
+        guess.push_back(e.parent >= 0 && std::size_t(e.parent) < state_.radiosity.size() ? state_.radiosity[std::size_t(e.parent)]
+                                                                                         : e.emission);
+    checkMemory(finer->size());
+    // Rows the old matrix computed on demand since the last account are form-factor time.
+    if (system_ && system_->matrix) {
+        const double ff_during = system_->matrix->secondsComputing() - ff_seconds_before_solve_;
+        times_.form_factors_s += ff_during;
+        not_solving_s_ += ff_during;
+    }
+    RefinementRecord refinement;
+    refinement.iteration = iteration_;
+    refinement.elements_before = mesh_->size();
+    refinement.elements_after = finer->size();
+    // The old mesh lives on in the snapshots that hold it.
+    system_.reset();
+    ff_matrix_.reset();
+    ff_kernel_.reset();
+    all_rows_ = false;
+    effects_.reset();
+    services_.reset();
+    mesh_ = std::make_shared<const Mesh>(std::move(*finer));
+    services_ = std::make_unique<SceneServices>(*mesh_);
+    refinement.mesh_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    times_.mesh_s += refinement.mesh_s;
+    const double ff_before = times_.form_factors_s;
+    refining_ = true;
+    buildSystem(false);
+    refining_ = false;
+    refinement.form_factors_s = times_.form_factors_s - ff_before;
+    not_solving_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    refinements_.push_back(refinement);
+    state_ = SolverState{};
+    state_.radiosity = std::move(guess);  // the solver's init() starts from it where it can (solver_support.h)
+    arena_->execute([&] { solver_instance_->init(*system_, state_); });
+    record(true);
+    return true;
+}
+
+void Driver::beginSolve() {
+    const Mesh& m = mesh();
+    solver_instance_ = solver_.entry->create(solver_.params);
+    const SolverTraits& traits = solver_.entry->traits;
+    const bool direct = traits.direct;
+    const SolverLimits limits = solverLimits(*solver_.entry, solver_.params);
+    summary_ = {};
+    summary_.tolerance = limits.tolerance;
+    summary_.max_iterations = limits.max_iterations;
+    // Nothing emits, or nothing reflects: B = E is the solution, no form factor needed.
+    const Effects& needed = effects();
+    const bool trivial = !needed.emitters.simulated || !needed.interreflection.simulated;
+    if (!needed.emitters.simulated) context_.warning("nothing emits light in this scene: the solution is B = 0");
+    buildSystem(trivial);
     state_ = SolverState{};
     iteration_ = 0;
     convergence_.clear();
@@ -275,6 +332,7 @@ void Driver::beginSolve() {
         history_stride_ = std::max<long>(1, options_.snapshot_every);
     }
     solve_start_ = std::chrono::steady_clock::now();
+    not_solving_s_ = 0.0;
     if (trivial) {
         // B = E exactly (E = 0 when nothing emits): r = E + rho F B - B = 0 with rho F B = 0.
         for (const Element& e : m.elements) state_.radiosity.push_back(e.emission);
@@ -316,6 +374,13 @@ bool Driver::advance(long steps) {
         finished_ = converged || out_of_steps;
         if (finished_) summary_.converged = converged;
         record(finished_);
+        // Converged on this mesh: a mesher that refines gives a finer one, and the solve goes on
+        // there from the parents' values (the iteration count and the clock go on too).
+        if (converged && refineMesh()) {
+            finished_ = false;
+            summary_.converged = false;
+            continue;
+        }
         if (iteration_ % 64 == 0 || finished_) {
             // Progress: how far the residual has come, on a log scale, toward the tolerance
             // (or the share of max_iterations used, whichever is further).
@@ -331,9 +396,10 @@ bool Driver::advance(long steps) {
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start_).count();
     const double ff_now = system_ && system_->matrix ? system_->matrix->secondsComputing() : 0.0;
     const double ff_during = ff_now - ff_seconds_before_solve_;
-    times_.solve_s = elapsed - ff_during;
     times_.form_factors_s += ff_during;
+    not_solving_s_ += ff_during;
     ff_seconds_before_solve_ = ff_now;
+    times_.solve_s = elapsed - not_solving_s_;  // the clock ran on while rows and refined meshes were made
     return !finished_;
 }
 

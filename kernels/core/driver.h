@@ -77,6 +77,14 @@ struct StageTimes {
     double mesh_s = 0, form_factors_s = 0, solve_s = 0;
 };
 
+// One refinement of the mesh during a run (Mesher::refine).
+struct RefinementRecord {
+    long iteration = 0;             // the solve's iteration count when it happened
+    std::size_t elements_before = 0, elements_after = 0;
+    double mesh_s = 0.0;            // time to refine
+    double form_factors_s = 0.0;    // time for the new mesh's form factors (rows needed up front)
+};
+
 struct SolveSummary {
     long iterations = 0;
     bool converged = false;
@@ -112,6 +120,15 @@ public:
     const Effects& effects();
     const OcclusionSummary& occlusion();
     FormFactorMatrix& formFactors();
+    // The matrix if the run made one (null for a method that stores no F, or before the solve).
+    FormFactorMatrix* builtFormFactors() const { return ff_matrix_.get(); }
+    // The mesher's error estimate of a solution on one of its meshes (Mesher::errorEstimate; empty: none).
+    std::vector<double> mesherErrorEstimate(const Mesh& mesh, const std::vector<Rgb>& radiosity) {
+        this->mesh();
+        return mesher_instance_->errorEstimate(mesh, radiosity);
+    }
+    // The refinements of this solve, in order (empty: the mesh stayed as built).
+    const std::vector<RefinementRecord>& refinements() const { return refinements_; }
 
     // Whole solve: init, then steps until converged or max_iterations. Throws
     // NumericalError on non-finite values or divergence, Cancelled on cancel.
@@ -143,6 +160,12 @@ private:
     // Bytes of form factors the chosen solver stores for n elements (its traits decide).
     double formFactorBytes(std::size_t n) const;
     void record(bool force_snapshot);
+    // Asks the mesher for a finer mesh; if it gives one, moves the solve onto it (new rows,
+    // the parents' values as the starting guess) and returns true.
+    bool refineMesh();
+    // A system over the current mesh and the matrix the solver's traits ask for (rows computed
+    // up front for AllRows).
+    void buildSystem(bool trivial);
 
     std::shared_ptr<const Scene> scene_;
     DriverOptions options_;
@@ -152,6 +175,10 @@ private:
     StageChoice<Solver> solver_;
 
     std::shared_ptr<const Mesh> mesh_;
+    std::unique_ptr<Mesher> mesher_instance_;  // kept for refine()
+    std::vector<RefinementRecord> refinements_;
+    bool refining_ = false;
+    double not_solving_s_ = 0.0;  // of the solve's wall time: rows on demand, refinements (mesh and rows)
     std::unique_ptr<SceneServices> services_;
     std::optional<Effects> effects_;
     std::shared_ptr<FormFactorKernel> ff_kernel_;

@@ -10,6 +10,7 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -37,6 +38,21 @@ public:
     // How many elements build() would make, known before making them (so that a mesh that
     // cannot fit in memory is refused instead of built); negative: the mesher cannot tell.
     virtual double predictElements(const Scene& scene) const { (void)scene; return -1.0; }
+
+    // Meshes that follow the light: after a solve on `mesh` gave `radiosity`, a mesher may
+    // return a finer mesh (each element's `parent` = the element of `mesh` it was cut from or
+    // is), and the driver then computes the new rows and solves again, starting from the
+    // parents' values. Nothing: the mesh is final (the default: a mesher that only builds).
+    virtual std::optional<Mesh> refine(const Mesh& mesh, const std::vector<Rgb>& radiosity, const RunContext& context) {
+        (void)mesh, (void)radiosity, (void)context;
+        return std::nullopt;
+    }
+    // The mesher's estimate of each element's discretisation error (relative to its surface's
+    // level), for the display; empty when the mesher has none.
+    virtual std::vector<double> errorEstimate(const Mesh& mesh, const std::vector<Rgb>& radiosity) const {
+        (void)mesh, (void)radiosity;
+        return {};
+    }
 };
 
 // ---------------------------------------------------------------------------------------

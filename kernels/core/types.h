@@ -97,12 +97,21 @@ struct Element {
     std::vector<int> vertex_ids;  // into Mesh::points, counter-clockwise
     int surface = 0;              // index into Mesh::surfaces (same as the scene's)
     int polygon = 0;              // index of the input polygon it was cut from
-    int parent = -1;              // parent element id for hierarchical / adaptive meshes
+    int parent = -1;              // after a refinement: the element of the previous mesh it was cut from (or was); -1 in a first mesh
     Vec3 normal{0.0};             // unit normal (front side)
     Vec3 centroid{0.0};
     double area = 0.0;
     Rgb reflectance{0.0};
     Rgb emission{0.0};            // emitted radiosity B_e
+};
+
+// A T-vertex held on the edge it lies on: an adaptive mesh splits an element and leaves its
+// neighbour whole, so the children's point `point` lies on the neighbour's edge (a, b) at
+// (1 - t) a + t b. Displayed values there are anchored to the edge's, v_point = (1 - t) v_a + t v_b,
+// so vertex-interpolated (Gouraud) display has no crack along the edge. Coarsest edges first.
+struct Anchor {
+    int point = 0, a = 0, b = 0;
+    double t = 0.5;
 };
 
 // The elements of a scene. Points are shared between elements of one surface, so that
@@ -112,6 +121,7 @@ struct Mesh {
     std::vector<InputPolygon> polygons;  // the input polygons the elements were cut from
     std::vector<Vec3> points;
     std::vector<Element> elements;
+    std::vector<Anchor> anchors;  // T-vertices (adaptive meshes), applied in order by vertex averaging
     std::vector<std::array<Vec3, 2>> boundaries;  // discontinuity segments, for display (discontinuity mesher)
 
     std::size_t size() const { return elements.size(); }

@@ -87,13 +87,13 @@ std::string csvField(const std::string& text) {
 void writeElementsCsv(const std::filesystem::path& file, const Mesh& mesh, const std::vector<Rgb>& radiosity) {
     auto out = openForWriting(file);
     out << "id,surface,area,cx,cy,cz,nx,ny,nz,rho_r,rho_g,rho_b,emission_r,emission_g,emission_b,"
-           "radiosity_r,radiosity_g,radiosity_b\n";
+           "radiosity_r,radiosity_g,radiosity_b,parent\n";
     for (std::size_t i = 0; i < mesh.size(); ++i) {
         const Element& e = mesh.elements[i];
         out << i << ',' << csvField(mesh.surfaces[std::size_t(e.surface)].name) << ',' << number(e.area);
         for (const Vec3* v : {&e.centroid, &e.normal, &e.reflectance, &e.emission, &radiosity[i]})
             out << ',' << number(v->x) << ',' << number(v->y) << ',' << number(v->z);
-        out << '\n';
+        out << ',' << e.parent << '\n';
     }
     finish(out, file);
 }
@@ -136,6 +136,9 @@ std::vector<Rgb> vertexAveraged(const Mesh& mesh, const std::vector<Rgb>& per_el
         }
     for (std::size_t v = 0; v < sum.size(); ++v)
         if (weight[v] > 0.0) sum[v] /= weight[v];
+    // T-vertices take the value of the edge they lie on (coarsest first), so there is no crack.
+    for (const Anchor& anchor : mesh.anchors)
+        sum[std::size_t(anchor.point)] = (1.0 - anchor.t) * sum[std::size_t(anchor.a)] + anchor.t * sum[std::size_t(anchor.b)];
     return sum;
 }
 

@@ -19,7 +19,7 @@ public:
     static constexpr SolverTraits kTraits{.form_factors = FormFactorAccess::AllRows, .direct = true};
 
     void init(RadiositySystem& system, SolverState& state) override {
-        startFromEmission(system, state);
+        startIteration(system, state);
     }
 
     void step(RadiositySystem& system, SolverState& state) override {

@@ -17,7 +17,7 @@ public:
     explicit GaussSeidel(const Params& params) : by_row_(params.word("step") == "row") {}
 
     void init(RadiositySystem& system, SolverState& state) override {
-        startFromEmission(system, state);
+        startIteration(system, state);
         current_.assign(state.radiosity);
         next_row_ = 0;
     }

@@ -16,7 +16,7 @@ public:
     explicit Jacobi(const Params& params) : by_row_(params.word("step") == "row") {}
 
     void init(RadiositySystem& system, SolverState& state) override {
-        startFromEmission(system, state);
+        startIteration(system, state);
         previous_.assign(state.radiosity);
         next_row_ = 0;
     }

@@ -106,9 +106,11 @@ void gatherRows(RadiositySystem& system, std::size_t first, std::size_t count, c
     for (std::size_t r = 0; r < wanted; ++r) gathered[which[r]] = sums[r];
 }
 
-void startFromEmission(RadiositySystem& system, SolverState& state) {
-    state.radiosity.clear();
-    for (std::size_t i = 0; i < system.size(); ++i) state.radiosity.push_back(system.emission(i));  // B = E
+void startIteration(RadiositySystem& system, SolverState& state) {
+    if (state.radiosity.size() != system.size()) {  // no warm start given: B = E
+        state.radiosity.clear();
+        for (std::size_t i = 0; i < system.size(); ++i) state.radiosity.push_back(system.emission(i));
+    }
     computeResidual(system, state);
     state.residual_norm = relativeNorm(system, state.residual);
 }

@@ -64,8 +64,10 @@ void gatherEveryRow(RadiositySystem& system, const ChannelArrays& radiosity, Vis
     });
 }
 
-// Iteration 0 of a gathering or direct solver: B = E, with its exact residual.
-void startFromEmission(RadiositySystem& system, SolverState& state);
+// Iteration 0 of a gathering or direct solver: B = E, with its exact residual; or, when the
+// driver put a starting guess in state.radiosity (a warm start after the mesh was refined),
+// that guess with its residual.
+void startIteration(RadiositySystem& system, SolverState& state);
 
 // r = E + rho F B - B for every element (one product F B, rows in parallel).
 void computeResidual(RadiositySystem& system, SolverState& state);

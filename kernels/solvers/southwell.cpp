@@ -29,7 +29,10 @@ public:
 
     static constexpr SolverTraits kTraits{.form_factors = FormFactorAccess::RowsOnDemand, .shoots = true};
 
+    // Always a cold start (B = dB = E): a warm start's unshot radiosity would be its residual,
+    // which needs every row of F.
     void init(RadiositySystem& system, SolverState& state) override {
+        state.radiosity.clear();
         for (std::size_t i = 0; i < system.size(); ++i) state.radiosity.push_back(system.emission(i));
         state.unshot = state.radiosity;  // dB = E: nothing is shot yet
         measure(system, state);

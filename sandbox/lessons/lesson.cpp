@@ -271,7 +271,7 @@ Show readShow(const Reader& r, const json& j, const std::string& pointer, const 
     word("point_at", views, show.point_at);
     if (!show.point_at.empty() && std::find(show.views.begin(), show.views.end(), show.point_at) == show.views.end())
         r.fail(pointer + "/point_at", label + ".point_at", "points at '" + show.point_at + "', which is not in \"views\"");
-    word("colouring", {"radiosity", "unshot", "form_factors", "elements"}, show.colouring);
+    word("colouring", {"radiosity", "unshot", "form_factors", "elements", "error_estimate"}, show.colouring);
     word("display", {"flat", "smooth"}, show.display);
     if (j.contains("camera")) show.camera = readCamera(r, j["camera"], pointer + "/camera", label + ".camera");
     if (j.contains("exposure")) {

@@ -1,6 +1,7 @@
 #include "lessons/runner.h"
 
 #include <algorithm>
+#include <map>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -421,15 +422,16 @@ std::vector<LessonRunner::Tile> LessonRunner::sceneTiles(const Step& step, const
     std::vector<Tile> tiles;
     if (!st.driver) return tiles;
     Driver& driver = *st.driver;
-    const Mesh& mesh = driver.mesh();
+    const Mesh& current_mesh = driver.mesh();
     const Show& show = step.show;
     const Language lang = options_.language;
     RenderSettings settings;
     settings.width = show.width;
     settings.height = show.height;
-    settings.camera = show.camera ? *show.camera : driver.scene().camera ? *driver.scene().camera : defaultCamera(mesh);
-    const double exposure = show.exposure > 0 ? show.exposure : automaticExposure(mesh);
-    const SceneRenderer renderer(mesh);
+    settings.camera = show.camera ? *show.camera : driver.scene().camera ? *driver.scene().camera : defaultCamera(current_mesh);
+    const double exposure = show.exposure > 0 ? show.exposure : automaticExposure(current_mesh);
+    // One renderer per mesh shown: a refining mesher leaves snapshots of several meshes.
+    std::map<const Mesh*, std::unique_ptr<SceneRenderer>> renderers;
     std::vector<long> iterations = show.iterations.empty() ? std::vector<long>{-1} : show.iterations;
     for (long it : iterations) {
         std::shared_ptr<const Snapshot> snapshot = it < 0 ? (st.begun ? driver.latest() : nullptr) : nullptr;
@@ -440,6 +442,10 @@ std::vector<LessonRunner::Tile> LessonRunner::sceneTiles(const Step& step, const
                                 " was not reached (the solve stopped at " + std::to_string(driver.summary().iterations) + ")");
             snapshot = found->second;
         }
+        const Mesh& mesh = snapshot && snapshot->mesh ? *snapshot->mesh : current_mesh;  // the mesh of that iteration
+        auto& renderer_slot = renderers[&mesh];
+        if (!renderer_slot) renderer_slot = std::make_unique<SceneRenderer>(mesh);
+        const SceneRenderer& renderer = *renderer_slot;
         std::vector<Rgb> radiosity;
         if (snapshot) radiosity = snapshot->radiosity;
         else
@@ -460,6 +466,14 @@ std::vector<LessonRunner::Tile> LessonRunner::sceneTiles(const Step& step, const
                 h ^= h >> 29;
                 return Rgb(0.45 + 0.5 * double(h & 0xFF) / 255.0, 0.45 + 0.5 * double((h >> 8) & 0xFF) / 255.0,
                            0.45 + 0.5 * double((h >> 16) & 0xFF) / 255.0);
+            };
+        } else if (show.colouring == "error_estimate") {
+            // The mesher's own error estimate (a refining mesher's split criterion), 0 to its largest.
+            auto values = std::make_shared<std::vector<double>>(driver.mesherErrorEstimate(mesh, radiosity));
+            if (values->empty()) throw UserError(step.where + ": colouring error_estimate needs a mesher that estimates its error (adaptive)");
+            const double largest = *std::max_element(values->begin(), values->end());
+            shade = [values, largest](long e, const Vec3&) {
+                return falseColour(largest > 0 ? std::sqrt((*values)[std::size_t(e)] / largest) : 0.0);
             };
         } else if (show.colouring == "unshot") {
             if (!snapshot || snapshot->unshot.empty())
