@@ -14,6 +14,7 @@
 #include <fstream>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -360,6 +361,13 @@ TEST_F(RenderCli, WritesAPngOfTheRightSizeThatIsNotBlack) {
     EXPECT_NE(one.rgb, readPng(dir_ / "other.png").rgb);  // another seed, other noise
 }
 
+TEST_F(RenderCli, KernelsListsTheDisplays) {
+    const Result r = radiosity("kernels");
+    ASSERT_EQ(r.status, 0) << r.output;
+    for (const char* word : {"displays", "flat", "gouraud [reference]", "final_gather", "light_samples", "indirect"})
+        EXPECT_NE(r.output.find(word), std::string::npos) << word << "\n" << r.output;
+}
+
 // Bad input: one line on stderr naming what is wrong, exit 2, no image.
 TEST_F(RenderCli, BadInputExitsTwoWithOneLine) {
     auto expectRefused = [&](const std::string& arguments, const std::string& names) {
@@ -376,8 +384,23 @@ TEST_F(RenderCli, BadInputExitsTwoWithOneLine) {
     expectRefused("render " + solved.string() + " --size 640", "--size");
     expectRefused("render " + solved.string() + " --camera 1,2,3", "--camera");
     expectRefused("render " + solved.string() + " --out " + (dir_ / "nowhere" / "x.png").string(), "no such folder");
-    std::ofstream(solved / "elements.csv", std::ios::app) << "9999,floor,1,0,0,0,0,1,0,0.5,0.5,0.5,0,0,0,1,1,1\n";
+    {  // one element too many: the last line again
+        std::ifstream in(solved / "elements.csv");
+        std::string line, last;
+        while (std::getline(in, line))
+            if (!line.empty()) last = line;
+        in.close();
+        std::ofstream(solved / "elements.csv", std::ios::app) << last << '\n';
+    }
     expectRefused("render " + solved.string(), "elements.csv");
+    {  // a solve that refined its mesh: the first mesh is not the solution's
+        std::ifstream in(solved / "run.json");
+        nlohmann::json run;
+        in >> run;
+        run["refinements"] = nlohmann::json::array({nlohmann::json::object()});
+        std::ofstream(solved / "run.json") << run.dump();
+    }
+    expectRefused("render " + solved.string(), "refined its mesh");
     std::ofstream(solved / "run.json") << "{\"scene\": 3}";
     expectRefused("render " + solved.string(), "run.json");
     EXPECT_FALSE(fs::exists(solved / "render.png"));

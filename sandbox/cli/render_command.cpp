@@ -75,6 +75,7 @@ double parseNumber(const std::map<std::string, std::string>& row, const char* co
 // run.json's scene file and mesher spec.
 struct SolveRecord {
     std::string scene, mesher;
+    std::size_t refinements = 0;  // meshes the solve refined (run.json's "refinements")
 };
 
 SolveRecord readRunJson(const fs::path& folder) {
@@ -86,6 +87,7 @@ SolveRecord readRunJson(const fs::path& folder) {
         in >> run;
         SolveRecord record{run.at("scene").at("path").get<std::string>(),
                            run.at("kernels").at("mesher").at("spec").get<std::string>()};
+        if (run.contains("refinements") && run["refinements"].is_array()) record.refinements = run["refinements"].size();
         return record;
     } catch (const nlohmann::json::exception&) {
         throw UserError(file.string() + ": not the run.json of `radiosity solve` (needs scene.path and "
@@ -177,6 +179,10 @@ int runRenderCommand(const RenderOptions& options) {
     }
 
     const SolveRecord record = readRunJson(folder);
+    if (record.refinements > 0)
+        throw UserError((folder / "run.json").string() + ": the solve refined its mesh " +
+                        std::to_string(record.refinements) + " time(s); render rebuilds only the mesher's first mesh, "
+                        "so it cannot draw this solution yet");
     if (!fs::exists(record.scene))
         throw UserError((folder / "run.json").string() + ": the scene " + record.scene +
                         " is not found (run render from the folder the solve ran in)");
