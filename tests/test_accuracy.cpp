@@ -107,6 +107,9 @@ TEST(ErrorMeasure, EverySolverIsExactOnTheFurnaceAgainstItsAnalyticReference) {
     const Reference reference = analyticBox(scene, Rgb(2.0), 16);
     for (const std::string& solver : test::solverSpecs(1e-10)) {
         auto driver = test::makeDriver(scene, "uniform:max_edge=0.25", "exact", solver);
+        // Exact for the solvers that converge to a tolerance; a stochastic solver's furnace error is
+        // held to its own standard errors in test_stochastic.cpp.
+        if (driver->solver().entry->traits.error_model == ErrorModel::Stochastic) continue;
         driver->solve();
         const ErrorReport report = measureError(driver->mesh(), driver->latest()->radiosity, reference);
         EXPECT_LT(report.surface_max, 1e-5) << solver;

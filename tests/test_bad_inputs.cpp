@@ -371,7 +371,7 @@ TEST_F(BadInputs, NoEmitterSolvesToZeroWithAWarning) {
         std::vector<std::string> fields;
         std::stringstream in(line);
         for (std::string f; std::getline(in, f, ',');) fields.push_back(f);
-        ASSERT_EQ(fields.size(), 18u) << line;
+        ASSERT_EQ(fields.size(), 19u) << line;  // ..., radiosity_r,g,b, parent
         for (int c = 12; c < 18; ++c) EXPECT_EQ(std::stod(fields[c]), 0.0) << line;
         ++rows;
     }
