@@ -181,9 +181,9 @@ TEST(StochasticSolvers, AreRegisteredAsStochasticWithoutFormFactors) {
 // solver's, sqrt(sum A_i^2 SE_i^2) / A_S, and the reference's) plus the mesh's own
 // discretisation error, taken from a converged deterministic solution of the same mesh with
 // hemicube-512 form factors (their point-to-area error included: 1% margin). The worst and mean
-// errors below the figures measured with margin (worst 2.6%, mean 1.12% at the defaults, 10^5
-// rays x 30 iterations; hemicube-512 + southwell on this mesh: 3.6%, 1.35%): at this mesh the
-// error is the mesh's, not the noise's.
+// errors below the figures measured with margin (worst 2.45%, mean 0.99% at the defaults;
+// hemicube-512 + southwell on this mesh: 3.6%, 1.35%): at this mesh the error is mostly the
+// mesh's, not the noise's.
 TEST(StochasticSolvers, CornellBoxAgainstTheReference) {
     const Scene scene = loadScene(std::string(RAD_SOURCE_DIR) + "/scenes/cornell_box/cornell_box.json");
     const Reference reference = readReference(defaultReferencePath(scene));

@@ -35,6 +35,9 @@ RayShooter::RayShooter(const Mesh& mesh, const EmbreeScene& scene) : mesh_(mesh)
         samplers_.emplace_back(mesh.polygon(i));
         frames_.emplace_back(mesh.elements[i].normal);
     }
+    // Only the frame of each element is read per ray (its normal is frames_[i].n): a small table.
+    receives_.reserve(mesh.size());
+    for (const Element& e : mesh.elements) receives_.push_back(e.reflectance / e.area);  // rho_j / A_j
 }
 
 std::vector<ParamSpec> stochasticSolverParams(std::int64_t rays, double tolerance, std::int64_t max_iterations,
@@ -96,7 +99,7 @@ void RayShooter::trace(std::uint64_t first_ray, std::uint64_t rays, std::uint64_
                     const std::size_t i = pick(uniform32(rng));
                     sources[done + k] = std::int32_t(i);
                     const double u1 = uniform32(rng), u2 = uniform32(rng);
-                    const Vec3 lift = mesh_.elements[i].normal * scene_.offset();
+                    const Vec3 lift = frames_[i].n * scene_.offset();
                     const auto o = scene_.toLocal(samplers_[i].sample(u1, u2) + lift);
                     const Vec3 d = cosineDirectionByRejection(frames_[i], [&] { return uniform32(rng); });
                     RTCRay16& r = packet.ray;
@@ -112,7 +115,7 @@ void RayShooter::trace(std::uint64_t first_ray, std::uint64_t rays, std::uint64_
                     std::int32_t hit = -1;
                     if (packet.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID) {
                         const int j = scene_.elementOf(packet.hit.primID[k]);
-                        const Vec3& nj = mesh_.elements[std::size_t(j)].normal;
+                        const Vec3& nj = frames_[std::size_t(j)].n;
                         const RTCRay16& r = packet.ray;
                         // Front side: the ray comes against the normal; a back side absorbs.
                         if (nj.x * r.dir_x[k] + nj.y * r.dir_y[k] + nj.z * r.dir_z[k] < 0.0 &&
@@ -130,16 +133,19 @@ void RayShooter::trace(std::uint64_t first_ray, std::uint64_t rays, std::uint64_
 void RayShooter::accumulate(const std::vector<Rgb>& power, double total, std::uint64_t rays,
                             const std::vector<std::int32_t>& sources, const std::vector<std::int32_t>& targets,
                             RayBatch& out) const {
-    const double per_ray = total / double(rays);  // P / R
+    // What one ray from i carries, per channel: (P / R) Phi_i / P_i (the source's colour).
+    const double per_ray = total / double(rays);
+    carried_.resize(power.size());
+    for (std::size_t i = 0; i < power.size(); ++i) {
+        const double p_i = power[i].r + power[i].g + power[i].b;
+        carried_[i] = p_i > 0.0 ? power[i] * (per_ray / p_i) : Rgb(0.0);
+    }
     // In ray order, on one thread: the sums do not depend on how the rays were traced.
     for (std::size_t k = 0; k < targets.size(); ++k) {
         const std::int32_t j = targets[k];
         if (j < 0) continue;
-        const std::size_t i = std::size_t(sources[k]);
-        const Rgb& phi = power.size() == 1 ? power[0] : power[i];
-        const double p_i = phi.r + phi.g + phi.b;
-        const Element& receiver = mesh_.elements[std::size_t(j)];
-        const Rgb x = receiver.reflectance * phi * (per_ray / (p_i * receiver.area));  // rho_j (P/R) (Phi_i/P_i) / A_j
+        const Rgb& carried = carried_[power.size() == 1 ? 0 : std::size_t(sources[k])];
+        const Rgb x = receives_[std::size_t(j)] * carried;  // rho_j (P/R) (Phi_i/P_i) / A_j
         out.received[std::size_t(j)] += x;
         out.squares[std::size_t(j)] += x * x;
         ++out.hits;
@@ -149,25 +155,21 @@ void RayShooter::accumulate(const std::vector<Rgb>& power, double total, std::ui
 void RayShooter::shoot(const std::vector<Rgb>& power, std::uint64_t rays, std::uint64_t seed, std::uint64_t stream,
                        const RunContext& context, RayBatch& out) const {
     const std::size_t n = mesh_.size();
-    // The cumulative scalar power, for picking sources by inverse transform.
-    std::vector<double> cumulative(n);
     double total = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-        total += std::max(0.0, power[i].r + power[i].g + power[i].b);
-        cumulative[i] = total;
-    }
+    for (std::size_t i = 0; i < n; ++i) total += std::max(0.0, power[i].r + power[i].g + power[i].b);
     if (!(total > 0.0) || rays == 0) {
         out.received.assign(n, Rgb(0.0));
         out.squares.assign(n, Rgb(0.0));
         out.rays = 0, out.hits = 0;
         return;
     }
-    auto pick = [&](double u) {
-        const double target = u * total;
-        const auto it = std::upper_bound(cumulative.begin(), cumulative.end(), target);
-        std::size_t i = std::size_t(std::min<std::ptrdiff_t>(it - cumulative.begin(), std::ptrdiff_t(n) - 1));
-        while (i > 0 && cumulative[i] == (i > 0 ? cumulative[i - 1] : 0.0)) --i;  // never a source of no power
-        return i;
+    // Sources by Walker's alias method (Vose's construction): O(1) a ray, one uniform, where a
+    // binary search of the cumulative powers cost as much as the ray itself.
+    buildAliasTable(power, total);
+    auto pick = [this, n](double u) {
+        const double x = u * double(n);
+        const std::size_t cell = std::min(std::size_t(x), n - 1);
+        return x - double(cell) < alias_probability_[cell] ? cell : std::size_t(alias_[cell]);
     };
     run(rays, seed, stream, context, pick, power, total, out);
 }
@@ -184,6 +186,40 @@ void RayShooter::run(std::uint64_t rays, std::uint64_t seed, std::uint64_t strea
         const std::uint64_t count = std::min<std::uint64_t>(kChunkRays, rays - first);
         trace(first, count, seed, stream, context, pick, sources_, targets_);
         accumulate(power, total, rays, sources_, targets_, out);
+    }
+}
+
+void RayShooter::buildAliasTable(const std::vector<Rgb>& power, double total) const {
+    // Cell k holds element k with probability alias_probability_[k], else alias_[k]; each
+    // element's cells add up to n P_i / P, i.e. probability P_i / P.
+    const std::size_t n = power.size();
+    alias_probability_.assign(n, 0.0);
+    alias_.assign(n, 0);
+    std::vector<double> scaled(n);
+    std::vector<std::int32_t> small, large;
+    std::size_t strongest = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        scaled[i] = std::max(0.0, power[i].r + power[i].g + power[i].b) * double(n) / total;
+        if (scaled[i] > scaled[strongest]) strongest = i;
+        (scaled[i] < 1.0 ? small : large).push_back(std::int32_t(i));
+    }
+    while (!small.empty() && !large.empty()) {
+        const std::int32_t s = small.back(), l = large.back();
+        small.pop_back();
+        alias_probability_[std::size_t(s)] = scaled[std::size_t(s)];
+        alias_[std::size_t(s)] = l;
+        scaled[std::size_t(l)] -= 1.0 - scaled[std::size_t(s)];
+        if (scaled[std::size_t(l)] < 1.0) {
+            large.pop_back();
+            small.push_back(l);
+        }
+    }
+    // What rounding leaves is (almost) exactly 1; an element of no power never becomes a source.
+    for (const std::int32_t l : large) alias_probability_[std::size_t(l)] = 1.0, alias_[std::size_t(l)] = l;
+    for (const std::int32_t s : small) {
+        const bool has_power = power[std::size_t(s)].r + power[std::size_t(s)].g + power[std::size_t(s)].b > 0.0;
+        alias_probability_[std::size_t(s)] = has_power ? 1.0 : 0.0;
+        alias_[std::size_t(s)] = has_power ? s : std::int32_t(strongest);
     }
 }
 

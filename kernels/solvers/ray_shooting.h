@@ -82,11 +82,17 @@ private:
                     const std::vector<std::int32_t>& sources, const std::vector<std::int32_t>& targets,
                     RayBatch& out) const;
 
+    void buildAliasTable(const std::vector<Rgb>& power, double total) const;
+
     const Mesh& mesh_;
     const EmbreeScene& scene_;
     std::vector<ElementSampler> samplers_;
     std::vector<Frame> frames_;
+    std::vector<Rgb> receives_;  // rho_j / A_j
+    mutable std::vector<Rgb> carried_;  // per source: (P / R) Phi_i / P_i
     mutable std::vector<std::int32_t> sources_, targets_;  // per-ray table, reused
+    mutable std::vector<double> alias_probability_;       // the sources' alias table
+    mutable std::vector<std::int32_t> alias_;
     mutable std::uint64_t traced_ = 0;
 };
 

@@ -17,12 +17,12 @@
 // below `burn_in` of the emitted power it switches to REGULAR iterations of `rays` rays each,
 // started from that B, whose results are averaged: B = (1/K) sum_{k <= K} B^(k).
 //
-// Residual (what the driver stops on): during the incremental phase, the relative unshot
-// power sum A |dB| / sum A E (as stochastic_shooting); during the regular phase, the
-// estimated relative standard error of the average, sum_i A_i sum_c SE_ic / sum A E. It is
-// the one figure that keeps falling in a converged stochastic iteration (the relative change
-// of the average falls as 1/K, faster than the error itself, and would stop too early).
-// Keep the tolerance below burn_in (or 0, to run max_iterations).
+// Residual (what the driver stops on): an error estimate in the residual's scale (relative to
+// sum A E), bias + noise: the relative unshot power sum A |dB| / sum A E (what is not yet
+// propagated; in the regular phase, its value at the hand-over, which the regular iterations
+// only reduce) plus the relative standard error sum_i A_i sum_c SE_ic / sum A E. The noise
+// term is what keeps falling (as 1/sqrt(K)) in the regular phase; the relative change of the
+// average falls as 1/K, faster than the error itself, and would stop too early.
 // Standard error: per regular iteration the per-ray variance of B' (Q - S^2 / R); the
 // average's variance is their sum over K^2 (the noise a step passes on to the next one's
 // sources is spread over every element its rays reach and is left out; the spread over seeds
@@ -58,7 +58,7 @@ public:
         regular_ = false;
         averaged_ = 0;
         step_ = 0;
-        state.residual_norm = relativeNorm(system, unshot_);
+        state.residual_norm = relativeNorm(system, unshot_);  // nothing shot, no noise yet
         state.standard_error = standardErrors(variance_);
     }
 
@@ -82,12 +82,14 @@ private:
             state.radiosity[j] += batch_.received[j];  // B_j += rho_j sum_i F_ji dB_i (estimated)
             variance_[j] += batch_.variance(j);
         }
-        state.residual_norm = relativeNorm(system, unshot_);
         state.standard_error = standardErrors(variance_);
-        if (state.residual_norm < burn_in_) {
+        const double unshot = relativeNorm(system, unshot_);
+        state.residual_norm = unshot + relativeNorm(system, state.standard_error);  // bias + noise
+        if (unshot < burn_in_) {
             // Hand over: the regular iterations start from this B, their average replaces it.
             regular_ = true;
             iterate_ = state.radiosity;
+            handed_over_at_ = unshot;
             sum_.assign(n, Rgb(0.0));
             variance_.assign(n, Rgb(0.0));
         }
@@ -108,14 +110,14 @@ private:
             variance_[j] += batch_.variance(j);
         }
         state.standard_error = standardErrors(variance_, 1.0 / k);  // sqrt(sum_k Var_k) / K
-        state.residual_norm = relativeNorm(system, state.standard_error);
+        state.residual_norm = handed_over_at_ + relativeNorm(system, state.standard_error);  // bias + noise
     }
 
     std::uint64_t rays_;
     double burn_in_;
     std::int64_t seed_parameter_;
     std::uint64_t seed_ = 1, step_ = 0;
-    double emitted_ = 0.0;
+    double emitted_ = 0.0, handed_over_at_ = 0.0;
     bool regular_ = false;
     long averaged_ = 0;
     std::unique_ptr<EmbreeScene> own_scene_;
@@ -125,8 +127,10 @@ private:
 };
 
 std::vector<ParamSpec> stochasticJacobiParams() {
-    auto specs = stochasticSolverParams(100000, 0.0, 30, "rays per regular iteration (the incremental start: "
-                                                          "in proportion to the unshot power)");
+    // Defaults: on the Cornell box at max_edge 0.05 (1,287 elements) the relative standard error
+    // reaches 0.03 after about 17 regular iterations, 1.2 million rays in all.
+    auto specs = stochasticSolverParams(50000, 0.03, 1000, "rays per regular iteration (the incremental start: "
+                                                           "in proportion to the unshot power)");
     specs.push_back(ParamSpec::real("burn_in", 1e-3, 1e-12, 1.0,
                                     "relative unshot power at which the incremental start hands over to the "
                                     "averaged regular iterations"));
