@@ -8,10 +8,15 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <thread>
+
+#include <unistd.h>
 
 #include "accuracy/error_measure.h"
 #include "accuracy/reference.h"
+#include "io/output.h"
 #include "scene/scene_loader.h"
 #include "scene_builders.h"
 #include "solvers/solver_support.h"
@@ -174,6 +179,29 @@ TEST(StochasticSolvers, AreRegisteredAsStochasticWithoutFormFactors) {
         EXPECT_EQ(entry->traits.form_factors, FormFactorAccess::None) << name;
         EXPECT_EQ(entry->traits.error_model, ErrorModel::Stochastic) << name;
     }
+}
+
+// elements.csv and solution.vtp carry the standard error when the solution has one.
+TEST(StochasticSolvers, OutputsCarryTheStandardError) {
+    auto driver = test::makeDriver(furnace(), "none", "exact", "stochastic_shooting:rays=5000");
+    driver->solve();
+    const auto snapshot = driver->latest();
+    ASSERT_EQ(snapshot->standard_error.size(), 6u);
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("rad_stochastic_" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir);
+    writeElementsCsv(dir / "elements.csv", driver->mesh(), snapshot->radiosity, snapshot->standard_error);
+    writeVtp(dir / "solution.vtp", driver->mesh(), *snapshot);
+    const auto rows = readCsvRows(dir / "elements.csv");
+    ASSERT_EQ(rows.size(), 6u);
+    for (std::size_t i = 0; i < rows.size(); ++i)
+        EXPECT_DOUBLE_EQ(std::stod(rows[i].at("standard_error_g")), snapshot->standard_error[i].g);
+    std::ifstream vtp(dir / "solution.vtp");
+    const std::string text((std::istreambuf_iterator<char>(vtp)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("Name=\"standard_error\""), std::string::npos);
+    // Without one (a deterministic solver), no such column.
+    writeElementsCsv(dir / "plain.csv", driver->mesh(), snapshot->radiosity);
+    EXPECT_EQ(readCsvRows(dir / "plain.csv").front().count("standard_error_r"), 0u);
+    std::filesystem::remove_all(dir);
 }
 
 // The Cornell box (uniform mesh, max_edge 0.1) against scenes/cornell_box/reference.json.

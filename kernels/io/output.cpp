@@ -84,16 +84,22 @@ std::string csvField(const std::string& text) {
     return out + "\"";
 }
 
-void writeElementsCsv(const std::filesystem::path& file, const Mesh& mesh, const std::vector<Rgb>& radiosity) {
+void writeElementsCsv(const std::filesystem::path& file, const Mesh& mesh, const std::vector<Rgb>& radiosity,
+                      const std::vector<Rgb>& standard_error) {
     auto out = openForWriting(file);
+    const bool with_error = standard_error.size() == mesh.size() && !standard_error.empty();
     out << "id,surface,area,cx,cy,cz,nx,ny,nz,rho_r,rho_g,rho_b,emission_r,emission_g,emission_b,"
-           "radiosity_r,radiosity_g,radiosity_b,parent\n";
+           "radiosity_r,radiosity_g,radiosity_b,parent"
+        << (with_error ? ",standard_error_r,standard_error_g,standard_error_b" : "") << '\n';
     for (std::size_t i = 0; i < mesh.size(); ++i) {
         const Element& e = mesh.elements[i];
         out << i << ',' << csvField(mesh.surfaces[std::size_t(e.surface)].name) << ',' << number(e.area);
         for (const Vec3* v : {&e.centroid, &e.normal, &e.reflectance, &e.emission, &radiosity[i]})
             out << ',' << number(v->x) << ',' << number(v->y) << ',' << number(v->z);
-        out << ',' << e.parent << '\n';
+        out << ',' << e.parent;
+        if (with_error)
+            out << ',' << number(standard_error[i].x) << ',' << number(standard_error[i].y) << ',' << number(standard_error[i].z);
+        out << '\n';
     }
     finish(out, file);
 }
@@ -177,6 +183,7 @@ void writeVtp(const std::filesystem::path& file, const Mesh& mesh, const Snapsho
     rgbArray(out, "reflectance", reflectance);
     if (snapshot.residual_per_element.size() == n) rgbArray(out, "residual", snapshot.residual_per_element);
     if (snapshot.unshot.size() == n) rgbArray(out, "unshot", snapshot.unshot);
+    if (snapshot.standard_error.size() == n) rgbArray(out, "standard_error", snapshot.standard_error);
     out << "        <DataArray type=\"Float64\" Name=\"area\" format=\"ascii\">\n";
     for (const Element& e : mesh.elements) out << number(e.area) << '\n';
     out << "        </DataArray>\n        <DataArray type=\"Int32\" Name=\"surface\" format=\"ascii\">\n";

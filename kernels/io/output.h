@@ -17,12 +17,14 @@ namespace rad {
 // RFC 4180: quote a field that holds a comma, a quote or a line break.
 std::string csvField(const std::string& text);
 
-void writeElementsCsv(const std::filesystem::path& file, const Mesh& mesh, const std::vector<Rgb>& radiosity);
+// With a standard error per element (stochastic solvers), three more columns standard_error_r,g,b.
+void writeElementsCsv(const std::filesystem::path& file, const Mesh& mesh, const std::vector<Rgb>& radiosity,
+                      const std::vector<Rgb>& standard_error = {});
 void writeConvergenceCsv(const std::filesystem::path& file, const std::vector<ConvergenceRecord>& rows);
 // Matrix Market coordinate real general, 1-based, entry (i, j) = F_ij, zeros left out.
 void writeMatrixMarket(const std::filesystem::path& file, FormFactorMatrix& form_factors);
 // Cell data: radiosity, emission, reflectance, area, surface, residual (when given),
-// unshot (when given); point data: radiosity averaged over the elements at each vertex
+// unshot (when given), standard_error (when given); point data: radiosity averaged over the elements at each vertex
 // (area-weighted, within a surface), for Gouraud display.
 void writeVtp(const std::filesystem::path& file, const Mesh& mesh, const Snapshot& snapshot);
 // ParaView's time-series index: (time value, file relative to the .pvd).
