@@ -96,14 +96,19 @@ bool ErrorTracker::update(const rad::Mesh* mesh, long solve,
             break;
         }
         rad::ErrorReport report;
-        if (!measure(*mesh, *snapshot, report)) return true;
+        // Each snapshot against its own mesh (a refining mesher's run has several).
+        const rad::Mesh& of = snapshot->mesh ? *snapshot->mesh : *mesh;
+        if (!measure(of, *snapshot, report)) {
+            if (&of != mesh) continue;  // that older mesh does not fit: the others may
+            return true;
+        }
         curve.insert(at, {snapshot->iteration, snapshot->time_s, report.surface_max, report.probe_smooth_l1});
         ++version_;
         if (snapshot == history.back()) {
             // Kept for reportFor(): the newest snapshot is the one a following view shows.
             report_ = std::move(report);
             report_snapshot_ = snapshot;
-            report_mesh_ = mesh;
+            report_mesh_ = &of;
             report_valid_ = true;
         }
     }

@@ -60,7 +60,8 @@ public:
     bool hasReference() const { return reference_ != nullptr; }
 
     // Measures the snapshots of solve `solve` (-1: unknown, nothing is done) that have no
-    // point yet, until `budget_s` seconds are spent. True when none is left to measure.
+    // point yet, each on its own mesh (Snapshot::mesh; `mesh` for one without), until
+    // `budget_s` seconds are spent. True when none is left to measure.
     bool update(const rad::Mesh* mesh, long solve, const std::vector<std::shared_ptr<const rad::Snapshot>>& history,
                 double budget_s);
     // The error of `snapshot` (measured once and kept while it is the one asked for; the last

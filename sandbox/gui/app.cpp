@@ -114,7 +114,7 @@ App::App(Options options) : options_(std::move(options)) {
     if (!colouring_known)
         throw rad::UserError("--colouring " + options_.colouring +
                              ": unknown (or a preset's views.colouring); valid: radiosity, residual, unshot, emission, "
-                             "reflectance, form-factor, error");
+                             "reflectance, form-factor, error, error estimate");
     if (options_.exposure) display_.exposure = *options_.exposure;
     scene_files_ = sceneFiles();
     if (options_.pick >= 0) sides_[0].picked = sides_[1].picked = options_.pick;
@@ -270,13 +270,18 @@ int App::run() {
         glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
         if (screenshot_now_ && !options_.screenshot.empty()) {
+            screenshot_now_ = false;
             glFinish();
             try {
+                // --then-scrub-to's shots beside the first: FILE_1.png, FILE_2.png, ...
+                fs::path shot = options_.screenshot;
+                if (then_scrubbed_ > 0)
+                    shot = shot.parent_path() / (shot.stem().string() + "_" + std::to_string(then_scrubbed_) +
+                                                 shot.extension().string());
                 std::error_code ignored;
-                if (fs::path(options_.screenshot).has_parent_path())
-                    fs::create_directories(fs::path(options_.screenshot).parent_path(), ignored);
-                writePng(options_.screenshot, readWindow(w, h));
-                writeState(fs::path(options_.screenshot).replace_extension(".json").string());
+                if (shot.has_parent_path()) fs::create_directories(shot.parent_path(), ignored);
+                writePng(shot.string(), readWindow(w, h));
+                writeState(fs::path(shot).replace_extension(".json").string());
             } catch (const rad::UserError& e) {
                 script_error_ = e.what();
             }
@@ -304,8 +309,7 @@ void App::poll() {
         Side& side = sides_[std::size_t(k)];
         if (!side.pipeline || (k == 1 && !compare_)) continue;
         const PipelineStatus status = side.pipeline->status();
-        const rad::Mesh* mesh = side.pipeline->mesh();
-        side.view->setMesh(mesh, status.mesh_generation);
+        const std::shared_ptr<const rad::Mesh> mesh = side.pipeline->mesh();
         if (mesh && !side.exposure_set) {
             side.exposure_set = true;
             if (k == 0 && !options_.exposure) display_.exposure = defaultExposure(*mesh);
@@ -339,29 +343,40 @@ void App::poll() {
     }
     for (int k = 0; k < (compare_ ? 2 : 1); ++k) {
         Side& side = sides_[std::size_t(k)];
+        // The mesh of the snapshot shown (a refining mesher's run has several; scrubbed back,
+        // the older, coarser one), else the newest (nothing solved yet).
+        side.view->setMesh(shownMesh(side), side.pipeline->status().mesh_generation);
         updateAccuracy(side);
         side.view->setSnapshot(side.shown);
+        updateErrorEstimate(side);
         DisplaySettings s = display_;
         side.view->setSettings(s);
         side.view->setPicked(side.picked);
         char caption[256];
         // Short (the full spec is in the pipeline panel): it must fit a narrow view.
-        std::snprintf(caption, sizeof caption, "%s: %s   iteration %ld", side.pipeline->label().c_str(),
-                      solverTitle(side.pipeline->spec().solver).c_str(), side.shown ? side.shown->iteration : 0L);
+        const std::shared_ptr<const rad::Mesh> shown_mesh = shownMesh(side);
+        std::snprintf(caption, sizeof caption, "%s: %s   iteration %ld   elements %zu", side.pipeline->label().c_str(),
+                      solverTitle(side.pipeline->spec().solver).c_str(), side.shown ? side.shown->iteration : 0L,
+                      shown_mesh ? shown_mesh->size() : std::size_t(0));
         side.view->setCaption(caption);
         side.view->setFontScale(font_scale_);
         // Colouring by F_ij of the picked element: the row is fetched again when the pick
         // or the matrix changes (a new form-factor kernel, a new mesh), and the view keeps
         // following the scrubber (setSnapshot above: caption, and the colouring it returns to).
+        // The matrix is of the newest mesh: a row only while the view shows that mesh.
         const long generation = side.pipeline->status().ff_generation;
-        if (display_.colouring == Colouring::FormFactorRow && side.picked >= 0 && side.pipeline->formFactors() &&
-            side.pipeline->mesh() && side.picked < long(side.pipeline->mesh()->size()) &&
+        if (display_.colouring == Colouring::FormFactorRow && side.picked >= 0 &&
             (side.picked != side.row_element || generation != side.row_generation)) {
-            side.row_element = side.picked;
-            side.row_generation = generation;
-            const auto row = side.pipeline->formFactors()->row(std::size_t(side.picked));
-            side.view->setRow({row.begin(), row.end()}, "F_ij, i = " + std::to_string(side.picked));
-        } else if (side.picked < 0 || !side.pipeline->formFactors()) {
+            const FormFactorLease f = side.pipeline->formFactors(std::chrono::milliseconds(5));
+            if (f && f.mesh() == shown_mesh && side.picked < long(f->size())) {
+                side.row_element = side.picked;
+                side.row_generation = generation;
+                const auto row = f->row(std::size_t(side.picked));
+                side.view->setRow({row.begin(), row.end()}, "F_ij, i = " + std::to_string(side.picked));
+            } else if (!f.busy()) {
+                side.view->setRow({}, "");
+            }
+        } else if (side.picked < 0) {
             side.row_element = -2;
         }
     }
@@ -412,9 +427,40 @@ void App::pickElement(long id) {
     for (int k = 0; k < 2; ++k) {
         Side& side = sides_[std::size_t(k)];
         if (!side.pipeline) continue;
-        const rad::Mesh* mesh = side.pipeline->mesh();
+        const std::shared_ptr<const rad::Mesh> mesh = shownMesh(side);
         side.picked = mesh && id >= 0 && id < long(mesh->size()) ? id : -1;
     }
+}
+
+std::shared_ptr<const rad::Mesh> App::shownMesh(const Side& side) const {
+    if (side.shown && side.shown->mesh) return side.shown->mesh;
+    return side.pipeline ? side.pipeline->mesh() : nullptr;
+}
+
+void App::updateErrorEstimate(Side& side) {
+    // The mesher's own estimate (rad::Mesher::errorEstimate) of the shown mesh and values, from
+    // an instance of the pipeline's mesher made for it (the estimate depends on the mesh, the
+    // values and the mesher's parameters only); computed when the shown snapshot changes.
+    if (display_.colouring != Colouring::ErrorEstimate) return;
+    const std::string spec = side.pipeline->spec().mesher;
+    if (spec != side.estimator_spec) {
+        side.estimator_spec = spec;
+        side.estimate_of.reset();
+        side.estimator.reset();
+        try {
+            const auto choice = rad::chooseKernel<rad::Mesher>(spec, "mesher");
+            side.estimator = choice.entry->create(choice.params);
+        } catch (const rad::UserError&) {
+        }
+    }
+    const std::shared_ptr<const rad::Mesh> mesh = shownMesh(side);
+    if (side.shown == side.estimate_of && side.estimate_of) return;
+    side.estimate_of = side.shown;
+    std::vector<double> estimate;
+    if (side.estimator && mesh && side.shown && side.shown->radiosity.size() == mesh->size())
+        estimate = side.estimator->errorEstimate(*mesh, side.shown->radiosity);
+    side.estimate_available = !estimate.empty();
+    side.view->setErrorEstimate(std::move(estimate));
 }
 
 // ---- The true error -------------------------------------------------------------------
@@ -428,7 +474,8 @@ void App::loadReference() {
 }
 
 void App::updateAccuracy(Side& side) {
-    const rad::Mesh* mesh = side.pipeline->mesh();
+    const std::shared_ptr<const rad::Mesh> shown_mesh = shownMesh(side);
+    const rad::Mesh* mesh = shown_mesh.get();
     // A few milliseconds a frame (while solving about one snapshot of a few thousand elements,
     // a few when idle): the UI keeps its frame rate, and the curve catches up with a fast
     // solver once it has stopped.
@@ -444,7 +491,7 @@ void App::updateAccuracy(Side& side) {
 }
 
 void App::drawAccuracyLine(Side& side) {
-    const rad::ErrorReport* report = side.accuracy.reportFor(side.pipeline->mesh(), side.shown, false);
+    const rad::ErrorReport* report = side.accuracy.reportFor(shownMesh(side).get(), side.shown, false);
     // "(?)" first: after a wrapped line it would land beyond the wrap, out of sight.
     ImGui::TextDisabled("(?)");
     if (ImGui::IsItemHovered()) {
@@ -625,7 +672,20 @@ void App::drawPipelineControls(Side& side) {
     ImGui::Text("time: mesh %.3f s, F %.3f s, solve %.3f s", status.times.mesh_s, status.times.form_factors_s,
                 status.times.solve_s);
     drawAccuracyLine(side);
-    if (rad::FormFactorMatrix* f = p.formFactors())
+    if (!status.running || status.refinements > 0) {
+        // Refinements of this solve: the mesh the solve is on now, and how it got there.
+        const auto runs = p.runs();
+        if (!runs.empty() && !runs.back().refinements.empty()) {
+            std::string line = "mesh refined " + std::to_string(runs.back().refinements.size()) + "x:";
+            for (const rad::RefinementRecord& r : runs.back().refinements)
+                line += " " + std::to_string(r.elements_before) + " -> " + std::to_string(r.elements_after) +
+                        " (it " + std::to_string(r.iteration) + ")";
+            ImGui::PushTextWrapPos(0);
+            ImGui::TextUnformatted(line.c_str());
+            ImGui::PopTextWrapPos();
+        }
+    }
+    if (const FormFactorLease f = p.formFactors(std::chrono::milliseconds(2)))
         ImGui::Text("F rows %zu/%zu (%s)   peak memory %s", f->rowsComputed(), f->size(),
                     megabytes(double(f->rowsComputed()) * double(f->size()) * 8).c_str(),
                     megabytes(rad::peakMemoryBytes()).c_str());
@@ -678,12 +738,15 @@ void App::drawPipelinePanel(ImVec2 pos, ImVec2 size) {
         int colouring = int(display_.colouring);
         if (ImGui::Combo("colour by", &colouring, kColouringNames, int(std::size(kColouringNames))))
             display_.colouring = Colouring(colouring);
+        if (display_.colouring == Colouring::ErrorEstimate && !sides_[0].estimate_available)
+            ImGui::TextDisabled("(the mesher '%s' has no error estimate)",
+                                solverTitle(sides_[0].pipeline->spec().mesher).c_str());
         float exposure = float(display_.exposure);
         ImGui::SetNextItemWidth(ImGui::GetFontSize() * 9);
         if (ImGui::SliderFloat("exposure", &exposure, 1e-3f, 1e3f, "%.4g", ImGuiSliderFlags_Logarithmic))
             display_.exposure = exposure;
         ImGui::SameLine();
-        if (ImGui::Button("auto") && sides_[0].pipeline->mesh()) display_.exposure = defaultExposure(*sides_[0].pipeline->mesh());
+        if (ImGui::Button("auto") && shownMesh(sides_[0])) display_.exposure = defaultExposure(*shownMesh(sides_[0]));
         helpMarker("B is multiplied by the exposure, tone-mapped to [0, 1] and gamma-encoded. 'auto': the ambient "
                    "estimate of a closed room's mean radiosity maps to 0.5.");
         int tone = int(display_.tone_map);
@@ -693,6 +756,13 @@ void App::drawPipelinePanel(ImVec2 pos, ImVec2 size) {
         ImGui::SameLine();
         ImGui::Checkbox("mesh edges", &display_.edges);
         ImGui::Checkbox("log scale (scalars)", &display_.log_scale);
+        const std::shared_ptr<const rad::Mesh> shown_a = shownMesh(sides_[0]);
+        if (shown_a && !shown_a->boundaries.empty()) {
+            ImGui::SameLine();
+            ImGui::Checkbox("boundaries", &display_.boundaries);
+            helpMarker("The discontinuity mesher's boundaries (shadow and contact lines on the receivers, "
+                       "Mesh::boundaries) drawn as lines over the scene: no element straddles one.");
+        }
         ImGui::Checkbox("scene", &show_scene_);
         ImGui::SameLine();
         ImGui::Checkbox("form factors", &show_ff_);
@@ -759,8 +829,9 @@ void App::drawSceneWindow(Side& side, int index, ImVec2 pos, ImVec2 size) {
     if (index == 0) highlightIfPointedAt("scene");
     if (ImGui::Button("Reset camera")) side.view->resetCamera();
     ImGui::SameLine();
-    if (side.picked >= 0 && side.pipeline->mesh() && side.picked < long(side.pipeline->mesh()->size())) {
-        const rad::Mesh& mesh = *side.pipeline->mesh();
+    const std::shared_ptr<const rad::Mesh> shown_mesh = shownMesh(side);
+    if (side.picked >= 0 && shown_mesh && side.picked < long(shown_mesh->size())) {
+        const rad::Mesh& mesh = *shown_mesh;
         const rad::Element& e = mesh.elements[std::size_t(side.picked)];
         const rad::Rgb b = side.shown && side.shown->radiosity.size() == mesh.size()
                                ? side.shown->radiosity[std::size_t(side.picked)]
@@ -1148,8 +1219,7 @@ void App::exportAll(const std::string& dir) {
         if (error) throw rad::UserError(dir + ": cannot create the export folder (" + error.message() + ")");
         for (int k = 0; k < (compare_ ? 2 : 1); ++k) {
             Side& side = sides_[std::size_t(k)];
-            const rad::Mesh* mesh = side.pipeline->mesh();
-            if (!mesh) continue;
+            if (!side.pipeline->mesh()) continue;
             const fs::path out = k == 0 ? fs::path(dir) : fs::path(dir) / "compare_b";
             fs::create_directories(out / "snapshots", error);
             const auto history = side.pipeline->history();
@@ -1168,18 +1238,23 @@ void App::exportAll(const std::string& dir) {
             const auto shown = side.shown;
             for (std::size_t i = 0; i < history.size(); ++i) {
                 const auto& snap = history[i];
+                // Each snapshot with its own mesh (a refining mesher's run has several).
+                const std::shared_ptr<const rad::Mesh> mesh = snap->mesh ? snap->mesh : side.pipeline->mesh();
                 if (snap->radiosity.size() != mesh->size()) continue;
                 char name[64];
                 std::snprintf(name, sizeof name, "snapshots/iteration_%06ld", snap->iteration);
                 rad::writeVtp(out / (std::string(name) + ".vtp"), *mesh, *snap);
                 series.emplace_back(double(snap->iteration), std::string(name) + ".vtp");
                 if (png[i]) {
+                    side.view->setMesh(mesh, side.pipeline->status().mesh_generation);
                     side.view->setSnapshot(snap);
                     side.view->setCaption(side.pipeline->label() + ": " + side.pipeline->spec().solver +
                                           "   iteration " + std::to_string(snap->iteration));
                     writePng((out / (std::string(name) + ".png")).string(), side.view->capture());
                 }
             }
+            const std::shared_ptr<const rad::Mesh> mesh = shownMesh(side);
+            side.view->setMesh(mesh, side.pipeline->status().mesh_generation);
             side.view->setSnapshot(shown);
             side.view->markDirty();
             rad::writePvd(out / "snapshots.pvd", series);
@@ -1272,10 +1347,23 @@ void App::writeState(const std::string& path) {
                             {"picked", side.picked},
                             {"error", s.error},
                             {"runs", side.pipeline->runs().size()}};
-        if (rad::FormFactorMatrix* f = side.pipeline->formFactors()) p["form_factor_rows"] = f->rowsComputed();
+        if (const FormFactorLease f = side.pipeline->formFactors()) p["form_factor_rows"] = f->rowsComputed();
+        // The mesh of the snapshot shown (the scene view draws it), and the refinements of the solve.
+        const std::shared_ptr<const rad::Mesh> shown_mesh = shownMesh(side);
+        p["shown_elements"] = shown_mesh ? shown_mesh->size() : 0;
+        p["shown_boundaries"] = shown_mesh ? shown_mesh->boundaries.size() : 0;
+        p["scene_view_elements"] = side.view->mesh() ? side.view->mesh()->size() : 0;
+        nlohmann::json refinements = nlohmann::json::array();
+        const auto runs = side.pipeline->runs();
+        if (!runs.empty())
+            for (const rad::RefinementRecord& r : runs.back().refinements)
+                refinements.push_back({{"iteration", r.iteration},
+                                       {"elements_before", r.elements_before},
+                                       {"elements_after", r.elements_after}});
+        p["refinements"] = refinements;
         // The true error of the shown snapshot, and how many snapshots of this solve have a point.
         nlohmann::json accuracy = {{"message", side.accuracy.message()}};
-        if (const rad::ErrorReport* r = side.accuracy.reportFor(side.pipeline->mesh(), side.shown)) {
+        if (const rad::ErrorReport* r = side.accuracy.reportFor(shown_mesh.get(), side.shown)) {
             std::size_t with_probe = 0;
             for (double e : r->element_probe_error) with_probe += std::isfinite(e);
             accuracy.update({{"surface_max", r->surface_max},
@@ -1463,30 +1551,44 @@ bool App::scriptStep() {
         }
         phase_ = Phase::Settling;
         settle_frames_ = 0;
-        if (options_.scrub_to >= 0) {
-            // As the scrubber would: follow latest off, A's index at the iteration (B linked).
-            follow_latest_ = false;
-            const auto history = sides_[0].pipeline->history();
-            for (int k = 0; k < int(history.size()); ++k)
-                if (history[std::size_t(k)]->iteration <= options_.scrub_to) sides_[0].scrub = k;
-        }
+        if (options_.scrub_to >= 0) scrubTo(options_.scrub_to);
         return false;
     case Phase::Settling:
         // The error curves are measured a few snapshots a frame: wait for them to be complete.
         for (int k = 0; k < (compare_ ? 2 : 1); ++k)
             if (!sides_[std::size_t(k)].accuracy_done) return false;
         if (++settle_frames_ < std::max(1L, options_.frames)) return false;
-        if (!options_.export_dir.empty()) exportAll(options_.export_dir);
+        if (!options_.export_dir.empty() && then_scrubbed_ == 0) exportAll(options_.export_dir);
         phase_ = Phase::Finishing;
         screenshot_now_ = true;  // the next frame is captured (views re-rendered after the export)
         return false;
     case Phase::Finishing:
+        if (then_scrubbed_ < options_.then_scrub_to.size()) {
+            // The next --then-scrub-to iteration: scrubbed to, settled, captured.
+            scrubTo(options_.then_scrub_to[then_scrubbed_++]);
+            phase_ = Phase::Settling;
+            settle_frames_ = 0;
+            return false;
+        }
         phase_ = Phase::Done;
         return true;
     case Phase::Done:
         return true;
     }
     return true;
+}
+
+void App::scrubTo(long iteration) {
+    // As the scrubber would: follow latest off, A's index at the iteration (B linked); the
+    // last snapshot at or before it (iteration < 0: the newest).
+    follow_latest_ = false;
+    const auto history = sides_[0].pipeline->history();
+    if (iteration < 0) {
+        sides_[0].scrub = int(history.size()) - 1;
+        return;
+    }
+    for (int k = 0; k < int(history.size()); ++k)
+        if (history[std::size_t(k)]->iteration <= iteration) sides_[0].scrub = k;
 }
 
 int App::exitStatus() const {

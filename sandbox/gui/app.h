@@ -27,7 +27,8 @@
 // measures the step with the headless runner on the panel's worker thread.
 //
 // Each frame the UI polls every pipeline (status, snapshot history), picks the snapshot
-// the scrubber points at, and hands it to the views; a view re-renders only when what it
+// the scrubber points at, and hands it, with the mesh it holds (Snapshot::mesh: a refining
+// mesher's run has several, and the scrubber crosses them), to the views; a view re-renders only when what it
 // shows changed. Scripted mode (options.h) drives the same frame loop without a user.
 #pragma once
 
@@ -77,6 +78,11 @@ private:
         long runs_version = -1;
         bool exposure_set = false;
         long row_element = -2, row_generation = -1;  // the F_ij row the view has
+        // The mesher's error estimate of the shown snapshot (Colouring::ErrorEstimate).
+        std::unique_ptr<rad::Mesher> estimator;
+        std::string estimator_spec;
+        std::shared_ptr<const rad::Snapshot> estimate_of;
+        bool estimate_available = false;
         long history_solve = -1;        // which solve `history` belongs to (-1: unknown)
         ErrorTracker accuracy;          // the true error of its snapshots
         bool accuracy_done = true;      // every snapshot of `history` measured
@@ -111,6 +117,9 @@ private:
     void highlightIfPointedAt(const char* view);
     void setCompare(bool on);
     void pickElement(long id);
+    // The mesh of the snapshot a side shows, else its pipeline's newest (before a solve).
+    std::shared_ptr<const rad::Mesh> shownMesh(const Side& side) const;
+    void updateErrorEstimate(Side& side);
     void exportAll(const std::string& dir);
     void saveViewPng(const std::string& dir, const std::string& name);
     void writeState(const std::string& path);
@@ -118,6 +127,7 @@ private:
     bool formFactorsShown() const { return show_ff_ && !(show_study_ && study_.loaded()); }
     // Scripted mode: what to do at the end of this frame (true: quit).
     bool scriptStep();
+    void scrubTo(long iteration);  // scripted: the scrubber at this iteration (< 0: the newest)
     int exitStatus() const;
 
     Options options_;
@@ -170,6 +180,7 @@ private:
     long settle_frames_ = 0, frame_count_ = 0;
     std::chrono::steady_clock::time_point start_time_;
     bool screenshot_now_ = false;
+    std::size_t then_scrubbed_ = 0;  // --then-scrub-to iterations scrubbed to so far
     std::string script_error_;
     // Benchmark.
     bool bench_measuring_ = false;

@@ -239,6 +239,40 @@ void ConvergenceView::rebuild() {
             addMarker(against_time_ ? it->time_s : double(it->iteration), it->surface_max, "shown error");
         }
     }
+    // Each refinement of the mesh (Mesher::refine) as a vertical line at its iteration, in the
+    // run's colour, over the height of the curves: the residual jumps there (new rows, a new
+    // system), and falls again from the warm start.
+    std::vector<vtkPlot*> refinement_legend;
+    if (y_hi > 0 && std::isfinite(y_lo))
+        for (std::size_t r = 0; r < runs_.size(); ++r) {
+            const RunRecord& run = runs_[r];
+            const auto c = chartColour(r);
+            for (const rad::RefinementRecord& refinement : run.refinements) {
+                double at = double(refinement.iteration);
+                if (against_time_) {
+                    auto it = std::lower_bound(run.records.begin(), run.records.end(), refinement.iteration,
+                                               [](const rad::ConvergenceRecord& a, long i) { return a.iteration < i; });
+                    if (it == run.records.end()) continue;
+                    at = it->time_s;
+                }
+                auto table = vtkSmartPointer<vtkTable>::New();
+                auto x = column("refinement x");
+                auto y = column("mesh refined");
+                for (double v : {positive(y_lo), y_hi}) {
+                    x->InsertNextValue(at);
+                    y->InsertNextValue(v);
+                }
+                table->AddColumn(x);
+                table->AddColumn(y);
+                vtkPlot* line = chart_->AddPlot(vtkChart::LINE);
+                line->SetInputData(table, 0, 1);
+                line->SetColor(c[0], c[1], c[2], 255);
+                line->SetWidth(1.5);
+                line->GetPen()->SetLineType(vtkPen::DASH_DOT_LINE);
+                refinement_legend.push_back(line);
+            }
+        }
+    for (std::size_t k = 0; k + 1 < refinement_legend.size(); ++k) refinement_legend[k]->SetLegendVisibility(false);
     if (error_curves_drawn_ > 0 && std::isfinite(noise_level_) && noise_level_ > 0 && x_lo < x_hi) {
         // Twice the reference's noise: below it the reference cannot tell an error from zero.
         auto table = vtkSmartPointer<vtkTable>::New();

@@ -1,7 +1,8 @@
 // The convergence view: a vtkChartXY in a vtkContextView, rendered like the other VTK
 // views into a framebuffer object. The relative residual (log scale) of every run of the
 // session, against iteration or against time, plus the unshot power of shooting solvers
-// (dashed), and a marker at the iteration the scrubber shows.
+// (dashed), a marker at the iteration the scrubber shows, and a vertical dash-dotted line at
+// each refinement of the mesh (RunRecord::refinements; a refining mesher such as `adaptive`).
 //
 // With a reference (accuracy.h), each run's true error too, on the same log axis: the worst
 // surface error (thick, the run's colour darkened) and the mean probe error (darkened,

@@ -46,7 +46,6 @@ void FigureView::update(int row, const Pipeline* pipeline, long mesh_generation,
     const std::string title = pipeline->label() + ": " + solverTitle(pipeline->spec().solver);
     for (int c = 0; c < columns(); ++c) {
         SceneView& view = tile(row, c);
-        view.setMesh(pipeline->mesh(), mesh_generation);
         view.setSettings(settings);
         // Captions shrink with narrow tiles (they hold two lines across the tile).
         view.setFontScale(font_scale * std::clamp(tile_width_ / 400.0f, 0.6f, 1.0f));
@@ -55,6 +54,8 @@ void FigureView::update(int row, const Pipeline* pipeline, long mesh_generation,
         std::shared_ptr<const rad::Snapshot> best;
         for (const auto& s : history)
             if (s->iteration <= target) best = s;
+        // Each tile draws the mesh of its snapshot (a refining mesher's run has several).
+        view.setMesh(best && best->mesh ? best->mesh : pipeline->mesh(), mesh_generation);
         view.setSnapshot(best);
         shown_[std::size_t(row * kMaxColumns + c)] = best ? best->iteration : -1;
         std::string caption = title + "\niteration " + std::to_string(target);  // two short lines: narrow tiles

@@ -74,17 +74,28 @@ bool FormFactorView::hasHemicube() const {
 void FormFactorView::update(Pipeline& pipeline, long picked, const DisplaySettings& display,
                             const std::shared_ptr<const rad::Snapshot>& snapshot) {
     const PipelineStatus status = pipeline.status();
-    const rad::Mesh* mesh = pipeline.mesh();
-    scene_.setMesh(mesh, status.mesh_generation);
+    // The matrix is of the newest mesh (a refinement replaces both): the view shows that mesh,
+    // and follows the pick only while the scene view shows it too (an element id of an older
+    // mesh names another element in this one). A few milliseconds' wait at most: the worker
+    // may be inside a refinement computing the new rows (keep what is shown meanwhile).
+    FormFactorLease lease = pipeline.formFactors(std::chrono::milliseconds(5));
+    if (lease.busy()) return;
+    rad::FormFactorMatrix* matrix = lease.get();
+    const std::shared_ptr<const rad::Mesh> shared = matrix ? lease.mesh() : pipeline.mesh();
+    const rad::Mesh* mesh = shared.get();
+    scene_.setMesh(shared, status.mesh_generation);
     DisplaySettings s = scene_.settings();
     s.smooth = display.smooth;
     s.edges = display.edges;
+    s.boundaries = display.boundaries;
     scene_.setSettings(s);
-    rad::FormFactorMatrix* matrix = pipeline.formFactors();
     if (!mesh || !matrix) {
         heat_ready_ = false;
         return;
     }
+    const bool older_mesh_shown = snapshot && snapshot->mesh && snapshot->mesh != shared;
+    if (older_mesh_shown) picked = -1;
+    if (matrix->size() != mesh->size()) return;  // cannot be: the lease pairs them
     if (status.ff_generation != ff_generation_) {
         ff_generation_ = status.ff_generation;
         // With the hemicube kernel, show the item buffer at the kernel's own resolution:
@@ -137,12 +148,17 @@ void FormFactorView::update(Pipeline& pipeline, long picked, const DisplaySettin
             if (!progress.running && progress.done == progress.total) computeReciprocity(*mesh, *matrix);
         }
     }
-    if (picked < 0) scene_.setCaption("pick an element in the scene view");
+    if (older_mesh_shown)
+        scene_.setCaption("F of the newest mesh (" + std::to_string(mesh->size()) +
+                          " elements): scrub to it to pick");
+    else if (picked < 0)
+        scene_.setCaption("pick an element in the scene view");
     if (stats_.rows_computed == stats_.size && heat_rows_ != stats_.rows_computed) {
         buildHeatMap(*matrix);
         heat_rows_ = stats_.rows_computed;
     }
-    const rad::Snapshot* snap = hemicubeByRadiosity ? snapshot.get() : nullptr;
+    const rad::Snapshot* snap =
+        hemicubeByRadiosity && snapshot && (!snapshot->mesh || snapshot->mesh == shared) ? snapshot.get() : nullptr;
     if (hasHemicube()) {
         if (picked != hemicube_key_) {
             hemicube_key_ = picked;
@@ -336,7 +352,7 @@ void FormFactorView::draw(ImVec2 size, Pipeline& pipeline) {
         const PipelineStatus status = pipeline.status();
         if (status.running && status.stage == "form factors") {
             ImGui::ProgressBar(float(status.stage_fraction), ImVec2(image_side, 0));
-        } else if (pipeline.formFactors()) {
+        } else if (pipeline.formFactors(std::chrono::milliseconds(0))) {
             ImGui::BeginDisabled(status.running);
             if (ImGui::Button("all rows")) pipeline.computeAllFormFactors();
             if (ImGui::IsItemHovered()) ImGui::SetTooltip("Compute every row of F (for the heat map)");

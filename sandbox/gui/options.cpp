@@ -54,6 +54,10 @@ int parseCommandLine(int argc, char** argv, Options& o) {
                    "scripted: after the first solve, switch to this form-factor kernel");
     app.add_option("--frames", o.frames, "scripted: frames to render once the pipelines stopped, then exit");
     app.add_option("--scrub-to", o.scrub_to, "scripted: once solved, replay this iteration with the scrubber");
+    app.add_option("--then-scrub-to", o.then_scrub_to,
+                   "scripted: after the screenshot, scrub to each of these iterations in turn (-1: the newest) and "
+                   "write FILE_1.png, FILE_2.png, ... (+ .json) beside it")
+        ->delimiter(',');
     app.add_option("--screenshot", o.screenshot, "scripted: PNG of the whole window at the end (+ FILE.json)");
     app.add_option("--export", o.export_dir, "scripted: export the snapshot series into this folder at the end");
     app.add_option("--timeout", o.timeout_s, "scripted: give up after this many seconds (default 600)");
@@ -65,8 +69,10 @@ int parseCommandLine(int argc, char** argv, Options& o) {
     app.add_flag("--benchmark-fps", o.benchmark_fps,
                  "scripted: UI frame rate on the Cornell box at ~4000 elements while a solver runs");
     app.add_flag("--no-run", o.no_run, "do not start solving at start");
+    app.add_flag("--edges", o.edges, "draw the mesh edges (the elements, e.g. a refined mesh's)");
     app.add_option("--colouring,--colour", o.colouring,
-                   "colour the scene view by: radiosity, residual, unshot, emission, reflectance, form-factor, error");
+                   "colour the scene view by: radiosity, residual, unshot, emission, reflectance, form-factor, error, "
+                   "error estimate (the mesher's)");
     app.add_option("--reference", o.reference,
                    "the scene's reference (default: reference.json in the scene's folder, or STEM.reference.json)");
     auto* show = app.add_flag("--show-error", o.show_error,
@@ -185,7 +191,7 @@ void applyPreset(const std::string& path, Options& o, const Options& cli) {
         flag("form_factors", o.show_form_factors);
         flag("convergence", o.show_convergence);
         flag("smooth", o.smooth);
-        flag("edges", o.edges);
+        if (!cli.edges) flag("edges", o.edges);
         if (!cli.figure) flag("figure", o.figure);
         if (v.contains("true_error")) {
             bool shown = true;

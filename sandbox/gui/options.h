@@ -4,8 +4,8 @@
 //                     [--mesher SPEC] [--form-factors SPEC] [--solver SPEC]
 //                     [--compare] [--compare-mesher/--compare-form-factors/--compare-solver SPEC]
 //                     [--stop-at N,N,...] [--pick ID] [--switch-solver SPEC] [--switch-form-factors SPEC]
-//                     [--frames N] [--scrub-to N] [--screenshot FILE] [--export DIR] [--timeout S]
-//                     [--width W] [--height H] [--font-scale F] [--figure] [--benchmark-fps] [--no-run]
+//                     [--frames N] [--scrub-to N] [--then-scrub-to N,N,...] [--screenshot FILE] [--export DIR] [--timeout S]
+//                     [--width W] [--height H] [--font-scale F] [--figure] [--benchmark-fps] [--no-run] [--edges]
 //                     [--colouring WORD] [--reference FILE] [--show-error | --no-error] [--study DIR]
 //                     [--lesson lessons/NN_slug] [--lesson-step K] [--lang en|cs]
 //
@@ -25,7 +25,9 @@
 // sandbox applies --switch-* (and solves again), points the scrubber at --scrub-to (the
 // last snapshot at or before that iteration; follow latest off), renders N more frames, writes the
 // screenshot (plus FILE.json: every view's rectangle, the pipelines' state and the visible
-// elements' screen positions) and the export, and exits: 0, 2 for bad input (one line
+// elements' screen positions) and the export; with --then-scrub-to it then scrubs to each
+// iteration listed in turn (a refining run: back before a refinement and forward again) and
+// writes FILE_1.png, FILE_2.png, ... with their JSON; and exits: 0, 2 for bad input (one line
 // naming the file), 3 for a numerical failure.
 //
 // A preset is a JSON file (sandbox/presets/):
@@ -63,6 +65,7 @@ struct Options {
     std::string switch_solver, switch_form_factors;
     long frames = -1;
     long scrub_to = -1;
+    std::vector<long> then_scrub_to;  // after the screenshot: more, FILE_1.png, ... (-1: the newest)
     std::string screenshot, export_dir;
     double timeout_s = 600;
     int width = 1600, height = 900;

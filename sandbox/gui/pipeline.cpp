@@ -66,11 +66,11 @@ void Pipeline::setScene(std::shared_ptr<const rad::Scene> scene) {
         driver_->setFormFactors(rad::chooseKernel<rad::FormFactorKernel>(previous.form_factors, "form factors"));
         driver_->setSolver(rad::chooseKernel<rad::Solver>(previous.solver, "solver"));
     }
-    mesh_ = nullptr;
     matrix_ = nullptr;
     need_begin_ = true;
     history_valid_ = false;
     std::lock_guard<std::mutex> lock(mutex_);
+    mesh_.reset();
     status_.warnings = scene_->warnings;
     status_.error.clear();
     status_.elements = 0;
@@ -106,9 +106,13 @@ void Pipeline::computeRows(std::vector<std::size_t> rows, long key) {
         // Every row is one kernel call; stop between rows when asked. A failure (a cancel
         // of the driver's stages, a numerical error) ends the request quietly: the worker
         // reports errors of the matrix itself when the solver reaches that row.
+        // A row is read under a lease: the worker cannot replace the matrix meanwhile, and
+        // once it has (a refinement) the request is of a matrix that is gone: it ends.
         try {
             for (std::size_t i : rows) {
                 if (rows_stop_) break;
+                FormFactorLease lease = formFactors();
+                if (lease.get() != matrix) break;
                 matrix->row(i);
                 ++rows_done_;
             }
@@ -116,6 +120,54 @@ void Pipeline::computeRows(std::vector<std::size_t> rows, long key) {
         }
         rows_running_ = false;
     });
+}
+
+std::shared_ptr<const rad::Mesh> Pipeline::mesh() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return mesh_;
+}
+
+FormFactorLease Pipeline::formFactors(std::chrono::milliseconds wait) const {
+    FormFactorLease lease;
+    ++readers_waiting_;
+    if (wait == std::chrono::milliseconds::max()) {
+        lease.lock_ = std::shared_lock<std::shared_timed_mutex>(matrix_mutex_);
+    } else {
+        lease.lock_ = std::shared_lock<std::shared_timed_mutex>(matrix_mutex_, wait);
+        if (!lease.lock_.owns_lock()) {
+            --readers_waiting_;
+            lease.busy_ = true;
+            return lease;
+        }
+    }
+    --readers_waiting_;
+    lease.matrix_ = matrix_.load();
+    if (lease.matrix_) lease.mesh_ = mesh();
+    return lease;
+}
+
+void Pipeline::stepLocked() {
+    // Readers first: a frame's few rows wait at most one step, the step at most their rows.
+    while (readers_waiting_.load() > 0) std::this_thread::yield();
+    std::unique_lock<std::shared_timed_mutex> lock(matrix_mutex_);
+    const std::size_t refinements = driver_->refinements().size();
+    driver_->advance(1);
+    if (driver_->refinements().size() != refinements) publishMesh();
+}
+
+void Pipeline::publishMesh() {
+    // The driver moved the solve to a finer mesh (and a new matrix); the old ones live on in
+    // the snapshots that hold them (the mesh) or are gone (the matrix: no lease can hold it now).
+    std::shared_ptr<const rad::Mesh> mesh = driver_->sharedMesh();
+    matrix_ = driver_->builtFormFactors();
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (mesh == mesh_) return;
+    mesh_ = std::move(mesh);
+    status_.elements = mesh_->size();
+    status_.refinements = driver_->refinements().size() - std::min(refinements_before_, driver_->refinements().size());
+    status_.times = driver_->times();
+    ++status_.mesh_generation;
+    ++status_.ff_generation;
 }
 
 Pipeline::RowsProgress Pipeline::rowsProgress() const {
@@ -156,7 +208,10 @@ void Pipeline::setMesher(const std::string& spec) {
     auto choice = rad::chooseKernel<rad::Mesher>(spec, "mesher");
     reconfigure([&] {
         clearStageWarnings();
-        mesh_ = nullptr;
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            mesh_.reset();
+        }
         matrix_ = nullptr;
         driver_->setMesher(choice);
     });
@@ -237,6 +292,9 @@ void Pipeline::publishRecords() {
         auto& target = runs_.back().records;
         for (std::size_t k = records_published_; k < records.size(); ++k) target.push_back(records[k]);
         records_published_ = records.size();
+        const auto& all = driver_->refinements();
+        runs_.back().refinements.assign(all.begin() + long(std::min(refinements_before_, all.size())), all.end());
+        status_.refinements = runs_.back().refinements.size();
     }
     status_.times = driver_->times();
     status_.summary = driver_->summary();
@@ -256,11 +314,12 @@ void Pipeline::work(long steps, bool complete_matrix) {
     };
     try {
         setStage("mesh");
-        const rad::Mesh& mesh = driver_->mesh();
-        if (!mesh_) {
-            mesh_ = &mesh;
+        std::shared_ptr<const rad::Mesh> built = driver_->sharedMesh();
+        const rad::Mesh& mesh = *built;
+        if (built != this->mesh()) {
             const rad::Effects& effects = driver_->effects();
             std::lock_guard<std::mutex> lock(mutex_);
+            mesh_ = built;
             status_.effects = {{"visibility", effects.visibility}, {"color", effects.color},
                                {"interreflection", effects.interreflection}, {"emitters", effects.emitters}};
             status_.elements = mesh.size();
@@ -293,6 +352,7 @@ void Pipeline::work(long steps, bool complete_matrix) {
                 std::lock_guard<std::mutex> lock(mutex_);
                 runs_.push_back(std::move(run));
                 records_published_ = 0;
+                refinements_before_ = driver_->refinements().size();
                 ++status_.solves;
                 ++solve_sequence_;  // even: runs_.back() is the solve the history holds
             }
@@ -311,7 +371,7 @@ void Pipeline::work(long steps, bool complete_matrix) {
                     stopped_at = true;
                     break;
                 }
-                driver_->advance(1);
+                stepLocked();
                 ++done;
                 ++window_iterations;
                 const auto now = Clock::now();

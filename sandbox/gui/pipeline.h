@@ -10,12 +10,21 @@
 // thrown from inside the stage), applies the change to the same Driver, and restarts if it
 // was running. The Driver keeps what the change does not invalidate: a new solver reuses
 // the mesh and the form factors; a new form-factor kernel reuses the mesh.
+//
+// Meshes that change during a run: a mesher that refines (rad::Mesher::refine, e.g.
+// `adaptive`) makes the driver replace its mesh and its form-factor matrix inside advance().
+// Meshes are shared and immutable: every snapshot holds the mesh its values belong to, so the
+// views draw `snapshot->mesh` and an older mesh lives as long as a snapshot shows it. The matrix
+// is not shared (the driver frees the old one): it is read through a FormFactorLease, a shared
+// lock that the worker takes exclusively around each step, so that it cannot go while read.
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <shared_mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -34,6 +43,27 @@ struct RunRecord {
     std::string label;  // "A: southwell:..." (pipeline label and solver spec)
     bool shooting = false;
     std::vector<rad::ConvergenceRecord> records;
+    std::vector<rad::RefinementRecord> refinements;  // the mesh refinements of the solve, in order
+};
+
+// Read access to a pipeline's form-factor matrix and the mesh its rows belong to (the newest
+// mesh). While a lease lives the worker cannot take a step, and so cannot replace the matrix
+// (a refinement): keep it for the few lines that read rows, never across a pipeline command.
+class FormFactorLease {
+public:
+    rad::FormFactorMatrix* get() const { return matrix_; }
+    rad::FormFactorMatrix* operator->() const { return matrix_; }
+    explicit operator bool() const { return matrix_ != nullptr; }
+    const std::shared_ptr<const rad::Mesh>& mesh() const { return mesh_; }
+    // The wait ran out (the worker is inside a long step: a refinement computing its rows).
+    bool busy() const { return busy_; }
+
+private:
+    friend class Pipeline;
+    std::shared_lock<std::shared_timed_mutex> lock_;
+    bool busy_ = false;
+    rad::FormFactorMatrix* matrix_ = nullptr;
+    std::shared_ptr<const rad::Mesh> mesh_;
 };
 
 struct PipelineStatus {
@@ -46,13 +76,14 @@ struct PipelineStatus {
     std::vector<std::string> warnings;
     // The scene analysis (kernels/core/effects.h): what is simulated, and why.
     std::vector<std::pair<std::string, rad::EffectDecision>> effects;
-    std::size_t elements = 0;
+    std::size_t elements = 0;  // of the newest mesh
+    std::size_t refinements = 0;  // of the current solve
     long iteration = 0;
     double residual = 0;
     double unshot_power = 0;
     rad::StageTimes times;
     rad::SolveSummary summary;
-    long mesh_generation = 0;  // bumps whenever the mesh is rebuilt
+    long mesh_generation = 0;  // bumps whenever the mesh is rebuilt or refined
     long ff_generation = 0;    // bumps whenever the form-factor matrix is rebuilt
     long solves = 0;           // solves begun (runs)
     double iterations_per_second = 0;  // measured over the last second
@@ -115,11 +146,13 @@ public:
     // when anything in them changed.
     std::vector<RunRecord> runs() const;
     long runsVersion() const { return runs_version_.load(); }
-    // The mesh and the form-factor matrix, once built (null before). Valid until the next
-    // mesher / form-factor change (their generation numbers say when).
-    const rad::Mesh* mesh() const { return mesh_.load(); }
-    rad::FormFactorMatrix* formFactors() const { return matrix_.load(); }
-    // Its rows may be read from any thread (FormFactorMatrix::row is thread-safe).
+    // The newest mesh, once built (null before): the one the solve is on. A view shows the mesh
+    // of its snapshot (Snapshot::mesh), which after a refinement may be an older one.
+    std::shared_ptr<const rad::Mesh> mesh() const;
+    // The form-factor matrix of the newest mesh (an empty lease before it is built). Its rows
+    // may be read from any thread while the lease lives (FormFactorMatrix::row is thread-safe).
+    // The UI passes a short `wait`: past it the lease is empty and busy() (try next frame).
+    FormFactorLease formFactors(std::chrono::milliseconds wait = std::chrono::milliseconds::max()) const;
 
 private:
     void start(long steps, bool complete_matrix);  // steps < 0: run
@@ -127,6 +160,8 @@ private:
     void stopRows();  // stops and joins the rows thread
     void work(long steps, bool complete_matrix);
     void publishRecords();
+    void publishMesh();  // the driver's newest mesh and matrix, after a refinement (worker)
+    void stepLocked();   // one driver step, the matrix held exclusively (worker)
     void clearStageWarnings();
     template <class F>
     void reconfigure(F&& change);
@@ -142,13 +177,18 @@ private:
     std::vector<long> stop_at_;
     bool need_begin_ = true;  // the next run begins a new solve
     std::atomic<bool> history_valid_{false};
-    std::atomic<const rad::Mesh*> mesh_{nullptr};
+    std::shared_ptr<const rad::Mesh> mesh_;  // guarded by mutex_
     std::atomic<rad::FormFactorMatrix*> matrix_{nullptr};
+    // Held shared by every FormFactorLease, exclusively by the worker around a step. The worker
+    // lets waiting readers in first (the lock would otherwise prefer it, a step after a step).
+    mutable std::shared_timed_mutex matrix_mutex_;
+    mutable std::atomic<int> readers_waiting_{0};
 
     mutable std::mutex mutex_;  // guards status_, runs_
     PipelineStatus status_;
     std::vector<RunRecord> runs_;
     std::size_t records_published_ = 0;
+    std::size_t refinements_before_ = 0;  // the driver's refinements of earlier solves on this mesher
     std::atomic<long> runs_version_{0};
     // Odd while a solve begins (the driver's history is replaced), even otherwise; the solves
     // begun are solve_sequence_ / 2. history(long*) reads it before and after the history.

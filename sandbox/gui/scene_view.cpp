@@ -103,6 +103,18 @@ SceneView::SceneView() {
     highlight_->SetVisibility(false);
     renderer_->AddActor(highlight_);
 
+    // The discontinuity boundaries: lines on the surfaces, lifted off them (rebuildBoundaries).
+    boundary_poly_ = vtkSmartPointer<vtkPolyData>::New();
+    auto boundary_mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+    boundary_mapper->SetInputData(boundary_poly_);
+    boundary_actor_ = vtkSmartPointer<vtkActor>::New();
+    boundary_actor_->SetMapper(boundary_mapper);
+    boundary_actor_->GetProperty()->SetColor(0.0, 0.9, 1.0);
+    boundary_actor_->GetProperty()->SetLineWidth(2.0);
+    boundary_actor_->GetProperty()->SetLighting(false);
+    boundary_actor_->SetVisibility(false);
+    renderer_->AddActor(boundary_actor_);
+
     caption_ = vtkSmartPointer<vtkTextActor>::New();
     caption_->GetTextProperty()->SetFontSize(16);
     caption_->GetTextProperty()->SetColor(0.95, 0.95, 0.95);
@@ -150,18 +162,21 @@ void SceneView::resetCamera() {
 }
 
 void SceneView::forgetMesh() {
-    mesh_ = nullptr;
+    mesh_.reset();
     generation_ = -1;
     snapshot_.reset();
     poly_->Initialize();
+    boundary_poly_->Initialize();
+    boundary_actor_->SetVisibility(false);
     markDirty();
 }
 
-void SceneView::setMesh(const rad::Mesh* mesh, long generation) {
-    if (!mesh) return;  // keep showing the old mesh while a new one is built
-    if (generation == generation_ && mesh == mesh_) return;
-    mesh_ = mesh;
+void SceneView::setMesh(std::shared_ptr<const rad::Mesh> shared, long generation) {
+    if (!shared) return;  // keep showing the old mesh while a new one is built
+    if (generation == generation_ && shared == mesh_) return;
+    mesh_ = std::move(shared);
     generation_ = generation;
+    const rad::Mesh* mesh = mesh_.get();
     auto points = vtkSmartPointer<vtkPoints>::New();
     points->SetDataTypeToDouble();
     points->SetNumberOfPoints(vtkIdType(mesh->points.size()));
@@ -182,7 +197,39 @@ void SceneView::setMesh(const rad::Mesh* mesh, long generation) {
     }
     colours_dirty_ = true;
     rebuildHighlight();
+    rebuildBoundaries();
     markDirty();
+}
+
+void SceneView::rebuildBoundaries() {
+    boundary_poly_->Initialize();
+    if (!mesh_ || mesh_->boundaries.empty()) return;
+    // Each segment lies on a receiver: lifted along the normal of an element whose plane holds
+    // it, by 0.2% of the scene's size, so that the depth test keeps the line in front of its
+    // surface and behind whatever occludes that surface (no z-fighting, no line through a block).
+    rad::Vec3 lo = mesh_->points.front(), hi = lo;
+    for (const rad::Vec3& p : mesh_->points) lo = glm::min(lo, p), hi = glm::max(hi, p);
+    const double size = glm::length(hi - lo);
+    const double lift = 2e-3 * size, on_plane = 1e-6 * size;
+    auto points = vtkSmartPointer<vtkPoints>::New();
+    points->SetDataTypeToDouble();
+    auto lines = vtkSmartPointer<vtkCellArray>::New();
+    for (const auto& segment : mesh_->boundaries) {
+        rad::Vec3 normal(0.0);
+        for (const rad::Element& e : mesh_->elements)
+            if (std::fabs(glm::dot(e.normal, segment[0] - e.centroid)) < on_plane &&
+                std::fabs(glm::dot(e.normal, segment[1] - e.centroid)) < on_plane) {
+                normal = e.normal;
+                break;
+            }
+        lines->InsertNextCell(2);
+        for (const rad::Vec3& p : segment) {
+            const rad::Vec3 q = p + lift * normal;
+            lines->InsertCellPoint(points->InsertNextPoint(q.x, q.y, q.z));
+        }
+    }
+    boundary_poly_->SetPoints(points);
+    boundary_poly_->SetLines(lines);
 }
 
 void SceneView::setSnapshot(std::shared_ptr<const rad::Snapshot> snapshot) {
@@ -241,6 +288,15 @@ void SceneView::setElementErrors(std::vector<double> errors) {
     }
 }
 
+void SceneView::setErrorEstimate(std::vector<double> estimate) {
+    if (estimate == error_estimate_) return;
+    error_estimate_ = std::move(estimate);
+    if (settings_.colouring == Colouring::ErrorEstimate) {
+        colours_dirty_ = true;
+        markDirty();
+    }
+}
+
 void SceneView::setPicked(long element) {
     if (element == picked_) return;
     picked_ = element;
@@ -283,7 +339,8 @@ void SceneView::prepareRender() {
 
 // One scalar per element for the scalar colourings (empty: not available).
 static std::vector<double> elementScalars(const rad::Mesh& mesh, const rad::Snapshot* snapshot, Colouring colouring,
-                                          const std::vector<double>& row, const std::vector<double>& errors) {
+                                          const std::vector<double>& row, const std::vector<double>& errors,
+                                          const std::vector<double>& estimate) {
     std::vector<double> out;
     auto channels = [](const rad::Rgb& v) { return std::fabs(v.r) + std::fabs(v.g) + std::fabs(v.b); };
     switch (colouring) {
@@ -307,6 +364,9 @@ static std::vector<double> elementScalars(const rad::Mesh& mesh, const rad::Snap
     case Colouring::Error:  // in percent; NaN stays NaN (grey)
         if (errors.size() == mesh.size())
             for (double e : errors) out.push_back(100.0 * e);
+        break;
+    case Colouring::ErrorEstimate:
+        if (estimate.size() == mesh.size()) out = estimate;
         break;
     case Colouring::Radiosity:
         break;
@@ -333,7 +393,11 @@ void SceneView::recolour() {
     poly_->GetPointData()->SetScalars(nullptr);
     actor_->GetProperty()->SetEdgeVisibility(settings_.edges);
     actor_->GetProperty()->SetInterpolation(settings_.smooth ? VTK_GOURAUD : VTK_FLAT);
-    const rad::Snapshot* snap = snapshot_ && snapshot_->radiosity.size() == mesh.size() ? snapshot_.get() : nullptr;
+    boundary_actor_->SetVisibility(settings_.boundaries && !mesh.boundaries.empty());
+    // Values of another mesh (a snapshot of before a refinement, shown a frame early) are not drawn.
+    const bool same_mesh = snapshot_ && (!snapshot_->mesh || snapshot_->mesh == mesh_);
+    const rad::Snapshot* snap =
+        same_mesh && snapshot_->radiosity.size() == mesh.size() ? snapshot_.get() : nullptr;
 
     if (settings_.colouring == Colouring::Radiosity) {
         bar_->SetVisibility(false);
@@ -358,7 +422,8 @@ void SceneView::recolour() {
     }
 
     const bool error = settings_.colouring == Colouring::Error;
-    std::vector<double> values = elementScalars(mesh, snap, settings_.colouring, row_, element_errors_);
+    std::vector<double> values =
+        elementScalars(mesh, snap, settings_.colouring, row_, element_errors_, error_estimate_);
     const bool any = std::any_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); });
     if (!any) {  // not available (this solver, no reference): plain grey, no bar
         mapper_->ScalarVisibilityOff();
@@ -413,7 +478,7 @@ void SceneView::recolour() {
     mapper_->UseLookupTableScalarRangeOn();
     mapper_->ScalarVisibilityOn();
     // A short title: it is centred over a narrow bar at the view's edge.
-    static const char* const kShortNames[] = {"B", "|r|", "|dB|", "E", "rho", "F_ij", "error %"};
+    static const char* const kShortNames[] = {"B", "|r|", "|dB|", "E", "rho", "F_ij", "error %", "e_i"};
     bar_->SetTitle(kShortNames[int(settings_.colouring)]);
     bar_->SetLabelFormat(error ? "%.3g" : "%.1e");
     // The grey of the elements without a probe, named beside its swatch below the bar (the

@@ -2,7 +2,9 @@
 // [0, 1]) or by a scalar (residual, unshot, emission, reflectance, any per-element row such
 // as F_ij of the picked element, or the error against the reference) with a scalar bar; flat (cell colours) or smoothed
 // (vertex-averaged point colours, Gouraud); mesh edges on or off; the picked element
-// outlined. Pipeline: vtkPolyData (points + one polygon per element) -> vtkPolyDataMapper
+// outlined; the discontinuity boundaries of the mesh (Mesh::boundaries) as lines over it.
+// The mesh is the one of the snapshot shown (Snapshot::mesh: a refining mesher's run has
+// several), held while shown. Pipeline: vtkPolyData (points + one polygon per element) -> vtkPolyDataMapper
 // -> vtkActor, with one lookup table shared by the mapper and the scalar bar.
 #pragma once
 
@@ -29,11 +31,13 @@ namespace sandbox {
 
 // Error: the true error per element against the scene's reference (accuracy.h), the mean
 // relative error of the reference's probes inside the element, in percent; elements that hold
-// no probe are drawn grey.
-enum class Colouring { Radiosity, Residual, Unshot, Emission, Reflectance, FormFactorRow, Error };
+// no probe are drawn grey. ErrorEstimate: the mesher's own estimate of each element's
+// discretisation error (rad::Mesher::errorEstimate, e.g. adaptive's), what its refinement splits
+// by; grey with a mesher that has none.
+enum class Colouring { Radiosity, Residual, Unshot, Emission, Reflectance, FormFactorRow, Error, ErrorEstimate };
 inline constexpr const char* kColouringNames[] = {"radiosity (RGB)", "residual |r|",         "unshot |dB|",
                                                   "emission",        "reflectance",          "form-factor row F_i*",
-                                                  "error vs reference"};
+                                                  "error vs reference", "error estimate (mesher)"};
 enum class ToneMap { Clamp, Reinhard };
 
 struct DisplaySettings {
@@ -44,6 +48,7 @@ struct DisplaySettings {
     bool smooth = false;          // Gouraud with vertex-averaged colours
     bool edges = false;
     bool log_scale = true;        // scalar colouring on a log scale
+    bool boundaries = true;       // the mesh's discontinuity boundaries as lines (when it has any)
     bool operator==(const DisplaySettings&) const = default;
 };
 
@@ -58,12 +63,13 @@ public:
     SceneView();
     ~SceneView() override;
 
-    // The mesh to show; rebuilt when `generation` differs from the last one.
-    void setMesh(const rad::Mesh* mesh, long generation);
+    // The mesh to show (held while shown); rebuilt when it or `generation` differs from the last.
+    void setMesh(std::shared_ptr<const rad::Mesh> mesh, long generation);
     // The mesh is gone (its pipeline got a new scene, and with it a new driver): show nothing
     // until setMesh() gives the new one.
     void forgetMesh();
-    const rad::Mesh* mesh() const { return mesh_; }
+    const rad::Mesh* mesh() const { return mesh_.get(); }
+    const std::shared_ptr<const rad::Mesh>& sharedMesh() const { return mesh_; }
     void setSnapshot(std::shared_ptr<const rad::Snapshot> snapshot);
     const std::shared_ptr<const rad::Snapshot>& snapshot() const { return snapshot_; }
     void setSettings(const DisplaySettings& settings);
@@ -73,6 +79,8 @@ public:
     // Values for Colouring::Error: the relative error per element (NaN: no probe inside it;
     // empty: no reference, everything grey).
     void setElementErrors(std::vector<double> errors);
+    // Values for Colouring::ErrorEstimate, one per element of the shown mesh (empty: none).
+    void setErrorEstimate(std::vector<double> estimate);
     void setPicked(long element);
     long picked() const { return picked_; }
     void setCaption(const std::string& caption);
@@ -107,8 +115,9 @@ private:
     void recolour();
     void attachScalars(vtkDataArray* scalars);
     void rebuildHighlight();
+    void rebuildBoundaries();
 
-    const rad::Mesh* mesh_ = nullptr;
+    std::shared_ptr<const rad::Mesh> mesh_;
     long generation_ = -1;
     bool camera_set_ = false;
     std::optional<rad::Camera> scene_camera_;
@@ -117,6 +126,7 @@ private:
     std::vector<double> row_;
     std::string row_title_;
     std::vector<double> element_errors_;
+    std::vector<double> error_estimate_;
     long picked_ = -1;
     bool colours_dirty_ = true;
     float font_scale_ = 0;
@@ -130,6 +140,8 @@ private:
     vtkSmartPointer<vtkScalarBarActor> bar_;
     vtkSmartPointer<vtkPolyData> highlight_poly_;
     vtkSmartPointer<vtkActor> highlight_;
+    vtkSmartPointer<vtkPolyData> boundary_poly_;
+    vtkSmartPointer<vtkActor> boundary_actor_;
     vtkSmartPointer<vtkTextActor> caption_;
     vtkSmartPointer<vtkCellPicker> picker_;
 };

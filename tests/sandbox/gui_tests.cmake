@@ -117,6 +117,14 @@ add_test(NAME gui_mouse_pick_and_orbit
           $<TARGET_FILE:sandbox-screenshot-check> $<TARGET_FILE:sandbox-x-input> ${RAD_GUI_OUT}/mouse)
 set_tests_properties(gui_mouse_pick_and_orbit PROPERTIES LABELS gui TIMEOUT 600)
 
+# A mesh that changes during the run (issue 12): the adaptive mesher refines twice while the
+# solve runs; the scrubber goes back before the first refinement (the scene view draws the
+# coarse mesh of that snapshot) and forward again (the newest mesh), the views never black.
+add_test(NAME gui_adaptive_scrub_across_refinement
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/sandbox/run_gui_adaptive.sh $<TARGET_FILE:radiosity-sandbox>
+          $<TARGET_FILE:sandbox-screenshot-check> ${PROJECT_SOURCE_DIR} ${RAD_GUI_OUT}/adaptive)
+set_tests_properties(gui_adaptive_scrub_across_refinement PROPERTIES LABELS gui TIMEOUT 300)
+
 # The lessons in the sandbox (lesson_panel.h): every lesson of lessons/ opens under Xvfb with
 # its narration panel (every second one in Czech), and a few cheap ones are walked step by step
 # with --lesson-step (each step shown, applied to pipeline A and measured); the state JSON says
