@@ -198,7 +198,7 @@ int solve(const SolveOptions& options) {
     const Mesh& mesh = *final_snapshot->mesh;  // the last mesh, when the mesher refined it
     FormFactorMatrix* matrix = driver.builtFormFactors();  // none for a method that stores no F
     const auto output_start = std::chrono::steady_clock::now();
-    writeElementsCsv(folder.path() / "elements.csv", mesh, final_snapshot->radiosity);
+    writeElementsCsv(folder.path() / "elements.csv", mesh, final_snapshot->radiosity, final_snapshot->standard_error);
     writeConvergenceCsv(folder.path() / "convergence.csv", driver.convergence());
     // No form factors at all when the analysis showed B = E (nothing emits or reflects).
     const Effects& effects = driver.effects();

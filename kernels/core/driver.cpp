@@ -303,7 +303,7 @@ bool Driver::refineMesh() {
     not_solving_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     refinements_.push_back(refinement);
     state_ = SolverState{};
-    state_.radiosity = std::move(guess);  // the solver's init() starts from it where it can (solver_support.h)
+    if (solver_.entry->traits.warm_start) state_.radiosity = std::move(guess);  // init() starts from it
     arena_->execute([&] { solver_instance_->init(*system_, state_); });
     record(true);
     return true;

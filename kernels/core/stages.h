@@ -131,6 +131,9 @@ struct SolverTraits {
     bool shoots = false;   // keeps an unshot radiosity dB (progressive refinement)
     bool direct = false;   // finishes in one step
     ErrorModel error_model = ErrorModel::Converges;
+    // After a mesh refinement, init() starts from the guess the driver puts in state.radiosity
+    // (the parents' values); false: the driver hands it an empty state (a cold start).
+    bool warm_start = false;
 };
 
 // The system B = E + diag(rho) F B, channel by channel (r, g, b), and what a solver may use

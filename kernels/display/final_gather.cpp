@@ -37,6 +37,7 @@
 
 #include "core/display.h"
 #include "core/random.h"
+#include "core/services.h"
 #include "formfactors/embree_scene.h"
 
 namespace rad {
@@ -53,7 +54,14 @@ public:
         mesh_ = &mesh;
         radiosity_ = &radiosity;
         seed_ = context.seed;
-        scene_ = std::make_unique<EmbreeScene>(mesh);
+        // The run's shared Embree scene (core/services.h) when the caller has one for this mesh.
+        owned_scene_.reset();
+        if (context.services && &context.services->mesh() == &mesh) {
+            scene_ = &context.services->rays();
+        } else {
+            owned_scene_ = std::make_unique<EmbreeScene>(mesh);
+            scene_ = owned_scene_.get();
+        }
         frames_.clear();
         samplers_.clear();
         emitters_.clear();
@@ -185,7 +193,8 @@ private:
     const Mesh* mesh_ = nullptr;
     const std::vector<Rgb>* radiosity_ = nullptr;
     std::uint64_t seed_ = 1;
-    std::unique_ptr<EmbreeScene> scene_;
+    const EmbreeScene* scene_ = nullptr;
+    std::unique_ptr<EmbreeScene> owned_scene_;
     std::vector<Frame> frames_;
     std::vector<ElementSampler> samplers_;   // emitters only (others left empty)
     std::vector<std::size_t> emitters_;      // elements with P_j > 0

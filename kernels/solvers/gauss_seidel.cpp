@@ -14,6 +14,8 @@ namespace rad {
 
 class GaussSeidel final : public Solver {
 public:
+    // Gathers over every row; after a refinement it starts from the parents' values.
+    static constexpr SolverTraits kTraits{.form_factors = FormFactorAccess::AllRows, .warm_start = true};
     explicit GaussSeidel(const Params& params) : by_row_(params.word("step") == "row") {}
 
     void init(RadiositySystem& system, SolverState& state) override {

@@ -29,7 +29,7 @@ public:
 
     static constexpr SolverTraits kTraits{.form_factors = FormFactorAccess::RowsOnDemand, .shoots = true};
 
-    // Always a cold start (B = dB = E): a warm start's unshot radiosity would be its residual,
+    // A cold start (B = dB = E; traits: no warm_start): a warm start's unshot radiosity would be its residual,
     // which needs every row of F.
     void init(RadiositySystem& system, SolverState& state) override {
         state.radiosity.clear();
