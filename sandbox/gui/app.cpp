@@ -100,6 +100,7 @@ App::App(Options options) : options_(std::move(options)) {
     font_scale_ = float(options_.font_scale);
     show_scene_ = options_.show_scene;
     show_ff_ = options_.show_form_factors;
+    show_gather_ = options_.final_gather;
     show_convergence_ = options_.show_convergence;
     show_figure_ = options_.figure;
     display_.smooth = options_.smooth;
@@ -216,6 +217,7 @@ bool App::openWindow() {
     sides_[0].view->setSceneCamera(scene_->camera);
     sides_[1].view->shareCamera(sides_[0].view->sharedCamera());  // linked cameras
     ff_view_ = std::make_unique<FormFactorView>();
+    gather_ = std::make_unique<FinalGatherView>();
     ff_view_->scene().shareCamera(sides_[0].view->sharedCamera());
     convergence_ = std::make_unique<ConvergenceView>();
     figure_ = std::make_unique<FigureView>(sides_[0].view->sharedCamera());
@@ -228,6 +230,7 @@ void App::closeWindow() {
     sides_[0].view.reset();
     sides_[1].view.reset();
     ff_view_.reset();
+    gather_.reset();  // stops its render, frees its texture while the GL context lives
     convergence_.reset();
     figure_.reset();
     ImGui_ImplOpenGL3_Shutdown();
@@ -391,6 +394,20 @@ void App::poll() {
         }
     }
     if (formFactorsShown()) ff_view_->update(*a.pipeline, a.picked, display_, a.shown);
+    if (gatherShown()) {
+        // The scene view's camera, as it is now (orbited, zoomed).
+        rad::Camera camera;
+        vtkCamera* c = a.view->sharedCamera();
+        double p[3], f[3], u[3];
+        c->GetPosition(p);
+        c->GetFocalPoint(f);
+        c->GetViewUp(u);
+        camera.position = {p[0], p[1], p[2]};
+        camera.look_at = {f[0], f[1], f[2]};
+        camera.up = {u[0], u[1], u[2]};
+        camera.vertical_fov_degrees = c->GetViewAngle();
+        gather_->update(a.shown, shownMesh(a), camera, display_);
+    }
     if (show_convergence_) {
         convergence_->setShowError(show_error_ && reference_.usable());
         const long version = a.pipeline->runsVersion() + (compare_ ? sides_[1].pipeline->runsVersion() * 1000003 : 0) +
@@ -574,7 +591,8 @@ void App::frame() {
     const float right_x = left_w, right_w = display.x - left_w, right_h = display.y - scrub_h;
     const bool study = show_study_ && study_.loaded();
     const bool ff = formFactorsShown();
-    const bool bottom = ff || study || show_convergence_;
+    const bool gather = gatherShown();
+    const bool bottom = ff || study || gather || show_convergence_;
     const bool top = show_scene_ || show_figure_;
     // The figure gets more of the height: two rows of tiles.
     const float top_share = show_figure_ ? 0.68f : 0.58f;
@@ -606,8 +624,9 @@ void App::frame() {
     if (bottom) {
         // The study plot, when shown, takes the form-factor view's place.
         const float share = study ? 0.5f : 0.58f;  // the study plot needs less room than the form factors
-        const float ff_w = ff || study ? (show_convergence_ ? std::floor(right_w * share) : right_w) : 0;
+        const float ff_w = ff || study || gather ? (show_convergence_ ? std::floor(right_w * share) : right_w) : 0;
         if (study) drawStudyWindow(ImVec2(right_x, y0 + top_h), ImVec2(ff_w, bottom_h));
+        else if (gather) drawFinalGatherWindow(ImVec2(right_x, y0 + top_h), ImVec2(ff_w, bottom_h));
         else if (ff) drawFormFactorWindow(ImVec2(right_x, y0 + top_h), ImVec2(ff_w, bottom_h));
         if (show_convergence_)
             drawConvergenceWindow(ImVec2(right_x + ff_w, y0 + top_h), ImVec2(right_w - ff_w, bottom_h));
@@ -768,6 +787,8 @@ void App::drawPipelinePanel(ImVec2 pos, ImVec2 size) {
         ImGui::Checkbox("form factors", &show_ff_);
         ImGui::SameLine();
         ImGui::Checkbox("convergence", &show_convergence_);
+        ImGui::SameLine();
+        ImGui::Checkbox("final gather", &show_gather_);
         ImGui::Checkbox("lecture figure (A above B at the stop iterations)", &show_figure_);
         helpMarker("The figure layout: a tile per pipeline and stop iteration (the preset's stop_at, else 1, 2, 24, "
                    "100), drawn from the snapshot history, in place of the scene views. Export writes it as "
@@ -910,6 +931,17 @@ void App::drawConvergenceWindow(ImVec2 pos, ImVec2 size) {
                                       "discretisation's floor."
                                     : reference_.status.c_str());
     convergence_->show(ImGui::GetContentRegionAvail(), false);
+    ImGui::End();
+}
+
+void App::drawFinalGatherWindow(ImVec2 pos, ImVec2 size) {
+    beginFixedWindow("Final gather (A)", pos, size);
+    if (ImGui::SmallButton("close")) show_gather_ = false;
+    ImGui::SameLine();
+    helpMarker("The shown solution displayed by final gathering (the display kernel final_gather): at the point "
+               "each pixel sees, the emitters sampled with shadow rays plus the element solution gathered by "
+               "hemisphere rays, from the scene view's camera. Rendered by rays on a worker thread, coarse to fine.");
+    gather_->draw(ImGui::GetContentRegionAvail());
     ImGui::End();
 }
 
@@ -1317,6 +1349,7 @@ void App::writeState(const std::string& path) {
         if (ff_view_->hemicubeReady()) views["hemicube"] = rectJson(ff_view_->hemicubeRect());
     }
     if (show_convergence_) views["convergence"] = rectJson(convergence_->rect());
+    if (gatherShown() && gather_->ready()) views["final_gather"] = rectJson(gather_->rect());
     if (show_study_ && study_.loaded()) views["study"] = rectJson(study_.rect());
     state["views"] = views;
     state["display"] = {{"exposure", display_.exposure},
@@ -1557,6 +1590,7 @@ bool App::scriptStep() {
         // The error curves are measured a few snapshots a frame: wait for them to be complete.
         for (int k = 0; k < (compare_ ? 2 : 1); ++k)
             if (!sides_[std::size_t(k)].accuracy_done) return false;
+        if (gatherShown() && sides_[0].shown && !gather_->complete()) return false;  // every level rendered
         if (++settle_frames_ < std::max(1L, options_.frames)) return false;
         if (!options_.export_dir.empty() && then_scrubbed_ == 0) exportAll(options_.export_dir);
         phase_ = Phase::Finishing;

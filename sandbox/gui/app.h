@@ -41,6 +41,7 @@
 #include "accuracy.h"
 #include "convergence_view.h"
 #include "figure_view.h"
+#include "final_gather_view.h"
 #include "form_factor_view.h"
 #include "kernel_editor.h"
 #include "lesson_panel.h"
@@ -124,7 +125,10 @@ private:
     void saveViewPng(const std::string& dir, const std::string& name);
     void writeState(const std::string& path);
     // The form-factor view is shown (the study plot takes its place while it is).
-    bool formFactorsShown() const { return show_ff_ && !(show_study_ && study_.loaded()); }
+    bool formFactorsShown() const { return show_ff_ && !(show_study_ && study_.loaded()) && !show_gather_; }
+    // The final-gather view (final_gather_view.h) takes the form-factor view's place while shown.
+    bool gatherShown() const { return show_gather_ && !(show_study_ && study_.loaded()); }
+    void drawFinalGatherWindow(ImVec2 pos, ImVec2 size);
     // Scripted mode: what to do at the end of this frame (true: quit).
     bool scriptStep();
     void scrubTo(long iteration);  // scripted: the scrubber at this iteration (< 0: the newest)
@@ -148,6 +152,8 @@ private:
     bool show_scene_ = true, show_ff_ = true, show_convergence_ = true;
     bool show_figure_ = false;
     std::unique_ptr<FigureView> figure_;
+    std::unique_ptr<FinalGatherView> gather_;
+    bool show_gather_ = false;
     // The true error and the study plot.
     SceneReference reference_;
     bool show_error_ = true;

@@ -69,6 +69,8 @@ int parseCommandLine(int argc, char** argv, Options& o) {
     app.add_flag("--benchmark-fps", o.benchmark_fps,
                  "scripted: UI frame rate on the Cornell box at ~4000 elements while a solver runs");
     app.add_flag("--no-run", o.no_run, "do not start solving at start");
+    app.add_flag("--final-gather", o.final_gather,
+                 "show the final-gathered image of the shown solution (in the form-factor view's place)");
     app.add_flag("--edges", o.edges, "draw the mesh edges (the elements, e.g. a refined mesh's)");
     app.add_option("--colouring,--colour", o.colouring,
                    "colour the scene view by: radiosity, residual, unshot, emission, reflectance, form-factor, error, "

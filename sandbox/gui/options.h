@@ -5,7 +5,7 @@
 //                     [--compare] [--compare-mesher/--compare-form-factors/--compare-solver SPEC]
 //                     [--stop-at N,N,...] [--pick ID] [--switch-solver SPEC] [--switch-form-factors SPEC]
 //                     [--frames N] [--scrub-to N] [--then-scrub-to N,N,...] [--screenshot FILE] [--export DIR] [--timeout S]
-//                     [--width W] [--height H] [--font-scale F] [--figure] [--benchmark-fps] [--no-run] [--edges]
+//                     [--width W] [--height H] [--font-scale F] [--figure] [--benchmark-fps] [--no-run] [--edges] [--final-gather]
 //                     [--colouring WORD] [--reference FILE] [--show-error | --no-error] [--study DIR]
 //                     [--lesson lessons/NN_slug] [--lesson-step K] [--lang en|cs]
 //
@@ -72,6 +72,7 @@ struct Options {
     double font_scale = 1.0;
     bool benchmark_fps = false;
     bool no_run = false;
+    bool final_gather = false;  // --final-gather: the final-gather view in the form-factor view's place
     // From a preset's "views".
     bool show_scene = true, show_form_factors = true, show_convergence = true;
     std::string colouring = "radiosity";

@@ -125,6 +125,15 @@ add_test(NAME gui_adaptive_scrub_across_refinement
           $<TARGET_FILE:sandbox-screenshot-check> ${PROJECT_SOURCE_DIR} ${RAD_GUI_OUT}/adaptive)
 set_tests_properties(gui_adaptive_scrub_across_refinement PROPERTIES LABELS gui TIMEOUT 300)
 
+# The final-gather view (issue 12, point 4): the coarse solution (max_edge 0.2, 90 elements)
+# final-gathered by rays on the view's worker thread, every level rendered, not black.
+add_test(NAME gui_final_gather_view
+  COMMAND ${RAD_GUI_RUN} $<TARGET_FILE:radiosity-sandbox> $<TARGET_FILE:sandbox-screenshot-check>
+          ${RAD_GUI_OUT}/final_gather --mesher uniform:max_edge=0.2 --form-factors hemicube:resolution=32
+          --solver gauss_seidel --final-gather --frames 2
+          -- --expect-pipelines 1 --expect-view scene --expect-view final_gather --expect-view convergence)
+set_tests_properties(gui_final_gather_view PROPERTIES LABELS gui TIMEOUT 300)
+
 # The lessons in the sandbox (lesson_panel.h): every lesson of lessons/ opens under Xvfb with
 # its narration panel (every second one in Czech), and a few cheap ones are walked step by step
 # with --lesson-step (each step shown, applied to pipeline A and measured); the state JSON says
