@@ -361,6 +361,52 @@ TEST_F(RenderCli, WritesAPngOfTheRightSizeThatIsNotBlack) {
     EXPECT_NE(one.rgb, readPng(dir_ / "other.png").rgb);  // another seed, other noise
 }
 
+// A solve that refined its mesh: render reads the final mesh back from solution.vtp (the first
+// mesh the mesher rebuilds is not the solution's). The image is of every element of
+// elements.csv, more than the first mesh's, and flat display of the refined mesh is the same
+// picture on 1 and 2 threads.
+TEST_F(RenderCli, RendersASolveThatRefinedItsMesh) {
+    const fs::path first = dir_ / "first", refined = dir_ / "refined";
+    const std::string scene = kSource + "/scenes/cornell_box/cornell_box.json";
+    Result r = radiosity("solve " + scene + " --mesher adaptive:max_edge=0.2,refinements=0 --solver gauss_seidel --out " +
+                         first.string() + " --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    r = radiosity("solve " + scene + " --mesher adaptive:max_edge=0.2,refinements=1 --solver gauss_seidel --out " +
+                  refined.string() + " --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    auto rows = [](const fs::path& csv) {
+        std::ifstream in(csv);
+        std::string line;
+        std::size_t n = 0;
+        while (std::getline(in, line)) n += !line.empty();
+        return n - 1;  // less the header
+    };
+    const std::size_t n_first = rows(first / "elements.csv"), n_refined = rows(refined / "elements.csv");
+    ASSERT_GT(n_refined, n_first);
+    for (const char* display : {"flat", "gouraud", "final_gather:samples=8,light_samples=4"}) {
+        const fs::path png = dir_ / (std::string(display).substr(0, 5) + ".png");
+        r = radiosity("render " + refined.string() + " --display " + display + " --size 96x64 --out " + png.string());
+        ASSERT_EQ(r.status, 0) << display << "\n" << r.output;
+        EXPECT_NE(r.output.find("of " + std::to_string(n_refined) + " elements (the refined mesh"), std::string::npos)
+            << r.output;
+        const Png image = readPng(png);
+        ASSERT_EQ(image.width, 96) << display;
+        const std::size_t centre = (std::size_t(32) * 96 + 48) * 3;  // the back wall of the lit room
+        EXPECT_GT(int(image.rgb[centre]) + image.rgb[centre + 1] + image.rgb[centre + 2], 3 * 80) << display;
+    }
+    r = radiosity("render " + refined.string() + " --display flat --size 64x48 --threads 1 --out " + (dir_ / "one.png").string() +
+                  " --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    r = radiosity("render " + refined.string() + " --display flat --size 64x48 --threads 2 --out " + (dir_ / "two.png").string() +
+                  " --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_EQ(readPng(dir_ / "one.png").rgb, readPng(dir_ / "two.png").rgb);
+    // The unrefined solve still renders from the rebuilt first mesh.
+    r = radiosity("render " + first.string() + " --display flat --size 64x48 --out " + (dir_ / "first.png").string());
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("of " + std::to_string(n_first) + " elements with"), std::string::npos) << r.output;
+}
+
 TEST_F(RenderCli, KernelsListsTheDisplays) {
     const Result r = radiosity("kernels");
     ASSERT_EQ(r.status, 0) << r.output;
@@ -393,14 +439,15 @@ TEST_F(RenderCli, BadInputExitsTwoWithOneLine) {
         std::ofstream(solved / "elements.csv", std::ios::app) << last << '\n';
     }
     expectRefused("render " + solved.string(), "elements.csv");
-    {  // a solve that refined its mesh: the first mesh is not the solution's
+    {  // a solve that refined its mesh, without the solution.vtp that holds its final mesh
         std::ifstream in(solved / "run.json");
         nlohmann::json run;
         in >> run;
         run["refinements"] = nlohmann::json::array({nlohmann::json::object()});
         std::ofstream(solved / "run.json") << run.dump();
     }
-    expectRefused("render " + solved.string(), "refined its mesh");
+    fs::remove(solved / "solution.vtp");
+    expectRefused("render " + solved.string(), "solution.vtp");
     std::ofstream(solved / "run.json") << "{\"scene\": 3}";
     expectRefused("render " + solved.string(), "run.json");
     EXPECT_FALSE(fs::exists(solved / "render.png"));

@@ -1,5 +1,6 @@
 // The lesson format (sandbox/lessons/): its checks name the file and line, the expression
 // language of measures and claims, and a tiny lesson run end to end.
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -177,6 +178,50 @@ TEST(LessonFormat, BadMeasuresAndSpecsAreRefused) {
     refused("96_bad_spec", "jacobi:tolerance=1e-8", "jacobi:tolerence=1e-8", ":8: steps[0].pipeline.solver");
     refused("97_bad_action", "[\"run\"]", "[\"solve\"]", ":9: steps[0].actions[0]: unknown action \"solve\"");
     refused("98_no_czech", "\"en\": \"Solve.\", \"cs\": \"Řeš.\"", "\"en\": \"Solve.\"", "needs \"cs\"");
+}
+
+// A step's "display" and show.display name display kernels (core/display.h), checked against
+// their registry with the file and line.
+TEST(LessonFormat, BadDisplaysAreRefused) {
+    const fs::path a = writeLesson("88_bad_display", furnaceLesson("B > 0", "\n      \"display\": \"final_gather:samples=0\","));
+    std::string error = errorOf(a);
+    EXPECT_NE(error.find((a / "lesson.json").string() + ":9: steps[0].display"), std::string::npos) << error;
+    EXPECT_NE(error.find("samples"), std::string::npos) << error;
+    std::string text = furnaceLesson("B > 0");
+    const std::string from = "\"width\": 64";
+    text.replace(text.find(from), from.size(), "\"display\": \"phong\", \"width\": 64");
+    const fs::path b = writeLesson("87_bad_show_display", text);
+    error = errorOf(b);
+    EXPECT_NE(error.find("steps[0].show.display"), std::string::npos) << error;
+    EXPECT_NE(error.find("phong"), std::string::npos) << error;
+}
+
+// error(probes) through the step's display: the `flat` kernel must give what the error measure's
+// own flat reconstruction gives (error(probes_flat)); final gathering on the furnace, where
+// B = B_e / (1 - rho) everywhere, is exact in expectation, so its probe error is Monte Carlo
+// noise alone and falls with the samples (64 times the shadow rays: ideally 1/8 of the error).
+TEST(LessonRun, ProbeErrorThroughTheStepsDisplay) {
+    auto lessonWith = [](const std::string& display) {
+        std::string text = furnaceLesson("e_display >= 0", "\n      \"display\": \"" + display + "\",");
+        const std::string from = "\"n\": \"elements()\"";
+        text.replace(text.find(from), from.size(),
+                     from + ", \"e_display\": \"error(probes)\", \"e_flat\": \"error(probes_flat)\"");
+        return text;
+    };
+    const Lesson flat = loadLesson(writeLesson("86_display_flat", lessonWith("flat")));
+    LessonRunner flat_runner(flat, RunnerOptions{});
+    const Outcome& f = flat_runner.runAll();
+    EXPECT_EQ(f.values.at("e_display").numbers.at(0), f.values.at("e_flat").numbers.at(0));
+    auto gatherError = [&](const std::string& slug, const std::string& spec) {
+        const Lesson lesson = loadLesson(writeLesson(slug, lessonWith(spec)));
+        LessonRunner runner(lesson, RunnerOptions{});
+        return runner.runAll().values.at("e_display").numbers.at(0);
+    };
+    const double few = gatherError("85_display_gather_few", "final_gather:samples=16,light_samples=4");
+    const double many = gatherError("84_display_gather_many", "final_gather:samples=1024,light_samples=256");
+    std::printf("final gather on the furnace: probe error %.4f (4 shadow rays), %.4f (256)\n", few, many);
+    EXPECT_GT(few, 0.0);
+    EXPECT_LT(many, 0.5 * few);
 }
 
 TEST(LessonRun, TinyLessonEndToEnd) {

@@ -1,5 +1,6 @@
 #include "cli/render_command.h"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -9,6 +10,7 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -119,6 +121,125 @@ std::vector<Rgb> readSolution(const fs::path& folder, const Mesh& mesh) {
     return radiosity;
 }
 
+// The numbers of one ascii DataArray of a .vtp file: the one named `name`, or (empty name) the
+// first one after `section` (the unnamed <Points> array).
+std::vector<double> vtpArray(const std::string& text, const std::string& section, const std::string& name,
+                             const fs::path& file) {
+    std::size_t at = section.empty() ? 0 : text.find("<" + section);
+    if (at != std::string::npos) at = name.empty() ? text.find("<DataArray", at) : text.find("Name=\"" + name + "\"", at);
+    const std::size_t open = at == std::string::npos ? at : text.find('>', at);
+    const std::size_t close = open == std::string::npos ? open : text.find("</DataArray>", open);
+    if (close == std::string::npos)
+        throw UserError(file.string() + ": no " + (name.empty() ? section : name) + " array (not a solution.vtp of `radiosity solve`)");
+    std::vector<double> out;
+    std::stringstream in(text.substr(open + 1, close - open - 1));
+    std::string field;
+    while (in >> field) {
+        char* end = nullptr;
+        const double v = std::strtod(field.c_str(), &end);
+        if (end != field.c_str() + field.size())
+            throw UserError(file.string() + ": '" + field + "' in the " + (name.empty() ? section : name) + " array is not a number");
+        out.push_back(v);
+    }
+    return out;
+}
+
+// The final mesh of a solve that refined it, read back: points and polygons from
+// OUT_DIR/solution.vtp (kernels/io/output.cpp writeVtp), each element's surface, area, centroid,
+// normal, reflectance and emission from elements.csv (the solve's own numbers, not recomputed).
+// T-vertices (a point inside another element's edge on the same surface) are anchored to the
+// longest such edge, as the adaptive mesher anchors them, so that Gouraud display has no crack.
+Mesh readFinalMesh(const fs::path& folder, const Mesh& first) {
+    const fs::path vtp = folder / "solution.vtp", csv = folder / "elements.csv";
+    std::ifstream in(vtp);
+    if (!in) throw UserError(folder.string() + ": the solve refined its mesh and its solution.vtp, which holds the final mesh, is missing");
+    std::stringstream buffer;
+    buffer << in.rdbuf();
+    const std::string text = buffer.str();
+    const std::vector<double> xyz = vtpArray(text, "Points", "", vtp);
+    const std::vector<double> connectivity = vtpArray(text, "Polys", "connectivity", vtp);
+    const std::vector<double> offsets = vtpArray(text, "Polys", "offsets", vtp);
+    const std::vector<double> surfaces = vtpArray(text, "CellData", "surface", vtp);
+    if (xyz.size() % 3 != 0) throw UserError(vtp.string() + ": the Points array does not hold x y z triples");
+    if (!fs::exists(csv)) throw UserError(folder.string() + ": not a `radiosity solve` output folder (no elements.csv)");
+    const auto rows = readCsvRows(csv);
+    if (rows.size() != offsets.size() || surfaces.size() != offsets.size())
+        throw UserError(csv.string() + ": " + std::to_string(rows.size()) + " elements, but " + vtp.string() + " has " +
+                        std::to_string(offsets.size()) + " polygons (are they of the same solve?)");
+    Mesh mesh;
+    mesh.surfaces = first.surfaces;
+    mesh.polygons = first.polygons;
+    for (std::size_t k = 0; k < xyz.size(); k += 3) mesh.points.emplace_back(xyz[k], xyz[k + 1], xyz[k + 2]);
+    std::size_t begin = 0;
+    for (std::size_t i = 0; i < offsets.size(); ++i) {
+        const auto& row = rows[i];
+        const std::size_t end = std::size_t(offsets[i]);
+        if (end < begin + 3 || end > connectivity.size())
+            throw UserError(vtp.string() + ": polygon " + std::to_string(i) + " has bad offsets");
+        Element e;
+        for (std::size_t k = begin; k < end; ++k) {
+            const double v = connectivity[k];
+            if (!(v >= 0) || v >= double(mesh.points.size()))
+                throw UserError(vtp.string() + ": polygon " + std::to_string(i) + " names a point that does not exist");
+            e.vertex_ids.push_back(int(v));
+        }
+        begin = end;
+        const double surface = surfaces[i];
+        const auto name = row.find("surface");
+        if (!(surface >= 0) || surface >= double(mesh.surfaces.size()) || name == row.end() ||
+            name->second != mesh.surfaces[std::size_t(surface)].name)
+            throw UserError(csv.string() + ": element " + std::to_string(i) + " is not on the surface that " + vtp.string() +
+                            " and the scene name (was the scene file changed since the solve?)");
+        e.surface = int(surface);
+        e.area = parseNumber(row, "area", csv);
+        e.centroid = Vec3(parseNumber(row, "cx", csv), parseNumber(row, "cy", csv), parseNumber(row, "cz", csv));
+        e.normal = Vec3(parseNumber(row, "nx", csv), parseNumber(row, "ny", csv), parseNumber(row, "nz", csv));
+        e.reflectance = Rgb(parseNumber(row, "rho_r", csv), parseNumber(row, "rho_g", csv), parseNumber(row, "rho_b", csv));
+        e.emission = Rgb(parseNumber(row, "emission_r", csv), parseNumber(row, "emission_g", csv),
+                         parseNumber(row, "emission_b", csv));
+        mesh.elements.push_back(std::move(e));
+    }
+    // T-vertices: per surface, a point strictly inside an element edge (a, b) it is not a corner
+    // of, at (1 - t) a + t b; the longest such edge, applied longest first.
+    double diameter = 0.0;
+    for (const Vec3& p : mesh.points) diameter = std::max(diameter, glm::length(p - mesh.points.front()));
+    const double tolerance = 1e-9 * std::max(diameter, 1e-300);
+    std::vector<std::vector<int>> points_of(mesh.surfaces.size());
+    {
+        std::vector<std::vector<char>> seen(mesh.surfaces.size());
+        for (const Element& e : mesh.elements) {
+            auto& mark = seen[std::size_t(e.surface)];
+            mark.resize(mesh.points.size(), 0);
+            for (int v : e.vertex_ids)
+                if (!mark[std::size_t(v)]) mark[std::size_t(v)] = 1, points_of[std::size_t(e.surface)].push_back(v);
+        }
+    }
+    std::vector<std::pair<double, Anchor>> found(mesh.points.size(), {0.0, Anchor{-1, 0, 0, 0.0}});
+    for (const Element& e : mesh.elements) {
+        const std::size_t m = e.vertex_ids.size();
+        for (std::size_t k = 0; k < m; ++k) {
+            const int a = e.vertex_ids[k], b = e.vertex_ids[(k + 1) % m];
+            const Vec3 pa = mesh.points[std::size_t(a)], ab = mesh.points[std::size_t(b)] - pa;
+            const double length = glm::length(ab);
+            if (!(length > tolerance)) continue;
+            for (int p : points_of[std::size_t(e.surface)]) {
+                if (p == a || p == b) continue;
+                const Vec3 ap = mesh.points[std::size_t(p)] - pa;
+                const double t = glm::dot(ap, ab) / (length * length);
+                if (t * length <= tolerance || (1.0 - t) * length <= tolerance) continue;
+                if (glm::length(ap - t * ab) > tolerance) continue;  // not on the edge's line
+                if (length > found[std::size_t(p)].first) found[std::size_t(p)] = {length, Anchor{p, a, b, t}};
+            }
+        }
+    }
+    std::vector<std::pair<double, Anchor>> anchors;
+    for (const auto& f : found)
+        if (f.second.point >= 0) anchors.push_back(f);
+    std::stable_sort(anchors.begin(), anchors.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+    for (const auto& f : anchors) mesh.anchors.push_back(f.second);
+    return mesh;
+}
+
 std::string fullSpec(const DisplayChoice& choice) {
     std::string spec = choice.entry->name;
     char separator = ':';
@@ -179,10 +300,6 @@ int runRenderCommand(const RenderOptions& options) {
     }
 
     const SolveRecord record = readRunJson(folder);
-    if (record.refinements > 0)
-        throw UserError((folder / "run.json").string() + ": the solve refined its mesh " +
-                        std::to_string(record.refinements) + " time(s); render rebuilds only the mesher's first mesh, "
-                        "so it cannot draw this solution yet");
     if (!fs::exists(record.scene))
         throw UserError((folder / "run.json").string() + ": the scene " + record.scene +
                         " is not found (run render from the folder the solve ran in)");
@@ -203,7 +320,11 @@ int runRenderCommand(const RenderOptions& options) {
     Driver driver(scene, driver_options, context);
     driver.setMesher(chooseKernel<Mesher>(record.mesher, (folder / "run.json").string() + ": kernels.mesher"));
     driver.checkPredictedSize(false);
-    const Mesh& mesh = driver.mesh();
+    // A first mesh is rebuilt (the mesher is deterministic) and checked against elements.csv; a
+    // mesh the solve refined is read back from solution.vtp.
+    std::optional<Mesh> final_mesh;
+    if (record.refinements > 0) final_mesh = readFinalMesh(folder, driver.mesh());
+    const Mesh& mesh = final_mesh ? *final_mesh : driver.mesh();
     const std::vector<Rgb> radiosity = readSolution(folder, mesh);
 
     lessons::RenderSettings settings;
@@ -224,7 +345,7 @@ int runRenderCommand(const RenderOptions& options) {
     std::atomic<std::uint64_t> shaded{0};
     fig::Image image;
     arena.execute([&] {
-        image = renderer.render(settings, [&](long element, const Vec3& point) {
+        image = renderer.render(settings, [&](long element, const Vec3& point, std::uint64_t) {
             const std::uint64_t done = shaded.fetch_add(1, std::memory_order_relaxed) + 1;
             if ((done & 2047) == 0) {
                 context.throwIfCancelled();
@@ -244,9 +365,10 @@ int runRenderCommand(const RenderOptions& options) {
         const std::uint64_t rays = total + statistics.value("rays", std::uint64_t(0));  // camera rays + the display's
         char line[512];
         std::snprintf(line, sizeof line,
-                      "rendered %dx%d with %s in %.6f s: %llu rays (%.3g M rays/s; %d x %d rays per pixel, prepare "
-                      "%.2f s); wrote %s",
-                      width, height, fullSpec(display_choice).c_str(), render_s, static_cast<unsigned long long>(rays),
+                      "rendered %dx%d of %zu elements%s with %s in %.6f s: %llu rays (%.3g M rays/s; %d x %d rays per "
+                      "pixel, prepare %.2f s); wrote %s",
+                      width, height, mesh.size(), final_mesh ? " (the refined mesh of solution.vtp)" : "",
+                      fullSpec(display_choice).c_str(), render_s, static_cast<unsigned long long>(rays),
                       double(rays) / render_s * 1e-6, settings.rays_per_axis, settings.rays_per_axis, prepare_s,
                       out.string().c_str());
         std::cerr << line << '\n';

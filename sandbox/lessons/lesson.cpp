@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "accuracy/reference.h"
+#include "core/display.h"
 #include "core/driver.h"
 #include "core/errors.h"
 #include "lessons/json_lines.h"
@@ -35,7 +36,8 @@ const std::vector<RunFunction>& runFunctions() {
         {"time", {"mesh", "form_factors", "solve", "total"}, "time(STAGE)", "seconds the driver spent in a stage"},
         {"error", {"worst_surface", "mean_surface", "probes", "probes_flat", "probes_max"}, "error(KIND)",
          "the true error against the scene's reference (accuracy/error_measure.h): worst surface, area-weighted "
-         "mean surface, mean probe error of the Gouraud (smooth) or flat display, largest probe error"},
+         "mean surface, mean probe error of the Gouraud (smooth; with the step's \"display\": that kernel's) or flat "
+         "display, largest probe error (smooth or the step's display)"},
         {"radiosity", {}, "radiosity(SURFACE [, r|g|b])", "area-weighted mean radiosity of a surface, W/m^2 (mean of the channels)"},
         {"unshot_share", {}, "unshot_share(FRACTION)",
          "the share of the unshot power held by the top FRACTION of the elements (0.02: the top 2%)"},
@@ -272,7 +274,19 @@ Show readShow(const Reader& r, const json& j, const std::string& pointer, const 
     if (!show.point_at.empty() && std::find(show.views.begin(), show.views.end(), show.point_at) == show.views.end())
         r.fail(pointer + "/point_at", label + ".point_at", "points at '" + show.point_at + "', which is not in \"views\"");
     word("colouring", {"radiosity", "unshot", "form_factors", "elements", "error_estimate"}, show.colouring);
-    word("display", {"flat", "smooth"}, show.display);
+    if (j.contains("display")) {
+        // flat, smooth (Gouraud), or a display kernel's SPEC, checked against its registry.
+        const std::string p = pointer + "/display", l = label + ".display";
+        if (!j["display"].is_string()) r.fail(p, l, "must be flat, smooth or a display kernel SPEC (e.g. final_gather:samples=32)");
+        show.display = j["display"].get<std::string>();
+        if (show.display != "flat" && show.display != "smooth") {
+            try {
+                chooseDisplay(show.display, "display");
+            } catch (const UserError& e) {
+                r.fail(p, l, std::string(e.what()) + " (or flat, smooth)");
+            }
+        }
+    }
     if (j.contains("camera")) show.camera = readCamera(r, j["camera"], pointer + "/camera", label + ".camera");
     if (j.contains("exposure")) {
         if (!j["exposure"].is_number() || !(j["exposure"].get<double>() > 0))
@@ -472,7 +486,7 @@ Lesson loadLesson(const fs::path& path) {
     for (std::size_t k = 0; k < root["steps"].size(); ++k) {
         const std::string p = "/steps/" + std::to_string(k), l = "steps[" + std::to_string(k) + "]";
         const json& s = root["steps"][k];
-        r.keys(s, p, l, {"narration", "label", "pipeline", "series", "actions", "show", "measure", "derive"});
+        r.keys(s, p, l, {"narration", "label", "pipeline", "series", "actions", "display", "show", "measure", "derive"});
         Step step;
         step.where = r.where(p, l);
         if (!s.contains("narration")) r.fail(p, l, "needs \"narration\": {\"en\": ..., \"cs\": ...}");
@@ -531,6 +545,16 @@ Lesson loadLesson(const fs::path& path) {
         if (scene_text) {
             for (const json& x : values)
                 scope.scenes.push_back(sceneAt(x.is_null() ? *scene_text : substitute(*scene_text, x), scene_where));
+        }
+        if (s.contains("display")) {
+            // The display kernel that the step's probe errors measure through.
+            if (!s["display"].is_string()) r.fail(p + "/display", l + ".display", "must be a display kernel SPEC (e.g. final_gather:samples=256)");
+            step.display = s["display"].get<std::string>();
+            try {
+                chooseDisplay(step.display, "display");
+            } catch (const UserError& e) {
+                r.fail(p + "/display", l + ".display", e.what());
+            }
         }
         if (s.contains("actions")) step.actions = readActions(r, s["actions"], p + "/actions", l + ".actions");
         const bool runs = !step.actions.empty() || s.contains("measure");

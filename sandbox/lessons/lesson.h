@@ -63,7 +63,9 @@ struct Show {
     std::vector<std::string> views;  // scene, form_factors, convergence, chart
     std::string point_at;            // the view to highlight (one of views)
     std::string colouring = "radiosity";  // radiosity, unshot, form_factors, elements
-    std::string display = "flat";         // flat, smooth (Gouraud)
+    // flat, smooth (Gouraud), or a display kernel's SPEC (core/display.h, e.g.
+    // "final_gather:samples=32"): the scene images show what that kernel's radiosityAt() gives.
+    std::string display = "flat";
     std::optional<Camera> camera;         // default: the scene's
     double exposure = 0.0;                // 0: from the scene (its mean radiosity is mid-grey)
     std::vector<long> iterations;         // scene images at these iterations (default: the last)
@@ -96,6 +98,9 @@ struct Step {
     Show show;
     std::vector<Measure> measure;  // after the actions of each run (a series step: one value per run)
     std::vector<Measure> derive;   // once after the step, over what has been measured
+    // A display kernel's SPEC (core/display.h): error(probes) and error(probes_max) of this
+    // step measure the B(x) it reconstructs (empty: Gouraud, the error measure's own).
+    std::string display;
     std::string where;
 };
 

@@ -63,7 +63,10 @@ fig::Image SceneRenderer::render(const RenderSettings& settings, const Shader& s
                             sum += back_face;
                             continue;
                         }
-                        sum += shade(element, c.position + d * double(hit.ray.tfar));
+                        const std::uint64_t key =
+                            ((std::uint64_t(y) * std::uint64_t(image.width) + std::uint64_t(x)) * std::uint64_t(s) +
+                             std::uint64_t(sy)) * std::uint64_t(s) + std::uint64_t(sx);
+                        sum += shade(element, c.position + d * double(hit.ray.tfar), key);
                     }
                 }
                 const Rgb pixel = sum / double(s * s);

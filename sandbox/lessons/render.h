@@ -4,6 +4,7 @@
 // pixel (anti-aliasing). No display, no OpenGL.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 
@@ -23,8 +24,9 @@ struct RenderSettings {
 };
 
 // The display colour (each channel in [0, 1], already tone-mapped) of element `element` seen
-// at world point `point`; called from several threads.
-using Shader = std::function<Rgb(long element, const Vec3& point)>;
+// at world point `point`; called from several threads. `sample_key` numbers the sub-pixel
+// ray (the same on any thread count), for a random display kernel's numbers.
+using Shader = std::function<Rgb(long element, const Vec3& point, std::uint64_t sample_key)>;
 
 class SceneRenderer {
 public:

@@ -10,6 +10,7 @@
 
 #include "accuracy/error_measure.h"
 #include "accuracy/reference.h"
+#include "core/display.h"
 #include "core/errors.h"
 #include "figures/canvas.h"
 #include "figures/chart.h"
@@ -58,6 +59,7 @@ struct LessonRunner::State {
     std::map<std::string, std::vector<std::vector<double>>> exact;
     std::map<std::string, std::vector<RunHistory>> histories;  // by step label
     std::optional<json> x;  // the current series value
+    std::string display;    // the step's display kernel SPEC for error(probes) (empty: Gouraud)
     // Seconds spent on form-factor rows that the runner computed itself (for a measure, before
     // any solve asked for them): part of time(form_factors), which the driver does not see.
     double extra_form_factor_seconds = 0.0;
@@ -125,6 +127,7 @@ void LessonRunner::runStep() {
     for (std::size_t r = 0; r < runs.size(); ++r) {
         const json& x = runs[r];
         st.x = x.is_null() ? std::nullopt : std::optional<json>(x);
+        st.display = step.display;
         auto sub = [&](const std::string& text) { return x.is_null() ? text : substitute(text, x); };
         const std::string run_caption =
             x.is_null() ? step.label : (step.label.empty() ? "x" : step.label) + " = " + seriesText(x);
@@ -345,8 +348,19 @@ double LessonRunner::measureRun(const Node& c, const std::string& where) {
                                 "; recompute it with `radiosity reference`");
             it = st.references.emplace(scene.path, std::move(reference)).first;
         }
-        const ErrorReport e = measureError(mesh, snapshot->radiosity, it->second);
         const std::string& kind = c.args[0]->text;
+        ErrorReport e;
+        if (st.display.empty() || kind == "worst_surface" || kind == "mean_surface" || kind == "probes_flat") {
+            e = measureError(mesh, snapshot->radiosity, it->second);
+        } else {
+            // The probes as the step's display kernel reconstructs B(x) from this solution.
+            const auto display = chooseDisplay(st.display, where).create();
+            RunContext context;
+            context.seed = lesson_.seed;
+            context.threads = lesson_.threads;
+            display->prepare(mesh, snapshot->radiosity, context);
+            e = measureError(mesh, snapshot->radiosity, it->second, *display);
+        }
         if (kind == "worst_surface") return e.surface_max;
         if (kind == "mean_surface") return e.surface_mean;
         if (kind == "probes") return e.probe_smooth_l1;
@@ -451,16 +465,27 @@ std::vector<LessonRunner::Tile> LessonRunner::sceneTiles(const Step& step, const
         else
             for (const Element& e : mesh.elements) radiosity.push_back(e.emission);  // before a solve: B = E
         Shader shade;
-        if (show.colouring == "radiosity" && show.display == "smooth") {
+        if (show.colouring == "radiosity" && show.display != "smooth" && show.display != "flat") {
+            // A display kernel: B(x) as it reconstructs it at the ray's hit point (e.g. final gathering).
+            auto values = std::make_shared<std::vector<Rgb>>(radiosity);
+            std::shared_ptr<Display> display = chooseDisplay(show.display, step.where).create();
+            RunContext context;
+            context.seed = lesson_.seed;
+            context.threads = lesson_.threads;
+            display->prepare(mesh, *values, context);
+            shade = [values, display, exposure](long e, const Vec3& p, std::uint64_t key) {
+                return toneMap(display->radiosityAt(e, p, key), exposure);
+            };
+        } else if (show.colouring == "radiosity" && show.display == "smooth") {
             auto vertex = std::make_shared<std::vector<Rgb>>(vertexAveraged(mesh, radiosity));
-            shade = [&mesh, vertex, exposure](long e, const Vec3& p) {
+            shade = [&mesh, vertex, exposure](long e, const Vec3& p, std::uint64_t) {
                 return toneMap(interpolateInElement(mesh, e, *vertex, p), exposure);  // Gouraud: vertex averages interpolated
             };
         } else if (show.colouring == "radiosity") {
             auto values = std::make_shared<std::vector<Rgb>>(radiosity);
-            shade = [values, exposure](long e, const Vec3&) { return toneMap((*values)[std::size_t(e)], exposure); };
+            shade = [values, exposure](long e, const Vec3&, std::uint64_t) { return toneMap((*values)[std::size_t(e)], exposure); };
         } else if (show.colouring == "elements") {
-            shade = [](long e, const Vec3&) {
+            shade = [](long e, const Vec3&, std::uint64_t) {
                 // A pastel colour per element from a hash of its id, so that neighbours differ.
                 std::uint64_t h = std::uint64_t(e) * 0x9E3779B97F4A7C15ull;
                 h ^= h >> 29;
@@ -472,7 +497,7 @@ std::vector<LessonRunner::Tile> LessonRunner::sceneTiles(const Step& step, const
             auto values = std::make_shared<std::vector<double>>(driver.mesherErrorEstimate(mesh, radiosity));
             if (values->empty()) throw UserError(step.where + ": colouring error_estimate needs a mesher that estimates its error (adaptive)");
             const double largest = *std::max_element(values->begin(), values->end());
-            shade = [values, largest](long e, const Vec3&) {
+            shade = [values, largest](long e, const Vec3&, std::uint64_t) {
                 return falseColour(largest > 0 ? std::sqrt((*values)[std::size_t(e)] / largest) : 0.0);
             };
         } else if (show.colouring == "unshot") {
@@ -481,7 +506,7 @@ std::vector<LessonRunner::Tile> LessonRunner::sceneTiles(const Step& step, const
             auto values = std::make_shared<std::vector<double>>();
             double largest = 0.0;
             for (const Rgb& d : snapshot->unshot) values->push_back(d.r + d.g + d.b), largest = std::max(largest, values->back());
-            shade = [values, largest](long e, const Vec3&) {
+            shade = [values, largest](long e, const Vec3&, std::uint64_t) {
                 return falseColour(largest > 0 ? std::sqrt((*values)[std::size_t(e)] / largest) : 0.0);
             };
         } else {  // form_factors: F_ij / A_j of the picked element i, the picked element white
@@ -492,7 +517,7 @@ std::vector<LessonRunner::Tile> LessonRunner::sceneTiles(const Step& step, const
             for (std::size_t j = 0; j < mesh.size(); ++j)
                 (*values)[j] = row[j] / mesh.elements[j].area, largest = std::max(largest, (*values)[j]);
             const long picked = st.picked;
-            shade = [values, largest, picked](long e, const Vec3&) {
+            shade = [values, largest, picked](long e, const Vec3&, std::uint64_t) {
                 if (e == picked) return Rgb(1.0);
                 return falseColour(largest > 0 ? std::sqrt((*values)[std::size_t(e)] / largest) : 0.0);
             };
