@@ -205,13 +205,16 @@ TEST(LessonRun, ProbeErrorThroughTheStepsDisplay) {
         std::string text = furnaceLesson("e_display >= 0", "\n      \"display\": \"" + display + "\",");
         const std::string from = "\"n\": \"elements()\"";
         text.replace(text.find(from), from.size(),
-                     from + ", \"e_display\": \"error(probes)\", \"e_flat\": \"error(probes_flat)\"");
+                     from + ", \"e_display\": \"error(probes)\", \"e_flat\": \"error(probes_flat)\", "
+                           "\"e_floor\": \"surface_error(floor)\"");
         return text;
     };
     const Lesson flat = loadLesson(writeLesson("86_display_flat", lessonWith("flat")));
     LessonRunner flat_runner(flat, RunnerOptions{});
     const Outcome& f = flat_runner.runAll();
     EXPECT_EQ(f.values.at("e_display").numbers.at(0), f.values.at("e_flat").numbers.at(0));
+    // surface_error(floor): the analytic reference's B = B_e / (1 - rho) = 2, solved to 1e-8.
+    EXPECT_LT(f.values.at("e_floor").numbers.at(0), 1e-6);
     auto gatherError = [&](const std::string& slug, const std::string& spec) {
         const Lesson lesson = loadLesson(writeLesson(slug, lessonWith(spec)));
         LessonRunner runner(lesson, RunnerOptions{});

@@ -38,6 +38,8 @@ const std::vector<RunFunction>& runFunctions() {
          "the true error against the scene's reference (accuracy/error_measure.h): worst surface, area-weighted "
          "mean surface, mean probe error of the Gouraud (smooth; with the step's \"display\": that kernel's) or flat "
          "display, largest probe error (smooth or the step's display)"},
+        {"surface_error", {}, "surface_error(SURFACE)",
+         "one surface's error against the scene's reference: max_c |B_Sc - R_Sc| / R_Sc of its area means"},
         {"radiosity", {}, "radiosity(SURFACE [, r|g|b])", "area-weighted mean radiosity of a surface, W/m^2 (mean of the channels)"},
         {"unshot_share", {}, "unshot_share(FRACTION)",
          "the share of the unshot power held by the top FRACTION of the elements (0.02: the top 2%)"},
@@ -190,8 +192,14 @@ void checkExpression(const Expression& e, const Scope& scope, bool run, const st
                     if (!fs::exists(defaultReferencePath(*scene)))
                         argument("the scene " + scene->path + " has no reference (" + defaultReferencePath(*scene).string() +
                                  "; `radiosity reference` makes one)");
-        } else if (f->name == "radiosity") {
+        } else if (f->name == "radiosity" || f->name == "surface_error") {
+            if (f->name == "surface_error" && n != 1) argument("takes one surface");
             if (n < 1 || n > 2) argument("takes a surface and optionally a channel r, g or b");
+            if (f->name == "surface_error")
+                for (const auto& scene : scope.scenes)
+                    if (!fs::exists(defaultReferencePath(*scene)))
+                        argument("the scene " + scene->path + " has no reference (" + defaultReferencePath(*scene).string() +
+                                 "; `radiosity reference` makes one)");
             const std::string surface = wordOf(*call->args[0]);
             for (const auto& scene : scope.scenes) {
                 bool found = false;

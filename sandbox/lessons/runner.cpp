@@ -336,7 +336,7 @@ double LessonRunner::measureRun(const Node& c, const std::string& where) {
         }
         return area > 0 ? sum / area : 0.0;
     }
-    if (f == "error") {
+    if (f == "error" || f == "surface_error") {
         needSolve();
         const Scene& scene = driver.scene();
         auto it = st.references.find(scene.path);
@@ -350,6 +350,12 @@ double LessonRunner::measureRun(const Node& c, const std::string& where) {
         }
         const std::string& kind = c.args[0]->text;
         ErrorReport e;
+        if (f == "surface_error") {
+            e = measureError(mesh, snapshot->radiosity, it->second);
+            for (const SurfaceError& s : e.surfaces)
+                if (s.name == kind) return s.worst_channel;  // max_c |B_Sc - R_Sc| / R_Sc
+            throw UserError(where + ": the reference of " + scene.path + " has no surface '" + kind + "'");
+        }
         if (st.display.empty() || kind == "worst_surface" || kind == "mean_surface" || kind == "probes_flat") {
             e = measureError(mesh, snapshot->radiosity, it->second);
         } else {
