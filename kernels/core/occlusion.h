@@ -8,6 +8,13 @@
 // A convex room has no possibly blocked pairs at all; the Cornell box's blocks make many.
 // Used to warn when an occlusion-blind kernel (`exact`) meets a scene with occluders,
 // and by scene analysis to skip visibility where nothing can block.
+//
+// Cost: every ordered pair of polygons is checked for facing (N^2 cheap tests); for a
+// facing pair only the polygons a bounding-volume hierarchy over the polygons' boxes
+// finds inside the pair's box and in front of both planes get the exact test, and the
+// search stops at the first blocker. The 6,324-triangle teapot box takes seconds where
+// testing every third polygon took minutes; the result is the same. Rows run in parallel,
+// report progress as "occlusion" and stop when the run is cancelled.
 #pragma once
 
 #include <cstddef>
@@ -27,6 +34,9 @@ struct OcclusionSummary {
     }
 };
 
-OcclusionSummary analyseOcclusion(const Mesh& mesh);
+struct RunContext;  // core/context.h
+
+// With a context: progress ("occlusion", fraction of rows) and cancellation (throws Cancelled).
+OcclusionSummary analyseOcclusion(const Mesh& mesh, const RunContext* context = nullptr);
 
 }  // namespace rad
