@@ -245,6 +245,7 @@ void Driver::buildSystem(bool trivial) {
     const SolverTraits& traits = solver_.entry->traits;
     // The form-factor matrix only for the methods that declare they use one.
     FormFactorMatrix* f = traits.form_factors == FormFactorAccess::None ? nullptr : &formFactors();
+    if (!f && !refining_) times_.form_factors_s = 0.0;  // this solve computes none (a matrix kept from before is not its cost)
     if (f && traits.form_factors == FormFactorAccess::AllRows && !all_rows_ && !trivial) {
         const double before = f->secondsComputing();
         // A row with rho_i = 0 is never gathered (B_i = E_i), so it is not computed.
