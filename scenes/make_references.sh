@@ -11,6 +11,11 @@ RADIOSITY=${1:-build/bin/radiosity}
 for s in cornell_box_empty cube_room furnace_cube parallel_squares perpendicular_squares shadow_plates square_shadow; do
   "$RADIOSITY" reference scenes/$s/$s.json --force --paths-per-probe 65536 --target-error 0.001 --max-paths 16777216
 done
+# The real scenes (Blender exports of 6,324 and 16,727 triangles, lit from their scene files):
+# the default settings, which keep the time to minutes.
+for s in teapot_box lucy_box; do
+  "$RADIOSITY" reference scenes/$s/$s.json --force
+done
 # The hard cases: smaller budgets (the furnaces' values are analytic, the tracer only checks closure).
 for f in scenes/hard/*.json; do
   case $(basename "$f") in

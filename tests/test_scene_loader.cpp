@@ -454,7 +454,7 @@ TEST_F(SceneLoaderFiles, JsonUnknownKey) {
                                                                   kGoodSurface + "]\n}\n"));
     EXPECT_CONTAINS(message, "unknown.json:3:");
     EXPECT_CONTAINS(message, "\"colour\"");
-    EXPECT_CONTAINS(message, "valid keys: description, obj, surfaces, camera, pipeline");
+    EXPECT_CONTAINS(message, "valid keys: description, obj, surfaces, camera, pipeline, expected, materials");
     // Inside a surface and the camera too.
     EXPECT_CONTAINS(errorOf(write("u2.json", "{ \"surfaces\": [\n { \"name\": \"a\", \"rho\": 1,\n"
                                              "   \"reflectance\": 0.5, \"polygons\": [] } ] }")),
@@ -568,6 +568,85 @@ TEST_F(SceneLoaderFiles, JsonReferencingObjKeepsObjLines) {
     // An error inside the OBJ names the OBJ's line.
     write("bad.obj", std::string(kSquareObj) + "f 1 2\n");
     EXPECT_CONTAINS(errorOf(write("bad.json", "{ \"obj\": \"bad.obj\" }")), "bad.obj:5:");
+}
+
+// An OBJ model lit from the scene file: "obj" with extra "surfaces" (a lamp) and
+// "materials" overrides by MTL name.
+const char* kTwoMaterialObj =
+    "mtllib room.mtl\n"
+    "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+    "v 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+    "g floor\nusemtl White\nf 1 2 3 4\n"
+    "g wall\nusemtl Red\nf 5 6 7 8\n"
+    "g back\nusemtl Red\nf 1 4 8 5\n";
+const char* kTwoMaterialMtl =
+    "newmtl White\nKd 0.7 0.7 0.7\nKs 0.5 0.5 0.5\n"
+    "newmtl Red\nKd 0.6 0.1 0.1\n";
+const char* kLamp =
+    R"({ "name": "lamp", "reflectance": 0, "emitted_radiance": [2, 1, 0.5],
+       "polygons": [ [[0.25, 0.5, 0.25], [0.75, 0.5, 0.25], [0.75, 0.5, 0.75]] ] })";
+
+TEST_F(SceneLoaderFiles, JsonObjWithLightAndMaterials) {
+    write("room.obj", kTwoMaterialObj);
+    write("room.mtl", kTwoMaterialMtl);
+    const std::string json = write("lit.json", std::string("{ \"obj\": \"room.obj\",\n") +
+                                                   "  \"materials\": { \"Red\": { \"reflectance\": [0.2, 0.3, 0.4],\n"
+                                                   "                              \"emitted_radiosity\": 0.25 } },\n" +
+                                                   "  \"surfaces\": [\n" + kLamp + "] }\n");
+    const Scene s = rad::loadScene(json);
+    ASSERT_EQ(s.surfaces.size(), 4u);  // floor, wall, back from the OBJ, then the lamp
+    EXPECT_EQ(s.surfaces[3].name, "lamp");
+    ASSERT_EQ(s.polygons.size(), 4u);
+    EXPECT_EQ(s.polygons[3].surface, 3);
+    EXPECT_CONTAINS(s.polygons[3].where.file, "lit.json");  // the lamp's own file and line
+    EXPECT_EQ(s.polygons[3].where.line, 6);
+    EXPECT_CONTAINS(s.polygons[0].where.file, "room.obj");
+    expectRgb(s.surfaces[3].emitted_radiosity, Rgb(2 * kPi, kPi, 0.5 * kPi));  // B_e = pi L_e
+    // White keeps its Kd and no emission; both Red surfaces take the override.
+    expectRgb(s.surfaces[size_t(surfaceId(s, "floor"))].reflectance, Rgb(0.7));
+    expectRgb(s.surfaces[size_t(surfaceId(s, "floor"))].emitted_radiosity, Rgb(0.0));
+    for (const char* red : {"wall", "back"}) {
+        expectRgb(s.surfaces[size_t(surfaceId(s, red))].reflectance, Rgb(0.2, 0.3, 0.4));
+        expectRgb(s.surfaces[size_t(surfaceId(s, red))].emitted_radiosity, Rgb(0.25));
+    }
+    // Materials alone (no extra surface) change only what they name.
+    const Scene m = rad::loadScene(
+        write("m.json", R"({ "obj": "room.obj", "materials": { "White": { "emitted_radiance": 1 } } })"));
+    ASSERT_EQ(m.surfaces.size(), 3u);
+    expectRgb(m.surfaces[size_t(surfaceId(m, "floor"))].reflectance, Rgb(0.7));
+    expectRgb(m.surfaces[size_t(surfaceId(m, "floor"))].emitted_radiosity, Rgb(kPi));
+    expectRgb(m.surfaces[size_t(surfaceId(m, "wall"))].reflectance, Rgb(0.6, 0.1, 0.1));
+}
+
+TEST_F(SceneLoaderFiles, JsonObjWithLightAndMaterialsErrors) {
+    write("room.obj", kTwoMaterialObj);
+    write("room.mtl", kTwoMaterialMtl);
+    auto scene = [](const std::string& materials) {
+        return std::string("{ \"obj\": \"room.obj\",\n  \"materials\": {\n") + materials + " } }";
+    };
+    EXPECT_CONTAINS(errorOf(write("e1.json", scene("\"Blue\": { \"reflectance\": 0.5 }"))),
+                    "e1.json:3: materials: the OBJ file has no material \"Blue\"; its materials: Red, White");
+    EXPECT_CONTAINS(errorOf(write("e2.json", scene("\"Red\": {\n \"Kd\": 0.5 }"))),
+                    "e2.json:4: unknown key \"Kd\" in a material; valid keys: reflectance, emitted_radiance, "
+                    "emitted_radiosity");
+    EXPECT_CONTAINS(errorOf(write("e3.json", scene("\"Red\": {\n \"reflectance\": [0.5, 1.5, 0] }"))),
+                    "e3.json:4: material \"Red\": green reflectance 1.5 is outside [0, 1]");
+    EXPECT_CONTAINS(errorOf(write("e4.json", scene("\"Red\": {\n \"emitted_radiance\": 1,\n \"emitted_radiosity\": 1 }"))),
+                    "e4.json:5: material \"Red\": give emitted_radiance (L_e) or emitted_radiosity");
+    EXPECT_CONTAINS(errorOf(write("e5.json", scene("\"Red\": {}"))), "e5.json:3: material \"Red\" changes nothing");
+    EXPECT_CONTAINS(errorOf(write("e6.json", scene("\"Red\": {\n \"emitted_radiosity\": -0.5 }"))),
+                    "e6.json:4: material \"Red\": red emitted_radiosity -0.5 is negative");
+    EXPECT_CONTAINS(errorOf(write("e7.json", "{ \"obj\": \"room.obj\",\n  \"materials\": [] }")),
+                    "e7.json:2: materials must be an object");
+    // "materials" needs an OBJ file.
+    EXPECT_CONTAINS(errorOf(write("e8.json", std::string("{ \"surfaces\": [") + kGoodSurface +
+                                                 "],\n \"materials\": {} }")),
+                    "e8.json:2: \"materials\" overrides the materials of an OBJ file");
+    // A surface added in the file may not take a name the OBJ file uses.
+    EXPECT_CONTAINS(errorOf(write("e9.json", "{ \"obj\": \"room.obj\", \"surfaces\": [\n"
+                                             "{ \"name\": \"wall\", \"reflectance\": 0.5,\n"
+                                             "  \"polygons\": [ [[0,0,0],[1,0,0],[0,1,0]] ] } ] }")),
+                    "e9.json:2: surface name \"wall\" is used twice (the OBJ file has a surface of that name)");
 }
 
 }  // namespace

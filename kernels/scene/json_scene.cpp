@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <optional>
 #include <set>
 
 #include <glm/gtc/constants.hpp>
@@ -372,10 +373,48 @@ Camera readCamera(const Checker& check, const Json& j, const std::string& pointe
     return camera;
 }
 
+// "reflectance": a number (grey) or [r, g, b], each channel in [0, 1].
+Rgb readReflectance(const Checker& check, const Json& j, const std::string& pointer, const std::string& label) {
+    const Rgb rho = check.rgb(j, pointer, label + " reflectance");
+    for (int i = 0; i < 3; ++i)
+        if (!(rho[i] >= 0.0 && rho[i] <= 1.0))
+            check.error(pointer, label + ": " + channelName(i) + " reflectance " + formatValue(rho[i]) +
+                                     " is outside [0, 1]");
+    return rho;
+}
+
+// One of "emitted_radiance" (L_e) and "emitted_radiosity" (B_e = pi L_e) in object `j` at
+// `pointer`, as B_e; nothing when neither is given.
+std::optional<Rgb> readEmission(const Checker& check, const Json& j, const std::string& pointer,
+                                const std::string& label) {
+    const bool radiance = j.contains("emitted_radiance");
+    const bool radiosity = j.contains("emitted_radiosity");
+    if (radiance && radiosity) {
+        // Name the line of whichever of the two comes second.
+        const std::string a = child(pointer, "emitted_radiance"), b = child(pointer, "emitted_radiosity");
+        const SourceLocation la = check.at(a), lb = check.at(b);
+        check.error(la.line > lb.line ? a : b,
+                    label + ": give emitted_radiance (L_e) or emitted_radiosity "
+                            "(B_e = pi L_e), not both");
+    }
+    if (!radiance && !radiosity) return std::nullopt;
+    const char* key = radiance ? "emitted_radiance" : "emitted_radiosity";
+    const std::string ep = child(pointer, key);
+    const Rgb e = check.rgb(j[key], ep, label + " " + key);
+    for (int i = 0; i < 3; ++i)
+        if (e[i] < 0.0)
+            check.error(ep, label + ": " + channelName(i) + " " + key + " " + formatValue(e[i]) + " is negative");
+    return radiance ? glm::pi<double>() * e : e;  // B_e = pi L_e for a diffuse emitter
+}
+
+// Inline surfaces, appended to those already in `scene` (an OBJ file's, when both are
+// given); names must be unique among all of them.
 void readSurfaces(const Checker& check, const Json& j, const std::string& pointer, Scene& scene) {
     check.array(j, pointer, "surfaces");
     if (j.empty()) check.error(pointer, "surfaces is empty");
     std::set<std::string> names;
+    for (const Surface& s : scene.surfaces) names.insert(s.name);
+    const std::set<std::string> obj_names = names;
     for (std::size_t s = 0; s < j.size(); ++s) {
         const Json& js = j[s];
         const std::string sp = child(pointer, s);
@@ -390,36 +429,12 @@ void readSurfaces(const Checker& check, const Json& j, const std::string& pointe
         surface.name = check.string(js["name"], child(sp, "name"), what + ".name");
         if (surface.name.empty()) check.error(child(sp, "name"), what + ".name is empty");
         if (!names.insert(surface.name).second)
-            check.error(child(sp, "name"), "surface name \"" + surface.name + "\" is used twice");
+            check.error(child(sp, "name"), "surface name \"" + surface.name + "\" is used twice" +
+                                               (obj_names.count(surface.name) ? " (the OBJ file has a surface of that name)"
+                                                                              : ""));
         const std::string label = "surface \"" + surface.name + "\"";
-
-        const std::string rp = child(sp, "reflectance");
-        surface.reflectance = check.rgb(js["reflectance"], rp, label + " reflectance");
-        for (int i = 0; i < 3; ++i)
-            if (!(surface.reflectance[i] >= 0.0 && surface.reflectance[i] <= 1.0))
-                check.error(rp, label + ": " + channelName(i) + " reflectance " +
-                                    formatValue(surface.reflectance[i]) + " is outside [0, 1]");
-
-        const bool radiance = js.contains("emitted_radiance");
-        const bool radiosity = js.contains("emitted_radiosity");
-        if (radiance && radiosity) {
-            // Name the line of whichever of the two comes second.
-            const std::string a = child(sp, "emitted_radiance"), b = child(sp, "emitted_radiosity");
-            const SourceLocation la = check.at(a), lb = check.at(b);
-            check.error(la.line > lb.line ? a : b,
-                        label + ": give emitted_radiance (L_e) or emitted_radiosity "
-                                "(B_e = pi L_e), not both");
-        }
-        if (radiance || radiosity) {
-            const char* key = radiance ? "emitted_radiance" : "emitted_radiosity";
-            const std::string ep = child(sp, key);
-            const Rgb e = check.rgb(js[key], ep, label + " " + key);
-            for (int i = 0; i < 3; ++i)
-                if (e[i] < 0.0)
-                    check.error(ep, label + ": " + channelName(i) + " " + key + " " +
-                                        formatValue(e[i]) + " is negative");
-            surface.emitted_radiosity = radiance ? glm::pi<double>() * e : e;
-        }
+        surface.reflectance = readReflectance(check, js["reflectance"], child(sp, "reflectance"), label);
+        if (const auto e = readEmission(check, js, sp, label)) surface.emitted_radiosity = *e;
 
         const int id = int(scene.surfaces.size());
         scene.surfaces.push_back(surface);
@@ -438,6 +453,39 @@ void readSurfaces(const Checker& check, const Json& j, const std::string& pointe
             for (std::size_t v = 0; v < jp.size(); ++v)
                 vertices.push_back(check.vec3(jp[v], child(ppp, v), pwhat + " vertex"));
             addInputPolygon(scene, std::move(vertices), id, check.at(ppp));
+        }
+    }
+}
+
+// "materials": {"NAME": {"reflectance": ..., "emitted_radiance" | "emitted_radiosity": ...}}:
+// overrides of the OBJ file's materials by their MTL name; every surface made with that
+// material takes the values given (the others keep the MTL's).
+void readMaterials(const Checker& check, const Json& j, const std::string& pointer, const ObjMaterials& obj,
+                   Scene& scene) {
+    check.object(j, pointer, "materials");
+    for (const auto& item : j.items()) {
+        const std::string& name = item.key();
+        const std::string mp = child(pointer, name);
+        if (std::find(obj.defined.begin(), obj.defined.end(), name) == obj.defined.end()) {
+            std::string list;
+            for (const std::string& m : obj.defined) list += (list.empty() ? "" : ", ") + m;
+            check.error(mp, "materials: the OBJ file has no material \"" + name + "\"; its materials: " +
+                                (list.empty() ? "none" : list));
+        }
+        const Json& jm = item.value();
+        const std::string label = "material \"" + name + "\"";
+        check.object(jm, mp, label);
+        check.keys(jm, mp, "a material", {"reflectance", "emitted_radiance", "emitted_radiosity"});
+        if (jm.empty())
+            check.error(mp, label + " changes nothing: give reflectance, emitted_radiance or emitted_radiosity");
+        std::optional<Rgb> reflectance;
+        if (jm.contains("reflectance"))
+            reflectance = readReflectance(check, jm["reflectance"], child(mp, "reflectance"), label);
+        const std::optional<Rgb> emission = readEmission(check, jm, mp, label);
+        for (std::size_t k = 0; k < scene.surfaces.size() && k < obj.of_surface.size(); ++k) {
+            if (obj.of_surface[k] != name) continue;
+            if (reflectance) scene.surfaces[k].reflectance = *reflectance;
+            if (emission) scene.surfaces[k].emitted_radiosity = *emission;
         }
     }
 }
@@ -501,17 +549,17 @@ Scene loadJsonScene(const std::string& path) {
     if (!root.is_object())
         check.error("", "a scene file must hold one JSON object {...}, not " + Checker::typeName(root));
     check.keys(root, "", "the scene file",
-               {"description", "obj", "surfaces", "camera", "pipeline", "expected"});
+               {"description", "obj", "surfaces", "camera", "pipeline", "expected", "materials"});
 
     Scene scene;
+    // An OBJ file, inline surfaces, or both (an OBJ model with a light added in the scene
+    // file); "materials" changes the OBJ file's materials by name.
     const bool has_obj = root.contains("obj"), has_surfaces = root.contains("surfaces");
-    if (has_obj && has_surfaces) {
-        const bool obj_later = check.at("/obj").line > check.at("/surfaces").line;
-        check.error(obj_later ? "/obj" : "/surfaces",
-                    "give either \"obj\" (an OBJ file) or \"surfaces\" (inline), not both");
-    }
     if (!has_obj && !has_surfaces)
-        fail({path, 0}, "the scene needs \"obj\": \"file.obj\" or \"surfaces\": [...]");
+        fail({path, 0}, "the scene needs \"obj\": \"file.obj\" or \"surfaces\": [...] (or both)");
+    if (root.contains("materials") && !has_obj)
+        check.error("/materials", "\"materials\" overrides the materials of an OBJ file by name; this scene has no "
+                                  "\"obj\" (give inline surfaces their values directly)");
     if (has_obj) {
         const std::string relative = check.string(root["obj"], "/obj", "obj");
         const std::string obj_path = joinPath(directoryOf(path), relative);
@@ -522,10 +570,11 @@ Scene loadJsonScene(const std::string& path) {
         if (!isReadableFile(obj_path))
             check.error("/obj", "cannot open OBJ file '" + relative + "' (looked for '" +
                                     obj_path + "')");
-        scene = loadObjScene(obj_path);
-    } else {
-        readSurfaces(check, root["surfaces"], "/surfaces", scene);
+        ObjMaterials materials;
+        scene = loadObjScene(obj_path, &materials);
+        if (root.contains("materials")) readMaterials(check, root["materials"], "/materials", materials, scene);
     }
+    if (has_surfaces) readSurfaces(check, root["surfaces"], "/surfaces", scene);
 
     if (root.contains("description"))
         scene.description = check.string(root["description"], "/description", "description");

@@ -327,7 +327,7 @@ std::string firstLine(const std::string& text) {
 
 }  // namespace
 
-Scene loadObjScene(const std::string& path) {
+Scene loadObjScene(const std::string& path, ObjMaterials* materials) {
     const ObjScan scan = scanObj(path);
 
     tinyobj::attrib_t attrib;
@@ -395,6 +395,7 @@ Scene loadObjScene(const std::string& path) {
             }
             found = surface_ids.emplace(key, int(scene.surfaces.size())).first;
             scene.surfaces.push_back(surface);
+            if (materials) materials->of_surface.push_back(face.material);
         }
         if (face.material.empty() && faces_without_material++ == 0)
             first_without_material = face.line;
@@ -413,6 +414,8 @@ Scene loadObjScene(const std::string& path) {
         scene.warnings.push_back(SourceLocation{path, scan.first_ignored_line}.str() + ": " +
                                  std::to_string(scan.ignored_elements) +
                                  " line/point element(s) (l, p) ignored");
+    if (materials)
+        for (const auto& entry : scan.materials) materials->defined.push_back(entry.first);
     scene.name = fileStem(path);
     scene.path = path;
     return scene;

@@ -37,9 +37,13 @@
 // are errors; syntax errors give the line.
 //   {
 //     "description": "what the scene shows and what is known exactly about it",  (optional)
-//     "obj": "relative/path.obj",        -- EITHER geometry and materials from an OBJ file,
+//     "obj": "relative/path.obj",        -- geometry and materials from an OBJ file,
 //                                           relative to the JSON file's folder
-//     "surfaces": [                      -- OR surfaces listed inline
+//     "materials": { "MTLNAME": {...} }, -- (only with obj) overrides by MTL name: any of
+//                                           reflectance, emitted_radiance, emitted_radiosity
+//                                           (rules as for a surface; at least one)
+//     "surfaces": [                      -- surfaces listed inline; with obj, added to the
+//                                           OBJ's (e.g. a light), names unique over both
 //       { "name": "floor",                         (required, unique, non-empty)
 //         "reflectance": [0.5, 0.5, 0.5],          (required; a number means grey; [0, 1])
 //         "emitted_radiance": [1, 1, 1],           (optional, >= 0: B_e = pi * this)
@@ -95,7 +99,12 @@ std::string joinPath(const std::string& folder, const std::string& relative);
 // The file stem: "scenes/a/box.obj" -> "box".
 std::string fileStem(const std::string& path);
 
-Scene loadObjScene(const std::string& path);   // obj_loader.cpp
+// Which material each surface of an OBJ scene came from (for a JSON scene's "materials").
+struct ObjMaterials {
+    std::vector<std::string> of_surface;  // per Scene::surfaces entry; "" for faces without usemtl
+    std::vector<std::string> defined;     // every material the mtllib files define, sorted
+};
+Scene loadObjScene(const std::string& path, ObjMaterials* materials = nullptr);  // obj_loader.cpp
 Scene loadJsonScene(const std::string& path);  // json_scene.cpp
 
 }  // namespace scene_detail
