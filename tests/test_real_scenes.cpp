@@ -125,10 +125,9 @@ TEST(RealScenes, InfoFinishesWithinTheTimeLimit) {
     }
 }
 
-// The teapot box's analysis on its input polygons: the teapot blocks some pairs of the
-// box's surfaces (floor to back wall behind it), and nothing blocks the light from the
-// floor in front of the teapot... checked entry for entry against the reference in
-// test_occlusion.cpp; here only that it is done in time and is not trivial.
+// The teapot box's analysis on its input polygons, within a time limit the cubic analysis
+// (~174 s) cannot meet; that it is exact is test_occlusion.cpp's check against the
+// reference. Here: some pairs are possibly blocked, not all.
 TEST(RealScenes, TeapotOcclusionIsFastAndFindsTheTeapot) {
     const Scene scene = loadScene((kScenes / "teapot_box" / "teapot_box.json").string());
     auto driver = test::makeDriver(scene, "none", "exact", "southwell");
