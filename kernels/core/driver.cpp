@@ -135,7 +135,7 @@ const Mesh& Driver::mesh() {
 
 const OcclusionSummary& Driver::occlusion() {
     mesh();
-    return services_->occlusion();
+    return *arena_->execute([&] { return &services_->occlusion(&context_); });
 }
 
 SceneServices& Driver::services() {

@@ -12,8 +12,8 @@ const EmbreeScene& SceneServices::rays() {
     return *rays_;
 }
 
-const OcclusionSummary& SceneServices::occlusion() {
-    std::call_once(occlusion_once_, [&] { occlusion_ = std::make_unique<OcclusionSummary>(analyseOcclusion(mesh_)); });
+const OcclusionSummary& SceneServices::occlusion(const RunContext* context) {
+    std::call_once(occlusion_once_, [&] { occlusion_ = std::make_unique<OcclusionSummary>(analyseOcclusion(mesh_, context)); });
     return *occlusion_;
 }
 

@@ -13,6 +13,7 @@
 #include <memory>
 #include <mutex>
 
+#include "core/context.h"
 #include "core/occlusion.h"
 #include "core/types.h"
 
@@ -29,7 +30,8 @@ public:
 
     const Mesh& mesh() const { return mesh_; }
     const EmbreeScene& rays();
-    const OcclusionSummary& occlusion();
+    // `context` (optional): progress ("occlusion") and cancellation for the first caller, who builds it.
+    const OcclusionSummary& occlusion(const RunContext* context = nullptr);
     bool hasRays() const { return rays_ != nullptr; }  // built already (statistics, tests)
 
 private:
