@@ -109,6 +109,20 @@ TEST(RealScenes, LoadWithTheLightAddedInTheSceneFile) {
     }
 }
 
+// Sanitizer builds run this code several times slower: their limits are widened by this factor,
+// still far below what the cubic analysis would take there.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr double kSanitizerSlowdown = 4.0;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+constexpr double kSanitizerSlowdown = 4.0;
+#else
+constexpr double kSanitizerSlowdown = 1.0;
+#endif
+#else
+constexpr double kSanitizerSlowdown = 1.0;
+#endif
+
 // The analysis must scale: `radiosity info` runs it (the effects decision) and is killed,
 // and fails here, if it takes longer than the limit.
 TEST(RealScenes, InfoFinishesWithinTheTimeLimit) {
@@ -116,8 +130,9 @@ TEST(RealScenes, InfoFinishesWithinTheTimeLimit) {
         SCOPED_TRACE(real.name);
         if (std::string(real.name) == "lucy_box") continue;  // still minutes: not yet within a limit
         const fs::path scene = kScenes / real.name / (std::string(real.name) + ".json");
-        const CommandResult r = radiosity("info " + scene.string(), real.info_limit_s);
-        ASSERT_NE(r.status, 124) << "radiosity info took over " << real.info_limit_s << " s: the occlusion analysis "
+        const int limit_s = int(real.info_limit_s * kSanitizerSlowdown);
+        const CommandResult r = radiosity("info " + scene.string(), limit_s);
+        ASSERT_NE(r.status, 124) << "radiosity info took over " << limit_s << " s: the occlusion analysis "
                                  << "has gone back to testing every polygon against every pair";
         EXPECT_EQ(r.status, 0) << r.err;
         EXPECT_NE(r.out.find("light"), std::string::npos) << r.out;
@@ -135,7 +150,7 @@ TEST(RealScenes, TeapotOcclusionIsFastAndFindsTheTeapot) {
     const auto start = std::chrono::steady_clock::now();
     const OcclusionSummary summary = analyseOcclusion(mesh);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    EXPECT_LT(seconds, 30.0);  // the cubic analysis: ~174 s
+    EXPECT_LT(seconds, 30.0 * kSanitizerSlowdown);  // the cubic analysis: ~174 s (release)
     EXPECT_GT(summary.possibly_blocked, 0u);
     EXPECT_LT(summary.possibly_blocked, summary.facing_pairs);
     std::cout << "[ info     ] teapot occlusion " << seconds << " s, " << summary.possibly_blocked << " of "
