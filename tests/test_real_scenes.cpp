@@ -126,6 +126,7 @@ constexpr double kSanitizerSlowdown = 1.0;
 // The analysis must scale: `radiosity info` runs it (the effects decision) and is killed,
 // and fails here, if it takes longer than the limit.
 TEST(RealScenes, InfoFinishesWithinTheTimeLimit) {
+    if (kSanitizerSlowdown > 1.0) GTEST_SKIP() << "time limits are the release build's (the teapot's info takes minutes under ASan)";
     for (const RealScene& real : kRealScenes) {
         SCOPED_TRACE(real.name);
         if (std::string(real.name) == "lucy_box") continue;  // still minutes: not yet within a limit
@@ -144,6 +145,7 @@ TEST(RealScenes, InfoFinishesWithinTheTimeLimit) {
 // (~174 s) cannot meet; that it is exact is test_occlusion.cpp's check against the
 // reference. Here: some pairs are possibly blocked, not all.
 TEST(RealScenes, TeapotOcclusionIsFastAndFindsTheTeapot) {
+    if (kSanitizerSlowdown > 1.0) GTEST_SKIP() << "time limits are the release build's";
     const Scene scene = loadScene((kScenes / "teapot_box" / "teapot_box.json").string());
     auto driver = test::makeDriver(scene, "none", "exact", "southwell");
     const Mesh& mesh = driver->mesh();
