@@ -421,6 +421,7 @@ void Driver::record(bool force_snapshot) {
     snapshot->unshot = state_.unshot;
     snapshot->residual_per_element = state_.residual;
     snapshot->standard_error = state_.standard_error;
+    snapshot->display_radiosity = state_.display_radiosity;
     snapshot->mesh = mesh_;
     std::shared_ptr<const Snapshot> frozen = std::move(snapshot);
     {

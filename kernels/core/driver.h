@@ -44,6 +44,7 @@ struct Snapshot {
     std::vector<Rgb> unshot;    // shooting solvers
     std::vector<Rgb> residual_per_element;  // where the solver keeps it
     std::vector<Rgb> standard_error;        // stochastic solvers' estimate of B's standard error
+    std::vector<Rgb> display_radiosity;     // what the views show when the solver has a display-only term (else empty: B)
     // The mesh the values belong to (shared, immutable): a run that refines its mesh
     // has snapshots of several meshes, and every view draws the one its snapshot holds.
     std::shared_ptr<const Mesh> mesh;

@@ -134,6 +134,10 @@ struct SolverTraits {
     // After a mesh refinement, init() starts from the guess the driver puts in state.radiosity
     // (the parents' values); false: the driver hands it an empty state (a cold start).
     bool warm_start = false;
+    // A live edit (Driver::editSurface, moveSurface) continues the solve: the driver adds the
+    // change of the residual to the unshot radiosity dB (and B), which may make dB negative, and
+    // calls Solver::resume(). false: the driver warm-starts (warm_start) or restarts the solve.
+    bool incremental = false;
 };
 
 // The system B = E + diag(rho) F B, channel by channel (r, g, b), and what a solver may use
@@ -171,6 +175,9 @@ struct SolverState {
     double residual_norm = 0.0;  // sum_i A_i sum_c |r_ic| / sum_i A_i sum_c E_ic
     double unshot_power = std::numeric_limits<double>::quiet_NaN();  // sum_i A_i sum_c dB_ic
     long last_element = -1;      // the element shot or gathered in the last step (-1: all)
+    // What the views show instead of B, when the solver has a display-only estimate
+    // (southwell:ambient=true: B + rho B_amb); empty: B. Never part of the solution.
+    std::vector<Rgb> display_radiosity;
 };
 
 class Solver {
@@ -184,6 +191,9 @@ public:
     // One iteration (a sweep, a row or a shot, as the kernel documents); must update
     // residual_norm (and unshot_power for shooting solvers).
     virtual void step(RadiositySystem& system, SolverState& state) = 0;
+    // After a live edit (traits.incremental): the driver changed the system and added the
+    // residual's change to state.unshot and state.radiosity; update residual_norm and the rest.
+    virtual void resume(RadiositySystem& system, SolverState& state) { (void)system, (void)state; }
 };
 
 // The driver's loop limits, read from a solver's parameters (tolerance, max_iterations: see

@@ -403,7 +403,7 @@ void SceneView::recolour() {
         bar_->SetVisibility(false);
         // Before a solve: B = E (the emitters alone).
         std::vector<rad::Rgb> b;
-        if (snap) b = snap->radiosity;
+        if (snap) b = snap->display_radiosity.empty() ? snap->radiosity : snap->display_radiosity;  // southwell:ambient's display
         else for (const rad::Element& e : mesh.elements) b.push_back(e.emission);
         auto colours = vtkSmartPointer<vtkUnsignedCharArray>::New();
         colours->SetNumberOfComponents(3);
