@@ -327,6 +327,7 @@ void Driver::beginSolve() {
     state_ = SolverState{};
     iteration_ = 0;
     convergence_.clear();
+    edits_.clear();
     {
         std::lock_guard<std::mutex> lock(history_mutex_);
         history_.clear();

@@ -94,6 +94,23 @@ struct SolveSummary {
     long max_iterations = 0;
 };
 
+// How a solve goes on after a live edit (Driver::editSurface, moveSurface; driver_edits.cpp).
+enum class EditContinuation {
+    NotBegun,     // no solve yet: the next one starts on the edited scene
+    Incremental,  // a shooting solver goes on, its unshot radiosity changed by the edit (traits.incremental)
+    WarmStart,    // a gathering solver starts again from the current B (traits.warm_start)
+    Restarted,    // the solve began again from B = E (any other solver, or nothing left to iterate)
+};
+const char* continuationName(EditContinuation how);
+
+struct EditRecord {
+    long iteration = 0;                // the solve's iteration count when the edit was made
+    std::string what;                  // e.g. "light: emission (1, 1, 1)"
+    EditContinuation how = EditContinuation::NotBegun;
+    std::size_t rows_recomputed = 0;   // rows of F computed again (a moved surface's)
+    double seconds = 0.0;              // the edit itself: new mesh, rows, the residual's change
+};
+
 // Parse and check "NAME:key=value,..." against a stage's registry; `context` names where
 // the text came from for error messages.
 template <class Interface>
@@ -139,6 +156,18 @@ public:
     bool advance(long steps);  // false once finished
     bool finished() const { return finished_; }
     SolveSummary summary() const { return summary_; }
+    // ---- Live edits (issue 11, point 5; driver_edits.cpp) ----------------------------------
+    // While a solve runs (between advance() calls) or after it finished. The scene and the mesh
+    // are replaced by edited copies (the old mesh lives on in the snapshots that hold it) and the
+    // solve goes on as the returned EditContinuation says; advance() then reconverges.
+    // UserError for an unknown surface or a value out of range.
+    int surfaceIndex(const std::string& name) const;
+    EditContinuation editSurface(int surface, std::optional<Rgb> emission, std::optional<Rgb> reflectance);
+    // Moves every element of the surface by `offset`: its own rows of F are computed again, its
+    // column in the other computed rows patched by reciprocity (F_kj = F_jk A_j / A_k), and the
+    // services (rays, occlusion) and the form-factor kernel rebuilt for the new geometry.
+    EditContinuation moveSurface(int surface, const Vec3& offset);
+    const std::vector<EditRecord>& edits() const { return edits_; }  // of the current solve
 
     void addObserver(Observer observer) { observers_.push_back(std::move(observer)); }
     std::shared_ptr<const Snapshot> latest() const;
@@ -167,6 +196,14 @@ private:
     // A system over the current mesh and the matrix the solver's traits ask for (rows computed
     // up front for AllRows).
     void buildSystem(bool trivial);
+    // After an edit replaced mesh_ (and for a move the matrix): go on as the solver's traits say,
+    // dB and B of an incremental solver changed by `residual_change` (empty: none).
+    EditContinuation continueAfterEdit(bool begun, const std::vector<Rgb>& residual_change, EditRecord record,
+                                       std::chrono::steady_clock::time_point start);
+    bool solveBegunOnMesh() const;  // a solve of the current mesh exists to go on from
+    // Installs edited copies of the scene and the mesh, keeping alive the mesh the services and
+    // F refer to.
+    void replaceSceneAndMesh(Scene scene, Mesh mesh);
 
     std::shared_ptr<const Scene> scene_;
     DriverOptions options_;
@@ -204,6 +241,10 @@ private:
     std::shared_ptr<const Snapshot> latest_;
     StageTimes times_;
     std::unique_ptr<tbb::task_arena> arena_;
+    // Live edits: the mesh the services and F were built on (kept alive after an edit replaced
+    // mesh_ with a copy of the same geometry), and the edits of the current solve.
+    std::shared_ptr<const Mesh> geometry_mesh_;
+    std::vector<EditRecord> edits_;
 };
 
 // Peak resident memory of this process, bytes (VmHWM).

@@ -40,6 +40,19 @@ std::span<const double> FormFactorMatrix::row(std::size_t i) {
 
 std::size_t FormFactorMatrix::rowsComputed() const { return computed_.load(); }
 
+void FormFactorMatrix::adoptRows(FormFactorMatrix& from, const std::function<bool(std::size_t)>& keep) {
+    if (from.size() != size()) throw std::logic_error("adoptRows: the matrices have different sizes");
+    for (std::size_t i = 0; i < size(); ++i) {
+        if (!from.hasRow(i) || !keep(i)) continue;
+        std::call_once(once_[i], [&] {
+            rows_[i] = std::move(from.rows_[i]);
+            ready_[i].store(true, std::memory_order_release);
+            computed_.fetch_add(1, std::memory_order_relaxed);
+        });
+        from.ready_[i].store(false);  // moved out: `from` is not read again
+    }
+}
+
 void FormFactorMatrix::computeAll(const std::function<bool(std::size_t)>& wanted) {
     const auto start = std::chrono::steady_clock::now();
     const std::size_t n = rows_.size();

@@ -96,6 +96,13 @@ public:
     std::size_t rowsComputed() const;
     double secondsComputing() const { return seconds_.load(); }
     const FormFactorKernel& kernel() const { return *kernel_; }
+    // Live edits (Driver::moveSurface): take over the computed rows of `from`, a matrix of the
+    // same elements before some of them moved, where keep(i) holds; the others are computed anew
+    // on first use. Call before any row of this matrix is read.
+    void adoptRows(FormFactorMatrix& from, const std::function<bool(std::size_t)>& keep);
+    // F_ij := value in the computed row i (a moved element's column, patched by reciprocity);
+    // not while row i is read.
+    void setEntry(std::size_t i, std::size_t j, double value) { rows_[i][j] = value; }
 
     // Bytes a dense double matrix of n elements needs.
     static double denseBytes(std::size_t n) { return double(n) * double(n) * sizeof(double); }

@@ -1,0 +1,269 @@
+// Edits that update live (issue 11, point 5): Driver::editSurface and Driver::moveSurface on a
+// converged or a running solve, against a cold solve of the edited scene. The comparisons use
+// the driver's own bound: each solve is within |r| / (1 - rho_max) of the exact solution of its
+// mesh (README), so two solves of the same system differ by at most the sum of the two.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "core/errors.h"
+#include "scene/scene_loader.h"
+#include "scene_builders.h"
+
+namespace rad {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+const char* kMesher = "uniform:max_edge=0.1";
+const char* kFormFactors = "hemicube:resolution=64";
+const double kTolerance = 1e-6;
+
+Scene cornellScene(const char* name = "cornell_box") {
+    return loadScene(std::string(RAD_SOURCE_DIR) + "/scenes/" + name + "/" + name + ".json");
+}
+
+int surfaceOf(const Scene& scene, const std::string& name) {
+    for (std::size_t s = 0; s < scene.surfaces.size(); ++s)
+        if (scene.surfaces[s].name == name) return int(s);
+    ADD_FAILURE() << "no surface " << name;
+    return 0;
+}
+
+// The scene with the edit made in its file's terms (what a user would write), for the cold solve.
+Scene edited(Scene scene, const std::string& surface, std::optional<Rgb> emission, std::optional<Rgb> reflectance,
+             Vec3 offset = Vec3(0.0)) {
+    const int s = surfaceOf(scene, surface);
+    if (emission) scene.surfaces[std::size_t(s)].emitted_radiosity = *emission;
+    if (reflectance) scene.surfaces[std::size_t(s)].reflectance = *reflectance;
+    for (InputPolygon& p : scene.polygons)
+        if (p.surface == s)
+            for (Vec3& v : p.vertices) v += offset;
+    return scene;
+}
+
+// sum_i A_i sum_c |a_ic - b_ic| / sum_i A_i sum_c E_ic (the residual's norm) on `mesh`.
+double relativeDifference(const Mesh& mesh, const std::vector<Rgb>& a, const std::vector<Rgb>& b) {
+    double difference = 0.0, emitted = 0.0;
+    for (std::size_t i = 0; i < mesh.size(); ++i) {
+        const Rgb d = glm::abs(a[i] - b[i]), e = mesh.elements[i].emission;
+        difference += mesh.elements[i].area * (d.r + d.g + d.b);
+        emitted += mesh.elements[i].area * (e.r + e.g + e.b);
+    }
+    return difference / emitted;
+}
+
+double boundOf(const Mesh& mesh, double residual_a, double residual_b) {
+    double rho_max = 0.0;
+    for (const Element& e : mesh.elements) rho_max = std::max({rho_max, e.reflectance.r, e.reflectance.g, e.reflectance.b});
+    return (residual_a + residual_b) / (1.0 - rho_max);
+}
+
+struct Reconvergence {
+    long iterations = 0;
+    double seconds = 0.0;
+};
+
+// Advance to the tolerance; the iterations and the wall time it took (the edit's own time included).
+Reconvergence reconverge(Driver& driver, Clock::time_point since) {
+    const long before = driver.edits().empty() ? 0 : driver.edits().back().iteration;
+    while (driver.advance(1 << 30)) {
+    }
+    EXPECT_TRUE(driver.summary().converged);
+    return {driver.summary().iterations - before, std::chrono::duration<double>(Clock::now() - since).count()};
+}
+
+// A cold solve of `scene` on a new driver: its iterations, solve time and solution.
+struct Cold {
+    std::unique_ptr<Driver> driver;
+    SolveSummary summary;
+    double solve_s = 0.0;
+};
+Cold coldSolve(const Scene& scene, const std::string& mesher, const std::string& form_factors, const std::string& solver) {
+    Cold cold;
+    cold.driver = test::makeDriver(scene, mesher, form_factors, solver);
+    cold.driver->formFactors();
+    cold.summary = cold.driver->solve();
+    cold.solve_s = cold.driver->times().solve_s + cold.driver->times().form_factors_s;
+    return cold;
+}
+
+// The light's intensity slider moved: B_e -> s B_e. Shooting the difference shoots (s - 1) B_e,
+// and the system is linear, so the unshot radiosity after k incremental shots is (s - 1) times
+// that of a cold solve after k shots (plus the first solve's leftover, below its tolerance):
+// the incremental solve is done when the cold one has reached tol s / |s - 1|. It saves the
+// decades of residual that the edit did not disturb, and no more: measured here, a 5% change
+// reconverges in 1.3x fewer shots than a cold restart at tolerance 1e-6 and 2.1x at 1e-3, not
+// 5x (that would need |s - 1| ~ tol^0.8). What is 5x and more faster is the time against a
+// cold restart that builds the mesh and the form factors again; it is printed, not asserted.
+TEST(LiveEdits, EmissionChangeReconvergesFromTheCurrentSolution) {
+    const Scene scene = cornellScene();
+    const Rgb light = scene.surfaces[std::size_t(surfaceOf(scene, "light"))].emitted_radiosity;
+    for (const double tolerance : {1e-3, kTolerance}) {
+        for (const double s : {1.05, 1.2}) {
+            const std::string solver = "southwell:tolerance=" + test::num(tolerance);
+            auto driver = test::makeDriver(scene, kMesher, kFormFactors, solver);
+            ASSERT_TRUE(driver->solve().converged);
+            const auto start = Clock::now();
+            EXPECT_EQ(driver->editSurface(driver->surfaceIndex("light"), s * light, std::nullopt),
+                      EditContinuation::Incremental);
+            const Reconvergence incremental = reconverge(*driver, start);
+            const std::vector<Rgb> answer = driver->latest()->radiosity;
+            const double residual = driver->summary().residual;
+            // The cold restart on the same driver (the rows of F kept: both times are solver time).
+            const auto cold_start = Clock::now();
+            driver->beginSolve();
+            const Reconvergence cold = reconverge(*driver, cold_start);
+            const Mesh& mesh = driver->mesh();
+            const double difference = relativeDifference(mesh, answer, driver->latest()->radiosity);
+            const double bound = boundOf(mesh, residual, driver->summary().residual);
+            // Linearity: the cold run's shot count at residual tol s / |s - 1|.
+            long predicted = -1;
+            for (const ConvergenceRecord& r : driver->convergence())
+                if (r.residual <= tolerance * s / std::abs(s - 1.0)) {
+                    predicted = r.iteration;
+                    break;
+                }
+            // And the whole cold restart a user would wait for: a new driver, mesh and form factors included.
+            const auto fresh_start = Clock::now();
+            const Cold fresh = coldSolve(edited(scene, "light", s * light, std::nullopt), kMesher, kFormFactors, solver);
+            const double fresh_s = std::chrono::duration<double>(Clock::now() - fresh_start).count();
+            std::printf("light x%.2f, tolerance %.0e: incremental %ld shots %.4f s; cold restart %ld shots %.4f s "
+                        "(%.1fx the shots, %.1fx the time; predicted by linearity: %ld shots); a new driver with mesh "
+                        "and form factors %.3f s (%.0fx); |B_inc - B_cold| %.2e <= %.2e\n",
+                        s, tolerance, incremental.iterations, incremental.seconds, cold.iterations, cold.seconds,
+                        double(cold.iterations) / double(incremental.iterations), cold.seconds / incremental.seconds,
+                        predicted, fresh_s, fresh_s / incremental.seconds, difference, bound);
+            EXPECT_LT(incremental.iterations, cold.iterations);
+            EXPECT_NEAR(double(incremental.iterations), double(predicted), 0.1 * double(predicted));
+            EXPECT_LE(difference, bound);
+            EXPECT_LE(relativeDifference(mesh, answer, fresh.driver->latest()->radiosity),
+                      boundOf(mesh, residual, fresh.summary.residual));
+        }
+    }
+}
+
+TEST(LiveEdits, ReflectanceChangeEqualsAColdSolveOfTheEditedScene) {
+    const Scene scene = cornellScene();
+    const std::string solver = "southwell:tolerance=" + test::num(kTolerance);
+    auto driver = test::makeDriver(scene, kMesher, kFormFactors, solver);
+    ASSERT_TRUE(driver->solve().converged);
+    const Rgb blue(0.1, 0.2, 0.7);  // the red wall painted blue
+    const auto start = Clock::now();
+    EXPECT_EQ(driver->editSurface(driver->surfaceIndex("red_wall"), std::nullopt, blue), EditContinuation::Incremental);
+    bool negative = false;
+    for (const Rgb& d : driver->latest()->unshot) negative = negative || d.r < 0.0;
+    EXPECT_TRUE(negative) << "less red reflected: negative unshot red on the wall";
+    const Reconvergence incremental = reconverge(*driver, start);
+    const Cold cold = coldSolve(edited(scene, "red_wall", std::nullopt, blue), kMesher, kFormFactors, solver);
+    const Mesh& mesh = driver->mesh();
+    const double difference = relativeDifference(mesh, driver->latest()->radiosity, cold.driver->latest()->radiosity);
+    const double bound = boundOf(mesh, driver->summary().residual, cold.summary.residual);
+    std::printf("red wall painted blue: incremental %ld shots %.4f s, cold %ld shots; |B_inc - B_cold| %.2e <= %.2e\n",
+                incremental.iterations, incremental.seconds, cold.summary.iterations, difference, bound);
+    EXPECT_LE(difference, bound);
+    EXPECT_LT(incremental.iterations, cold.summary.iterations);
+}
+
+// The empty box with the exact kernel (its own pipeline: F is reciprocal and nothing is
+// occluded, so the moved light's column by reciprocity is the column a cold solve computes).
+TEST(LiveEdits, MovedLightEqualsAColdSolveOfTheMovedScene) {
+    const Scene scene = cornellScene("cornell_box_empty");
+    const std::string mesher = "uniform:max_edge=0.1", form_factors = "exact",
+                      solver = "southwell:tolerance=" + test::num(kTolerance);
+    const Vec3 offset(0.12, 0.0, -0.08);  // along the ceiling, toward the red wall and the front
+    auto driver = test::makeDriver(scene, mesher, form_factors, solver);
+    ASSERT_TRUE(driver->solve().converged);
+    std::size_t light_elements = 0;
+    for (const Element& e : driver->mesh().elements) light_elements += e.surface == surfaceOf(scene, "light");
+    const auto start = Clock::now();
+    EXPECT_EQ(driver->moveSurface(driver->surfaceIndex("light"), offset), EditContinuation::Incremental);
+    EXPECT_EQ(driver->edits().back().rows_recomputed, light_elements) << "only the light's rows are computed again";
+    const Reconvergence incremental = reconverge(*driver, start);
+    const Cold cold = coldSolve(edited(scene, "light", std::nullopt, std::nullopt, offset), mesher, form_factors, solver);
+    const Mesh& mesh = driver->mesh();
+    ASSERT_EQ(mesh.size(), cold.driver->mesh().size());
+    for (std::size_t i = 0; i < mesh.size(); ++i)
+        ASSERT_LT(glm::length(mesh.elements[i].centroid - cold.driver->mesh().elements[i].centroid), 1e-12);
+    const double difference = relativeDifference(mesh, driver->latest()->radiosity, cold.driver->latest()->radiosity);
+    const double bound = boundOf(mesh, driver->summary().residual, cold.summary.residual);
+    std::printf("light moved: %zu rows recomputed, incremental %ld shots %.4f s, cold %ld shots %.4f s (rows "
+                "included); |B_inc - B_cold| %.2e <= %.2e\n",
+                light_elements, incremental.iterations, incremental.seconds, cold.summary.iterations, cold.solve_s,
+                difference, bound);
+    EXPECT_LE(difference, bound);
+}
+
+// The Cornell box with the hemicube: the other rows keep the visibility they had, and the
+// hemicube is not exactly reciprocal, so the moved light's answer is close to, not within the
+// tolerance of, a cold solve. Measured and bounded loosely.
+TEST(LiveEdits, MovedLightWithTheHemicubeIsCloseToAColdSolve) {
+    const Scene scene = cornellScene();
+    const std::string solver = "southwell:tolerance=" + test::num(kTolerance);
+    const Vec3 offset(0.08, 0.0, 0.05);
+    auto driver = test::makeDriver(scene, kMesher, kFormFactors, solver);
+    ASSERT_TRUE(driver->solve().converged);
+    EXPECT_EQ(driver->moveSurface(driver->surfaceIndex("light"), offset), EditContinuation::Incremental);
+    reconverge(*driver, Clock::now());
+    const Cold cold = coldSolve(edited(scene, "light", std::nullopt, std::nullopt, offset), kMesher, kFormFactors, solver);
+    const double difference =
+        relativeDifference(driver->mesh(), driver->latest()->radiosity, cold.driver->latest()->radiosity);
+    std::printf("light moved (hemicube): |B_inc - B_cold| / |E| = %.2e\n", difference);
+    EXPECT_LT(difference, 0.02);
+}
+
+// Edits between advance() calls of a running solve, for each way a solver goes on.
+TEST(LiveEdits, EditingDuringARunReachesTheEditedScenesSolution) {
+    const Scene scene = cornellScene();
+    const Rgb green(0.5, 0.6, 0.1);
+    struct Case {
+        std::string solver;
+        EditContinuation how;
+    };
+    for (const Case& c : {Case{"southwell:tolerance=1e-6", EditContinuation::Incremental},
+                          Case{"southwell:tolerance=1e-6,overshoot=0.3", EditContinuation::Incremental},
+                          Case{"jacobi:tolerance=1e-6", EditContinuation::WarmStart},
+                          Case{"gauss_seidel:tolerance=1e-6", EditContinuation::WarmStart},
+                          Case{"direct", EditContinuation::Restarted}}) {
+        auto driver = test::makeDriver(scene, kMesher, kFormFactors, c.solver);
+        driver->beginSolve();
+        driver->advance(c.how == EditContinuation::Incremental ? 40 : 1);
+        EXPECT_EQ(driver->editSurface(driver->surfaceIndex("green_wall"), std::nullopt, green), c.how) << c.solver;
+        reconverge(*driver, Clock::now());
+        // Against the same solver's cold solve: a shooter spreads rows by reciprocity, a gatherer
+        // reads them as they are, and the hemicube is not exactly reciprocal (they differ by ~5% here).
+        const Cold cold = coldSolve(edited(scene, "green_wall", std::nullopt, green), kMesher, kFormFactors, c.solver);
+        const double difference =
+            relativeDifference(driver->mesh(), driver->latest()->radiosity, cold.driver->latest()->radiosity);
+        const double bound = boundOf(driver->mesh(), driver->summary().residual, cold.summary.residual);
+        EXPECT_LE(difference, std::max(bound, 1e-9)) << c.solver;
+        std::printf("%s: edited mid-run (%s), |B - B_cold| %.2e <= %.2e\n", c.solver.c_str(),
+                    continuationName(driver->edits().back().how), difference, bound);
+    }
+}
+
+TEST(LiveEdits, StochasticSolversRestartAndBadEditsAreRefused) {
+    const Scene scene = cornellScene();
+    auto driver = test::makeDriver(scene, kMesher, kFormFactors, "stochastic_southwell:tolerance=1e-3");
+    driver->beginSolve();
+    driver->advance(5);
+    EXPECT_EQ(driver->editSurface(driver->surfaceIndex("light"), Rgb(10.0), std::nullopt), EditContinuation::Restarted);
+    EXPECT_EQ(driver->latest()->iteration, 0);
+    for (const Rgb& d : driver->latest()->unshot) EXPECT_GE(std::min({d.r, d.g, d.b}), 0.0);
+    EXPECT_THROW(driver->surfaceIndex("no_such_wall"), UserError);
+    EXPECT_THROW(driver->editSurface(0, std::nullopt, Rgb(1.5, 0.5, 0.5)), UserError);
+    EXPECT_THROW(driver->editSurface(0, Rgb(-1.0, 0.0, 0.0), std::nullopt), UserError);
+    EXPECT_THROW(driver->editSurface(99, Rgb(1.0), std::nullopt), UserError);
+    EXPECT_THROW(driver->moveSurface(0, Vec3(NAN, 0.0, 0.0)), UserError);
+    try {
+        driver->surfaceIndex("no_such_wall");
+    } catch (const UserError& e) {
+        EXPECT_NE(std::string(e.what()).find("red_wall"), std::string::npos) << "the error lists the surfaces";
+    }
+}
+
+}  // namespace
+}  // namespace rad
+
