@@ -248,6 +248,28 @@ TEST_F(BadInputs, JsonWrongTypes) {
     expectFileRefused("json_obj_is_directory.json", 2, {"not a regular file"});
 }
 
+// "obj" with extra "surfaces" and "materials" overrides (issue 14, point 4): each refusal
+// names the JSON file and the line of the offending key or value.
+TEST_F(BadInputs, JsonMaterialsOverrides) {
+    expectFileRefused("json_materials_unknown_name.json", 4, {"no material \"whte\"", "its materials: lamp, white"});
+    expectFileRefused("json_materials_unknown_key.json", 5,
+                      {"unknown key \"Kd\" in a material", "valid keys: reflectance, emitted_radiance, emitted_radiosity"});
+    expectFileRefused("json_materials_reflectance_above_one.json", 5,
+                      {"material \"white\": blue reflectance 1.25 is outside [0, 1]"});
+    expectFileRefused("json_materials_both_emissions.json", 5, {"material \"lamp\"", "not both"});
+    expectFileRefused("json_materials_emission_negative.json", 4,
+                      {"material \"white\": green emitted_radiosity -0.5 is negative"});
+    expectFileRefused("json_materials_empty_override.json", 4, {"material \"white\" changes nothing"});
+    expectFileRefused("json_materials_not_object.json", 3, {"materials must be an object", "not an array"});
+    expectFileRefused("json_materials_without_obj.json", 6, {"\"materials\" overrides the materials of an OBJ file"});
+}
+
+TEST_F(BadInputs, JsonObjWithExtraSurfaces) {
+    expectFileRefused("json_obj_surface_name_clash.json", 4,
+                      {"surface name \"floor\" is used twice", "the OBJ file has a surface of that name"});
+    expectFileRefused("json_obj_light_zero_area.json", 5, {"zero area"});
+}
+
 // ---- Kernels and parameters ---------------------------------------------------------------
 
 TEST_F(BadInputs, UnknownKernelsAndParameters) {
@@ -275,7 +297,8 @@ TEST_F(BadInputs, OutOfRangeParameters) {
     const fs::path good = kCorpus / "good_square_pair.json";
     expectRefused(good, "--form-factors montecarlo:samples=0", {"--form-factors", "samples=0", "out of range"});
     expectRefused(good, "--form-factors montecarlo:samples=many", {"samples=many", "not an integer"});
-    expectRefused(good, "--mesher uniform:max_edge=0", {"max_edge=0", "out of range"});
+    expectRefused(good, "--mesher uniform:max_edge=-0.5", {"max_edge=-0.5", "out of range"});  // 0: from the scene
+    expectRefused(good, "--mesher uniform:elements=0", {"elements=0", "out of range"});
     expectRefused(good, "--mesher uniform:max_edge=nan", {"max_edge=nan", "not a finite number"});
     expectRefused(good, "--solver southwell:tolerance=2", {"tolerance=2", "out of range"});
     expectRefused(good, "--solver jacobi:max_iterations=0", {"max_iterations=0", "out of range"});
