@@ -7,8 +7,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 
 #include "core/errors.h"
+#include "lessons/lesson.h"
+#include "lessons/runner.h"
 #include "scene/scene_loader.h"
 #include "scene_builders.h"
 
@@ -264,6 +268,73 @@ TEST(LiveEdits, StochasticSolversRestartAndBadEditsAreRefused) {
     }
 }
 
+// The lesson format's edit action: checked when the file is read (unknown keys, unknown
+// surfaces, values out of range, with the file and line), and run: the furnace with a brighter
+// floor goes on from the converged solve in fewer sweeps than the first solve took.
+std::string lessonWithActions(const std::string& actions, const std::string& claim) {
+    const std::string furnace = std::string(RAD_SOURCE_DIR) + "/scenes/furnace_cube/furnace_cube.json";
+    return R"J({
+  "title": {"en": "Edit", "cs": "Změna"},
+  "steps": [
+    {
+      "narration": {"en": "Solve.", "cs": "Řeš."},
+      "pipeline": {"scene": ")J" + furnace + R"J(", "mesher": "none", "form_factors": "exact",
+                   "solver": "southwell:tolerance=1e-8"},
+      "actions": ["run"],
+      "measure": {"first": "iterations()"}
+    },
+    {
+      "narration": {"en": "Edit.", "cs": "Změna."},
+      "actions": )J" + actions + R"J(,
+      "measure": {"again": "edit_iterations()", "seconds": "edit_time()"}
+    }
+  ],
+  "claim": {"check": ")J" + claim + R"J(", "en": "Fewer.", "cs": "Méně."}
+}
+)J";
+}
+
+std::filesystem::path writeLesson(const std::string& slug, const std::string& text) {
+    const std::filesystem::path folder = std::filesystem::path(RAD_BINARY_DIR) / "test-lessons" / slug;
+    std::filesystem::create_directories(folder);
+    std::ofstream(folder / "lesson.json") << text;
+    return folder;
+}
+
+std::string lessonError(const std::filesystem::path& folder) {
+    try {
+        lessons::loadLesson(folder);
+    } catch (const UserError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+TEST(LiveEditsLesson, BadEditActionsAreRefusedWithFileAndLine) {
+    const std::string unknown_key =
+        lessonError(writeLesson("80_edit_unknown_key", lessonWithActions(R"([{"edit": {"surface": "floor", "colour": [1, 1, 1]}}, "run"])", "again > 0")));
+    EXPECT_NE(unknown_key.find("lesson.json:"), std::string::npos) << unknown_key;
+    EXPECT_NE(unknown_key.find("colour"), std::string::npos) << unknown_key;
+    const std::string unknown_surface =
+        lessonError(writeLesson("81_edit_unknown_surface", lessonWithActions(R"([{"edit": {"surface": "roof", "emission": [1, 1, 1]}}, "run"])", "again > 0")));
+    EXPECT_NE(unknown_surface.find("no surface 'roof'"), std::string::npos) << unknown_surface;
+    EXPECT_NE(unknown_surface.find("lesson.json:"), std::string::npos) << unknown_surface;
+    const std::string out_of_range =
+        lessonError(writeLesson("82_edit_range", lessonWithActions(R"([{"edit": {"surface": "floor", "reflectance": [1.5, 0, 0]}}, "run"])", "again > 0")));
+    EXPECT_NE(out_of_range.find("out of range"), std::string::npos) << out_of_range;
+    const std::string empty =
+        lessonError(writeLesson("83_edit_empty", lessonWithActions(R"([{"edit": {"surface": "floor"}}, "run"])", "again > 0")));
+    EXPECT_NE(empty.find("needs"), std::string::npos) << empty;
+}
+
+TEST(LiveEditsLesson, AnEditGoesOnFromTheConvergedSolve) {
+    const lessons::Lesson lesson = lessons::loadLesson(writeLesson(
+        "84_edit_runs", lessonWithActions(R"([{"edit": {"surface": "floor", "emission": [1.1, 1.1, 1.1]}}, "run"])",
+                                          "again < first and seconds > 0")));
+    lessons::LessonRunner runner(lesson, {});
+    const lessons::Outcome& outcome = runner.runAll();
+    EXPECT_TRUE(outcome.held) << outcome.explanation;
+}
+
 }  // namespace
 }  // namespace rad
-

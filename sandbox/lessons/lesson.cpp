@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -49,6 +50,9 @@ const std::vector<RunFunction>& runFunctions() {
         {"closure_error", {}, "closure_error()", "max_i |sum_j F_ij - 1| (0 in a closed scene)"},
         {"reciprocity_error", {}, "reciprocity_error()", "max over pairs of |A_i F_ij - A_j F_ji| / max(A_i F_ij, A_j F_ji)"},
         {"x", {}, "x()", "the value of the series step's current run"},
+        {"edit_iterations", {}, "edit_iterations()",
+         "iterations since the last edit action (the reconvergence; 0 when the solve restarted from B = E)"},
+        {"edit_time", {}, "edit_time()", "seconds from the last edit action through the actions after it (wall clock)"},
     };
     return table;
 }
@@ -392,11 +396,35 @@ std::vector<Action> readActions(const Reader& r, const json& j, const std::strin
                     action.residual = v["residual"].get<double>();
                 }
                 if (action.iteration < 0 && action.residual < 0) r.fail(p, l, "\"run_until\" needs \"iteration\" or \"residual\"");
+            } else if (key == "edit") {
+                r.keys(v, p + "/edit", l + ".edit", {"surface", "emission", "reflectance", "move"});
+                action.kind = Action::Kind::edit;
+                if (!v.contains("surface") || !v["surface"].is_string())
+                    r.fail(p + "/edit", l + ".edit", "\"edit\" needs \"surface\": the name of a surface of the scene");
+                action.surface = v["surface"].get<std::string>();
+                auto triple = [&](const char* name, double lo, double hi) -> std::optional<Vec3> {
+                    if (!v.contains(name)) return std::nullopt;
+                    const json& t = v[name];
+                    const std::string tp = p + "/edit/" + name, tl = l + ".edit." + name;
+                    if (!t.is_array() || t.size() != 3 || !std::all_of(t.begin(), t.end(), [](const json& x) { return x.is_number(); }))
+                        r.fail(tp, tl, "must be three numbers [r, g, b] (move: [x, y, z])");
+                    const Vec3 out(t[0].get<double>(), t[1].get<double>(), t[2].get<double>());
+                    for (int c = 0; c < 3; ++c)
+                        if (!std::isfinite(out[c]) || out[c] < lo || out[c] > hi)
+                            r.fail(tp, tl, std::string(name) + " out of range" +
+                                               (std::isfinite(hi) ? " [0, 1]" : std::isfinite(lo) ? " (each >= 0)" : ""));
+                    return out;
+                };
+                action.emission = triple("emission", 0.0, INFINITY);
+                action.reflectance = triple("reflectance", 0.0, 1.0);
+                action.move = triple("move", -INFINITY, INFINITY);
+                if (!action.emission && !action.reflectance && !action.move)
+                    r.fail(p + "/edit", l + ".edit", "\"edit\" needs \"emission\", \"reflectance\" or \"move\"");
             } else {
-                r.fail(p + "/" + pointerToken(key), l, "unknown action \"" + key + "\"; valid: run, reset, step, run_until, pick");
+                r.fail(p + "/" + pointerToken(key), l, "unknown action \"" + key + "\"; valid: run, reset, step, run_until, pick, edit");
             }
         } else {
-            r.fail(p, l, "an action is \"run\", \"reset\" or an object with one key (step, run_until, pick)");
+            r.fail(p, l, "an action is \"run\", \"reset\" or an object with one key (step, run_until, pick, edit)");
         }
         out.push_back(action);
     }
@@ -565,6 +593,22 @@ Lesson loadLesson(const fs::path& path) {
             }
         }
         if (s.contains("actions")) step.actions = readActions(r, s["actions"], p + "/actions", l + ".actions");
+        for (std::size_t k = 0; k < step.actions.size(); ++k) {
+            // An edit names a surface of the scene it runs on.
+            const Action& a = step.actions[k];
+            if (a.kind != Action::Kind::edit) continue;
+            for (const auto& scene : scope.scenes) {
+                std::string list;
+                bool found = false;
+                for (const Surface& surface : scene->surfaces) {
+                    found = found || surface.name == a.surface;
+                    list += (list.empty() ? "" : ", ") + surface.name;
+                }
+                if (!found)
+                    r.fail(p + "/actions/" + std::to_string(k), l + ".actions[" + std::to_string(k) + "]",
+                           "no surface '" + a.surface + "' in " + scene->path + " to edit; its surfaces: " + list);
+            }
+        }
         const bool runs = !step.actions.empty() || s.contains("measure");
         if (runs && !scene_text) r.fail(p, l, "runs before any step has set \"pipeline\": {\"scene\": ...}");
         std::map<std::string, bool> this_step;

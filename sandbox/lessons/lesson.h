@@ -38,13 +38,17 @@ struct Action {
         run_until,  // advance until `iteration` is reached or the residual is at most `residual`
         step,       // advance `count` iterations
         reset,      // back to B = E (iteration 0), the mesh and form factors kept
-        pick        // select `element` (its form factors are what the form_factors view shows)
+        pick,       // select `element` (its form factors are what the form_factors view shows)
+        edit        // a live edit of `surface` (Driver::editSurface / moveSurface): the solve goes on from there
     };
     Kind kind = Kind::run;
     long iteration = -1;   // run_until
     double residual = -1;  // run_until
     long count = 0;        // step
     long element = -1;     // pick
+    std::string surface;   // edit: the surface's name
+    std::optional<Rgb> emission, reflectance;  // edit: new B_e, new rho
+    std::optional<Vec3> move;                  // edit: the surface moved by this offset
     std::string where;     // file:line
 };
 

@@ -63,6 +63,9 @@ struct LessonRunner::State {
     // Seconds spent on form-factor rows that the runner computed itself (for a measure, before
     // any solve asked for them): part of time(form_factors), which the driver does not see.
     double extra_form_factor_seconds = 0.0;
+    // The last edit action: wall seconds from it through the actions after it (-1: none since the
+    // pipeline changed or a reset).
+    double since_edit_s = -1.0;
 };
 
 LessonRunner::LessonRunner(const Lesson& lesson, RunnerOptions options)
@@ -169,6 +172,7 @@ void LessonRunner::runStep() {
             });
             (void)scene;
             st.begun = false;
+            st.since_edit_s = -1.0;
             st.picked = -1;
             st.extra_form_factor_seconds = 0.0;
         }
@@ -195,6 +199,9 @@ void LessonRunner::runStep() {
             st.begun = true;
         };
         for (const Action& a : step.actions) {
+            const auto action_start = std::chrono::steady_clock::now();
+            const bool after_edit = st.since_edit_s >= 0.0 && a.kind != Action::Kind::edit;
+            if (a.kind == Action::Kind::reset) st.since_edit_s = -1.0;
             switch (a.kind) {
                 case Action::Kind::run:
                     begin();
@@ -215,6 +222,17 @@ void LessonRunner::runStep() {
                     driver.beginSolve();
                     st.begun = true;
                     break;
+                case Action::Kind::edit: {
+                    begin();  // an edit of a solve: of B = E when none has run yet
+                    const auto edit_start = std::chrono::steady_clock::now();
+                    const int surface = driver.surfaceIndex(a.surface);
+                    if (a.emission || a.reflectance) driver.editSurface(surface, a.emission, a.reflectance);
+                    if (a.move) driver.moveSurface(surface, *a.move);
+                    st.since_edit_s = seconds(edit_start);
+                    if (options_.log)
+                        options_.log("  edit " + driver.edits().back().what + " (" + continuationName(driver.edits().back().how) + ")");
+                    break;
+                }
                 case Action::Kind::pick:
                     if (a.element >= long(driver.mesh().size()))
                         throw UserError(a.where + ": element " + std::to_string(a.element) + " does not exist (the mesh has " +
@@ -222,6 +240,7 @@ void LessonRunner::runStep() {
                     st.picked = a.element;
                     break;
             }
+            if (after_edit && st.since_edit_s >= 0.0) st.since_edit_s += seconds(action_start);
         }
         // Iteration 0 is B = E: begun solves record it; the rest the observer caught.
         if (st.begun) {
@@ -294,6 +313,13 @@ double LessonRunner::measureRun(const Node& c, const std::string& where) {
         return t.mesh_s + t.form_factors_s + st.extra_form_factor_seconds + t.solve_s;  // total
     }
     if (f == "iterations") return needSolve(), double(driver.summary().iterations);
+    if (f == "edit_iterations" || f == "edit_time") {
+        needSolve();
+        if (st.since_edit_s < 0.0 || driver.edits().empty())
+            throw UserError(where + ": " + f + "() measures the solve after an edit: give an earlier action {\"edit\": ...}");
+        if (f == "edit_time") return st.since_edit_s;
+        return double(driver.summary().iterations - driver.edits().back().iteration);
+    }
     if (f == "converged") return needSolve(), driver.summary().converged ? 1.0 : 0.0;
     if (f == "residual") return needSolve(), driver.latest()->residual;
     const auto snapshot = driver.latest();
@@ -467,7 +493,8 @@ std::vector<LessonRunner::Tile> LessonRunner::sceneTiles(const Step& step, const
         if (!renderer_slot) renderer_slot = std::make_unique<SceneRenderer>(mesh);
         const SceneRenderer& renderer = *renderer_slot;
         std::vector<Rgb> radiosity;
-        if (snapshot) radiosity = snapshot->radiosity;
+        // What the views show: a solver's display-only estimate when it has one (southwell:ambient).
+        if (snapshot) radiosity = snapshot->display_radiosity.empty() ? snapshot->radiosity : snapshot->display_radiosity;
         else
             for (const Element& e : mesh.elements) radiosity.push_back(e.emission);  // before a solve: B = E
         Shader shade;
