@@ -262,7 +262,8 @@ void Driver::buildSystem(bool trivial) {
 }
 
 bool Driver::refineMesh() {
-    if (!mesher_instance_) return false;
+    // A solver with elements of its own (state_.mesh) refines them itself.
+    if (!mesher_instance_ || state_.mesh) return false;
     const auto start = std::chrono::steady_clock::now();
     std::optional<Mesh> finer =
         arena_->execute([&] { return mesher_instance_->refine(*mesh_, state_.radiosity, context_); });
@@ -423,7 +424,7 @@ void Driver::record(bool force_snapshot) {
     snapshot->residual_per_element = state_.residual;
     snapshot->standard_error = state_.standard_error;
     snapshot->display_radiosity = state_.display_radiosity;
-    snapshot->mesh = mesh_;
+    snapshot->mesh = state_.mesh ? state_.mesh : mesh_;  // a solver's own elements, else the mesh
     std::shared_ptr<const Snapshot> frozen = std::move(snapshot);
     {
         std::lock_guard<std::mutex> lock(history_mutex_);

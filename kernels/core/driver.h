@@ -156,6 +156,11 @@ public:
     bool advance(long steps);  // false once finished
     bool finished() const { return finished_; }
     SolveSummary summary() const { return summary_; }
+    // The solver's own statistics of the last solve (Solver::statistics; empty before one).
+    nlohmann::json solverStatistics() const {
+        return solver_instance_ ? solver_instance_->statistics() : nlohmann::json::object();
+    }
+
     // ---- Live edits (issue 11, point 5; driver_edits.cpp) ----------------------------------
     // While a solve runs (between advance() calls) or after it finished. The scene and the mesh
     // are replaced by edited copies (the old mesh lives on in the snapshots that hold it) and the

@@ -182,6 +182,9 @@ struct SolverState {
     double residual_norm = 0.0;  // sum_i A_i sum_c |r_ic| / sum_i A_i sum_c E_ic
     double unshot_power = std::numeric_limits<double>::quiet_NaN();  // sum_i A_i sum_c dB_ic
     long last_element = -1;      // the element shot or gathered in the last step (-1: all)
+    // A solver that makes elements of its own (hierarchical: the leaves of its quadtrees) sets
+    // this, and every per-element vector above then belongs to it; null: the system's mesh.
+    std::shared_ptr<const Mesh> mesh;
     // What the views show instead of B, when the solver has a display-only estimate
     // (southwell:ambient=true: B + rho B_amb); empty: B. Never part of the solution.
     std::vector<Rgb> display_radiosity;
@@ -198,6 +201,8 @@ public:
     // One iteration (a sweep, a row or a shot, as the kernel documents); must update
     // residual_norm (and unshot_power for shooting solvers).
     virtual void step(RadiositySystem& system, SolverState& state) = 0;
+    // What the method did, for run.json (e.g. links and nodes, rays traced); empty: nothing to say.
+    virtual nlohmann::json statistics() const { return nlohmann::json::object(); }
     // After a live edit (traits.incremental): the driver changed the system and added the
     // residual's change to state.unshot and state.radiosity; update residual_norm and the rest.
     virtual void resume(RadiositySystem& system, SolverState& state) { (void)system, (void)state; }
