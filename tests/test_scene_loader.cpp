@@ -4,6 +4,7 @@
 // messages.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +16,8 @@
 
 #include "core/errors.h"
 #include "core/geometry.h"
+#include "core/context.h"
+#include "core/driver.h"
 #include "scene/scene_loader.h"
 
 namespace {
@@ -647,6 +650,225 @@ TEST_F(SceneLoaderFiles, JsonObjWithLightAndMaterialsErrors) {
                                              "{ \"name\": \"wall\", \"reflectance\": 0.5,\n"
                                              "  \"polygons\": [ [[0,0,0],[1,0,0],[0,1,0]] ] } ] }")),
                     "e9.json:2: surface name \"wall\" is used twice (the OBJ file has a surface of that name)");
+}
+
+// ---- OBJ files as exported (tests/real_obj/, issue 14 point 6) ------------------------------
+
+std::string realObj(const std::string& file) { return std::string(RAD_SOURCE_DIR) + "/tests/real_obj/" + file; }
+
+// The surface names of a scene's polygons, in order, and the line each came from.
+std::vector<std::pair<std::string, int>> surfacesAndLines(const Scene& s) {
+    std::vector<std::pair<std::string, int>> out;
+    for (const auto& p : s.polygons) out.emplace_back(s.surfaces[std::size_t(p.surface)].name, p.where.line);
+    return out;
+}
+
+using SurfaceLines = std::vector<std::pair<std::string, int>>;
+
+TEST(RealObj, NegativeIndices) {
+    const Scene s = rad::loadScene(realObj("negative_indices.obj"));
+    EXPECT_EQ(surfacesAndLines(s), (SurfaceLines{{"quad", 14}, {"triangle", 19}, {"triangle", 20}}));
+    EXPECT_EQ(s.polygons[0].vertices, (std::vector<Vec3>{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}));
+    EXPECT_EQ(s.polygons[1].vertices, (std::vector<Vec3>{{0, 0, 1}, {1, 0, 1}, {0, 1, 1}}));
+    // "f 1 -2 4" after 7 vertices: 1, 6, 4.
+    EXPECT_EQ(s.polygons[2].vertices, (std::vector<Vec3>{{0, 0, 0}, {1, 0, 1}, {0, 1, 0}}));
+    expectRgb(s.surfaces[0].reflectance, Rgb(0.6, 0.1, 0.1));
+    EXPECT_TRUE(s.warnings.empty()) << s.warnings.front();
+}
+
+TEST(RealObj, FacesBeforeTheirGroup) {
+    const Scene s = rad::loadScene(realObj("faces_before_group.obj"));
+    EXPECT_EQ(surfacesAndLines(s), (SurfaceLines{{"default", 7}, {"Thing", 9}, {"panel", 11}, {"Thing", 13}}));
+    EXPECT_EQ(s.surfaces.size(), 3u);  // the trailing group without faces makes none
+    EXPECT_TRUE(s.warnings.empty());
+}
+
+TEST(RealObj, ObjectGroupAndSmoothingInAnyOrder) {
+    const Scene s = rad::loadScene(realObj("o_g_s_order.obj"));
+    EXPECT_EQ(surfacesAndLines(s), (SurfaceLines{{"Obj", 10}, {"second", 14}, {"third", 17}, {"Obj3", 20}}));
+    EXPECT_TRUE(s.warnings.empty());
+}
+
+TEST(RealObj, TabsAndCrlfReadAsSpacesAndNewlines) {
+    for (const char* file : {"tabs.obj", "crlf.obj"}) {
+        SCOPED_TRACE(file);
+        const Scene s = rad::loadScene(realObj(file));
+        ASSERT_EQ(s.polygons.size(), 1u);
+        EXPECT_EQ(s.polygons[0].vertices, (std::vector<Vec3>{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}));
+        EXPECT_EQ(s.polygons[0].where.line, 8);
+        ASSERT_EQ(s.surfaces.size(), 1u);
+        EXPECT_EQ(s.surfaces[0].name, std::string(file) == "tabs.obj" ? "wall" : "floor");
+        expectRgb(s.surfaces[0].reflectance, Rgb(0.6, 0.1, 0.1));
+        EXPECT_TRUE(s.warnings.empty());
+    }
+}
+
+TEST(RealObj, BackslashContinuesALine) {
+    const Scene s = rad::loadScene(realObj("continuations.obj"));
+    // The face of lines 9-11 is numbered by its first line; the next face is line 12.
+    EXPECT_EQ(surfacesAndLines(s), (SurfaceLines{{"long", 9}, {"long", 12}}));
+    EXPECT_EQ(s.polygons[0].vertices, (std::vector<Vec3>{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}));
+    EXPECT_TRUE(s.warnings.empty());
+}
+
+TEST(RealObj, SeveralMaterialLibraries) {
+    const Scene s = rad::loadScene(realObj("several_mtllib.obj"));
+    ASSERT_EQ(s.surfaces.size(), 3u);
+    EXPECT_EQ(s.surfaces[0].name, "one");
+    expectRgb(s.surfaces[0].reflectance, Rgb(0.6, 0.1, 0.1));  // a.mtl
+    expectRgb(s.surfaces[1].reflectance, Rgb(0.1, 0.6, 0.1));  // b.mtl, the same line
+    expectRgb(s.surfaces[2].reflectance, Rgb(0.1, 0.1, 0.6));  // c.mtl, a line of its own
+    expectRgb(s.surfaces[2].emitted_radiosity, Rgb(kPi));
+    EXPECT_TRUE(s.warnings.empty());
+}
+
+TEST(RealObj, LinesAndPointsIgnoredWithOneWarning) {
+    const Scene s = rad::loadScene(realObj("lines_and_points.obj"));
+    EXPECT_EQ(surfacesAndLines(s), (SurfaceLines{{"face", 10}}));
+    ASSERT_EQ(s.warnings.size(), 1u);
+    EXPECT_CONTAINS(s.warnings[0], "lines_and_points.obj:6: 4 line/point element(s) (l, p) ignored");
+}
+
+TEST(RealObj, VertexColoursIgnoredWithOneWarning) {
+    const Scene s = rad::loadScene(realObj("vertex_colours.obj"));
+    ASSERT_EQ(s.polygons.size(), 1u);
+    EXPECT_EQ(s.polygons[0].vertices, (std::vector<Vec3>{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}));
+    expectRgb(s.surfaces[0].reflectance, Rgb(0.6, 0.1, 0.1));  // the material's, not the vertices'
+    ASSERT_EQ(s.warnings.size(), 1u);
+    EXPECT_CONTAINS(s.warnings[0], "vertex_colours.obj:2: 4 vertex colour(s)");
+}
+
+TEST(RealObj, AMissingLibraryOfSeveralIsNamed) {
+    const std::string dir = std::string(::testing::TempDir()) + "rad_real_obj_" + std::to_string(::getpid());
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir + "/a.mtl") << "newmtl red\nKd 0.5 0.5 0.5\n";
+    std::ofstream(dir + "/m.obj") << "v 0 0 0\nmtllib a.mtl gone.mtl\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n";
+    try {
+        rad::loadScene(dir + "/m.obj");
+        ADD_FAILURE() << "no error";
+    } catch (const rad::UserError& e) {
+        EXPECT_CONTAINS(e.what(), "m.obj:2: cannot open material library 'gone.mtl'");
+    }
+    std::filesystem::remove_all(dir);
+}
+
+// ---- Materials made for other renderers (issue 14, point 5) ----------------------------------
+
+TEST(RealObj, WhatRadiosityIgnoresIsReportedOncePerMaterial) {
+    const Scene s = rad::loadScene(realObj("other_renderers.obj"));
+    ASSERT_EQ(s.surfaces.size(), 5u);
+    expectRgb(s.surfaces[0].reflectance, Rgb(0.8, 0.1, 0.1));  // Kd is all that is used
+    expectRgb(s.surfaces[2].reflectance, Rgb(0.0));
+    const std::string mtl = "other_renderers.mtl:";
+    ASSERT_EQ(s.warnings.size(), 4u);  // plastic (used twice), glass, mirror twice; matte none
+    EXPECT_CONTAINS(s.warnings[0], mtl + "2: material 'plastic': radiosity simulates diffuse reflection only; ignored: "
+                                         "Ks 0.500000 0.500000 0.500000 (specular colour), Ns 250.000000 (specular exponent)");
+    EXPECT_EQ(s.warnings[0].find("illum"), std::string::npos);  // illum 2, d 1: nothing to ignore
+    EXPECT_EQ(s.warnings[0].find("Ni"), std::string::npos);     // opaque: no refraction
+    EXPECT_CONTAINS(s.warnings[1], mtl + "12: material 'glass': radiosity simulates diffuse reflection only; ignored: "
+                                         "d 0.25 (transparency), Tr 0.75 (transparency), Ni 1.5 (refractive index), "
+                                         "illum 7 (reflection/refraction model)");
+    EXPECT_CONTAINS(s.warnings[2], mtl + "20: material 'mirror': radiosity simulates diffuse reflection only; ignored: "
+                                         "Ks 0.9 0.9 0.9 (specular colour), Ns 1000 (specular exponent), illum 3");
+    EXPECT_CONTAINS(s.warnings[3], mtl + "20: material 'mirror' has Kd 0 0 0 and reflects only specularly (Ks): it will be black");
+}
+
+// A TGA file (uncompressed true colour, rows from the top): the simplest image to write by hand.
+std::string tga(int width, int height, const std::vector<std::array<int, 3>>& rgb) {
+    std::string bytes(18, '\0');
+    bytes[2] = 2;  // uncompressed true colour
+    bytes[12] = char(width & 255), bytes[13] = char(width >> 8);
+    bytes[14] = char(height & 255), bytes[15] = char(height >> 8);
+    bytes[16] = 24;    // bits per pixel
+    bytes[17] = 0x20;  // origin at the top left
+    for (const auto& c : rgb) bytes += {char(c[2]), char(c[1]), char(c[0])};  // B, G, R
+    return bytes;
+}
+
+double srgb(int value) {  // IEC 61966-2-1, written out here again
+    const double c = value / 255.0;
+    return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+}
+
+rad::Mesh uniformMesh(const Scene& scene, double max_edge) {
+    auto mesher = rad::registry<rad::Mesher>().get("uniform", "t").create(
+        rad::chooseKernel<rad::Mesher>("uniform:max_edge=" + std::to_string(max_edge), "t").params);
+    return mesher->build(scene, rad::RunContext{});
+}
+
+class TexturedObj : public SceneLoaderFiles {
+protected:
+    void SetUp() override {
+        SceneLoaderFiles::SetUp();
+        // Two texels: left (255, 128, 0), right (0, 0, 255), on a unit square with u = x, v = y.
+        write("stripes.tga", tga(2, 1, {{255, 128, 0}, {0, 0, 255}}));
+        write("t.mtl", "newmtl painted\nKd 0.5 0.5 0.5\nmap_Kd -s 1 1 1 stripes.tga\n"
+                       "newmtl lost\nKd 0.25 0.25 0.25\nmap_Kd missing.tga\n");
+        obj_ = write("t.obj", "mtllib t.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+                              "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\ng square\nusemtl painted\nf 1/1 2/2 3/3 4/4\n");
+    }
+    const Rgb left_ = Rgb(srgb(255), srgb(128), srgb(0)), right_ = Rgb(srgb(0), srgb(0), srgb(255));
+    std::string obj_;
+};
+
+TEST_F(TexturedObj, ElementsTakeKdTimesTheirMeanTexture) {
+    const Scene s = rad::loadScene(obj_);
+    ASSERT_TRUE(s.surfaces[0].texture);
+    EXPECT_EQ(s.surfaces[0].texture->width, 2);
+    ASSERT_EQ(s.polygons[0].texcoords.size(), 4u);
+    EXPECT_NEAR(srgb(128), 0.2158605, 1e-7);
+    // Each element inside one texel: exactly Kd times that texel.
+    const rad::Mesh half = uniformMesh(s, 0.5);
+    ASSERT_EQ(half.size(), 4u);
+    for (const rad::Element& e : half.elements) expectRgb(e.reflectance, 0.5 * (e.centroid.x < 0.5 ? left_ : right_));
+    // Thirds: the middle column lies half on each texel; the sampled mean is within 1%.
+    const rad::Mesh thirds = uniformMesh(s, 0.34);
+    ASSERT_EQ(thirds.size(), 9u);
+    for (const rad::Element& e : thirds.elements) {
+        const Rgb expected = 0.5 * (e.centroid.x < 0.3 ? left_ : e.centroid.x > 0.7 ? right_ : 0.5 * (left_ + right_));
+        expectRgb(e.reflectance, expected, 0.01 * 0.5);
+    }
+    // The surface's mean over all elements is the texture's mean, whatever the mesh.
+    Rgb mean{0.0};
+    for (const rad::Element& e : thirds.elements) mean += e.area * e.reflectance;
+    expectRgb(mean, 0.5 * 0.5 * (left_ + right_), 1e-3);
+    // What is not simulated is said: map_Kd's options.
+    ASSERT_EQ(s.warnings.size(), 1u);
+    EXPECT_CONTAINS(s.warnings[0], "t.mtl:1: material 'painted'");
+    EXPECT_CONTAINS(s.warnings[0], "ignored: map_Kd options -s 1 1 1");
+}
+
+TEST_F(TexturedObj, KdAloneWithTexturesFalse) {
+    const Scene s = rad::loadScene(write("kd.json", "{ \"obj\": \"t.obj\", \"textures\": false }"));
+    EXPECT_FALSE(s.surfaces[0].texture);
+    for (const rad::Element& e : uniformMesh(s, 0.5).elements) expectRgb(e.reflectance, Rgb(0.5));
+    EXPECT_CONTAINS(errorOf(write("kd2.json", "{ \"obj\": \"t.obj\",\n \"textures\": \"no\" }")),
+                    "kd2.json:2: textures must be true or false");
+}
+
+TEST_F(TexturedObj, AnUnreadableTextureLeavesKdWithAWarning) {
+    const Scene s = rad::loadScene(write("lost.obj", "mtllib t.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\n"
+                                                     "usemtl lost\nf 1/1 2/1 3/1\n"));
+    EXPECT_FALSE(s.surfaces[0].texture);
+    for (const rad::Element& e : uniformMesh(s, 0.5).elements) expectRgb(e.reflectance, Rgb(0.25));
+    ASSERT_EQ(s.warnings.size(), 1u);
+    EXPECT_CONTAINS(s.warnings[0], "t.mtl:6: map_Kd:");
+    EXPECT_CONTAINS(s.warnings[0], "missing.tga: cannot open file");
+    EXPECT_CONTAINS(s.warnings[0], "using Kd alone");
+}
+
+// ---- Units (issue 14, point 2) -------------------------------------------------------------
+
+TEST_F(SceneLoaderFiles, UnitsAreDeclaredAndChecked) {
+    write("room.obj", std::string(kSquareObj) + "f 1 2 3 4\n");
+    EXPECT_EQ(rad::loadScene(write("mm.json", "{ \"obj\": \"room.obj\", \"units\": \"mm\" }")).units, "mm");
+    EXPECT_EQ(rad::loadScene(write("none.json", "{ \"obj\": \"room.obj\" }")).units, "");
+    EXPECT_CONTAINS(errorOf(write("bad.json", "{ \"obj\": \"room.obj\",\n \"units\": \"furlong\" }")),
+                    "bad.json:2: units \"furlong\" is not one of m, cm, mm, in, ft");
+    EXPECT_DOUBLE_EQ(rad::metresPerUnit("mm"), 1e-3);
+    EXPECT_DOUBLE_EQ(rad::metresPerUnit("in"), 0.0254);
+    EXPECT_DOUBLE_EQ(rad::metresPerUnit("ft"), 12 * 0.0254);
+    EXPECT_EQ(rad::metresPerUnit("yd"), 0.0);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,11 +29,22 @@ struct SourceLocation {
     }
 };
 
+// An image that modulates a surface's reflectance (an MTL map_Kd): linear RGB texels in
+// [0, 1], row 0 at the top (texture coordinate v = 1). See scene/texture.h.
+struct Texture {
+    std::string file;
+    int width = 0, height = 0;
+    std::vector<Rgb> texels;  // width * height, row by row
+};
+
 // A named surface with its diffuse material. Every face of a scene belongs to one.
 struct Surface {
     std::string name;
     Rgb reflectance{0.0};         // rho, each channel in [0, 1]
     Rgb emitted_radiosity{0.0};   // B_e = pi * L_e, W/m^2
+    // With a texture, an element's rho is reflectance times the texture's mean over the
+    // element (polygons with texture coordinates only); null: reflectance alone.
+    std::shared_ptr<const Texture> texture = nullptr;
 };
 
 // One planar convex polygon of the input, as loaded (non-planar and non-convex input
@@ -41,6 +53,7 @@ struct InputPolygon {
     std::vector<Vec3> vertices;  // counter-clockwise seen from the front
     int surface = 0;             // index into Scene::surfaces
     SourceLocation where;        // the face's line in its file
+    std::vector<glm::dvec2> texcoords{};  // (u, v) per vertex, only when its surface has a texture; else empty
 };
 
 struct Camera {
@@ -84,6 +97,7 @@ struct Scene {
     std::string name;             // file stem
     std::string path;             // the file it was read from
     std::string description;      // what it shows and what is known exactly about it
+    std::string units;            // length unit of the coordinates, as declared: m, cm, mm, in, ft; "" if not
     std::vector<Surface> surfaces;
     std::vector<InputPolygon> polygons;
     std::optional<Camera> camera;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/geometry.h"
+#include "scene/texture.h"
 
 namespace rad {
 
@@ -45,7 +46,7 @@ void MeshBuilder::element(const std::vector<int>& vertex_ids, int polygon) {
     e.normal = polygonUnitNormal(source.vertices);  // the input polygon's plane
     e.area = polygonArea(corners);
     e.centroid = polygonCentroid(corners);
-    e.reflectance = surface.reflectance;
+    e.reflectance = elementReflectance(surface, source, corners);  // rho, or Kd x the mean texture (map_Kd)
     e.emission = surface.emitted_radiosity;
     if (e.area <= 0.0) return;  // a degenerate sliver of the grid carries nothing
     mesh_.elements.push_back(std::move(e));

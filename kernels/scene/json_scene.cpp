@@ -549,7 +549,7 @@ Scene loadJsonScene(const std::string& path) {
     if (!root.is_object())
         check.error("", "a scene file must hold one JSON object {...}, not " + Checker::typeName(root));
     check.keys(root, "", "the scene file",
-               {"description", "obj", "surfaces", "camera", "pipeline", "expected", "materials"});
+               {"description", "obj", "surfaces", "camera", "pipeline", "expected", "materials", "textures", "units"});
 
     Scene scene;
     // An OBJ file, inline surfaces, or both (an OBJ model with a light added in the scene
@@ -560,6 +560,9 @@ Scene loadJsonScene(const std::string& path) {
     if (root.contains("materials") && !has_obj)
         check.error("/materials", "\"materials\" overrides the materials of an OBJ file by name; this scene has no "
                                   "\"obj\" (give inline surfaces their values directly)");
+    if (root.contains("textures") && !has_obj)
+        check.error("/textures", "\"textures\" says whether an OBJ file's map_Kd textures are used; this scene has "
+                                 "no \"obj\"");
     if (has_obj) {
         const std::string relative = check.string(root["obj"], "/obj", "obj");
         const std::string obj_path = joinPath(directoryOf(path), relative);
@@ -570,12 +573,25 @@ Scene loadJsonScene(const std::string& path) {
         if (!isReadableFile(obj_path))
             check.error("/obj", "cannot open OBJ file '" + relative + "' (looked for '" +
                                     obj_path + "')");
+        // "textures": false uses each material's Kd alone (map_Kd not read).
+        bool textures = true;
+        if (root.contains("textures")) {
+            if (!root["textures"].is_boolean())
+                check.error("/textures", "textures must be true or false (false: Kd alone, map_Kd not read), not " +
+                                             Checker::typeName(root["textures"]));
+            textures = root["textures"].get<bool>();
+        }
         ObjMaterials materials;
-        scene = loadObjScene(obj_path, &materials);
+        scene = loadObjScene(obj_path, &materials, textures);
         if (root.contains("materials")) readMaterials(check, root["materials"], "/materials", materials, scene);
     }
     if (has_surfaces) readSurfaces(check, root["surfaces"], "/surfaces", scene);
 
+    if (root.contains("units")) {
+        scene.units = check.string(root["units"], "/units", "units");
+        if (metresPerUnit(scene.units) == 0.0)
+            check.error("/units", "units \"" + scene.units + "\" is not one of m, cm, mm, in, ft");
+    }
     if (root.contains("description"))
         scene.description = check.string(root["description"], "/description", "description");
     if (root.contains("camera")) scene.camera = readCamera(check, root["camera"], "/camera");

@@ -85,19 +85,26 @@ std::string formatNumber(double value) {
 }  // namespace
 
 void addInputPolygon(Scene& scene, std::vector<Vec3> vertices, int surface,
-                     const SourceLocation& where) {
+                     const SourceLocation& where, std::vector<glm::dvec2> texcoords) {
     for (const Vec3& v : vertices)
         if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
             fail(where, "face has a non-finite vertex coordinate");
+    const bool textured = !texcoords.empty() && texcoords.size() == vertices.size();
 
     // Repeated consecutive vertices (within a tiny fraction of the polygon's size).
     const std::size_t given = vertices.size();
     const double tolerance = 1e-12 * polygonDiameter(vertices);
     std::vector<Vec3> polygon;
-    for (const Vec3& v : vertices)
-        if (polygon.empty() || glm::length(v - polygon.back()) > tolerance) polygon.push_back(v);
-    while (polygon.size() > 1 && glm::length(polygon.back() - polygon.front()) <= tolerance)
+    std::vector<glm::dvec2> uv;  // the kept vertices' texture coordinates
+    for (std::size_t k = 0; k < vertices.size(); ++k)
+        if (polygon.empty() || glm::length(vertices[k] - polygon.back()) > tolerance) {
+            polygon.push_back(vertices[k]);
+            if (textured) uv.push_back(texcoords[k]);
+        }
+    while (polygon.size() > 1 && glm::length(polygon.back() - polygon.front()) <= tolerance) {
         polygon.pop_back();
+        if (textured) uv.pop_back();
+    }
     if (polygon.size() < 3)
         fail(where, "face has fewer than 3 distinct vertices (" + std::to_string(polygon.size()) +
                         " distinct of " + std::to_string(given) + ")");
@@ -107,9 +114,10 @@ void addInputPolygon(Scene& scene, std::vector<Vec3> vertices, int surface,
     if (!(polygonArea(polygon) > tiny_area))
         fail(where, "face has zero area (its vertices are collinear)");
 
-    auto emit = [&](std::vector<Vec3> vs) {
+    auto emit = [&](std::vector<Vec3> vs, std::vector<glm::dvec2> ts) {
         InputPolygon p;
         p.vertices = std::move(vs);
+        p.texcoords = std::move(ts);
         p.surface = surface;
         p.where = where;
         scene.polygons.push_back(std::move(p));
@@ -118,14 +126,15 @@ void addInputPolygon(Scene& scene, std::vector<Vec3> vertices, int surface,
     const double off_plane = nonPlanarity(polygon);
     const bool planar = off_plane <= 1e-5;
     if (planar && isConvex(polygon)) {
-        emit(std::move(polygon));
+        emit(std::move(polygon), std::move(uv));
         return;
     }
     std::size_t kept = 0;
     for (const auto& t : triangulate(polygon)) {
         std::vector<Vec3> triangle{polygon[t[0]], polygon[t[1]], polygon[t[2]]};
         if (!(polygonArea(triangle) > tiny_area)) continue;  // sliver of collinear vertices
-        emit(std::move(triangle));
+        emit(std::move(triangle), textured ? std::vector<glm::dvec2>{uv[t[0]], uv[t[1]], uv[t[2]]}
+                                           : std::vector<glm::dvec2>{});
         ++kept;
     }
     if (!planar)
@@ -136,6 +145,15 @@ void addInputPolygon(Scene& scene, std::vector<Vec3> vertices, int surface,
 }
 
 }  // namespace scene_detail
+
+double metresPerUnit(const std::string& units) {
+    if (units == "m") return 1.0;
+    if (units == "cm") return 0.01;
+    if (units == "mm") return 0.001;
+    if (units == "in") return 0.0254;  // exactly, by definition
+    if (units == "ft") return 0.3048;
+    return 0.0;
+}
 
 Scene loadScene(const std::string& path) {
     using namespace scene_detail;

@@ -26,9 +26,22 @@
 // Surface::emitted_radiosity = pi * Ke. A material without Kd gets 0.5 grey (warning).
 // Faces before any `usemtl` get Kd = 0.5 grey and no emission, with one warning.
 // `usemtl` of a material that no `mtllib` defines, or a missing `mtllib` file, is an
-// error. `l` and `p` elements are ignored with a warning. OBJ and MTL files are text: a
-// control character other than tab on a line (a NUL byte, binary data) is an error
-// naming that line. Only regular files are read (not folders, devices or FIFOs).
+// error. `l` and `p` elements are ignored with a warning, and so are vertex colours
+// (`v x y z r g b`). OBJ and MTL files are text: a control character other than tab on a
+// line (a NUL byte, binary data) is an error naming that line. Only regular files are read
+// (not folders, devices or FIFOs).
+// As exporters write them: tabs separate like spaces; CRLF ends lines; a line ending in `\`
+// goes on in the next (messages name its first line); indices may be negative (relative to
+// the last vertex, vt or vn so far); `o`, `g` and `s` come in any order (a new `o` ends the
+// group, `g` alone returns to the object's name, `s` changes nothing); every file listed on
+// an `mtllib` line is read (several lines add up; a name with spaces is the whole rest of
+// the line when that is a file).
+// What radiosity cannot simulate is reported, once per material used (a warning naming the
+// MTL line): Ks above zero and its Ns; d < 1, Tr > 0 and then Ni; illum >= 3; map_Kd
+// options. A material with Kd 0 0 0 and a Ks above zero gets a warning that it will be
+// black. `map_Kd FILE` (PNG, JPEG, TGA, BMP, PPM; relative to the MTL file) multiplies Kd:
+// each element gets Kd times the texture's mean over its area (scene/texture.h), on faces
+// that give texture coordinates (v/vt); a texture that cannot be read leaves Kd (warning).
 // (The packaged tinyobjloader stores float; positions, Kd and Ke are re-read in double by
 // a small line scanner that also supplies the line numbers for messages.)
 //
@@ -42,6 +55,9 @@
 //     "materials": { "MTLNAME": {...} }, -- (only with obj) overrides by MTL name: any of
 //                                           reflectance, emitted_radiance, emitted_radiosity
 //                                           (rules as for a surface; at least one)
+//     "textures": false,                 -- (only with obj; default true) Kd alone, map_Kd not read
+//     "units": "mm",                     -- (optional) the unit of the coordinates: m, cm, mm,
+//                                           in or ft, for reports (metresPerUnit below)
 //     "surfaces": [                      -- surfaces listed inline; with obj, added to the
 //                                           OBJ's (e.g. a light), names unique over both
 //       { "name": "floor",                         (required, unique, non-empty)
@@ -77,13 +93,19 @@ namespace rad {
 // Loads a .obj (with its .mtl) or a .json scene; throws UserError on bad input.
 Scene loadScene(const std::string& path);
 
+// Metres in one scene unit as a scene file may declare it ("m" 1, "cm" 0.01, "mm" 0.001,
+// "in" 0.0254, "ft" 0.3048); 0 for anything else. An area of A units^2 is A * m^2 square
+// metres, so a power in W (radiosity in W/m^2 times area) is B * A * m^2.
+double metresPerUnit(const std::string& units);
+
 namespace scene_detail {
 
 // Shared by the OBJ and the JSON readers (scene_loader.cpp).
 // Checks, cleans and (if needed) triangulates one input polygon, appending the result to
 // scene.polygons; throws UserError naming `where` for a degenerate polygon.
+// `texcoords`: one (u, v) per vertex, or empty; they follow their vertices through the clean-up.
 void addInputPolygon(Scene& scene, std::vector<Vec3> vertices, int surface,
-                     const SourceLocation& where);
+                     const SourceLocation& where, std::vector<glm::dvec2> texcoords = {});
 // The whole file as text; UserError "PATH: cannot open file" if it cannot be read.
 std::string readTextFile(const std::string& path);
 // "FILE:LINE: what" (or "FILE: what" for line 0) as a UserError; control characters in
@@ -104,7 +126,8 @@ struct ObjMaterials {
     std::vector<std::string> of_surface;  // per Scene::surfaces entry; "" for faces without usemtl
     std::vector<std::string> defined;     // every material the mtllib files define, sorted
 };
-Scene loadObjScene(const std::string& path, ObjMaterials* materials = nullptr);  // obj_loader.cpp
+// textures = false: map_Kd is not read, every surface has its Kd alone.
+Scene loadObjScene(const std::string& path, ObjMaterials* materials = nullptr, bool textures = true);  // obj_loader.cpp
 Scene loadJsonScene(const std::string& path);  // json_scene.cpp
 
 }  // namespace scene_detail
