@@ -49,6 +49,8 @@ if(RAD_NATIVE_ARCH)
 endif()
 
 add_subdirectory(kernels)
+# The package for kernels built outside the tree as plug-ins (find_package(radiosity)).
+include(cmake/radiosity_package.cmake)
 add_subdirectory(sandbox)
 if(RAD_BUILD_TESTS)
   enable_testing()

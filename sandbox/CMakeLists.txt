@@ -14,6 +14,10 @@ add_executable(radiosity radiosity_main.cpp ${RAD_CLI_SOURCES})
 target_link_libraries(radiosity PRIVATE rad_kernels CLI11::CLI11)
 target_link_libraries(radiosity PRIVATE rad_figures)
 target_include_directories(radiosity PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# Plug-ins (kernels/core/plugin.h) resolve the registries and the kernels' support functions to
+# the program's copy: export its symbols (-rdynamic). Installed for students' kernels.
+set_target_properties(radiosity PROPERTIES ENABLE_EXPORTS ON)
+install(TARGETS radiosity RUNTIME DESTINATION bin)
 
 # The windowed sandbox `radiosity-sandbox`: one GLFW window, Dear ImGui panels, VTK views
 # rendered into framebuffer objects (see gui/app.h). Only this target includes VTK or ImGui.
@@ -35,6 +39,7 @@ if(RAD_BUILD_SANDBOX)
     PkgConfig::IMGUI glfw GLEW::GLEW OpenGL::GL rad_lessons)
   target_compile_definitions(radiosity-sandbox PRIVATE RAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   vtk_module_autoinit(TARGETS radiosity-sandbox MODULES ${VTK_LIBRARIES})
+  set_target_properties(radiosity-sandbox PROPERTIES ENABLE_EXPORTS ON)  # plug-ins, as for radiosity
 
   # The pixel checker of the gui tests (stb_image only, no VTK).
   add_executable(sandbox-screenshot-check tools/screenshot_check.cpp)

@@ -9,6 +9,9 @@
 //   radiosity render OUT_DIR [--display SPEC] [--camera ...] [--size WxH] [--out FILE.png]
 //   radiosity kernels
 //   radiosity info SCENE [--mesher SPEC]
+//   radiosity new-kernel STAGE NAME [--dir DIR]   (a starter for a student's kernel: cli/new_kernel.h)
+//   radiosity check STAGE:NAME[:params]           (its conformance properties: cli/check_command.h)
+//   --plugin FILE.so on any subcommand loads a kernel plug-in first (core/plugin.h)
 //
 // Exit status: 0 success (also when max_iterations ends a run early: a warning says so),
 // 2 anything the user must fix (one line naming the file, and line, and what is wrong; no
@@ -27,14 +30,17 @@
 
 #include "accuracy/error_measure.h"
 #include "accuracy/path_tracer.h"
+#include "cli/check_command.h"
 #include "cli/interrupt.h"
 #include "cli/lesson_command.h"
+#include "cli/new_kernel.h"
 #include "cli/progress.h"
 #include "cli/render_command.h"
 #include "cli/study.h"
 #include "core/display.h"
 #include "core/driver.h"
 #include "core/geometry.h"
+#include "core/plugin.h"
 #include "io/output.h"
 #include "scene/scene_loader.h"
 
@@ -359,8 +365,9 @@ template <class Interface>
 void printStage(const char* title) {
     std::cout << title << " (reference: " << Interface::kReference << ")\n";
     for (const auto& [name, entry] : registry<Interface>().entries()) {
-        std::cout << "  " << name << (name == Interface::kReference ? " [reference]" : "") << "  - " << entry.summary
-                  << '\n';
+        const LoadedPlugin* plugin = pluginOf(Interface::kStage, name);
+        std::cout << "  " << name << (name == Interface::kReference ? " [reference]" : "")
+                  << (plugin ? " [plug-in " + plugin->file + "]" : std::string()) << "  - " << entry.summary << '\n';
         for (const ParamSpec& p : entry.params)
             std::cout << "      " << p.name << " (" << typeName(p.type) << ", default " << toString(p.default_value)
                       << ", " << describeRange(p) << "): " << p.doc << '\n';
@@ -439,8 +446,16 @@ int main(int argc, char** argv) {
     const bool solvers_ok = reportDuplicateKernels<Solver>();
     const bool displays_ok = reportDuplicateKernels<Display>();
     if (!meshers_ok || !form_factors_ok || !solvers_ok || !displays_ok) return 4;
+    try {
+        argc = loadPluginsFromArguments(argc, argv);  // --plugin FILE.so, anywhere on the line
+    } catch (const UserError& e) {
+        std::cerr << "radiosity: " << e.what() << '\n';
+        return 2;
+    }
     CLI::App app{"radiosity: classical radiosity, step by step (mesh, form factors, solve)"};
     app.require_subcommand(1);
+    std::vector<std::string> plugin_files;  // loaded above; declared here for --help
+    app.add_option("--plugin", plugin_files, "load a kernel plug-in (FILE.so, repeatable; on any subcommand)");
     SolveOptions options;
     auto* solve_cmd = app.add_subcommand("solve", "solve a scene and write the results into a folder");
     solve_cmd->add_option("scene", options.scene, "scene file (.obj or .json)")->required();
@@ -503,6 +518,12 @@ int main(int argc, char** argv) {
     auto* info_cmd = app.add_subcommand("info", "surfaces, elements, areas, emitters, materials, warnings");
     info_cmd->add_option("scene", info_scene, "scene file")->required();
     info_cmd->add_option("--mesher", info_mesher, "mesher to count elements with");
+    cli::NewKernelOptions new_kernel_options;
+    auto* new_kernel_cmd = app.add_subcommand("new-kernel", "write a starter folder for a kernel built as a plug-in");
+    cli::addNewKernelOptions(*new_kernel_cmd, new_kernel_options);
+    cli::CheckCommandOptions check_options;
+    auto* check_cmd = app.add_subcommand("check", "the conformance properties of a kernel: PASS or FAIL, with the numbers");
+    cli::addCheckOptions(*check_cmd, check_options);
 
     try {
         app.parse(argc, argv);
@@ -520,6 +541,8 @@ int main(int argc, char** argv) {
         if (*render_cmd) return cli::runRenderCommand(render_options);
         if (app.got_subcommand("kernels")) return listKernels();
         if (*info_cmd) return info(info_scene, info_mesher);
+        if (*new_kernel_cmd) return cli::runNewKernelCommand(new_kernel_options);
+        if (*check_cmd) return cli::runCheckCommand(check_options);
     } catch (const UserError& e) {
         std::cerr << "radiosity: " << e.what() << '\n';
         return 2;

@@ -29,3 +29,6 @@ endif()
 # The lessons: the runner's format tests (test_lessons.cpp) and every lesson as a test.
 target_link_libraries(rad_tests PRIVATE rad_lessons)
 include(${CMAKE_CURRENT_SOURCE_DIR}/lessons/lessons.cmake)
+
+# Students' kernels as plug-ins, end to end (new-kernel, build, check, refusals).
+include(${CMAKE_CURRENT_SOURCE_DIR}/plugins/plugins.cmake)

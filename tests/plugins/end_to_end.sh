@@ -1,0 +1,72 @@
+#!/bin/bash
+# The students' plug-ins end to end (tests/plugins/plugins.cmake):
+#   end_to_end.sh RADIOSITY BUILD_DIR WORK_DIR FIXTURES_DIR CMAKE
+# Each step prints what it checks; the first that fails ends the test with its output.
+set -u
+RADIOSITY=$1 BUILD=$2 WORK=$3 FIXTURES=$4 CMAKE=$5
+unset RADIOSITY_PLUGINS
+rm -rf "$WORK" && mkdir -p "$WORK"
+GENERATOR=()
+command -v ninja >/dev/null && GENERATOR=(-G Ninja)
+LAUNCHER=()
+command -v ccache >/dev/null && LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+
+fail() { echo "FAILED: $*"; exit 1; }
+# expect CODE TEXT COMMAND...: runs it, wants exit status CODE and TEXT in its output.
+expect() {
+    local code=$1 text=$2; shift 2
+    local out status
+    out=$("$@" 2>&1); status=$?
+    [ "$status" = "$code" ] || { echo "$out"; fail "'$*' exited $status, expected $code"; }
+    [ -z "$text" ] || grep -qF -- "$text" <<<"$out" || { echo "$out"; fail "'$*' did not say: $text"; }
+    echo "ok: $* -> $code${text:+, says \"$text\"}"
+}
+build() {  # build DIR: configure (once) and build the plug-in folder against this build folder
+    [ -f "$1/build/CMakeCache.txt" ] ||
+        "$CMAKE" -S "$1" -B "$1/build" "${GENERATOR[@]}" "${LAUNCHER[@]}" -Dradiosity_DIR="$BUILD" >"$1/configure.log" 2>&1 ||
+        { cat "$1/configure.log"; fail "configure $1"; }
+    "$CMAKE" --build "$1/build" >"$1/build.log" 2>&1 || { cat "$1/build.log"; fail "build $1"; }
+}
+
+# 1. The starter: new-kernel writes it, it builds, it runs, and the check fails it at the furnace.
+expect 0 "check solver:my_jacobi" "$RADIOSITY" new-kernel solver my_jacobi --dir "$WORK/my_jacobi"
+for f in my_jacobi.cpp CMakeLists.txt README.md; do [ -s "$WORK/my_jacobi/$f" ] || fail "no $f"; done
+grep -q "radiosity_DIR=$BUILD" "$WORK/my_jacobi/README.md" || fail "README does not name this build folder"
+grep -q "TODO" "$WORK/my_jacobi/my_jacobi.cpp" || fail "the starter marks no TODO"
+build "$WORK/my_jacobi"
+expect 0 "[plug-in" "$RADIOSITY" --plugin "$WORK/my_jacobi/build/my_jacobi.so" kernels
+expect 1 "FAIL  furnace" "$RADIOSITY" --plugin "$WORK/my_jacobi/build/my_jacobi.so" check solver:my_jacobi
+
+# 2. The lines filled in (the reference Jacobi): every property passes, --plugin after the subcommand too.
+sed -i 's|state.radiosity\[i\] = previous\[i\];  // TODO.*|for (std::size_t j = 0; j < n; ++j) gathered += row[j] * previous[j];  // sum_j F_ij B_j\n            state.radiosity[i] = system.emission(i) + system.reflectance(i) * gathered;  // B_i = E_i + rho_i sum_j F_ij B_j|' \
+    "$WORK/my_jacobi/my_jacobi.cpp"
+build "$WORK/my_jacobi"
+expect 0 "PASS  furnace" "$RADIOSITY" check --plugin "$WORK/my_jacobi/build/my_jacobi.so" solver:my_jacobi
+expect 0 "converged" "$RADIOSITY" --plugin "$WORK/my_jacobi/build/my_jacobi.so" solve "$FIXTURES/../../scenes/cube_room/cube_room.json" \
+    --mesher none --solver my_jacobi --out "$WORK/solve-out" --reference none
+
+# 3. A kernel that forgets rho (B = E + F B): the furnace names it.
+expect 0 "" "$RADIOSITY" new-kernel solver forgets_rho --dir "$WORK/forgets_rho"
+sed -i 's|state.radiosity\[i\] = previous\[i\];  // TODO.*|for (std::size_t j = 0; j < n; ++j) gathered += row[j] * previous[j];\n            state.radiosity[i] = system.emission(i) + gathered;  // rho forgotten|' \
+    "$WORK/forgets_rho/forgets_rho.cpp"
+build "$WORK/forgets_rho"
+expect 1 "FAIL  furnace" "$RADIOSITY" --plugin "$WORK/forgets_rho/build/forgets_rho.so" check solver:forgets_rho
+
+# 4. Refusals: another interface version, no RAD_PLUGIN(), a name that exists (exit 2, one line each).
+cp -r "$FIXTURES/fixtures" "$WORK/fixtures"
+build "$WORK/fixtures"
+expect 2 "this radiosity has version" "$RADIOSITY" --plugin "$WORK/fixtures/build/wrong_abi.so" kernels
+expect 2 "not a radiosity plug-in" "$RADIOSITY" --plugin "$WORK/fixtures/build/no_abi.so" kernels
+expect 2 "registers the solver 'jacobi' kernel, a name that exists" "$RADIOSITY" --plugin "$WORK/fixtures/build/duplicate.so" kernels
+expect 2 "no such plug-in file" "$RADIOSITY" --plugin "$WORK/none.so" kernels
+for plugin in wrong_abi no_abi duplicate; do
+    lines=$("$RADIOSITY" --plugin "$WORK/fixtures/build/$plugin.so" kernels 2>&1 | wc -l)
+    [ "$lines" = 1 ] || fail "$plugin: the refusal is $lines lines, not one"
+done
+
+# 5. new-kernel refuses a non-empty folder, a bad name and an unknown stage (one line each).
+expect 2 "is not empty" "$RADIOSITY" new-kernel solver my_jacobi --dir "$WORK/my_jacobi"
+expect 2 "is not a kernel name" "$RADIOSITY" new-kernel solver My-Jacobi --dir "$WORK/x"
+expect 2 "unknown stage" "$RADIOSITY" new-kernel integrator my_jacobi --dir "$WORK/y"
+expect 2 "unknown solver kernel" "$RADIOSITY" check solver:my_jacobi
+echo "plugins end to end: every step passed"

@@ -1,0 +1,41 @@
+#!/bin/bash
+# Every exercise of lessons/exercises/ graded end to end (tests/plugins/plugins.cmake):
+#   exercises.sh RADIOSITY BUILD_DIR WORK_DIR EXERCISES_DIR CMAKE
+# For each: the starter builds, `check` fails it at the furnace with the property's sentence,
+# the reference lines (reference_lines.txt) go between the markers, and `check` passes it.
+set -u
+RADIOSITY=$1 BUILD=$2 WORK=$3 EXERCISES=$4 CMAKE=$5
+unset RADIOSITY_PLUGINS
+rm -rf "$WORK" && mkdir -p "$WORK"
+GENERATOR=()
+command -v ninja >/dev/null && GENERATOR=(-G Ninja)
+LAUNCHER=()
+command -v ccache >/dev/null && LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+fail() { echo "FAILED: $*"; exit 1; }
+
+for dir in "$EXERCISES"/*/; do
+    name=$(basename "$dir")
+    stage=solver  # every exercise so far is a solver
+    kernel=exercise_$name
+    cp -r "$dir" "$WORK/$name"
+    src="$WORK/$name/$kernel.cpp"
+    grep -q ">>> your lines" "$src" || fail "$name: no '>>> your lines' marker"
+    "$CMAKE" -S "$WORK/$name" -B "$WORK/$name/build" "${GENERATOR[@]}" "${LAUNCHER[@]}" -Dradiosity_DIR="$BUILD" \
+        >"$WORK/$name.configure.log" 2>&1 || { cat "$WORK/$name.configure.log"; fail "$name: configure"; }
+    "$CMAKE" --build "$WORK/$name/build" >"$WORK/$name.build.log" 2>&1 || { cat "$WORK/$name.build.log"; fail "$name: the starter does not build"; }
+    out=$("$RADIOSITY" --plugin "$WORK/$name/build/$kernel.so" check --quiet $stage:$kernel 2>&1); status=$?
+    [ $status = 1 ] || { echo "$out"; fail "$name: check of the starter exited $status, expected 1"; }
+    grep -q "FAIL  furnace" <<<"$out" || { echo "$out"; fail "$name: the starter's failure does not name the furnace"; }
+    grep -q "forgets rho" <<<"$out" || { echo "$out"; fail "$name: the failure does not say what usually breaks it"; }
+    echo "ok: $name starter fails the furnace"
+    # The reference lines replace what lies between the markers.
+    awk -v lines="$dir/reference_lines.txt" '
+        /\/\/ >>> your lines/ { print; while ((getline l < lines) > 0) print l; skip = 1; next }
+        /\/\/ <<< your lines/ { skip = 0 }
+        !skip { print }' "$dir/$kernel.cpp" >"$src"
+    "$CMAKE" --build "$WORK/$name/build" >"$WORK/$name.build.log" 2>&1 || { cat "$WORK/$name.build.log"; fail "$name: the solution does not build"; }
+    out=$("$RADIOSITY" --plugin "$WORK/$name/build/$kernel.so" check --quiet $stage:$kernel 2>&1); status=$?
+    [ $status = 0 ] || { echo "$out"; fail "$name: check of the reference lines exited $status, expected 0"; }
+    echo "ok: $name with the reference lines passes every property"
+done
+echo "exercises: every starter fails and every reference passes"

@@ -1,0 +1,14 @@
+# The students' plug-ins end to end (issue 15): new-kernel -> build the starter against this
+# build folder -> `check` fails it naming the furnace -> fill in the lines -> `check` passes; a
+# kernel that forgets rho fails the furnace; a plug-in of another interface version, one
+# without RAD_PLUGIN() and one that registers an existing name are refused. Included from
+# tests/CMakeLists.txt.
+add_test(NAME plugins.end_to_end
+  COMMAND ${CMAKE_CURRENT_LIST_DIR}/end_to_end.sh $<TARGET_FILE:radiosity> ${PROJECT_BINARY_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/plugins_end_to_end ${CMAKE_CURRENT_LIST_DIR} ${CMAKE_COMMAND})
+set_tests_properties(plugins.end_to_end PROPERTIES LABELS plugins TIMEOUT 300)
+# The exercises of lessons/exercises/: each starter fails its check, the reference lines pass it.
+add_test(NAME plugins.exercises
+  COMMAND ${CMAKE_CURRENT_LIST_DIR}/exercises.sh $<TARGET_FILE:radiosity> ${PROJECT_BINARY_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/plugins_exercises ${PROJECT_SOURCE_DIR}/lessons/exercises ${CMAKE_COMMAND})
+set_tests_properties(plugins.exercises PROPERTIES LABELS "plugins;exercises" TIMEOUT 300)
