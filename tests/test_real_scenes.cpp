@@ -217,5 +217,43 @@ TEST(RealScenes, ObjLitFromTheSceneFileSolves) {
     fs::remove_all(dir);
 }
 
+// ---- Defaults that fit any scene (issue 14, point 2) ----------------------------------------
+
+// The Cornell box in metres and in millimetres (scenes/cornell_box_mm/, every vertex times
+// 1000), meshed by the uniform mesher's default: the same elements up to scale, so the same
+// radiosity (it does not depend on the unit of length). The fixed default max_edge of 0.1
+// units asked the millimetre box for hundreds of millions of elements.
+TEST(RealScenes, TheDefaultMeshFollowsTheSceneInMetresAndMillimetres) {
+    const Scene metres = loadScene((kScenes / "cornell_box" / "cornell_box.json").string());
+    const Scene millimetres = loadScene((kScenes / "cornell_box_mm" / "cornell_box_mm.json").string());
+    EXPECT_EQ(millimetres.units, "mm");
+    EXPECT_DOUBLE_EQ(metresPerUnit(millimetres.units), 1e-3);
+    ASSERT_EQ(metres.polygons.size(), millimetres.polygons.size());
+    auto m = test::makeDriver(metres, "uniform", "hemicube", "southwell:tolerance=1e-7");
+    auto mm = test::makeDriver(millimetres, "uniform", "hemicube", "southwell:tolerance=1e-7");
+    ASSERT_EQ(m->mesh().size(), mm->mesh().size());
+    EXPECT_LE(m->mesh().size(), 2000u);  // the default target
+    EXPECT_GE(m->mesh().size(), 1000u);
+    for (std::size_t i = 0; i < m->mesh().size(); ++i)
+        EXPECT_NEAR(mm->mesh().elements[i].area, 1e6 * m->mesh().elements[i].area, 1e-6 * mm->mesh().elements[i].area)
+            << i;
+    m->solve();
+    mm->solve();
+    // Area-weighted mean radiosity of each surface, the same to the solver's tolerance.
+    std::vector<Rgb> sum_m(metres.surfaces.size(), Rgb(0.0)), sum_mm(metres.surfaces.size(), Rgb(0.0));
+    for (std::size_t i = 0; i < m->mesh().size(); ++i) {
+        const auto s = std::size_t(m->mesh().elements[i].surface);
+        sum_m[s] += m->mesh().elements[i].area * m->latest()->radiosity[i];
+        sum_mm[s] += 1e-6 * mm->mesh().elements[i].area * mm->latest()->radiosity[i];
+    }
+    for (std::size_t s = 0; s < sum_m.size(); ++s)
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(sum_mm[s][c], sum_m[s][c], 1e-5 * std::abs(sum_m[s][c]) + 1e-12) << metres.surfaces[s].name;
+    // And the command a new user types: `radiosity info` with the defaults, at once.
+    const CommandResult r = radiosity("info " + (kScenes / "cornell_box_mm" / "cornell_box_mm.json").string(), 60);
+    EXPECT_EQ(r.status, 0) << r.err;
+    EXPECT_LT(r.seconds, 30.0 * kSanitizerSlowdown);
+}
+
 }  // namespace
 }  // namespace rad

@@ -8,19 +8,29 @@
 //   other polygons: a fan of triangles from vertex 0, all with the same n, so the fan's
 //                   inner edges conform
 // Elements are ordered by input polygon, then row by row (v outer, u inner).
-// Parameter: max_edge.
+// Parameters: max_edge, the longest edge; max_edge = 0 (the default) lets the scene choose it:
+// the smallest edge h whose mesh has at most `elements` elements (N(h), the exact count
+// below, never grows with h, so h is found by bisection), so the same command gives about
+// as many elements on a scene in metres as on the same scene in millimetres. A scene with
+// more polygons than `elements` gets h = sqrt(total area / elements) instead (elements of
+// about equal area; polygons smaller than that stay whole).
 #include <algorithm>
 #include <cmath>
 
+#include "core/geometry.h"
 #include "meshers/mesh_builder.h"
 
 namespace rad {
 
 class UniformMeshing final : public Mesher {
 public:
-    explicit UniformMeshing(const Params& params) : max_edge_(params.real("max_edge")) {}
+    explicit UniformMeshing(const Params& params)
+        : max_edge_(params.real("max_edge")),
+          // (A caller that gives max_edge alone, as the adaptive mesher does, needs no target.)
+          elements_(params.values().count("elements") ? double(params.integer("elements")) : 2000.0) {}
 
     Mesh build(const Scene& scene, const RunContext& context) override {
+        h_ = edgeFor(scene);
         MeshBuilder builder(scene);
         for (std::size_t p = 0; p < scene.polygons.size(); ++p) {
             const InputPolygon& polygon = scene.polygons[p];
@@ -33,30 +43,53 @@ public:
 
     // Exactly the elements build() makes (less any degenerate sliver it drops), counted in
     // double so that an absurd max_edge cannot overflow: quads nu x nv, triangles n^2 each.
-    double predictElements(const Scene& scene) const override {
+    double predictElements(const Scene& scene) const override { return count(scene, edgeFor(scene)); }
+
+private:
+    // N(h): the elements of a mesh with longest edge h.
+    static double count(const Scene& scene, double h) {
+        const auto divisions = [h](double length) { return std::max(1.0, std::ceil(length / h - 1e-9)); };
         double total = 0.0;
         for (const InputPolygon& polygon : scene.polygons) {
             const auto& v = polygon.vertices;
             if (v.size() == 4) {
-                total += divisionsReal(std::max(glm::length(v[1] - v[0]), glm::length(v[2] - v[3]))) *
-                         divisionsReal(std::max(glm::length(v[3] - v[0]), glm::length(v[2] - v[1])));
+                total += divisions(std::max(glm::length(v[1] - v[0]), glm::length(v[2] - v[3]))) *
+                         divisions(std::max(glm::length(v[3] - v[0]), glm::length(v[2] - v[1])));
                 continue;
             }
             double longest = 0.0;
             for (std::size_t k = 0; k < v.size(); ++k) longest = std::max(longest, glm::length(v[(k + 1) % v.size()] - v[k]));
             for (std::size_t k = 2; k < v.size(); ++k) longest = std::max(longest, glm::length(v[k] - v[0]));
-            const double n = divisionsReal(longest);
+            const double n = divisions(longest);
             total += double(v.size() - 2) * n * n;
         }
         return total;
     }
 
-private:
-    double divisionsReal(double length) const { return std::max(1.0, std::ceil(length / max_edge_ - 1e-9)); }
-
-    int divisions(double length) const {
-        return std::max(1, int(std::ceil(length / max_edge_ - 1e-9)));
+    // The edge the mesh is built with: max_edge, or, for 0, the one the scene's size gives.
+    double edgeFor(const Scene& scene) const {
+        if (max_edge_ > 0.0) return max_edge_;
+        double area = 0.0, diameter = 0.0;
+        Vec3 lo(INFINITY), hi(-INFINITY);
+        for (const InputPolygon& p : scene.polygons) {
+            area += polygonArea(p.vertices);
+            for (const Vec3& x : p.vertices) lo = glm::min(lo, x), hi = glm::max(hi, x);
+        }
+        if (scene.polygons.empty() || !(area > 0.0)) return 1.0;
+        diameter = glm::length(hi - lo);
+        // Every polygon whole already makes too many: elements of about equal area.
+        if (count(scene, diameter) > elements_) return std::sqrt(area / elements_);
+        // Bisection (in log h) for the smallest h with N(h) <= elements: N(lo) > target >= N(hi).
+        double small = std::sqrt(area / elements_) * 1e-3, large = diameter;
+        while (count(scene, small) <= elements_) small *= 0.5;
+        for (int step = 0; step < 60; ++step) {
+            const double mid = std::sqrt(small * large);
+            (count(scene, mid) <= elements_ ? large : small) = mid;
+        }
+        return large;
     }
+
+    int divisions(double length) const { return std::max(1, int(std::ceil(length / h_ - 1e-9))); }
 
     void quad(MeshBuilder& builder, const InputPolygon& polygon, int index) const {
         const auto& v = polygon.vertices;
@@ -94,9 +127,14 @@ private:
     }
 
     double max_edge_;
+    double elements_;
+    double h_ = 0.0;  // the edge of the mesh being built
 };
 
 }  // namespace rad
 
 RAD_REGISTER_MESHER(rad::UniformMeshing, "uniform", "conforming grid per polygon, edges at most max_edge",
-                    {rad::ParamSpec::real("max_edge", 0.1, 1e-9, 1e12, "longest element edge, scene units")})
+                    {rad::ParamSpec::real("max_edge", 0.0, 0.0, 1e12,
+                                          "longest element edge, scene units; 0: from the scene's size and elements"),
+                     rad::ParamSpec::integer("elements", 2000, 1, 1000000000,
+                                             "with max_edge=0: the most elements the chosen edge may give")})
