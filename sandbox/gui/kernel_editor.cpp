@@ -8,6 +8,7 @@
 #include <imgui_stdlib.h>
 
 #include "core/driver.h"
+#include "core/plugin.h"
 #include "core/stages.h"
 
 namespace sandbox {
@@ -56,7 +57,9 @@ bool KernelEditor<Interface>::draw(const char* label) {
     if (ImGui::BeginCombo(label, name_.c_str())) {
         for (const auto& [name, entry] : entries) {
             const bool selected = name == name_;
-            if (ImGui::Selectable(name.c_str(), selected) && !selected) {
+            // A student's kernel loaded with --plugin is marked as one.
+            const bool plugin = rad::pluginOf(Interface::kStage, name) != nullptr;
+            if (ImGui::Selectable((name + (plugin ? " [plug-in]" : "")).c_str(), selected) && !selected) {
                 name_ = name;
                 values_.clear();
                 for (const rad::ParamSpec& p : entry.params) values_[p.name] = p.default_value;

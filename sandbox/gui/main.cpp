@@ -1,4 +1,4 @@
-// `radiosity-sandbox [SCENE]`: the windowed sandbox (see app.h for the window, options.h
+// `radiosity-sandbox [--plugin FILE.so] [SCENE]`: the windowed sandbox (see app.h for the window, options.h
 // for the command line, presets and scripted mode).
 //
 // Exit status: 0 success, 1 no display, 2 bad input (one line naming the file), 3
@@ -9,8 +9,15 @@
 
 #include "app.h"
 #include "core/errors.h"
+#include "core/plugin.h"
 
 int main(int argc, char** argv) {
+    try {
+        argc = rad::loadPluginsFromArguments(argc, argv);  // --plugin FILE.so, repeatable (core/plugin.h)
+    } catch (const rad::UserError& e) {
+        std::cerr << "radiosity-sandbox: " << e.what() << '\n';
+        return 2;
+    }
     sandbox::Options options;
     if (const int code = sandbox::parseCommandLine(argc, argv, options); code >= 0) return code;
     try {
