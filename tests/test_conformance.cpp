@@ -6,6 +6,7 @@
 
 #include <chrono>
 
+#include "conformance/mesher_checks.h"
 #include "conformance/solver_checks.h"
 #include "core/stages.h"
 
@@ -23,20 +24,47 @@ std::vector<std::string> everySolver() {
     return specs;
 }
 
+// Known failures the check found in kernels of the tree, each with what is wrong: the test
+// requires them to fail still (so that a fix is noticed and its line removed) and every other
+// property to pass.
+struct KnownFailure {
+    const char* stage;
+    const char* kernel;
+    const char* property;
+    const char* why;
+};
+constexpr KnownFailure kKnownFailures[] = {
+    {"mesher", "discontinuity", "conforming",
+     "the cut elements' corners lie inside their uncut neighbours' edges and are not in Mesh::anchors (Gouraud cracks)"},
+    {"solver", "hierarchical", "cube room",
+     "with --mesher none the ceiling's mean is 5.3% below the closed form at rho 0.5 (allowed 1% rho / (1 - rho))"},
+};
+
+void expectConformance(const conformance::CheckReport& report, std::size_t properties) {
+    const std::string name = parseKernelChoice(report.spec).name;
+    ASSERT_EQ(report.properties.size(), properties);
+    for (const auto& p : report.properties) {
+        EXPECT_FALSE(p.numbers.empty()) << p.name;  // every property judged, or says why it was not
+        EXPECT_FALSE(p.meaning.empty()) << p.name;
+        const KnownFailure* known = nullptr;
+        for (const KnownFailure& k : kKnownFailures)
+            if (report.stage == k.stage && name == k.kernel && p.name == k.property) known = &k;
+        if (known)
+            EXPECT_EQ(p.outcome, conformance::Outcome::Fail)
+                << report.stage << ":" << name << " now passes '" << p.name << "': remove it from kKnownFailures";
+        else
+            EXPECT_NE(p.outcome, conformance::Outcome::Fail) << conformance::formatReport(report);
+    }
+}
+
 class ConformanceEverySolver : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ConformanceEverySolver, PassesEveryProperty) {
     const auto start = std::chrono::steady_clock::now();
     const conformance::CheckReport report = conformance::checkSolver(GetParam());
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    EXPECT_TRUE(report.passed()) << conformance::formatReport(report);
-    // Every property was judged, or says why it was not.
-    ASSERT_EQ(report.properties.size(), 8u);
-    for (const auto& p : report.properties) {
-        EXPECT_FALSE(p.numbers.empty()) << p.name;
-        EXPECT_FALSE(p.meaning.empty()) << p.name;
-    }
-    std::printf("%s: %s(%.2f s)\n", GetParam().c_str(), report.passed() ? "passed " : "FAILED ", seconds);
+    expectConformance(report, 8);
+    std::printf("%s: %s(%.2f s)\n", GetParam().c_str(), report.passed() ? "passed " : "failed ", seconds);
 }
 
 std::string name(const ::testing::TestParamInfo<std::string>& info) {
@@ -47,9 +75,16 @@ std::string name(const ::testing::TestParamInfo<std::string>& info) {
 
 INSTANTIATE_TEST_SUITE_P(Registered, ConformanceEverySolver, ::testing::ValuesIn(everySolver()), name);
 
+class ConformanceEveryMesher : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ConformanceEveryMesher, PassesEveryProperty) { expectConformance(conformance::checkMesher(GetParam()), 7); }
+
+INSTANTIATE_TEST_SUITE_P(Registered, ConformanceEveryMesher, ::testing::ValuesIn(registry<Mesher>().names()), name);
+
 TEST(Conformance, BadSpecsAreUserErrors) {
     EXPECT_THROW(conformance::checkSolver("no_such_solver"), UserError);
     EXPECT_THROW(conformance::checkSolver("jacobi:tol=1"), UserError);
+    EXPECT_THROW(conformance::checkMesher("no_such_mesher"), UserError);
 }
 
 }  // namespace

@@ -22,34 +22,10 @@
 #include <cstdint>
 #include <functional>
 #include <string>
-#include <vector>
+
+#include "conformance/report.h"
 
 namespace rad::conformance {
-
-enum class Outcome { Pass, Fail, Skip };
-
-struct PropertyResult {
-    std::string name;     // e.g. "furnace"
-    Outcome outcome = Outcome::Pass;
-    std::string numbers;  // what was measured, against what was allowed
-    std::string meaning;  // what the property means and what usually breaks it (one sentence)
-};
-
-struct CheckReport {
-    std::string stage;  // "solver"
-    std::string spec;   // the kernel as given
-    std::vector<PropertyResult> properties;
-    bool passed() const {
-        for (const PropertyResult& p : properties)
-            if (p.outcome == Outcome::Fail) return false;
-        return true;
-    }
-    const PropertyResult* find(const std::string& name) const {
-        for (const PropertyResult& p : properties)
-            if (p.name == name) return &p;
-        return nullptr;
-    }
-};
 
 struct CheckOptions {
     std::uint64_t seed = 1;
@@ -61,8 +37,5 @@ struct CheckOptions {
 // tolerance and max_iterations it needs where the kernel has them; other settings are kept.
 // Throws UserError for an unknown kernel or a bad setting.
 CheckReport checkSolver(const std::string& spec, const CheckOptions& options = {});
-
-// The report as the command prints it: one block per property, then a summary line.
-std::string formatReport(const CheckReport& report);
 
 }  // namespace rad::conformance

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "cli/progress.h"
+#include "conformance/mesher_checks.h"
 #include "conformance/solver_checks.h"
 #include "core/errors.h"
 #include "core/plugin.h"
@@ -24,17 +25,24 @@ int runCheckCommand(const CheckCommandOptions& options) {
     if (colon == std::string::npos || colon == 0 || colon + 1 == options.kernel.size())
         throw UserError("check: '" + options.kernel + "' is not STAGE:NAME (e.g. solver:my_jacobi)");
     const std::string stage = options.kernel.substr(0, colon), spec = options.kernel.substr(colon + 1);
+    const std::string name = parseKernelChoice(spec).name;
+    if (stage == "mesher") {
+        const conformance::CheckReport report = conformance::checkMesher(spec);
+        std::cout << "checking mesher " << spec;
+        if (const LoadedPlugin* plugin = pluginOf(Mesher::kStage, name)) std::cout << " (plug-in " << plugin->file << ")";
+        std::cout << "\n" << conformance::formatReport(report);
+        return report.passed() ? 0 : 1;
+    }
     if (stage != "solver") {
-        if (stage == "mesher" || stage == "form-factors" || stage == "form_factors" || stage == "display")
-            throw UserError("check: the " + stage + " properties are not written yet; `check` checks solvers (solver:NAME)");
-        throw UserError("check: unknown stage '" + stage + "'; valid stages: solver");
+        if (stage == "form-factors" || stage == "form_factors" || stage == "display")
+            throw UserError("check: the " + stage + " properties are not written yet; `check` checks solver:NAME and mesher:NAME");
+        throw UserError("check: unknown stage '" + stage + "'; valid stages: solver, mesher");
     }
     ProgressLine progress(options.quiet);
     conformance::CheckOptions check;
     check.seed = options.seed;
     check.progress = [&](const std::string& what, double fraction) { progress("check: " + what, fraction); };
     const conformance::CheckReport report = conformance::checkSolver(spec, check);
-    const std::string name = parseKernelChoice(spec).name;
     std::cout << "checking solver " << spec;
     if (const LoadedPlugin* plugin = pluginOf(Solver::kStage, name)) std::cout << " (plug-in " << plugin->file << ")";
     std::cout << "\n" << conformance::formatReport(report);

@@ -92,8 +92,8 @@ const char* kMesherStarter = R"TPL(// @NAME@: a mesher, the polygons of the scen
 // Reference: the sandbox's `uniform` (kernels/meshers/uniform.cpp): a conforming grid per polygon.
 //
 // As written it makes one element per polygon (the `none` mesher). The lines you write are
-// marked TODO. Build and run (README.md):
-//   cmake --build build && radiosity --plugin build/@NAME@.so info SCENE --mesher @NAME@
+// marked TODO. Build and check (README.md):
+//   cmake --build build && radiosity --plugin build/@NAME@.so check mesher:@NAME@
 #include <vector>
 
 #include "core/plugin.h"
@@ -343,7 +343,7 @@ int runNewKernelCommand(const NewKernelOptions& options) {
     }
     const auto [package, radiosity] = whereAmI();
     const std::string run = stage == "solver"   ? "check solver:" + name
-                            : stage == "mesher" ? "info SCENE --mesher " + name
+                            : stage == "mesher" ? "check mesher:" + name
                             : stage == "display" ? "render SOLVE_OUT --display " + name
                                                  : "solve SCENE --form-factors " + name;
     auto fill = [&](std::string text) {

@@ -52,7 +52,12 @@ sed -i 's|state.radiosity\[i\] = previous\[i\];  // TODO.*|for (std::size_t j = 
 build "$WORK/forgets_rho"
 expect 1 "FAIL  furnace" "$RADIOSITY" --plugin "$WORK/forgets_rho/build/forgets_rho.so" check solver:forgets_rho
 
-# 4. Refusals: another interface version, no RAD_PLUGIN(), a name that exists (exit 2, one line each).
+# 4. A mesher starter builds and the check fails it at max_edge (one element per polygon).
+expect 0 "check mesher:my_mesher" "$RADIOSITY" new-kernel mesher my_mesher --dir "$WORK/my_mesher"
+build "$WORK/my_mesher"
+expect 1 "FAIL  max_edge" "$RADIOSITY" --plugin "$WORK/my_mesher/build/my_mesher.so" check mesher:my_mesher
+
+# 5. Refusals: another interface version, no RAD_PLUGIN(), a name that exists (exit 2, one line each).
 cp -r "$FIXTURES/fixtures" "$WORK/fixtures"
 build "$WORK/fixtures"
 expect 2 "this radiosity has version" "$RADIOSITY" --plugin "$WORK/fixtures/build/wrong_abi.so" kernels
@@ -64,7 +69,7 @@ for plugin in wrong_abi no_abi duplicate; do
     [ "$lines" = 1 ] || fail "$plugin: the refusal is $lines lines, not one"
 done
 
-# 5. new-kernel refuses a non-empty folder, a bad name and an unknown stage (one line each).
+# 6. new-kernel refuses a non-empty folder, a bad name and an unknown stage (one line each).
 expect 2 "is not empty" "$RADIOSITY" new-kernel solver my_jacobi --dir "$WORK/my_jacobi"
 expect 2 "is not a kernel name" "$RADIOSITY" new-kernel solver My-Jacobi --dir "$WORK/x"
 expect 2 "unknown stage" "$RADIOSITY" new-kernel integrator my_jacobi --dir "$WORK/y"
