@@ -90,6 +90,7 @@ App::App(Options options) : options_(std::move(options)) {
     if (!options_.switch_solver.empty()) rad::chooseKernel<rad::Solver>(options_.switch_solver, "--switch-solver");
     if (!options_.switch_form_factors.empty())
         rad::chooseKernel<rad::FormFactorKernel>(options_.switch_form_factors, "--switch-form-factors");
+    for (const std::string& edit : options_.then_edit) parseScriptedEdit(edit);
     for (Side& side : sides_) {
         if (!side.pipeline) continue;
         const PipelineSpec s = side.pipeline->spec();
@@ -535,6 +536,8 @@ void App::drawAccuracyLine(Side& side) {
         ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "%s", side.accuracy.message().c_str());
     else
         ImGui::TextDisabled("true error: nothing solved yet");
+    if (report && side.pipeline->lastEdit().any)
+        ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "(the scene was edited: the reference is of the scene as loaded)");
     ImGui::PopTextWrapPos();
 }
 
@@ -753,6 +756,8 @@ void App::drawPipelinePanel(ImVec2 pos, ImVec2 size) {
         const std::string title = std::string("Pipeline ") + (k == 0 ? "A" : "B");
         if (ImGui::CollapsingHeader(title.c_str(), ImGuiTreeNodeFlags_DefaultOpen)) drawPipelineControls(sides_[std::size_t(k)]);
     }
+    if (!options_.then_edit.empty()) ImGui::SetNextItemOpen(true, ImGuiCond_Once);  // shown in the scripted screenshot
+    if (ImGui::CollapsingHeader("Edit surfaces (live)")) edit_panel_.draw(*sides_[0].pipeline);
     if (ImGui::CollapsingHeader("Display", ImGuiTreeNodeFlags_DefaultOpen)) {
         int colouring = int(display_.colouring);
         if (ImGui::Combo("colour by", &colouring, kColouringNames, int(std::size(kColouringNames))))
@@ -1110,12 +1115,21 @@ void App::applyLessonStep(std::size_t k) {
         // pipeline A does (run until iteration K: a stop at K); a pick picks once the mesh is there.
         bool reset = false;
         const Action* solve = nullptr;
+        std::vector<const Action*> edits;  // live edits of the solve (edit_panel.h)
         for (const Action& action : step.actions) {
             if (action.kind == Action::Kind::reset) reset = true, solve = nullptr;
             else if (action.kind == Action::Kind::pick) options_.pick = action.element, pick_applied_ = false;
+            else if (action.kind == Action::Kind::edit) edits.push_back(&action);
             else solve = &action;
         }
         if (reset) a.pipeline->reset();
+        for (const Action* edit : edits) {
+            try {
+                applyScriptedEdit(*a.pipeline, {edit->surface, edit->emission, edit->reflectance, edit->move});
+            } catch (const rad::UserError& e) {
+                panel_message_ = e.what();
+            }
+        }
         std::vector<long> stops = options_.stop_at;
         if (solve && solve->kind == Action::Kind::run_until && solve->iteration >= 0) stops = {solve->iteration};
         a.pipeline->setStopAt(stops);
@@ -1581,6 +1595,19 @@ bool App::scriptStep() {
             }
             a.pipeline->run();
             return false;
+        }
+        if (then_edited_ < options_.then_edit.size()) {
+            // The next live edit: made on the converged solve, which then reconverges (edit_panel.h).
+            const ScriptedEdit edit = parseScriptedEdit(options_.then_edit[then_edited_++]);
+            applyScriptedEdit(*sides_[0].pipeline, edit);
+            edit_panel_.select(edit.surface);
+            std::fprintf(stderr, "--then-edit %s: %s\n", options_.then_edit[then_edited_ - 1].c_str(),
+                         rad::continuationName(sides_[0].pipeline->lastEdit().how));
+            return false;
+        }
+        if (then_edited_ > 0 && then_edited_ == options_.then_edit.size()) {
+            std::fprintf(stderr, "--then-edit: %s\n", editTimingText(sides_[0].pipeline->lastEdit()).c_str());
+            ++then_edited_;  // reported once
         }
         phase_ = Phase::Settling;
         settle_frames_ = 0;

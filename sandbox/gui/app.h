@@ -40,6 +40,7 @@
 
 #include "accuracy.h"
 #include "convergence_view.h"
+#include "edit_panel.h"
 #include "figure_view.h"
 #include "final_gather_view.h"
 #include "form_factor_view.h"
@@ -183,6 +184,8 @@ private:
     enum class Phase { Solving, Settling, Finishing, Done };
     Phase phase_ = Phase::Solving;
     bool switched_ = false, pick_applied_ = false;
+    std::size_t then_edited_ = 0;  // --then-edit edits applied so far
+    EditPanel edit_panel_;         // the live-edit panel (edit_panel.h)
     long settle_frames_ = 0, frame_count_ = 0;
     std::chrono::steady_clock::time_point start_time_;
     bool screenshot_now_ = false;

@@ -52,6 +52,9 @@ int parseCommandLine(int argc, char** argv, Options& o) {
     app.add_option("--switch-solver", o.switch_solver, "scripted: after the first solve, switch to this solver");
     app.add_option("--switch-form-factors", o.switch_form_factors,
                    "scripted: after the first solve, switch to this form-factor kernel");
+    app.add_option("--then-edit", o.then_edit,
+                   "scripted: after the first solve, a live edit of pipeline A, SURFACE:emission=r,g,b, "
+                   "SURFACE:reflectance=r,g,b or SURFACE:move=x,y,z (repeatable; each reconverges before the next)");
     app.add_option("--frames", o.frames, "scripted: frames to render once the pipelines stopped, then exit");
     app.add_option("--scrub-to", o.scrub_to, "scripted: once solved, replay this iteration with the scrubber");
     app.add_option("--then-scrub-to", o.then_scrub_to,

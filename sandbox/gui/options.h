@@ -4,6 +4,7 @@
 //                     [--mesher SPEC] [--form-factors SPEC] [--solver SPEC]
 //                     [--compare] [--compare-mesher/--compare-form-factors/--compare-solver SPEC]
 //                     [--stop-at N,N,...] [--pick ID] [--switch-solver SPEC] [--switch-form-factors SPEC]
+//                     [--then-edit SURFACE:emission=r,g,b|reflectance=r,g,b|move=x,y,z ...]
 //                     [--frames N] [--scrub-to N] [--then-scrub-to N,N,...] [--screenshot FILE] [--export DIR] [--timeout S]
 //                     [--width W] [--height H] [--font-scale F] [--figure] [--benchmark-fps] [--no-run] [--edges] [--final-gather]
 //                     [--colouring WORD] [--reference FILE] [--show-error | --no-error] [--study DIR]
@@ -22,7 +23,8 @@
 //
 // Scripted mode (any of --frames, --screenshot, --export, --benchmark-fps): the pipelines
 // run, and once every one has stopped (finished, at its last stop iteration, or failed) the
-// sandbox applies --switch-* (and solves again), points the scrubber at --scrub-to (the
+// sandbox applies --switch-* (and solves again), then each --then-edit in turn (a live edit of
+// pipeline A, reconverged before the next: edit_panel.h), points the scrubber at --scrub-to (the
 // last snapshot at or before that iteration; follow latest off), renders N more frames, writes the
 // screenshot (plus FILE.json: every view's rectangle, the pipelines' state and the visible
 // elements' screen positions) and the export; with --then-scrub-to it then scrubs to each
@@ -65,6 +67,7 @@ struct Options {
     std::string switch_solver, switch_form_factors;
     long frames = -1;
     long scrub_to = -1;
+    std::vector<std::string> then_edit;  // --then-edit SURFACE:emission=r,g,b ...: live edits after the first solve (edit_panel.h)
     std::vector<long> then_scrub_to;  // after the screenshot: more, FILE_1.png, ... (-1: the newest)
     std::string screenshot, export_dir;
     double timeout_s = 600;

@@ -197,6 +197,7 @@ void Pipeline::reconfigure(F&& change) {
     history_valid_ = false;
     {
         std::lock_guard<std::mutex> lock(mutex_);
+        edit_timing_.any = false;  // an edit of the solve that is gone
         status_.finished = false;
         status_.stopped_at = false;
         status_.error.clear();
@@ -241,6 +242,83 @@ void Pipeline::reset() {
     reconfigure([] {});
     std::lock_guard<std::mutex> lock(mutex_);
     status_.iteration = 0;
+}
+
+template <class F>
+void Pipeline::applyEdit(F&& edit) {
+    const bool was_running = running_.load();
+    // Stop between two steps: unlike a kernel change, the solve is kept (a long stage, the rows
+    // of a beginning solve, is cancelled as pause() does; the edit then finds no solve to go on from).
+    pause();
+    wait();
+    stopRows();  // the matrix it reads may be about to go (a move)
+    cancel_.reset();
+    pause_requested_ = false;
+    const bool had_solve = !need_begin_ && history_valid_;
+    rad::EditContinuation how = rad::EditContinuation::NotBegun;
+    try {
+        how = edit(*driver_);
+    } catch (...) {
+        if (was_running) start(-1, false);
+        throw;
+    }
+    // The mesh (a copy, or moved) and, after a move, the matrix are new; the old ones live on
+    // in the snapshots that hold them (the mesh) or are gone (no lease can hold the matrix now).
+    std::shared_ptr<const rad::Mesh> mesh = driver_->sharedMesh();
+    rad::FormFactorMatrix* matrix = driver_->builtFormFactors();
+    const bool new_matrix = matrix != matrix_.load();
+    matrix_ = matrix;
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        mesh_ = std::move(mesh);
+        status_.elements = mesh_->size();
+        ++status_.mesh_generation;
+        if (new_matrix) ++status_.ff_generation;
+        edit_timing_.any = how != rad::EditContinuation::NotBegun;
+        edit_timing_.done = false;
+        edit_timing_.what = driver_->edits().empty() ? "" : driver_->edits().back().what;
+        edit_timing_.how = how;
+        edit_timing_.iterations = 0;
+        edit_timing_.seconds = driver_->edits().empty() ? 0.0 : driver_->edits().back().seconds;
+        status_.finished = false;
+    }
+    edit_start_ = Clock::now() - std::chrono::duration_cast<Clock::duration>(
+                                     std::chrono::duration<double>(edit_timing_.seconds));
+    edit_iteration_ = driver_->edits().empty() ? 0 : driver_->edits().back().iteration;
+    // A restarted solve is a new run for the views (and the driver began it already: again is harmless).
+    if (how == rad::EditContinuation::Restarted) need_begin_ = true;
+    const bool going_on = how != rad::EditContinuation::NotBegun && !driver_->finished();
+    if (how != rad::EditContinuation::NotBegun && driver_->finished()) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        edit_timing_.done = true;  // within the tolerance at once (a finished solve would begin anew if run)
+        status_.finished = true;
+    }
+    if (going_on ? (was_running || had_solve) : (was_running && how == rad::EditContinuation::NotBegun)) start(-1, false);
+}
+
+void Pipeline::editSurface(int surface, std::optional<rad::Rgb> emission, std::optional<rad::Rgb> reflectance) {
+    applyEdit([&](rad::Driver& driver) { return driver.editSurface(surface, emission, reflectance); });
+}
+
+void Pipeline::moveSurface(int surface, const rad::Vec3& offset) {
+    applyEdit([&](rad::Driver& driver) { return driver.moveSurface(surface, offset); });
+}
+
+void Pipeline::updateEditTiming() {
+    // Under mutex_, on the worker.
+    if (driver_->finished() && driver_->edits().empty() && driver_->summary().converged) {
+        edit_timing_.cold_seconds = driver_->times().solve_s;  // from B = E, rows of F excluded
+        edit_timing_.cold_iterations = driver_->summary().iterations;
+    }
+    if (!edit_timing_.any || edit_timing_.done) return;
+    edit_timing_.iterations = driver_->summary().iterations - edit_iteration_;
+    edit_timing_.seconds = std::chrono::duration<double>(Clock::now() - edit_start_).count();
+    edit_timing_.done = driver_->finished();
+}
+
+Pipeline::EditTiming Pipeline::lastEdit() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return edit_timing_;
 }
 
 void Pipeline::run() {
@@ -302,6 +380,7 @@ void Pipeline::publishRecords() {
     status_.residual = status_.summary.residual;
     if (!records.empty()) status_.unshot_power = records.back().unshot_power;
     status_.finished = driver_->finished() && history_valid_;
+    updateEditTiming();
     ++runs_version_;
 }
 

@@ -24,6 +24,7 @@
 #include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <shared_mutex>
 #include <string>
 #include <thread>
@@ -133,6 +134,27 @@ public:
     // Block until the worker is idle (scripted mode, export).
     void wait();
 
+    // ---- Live edits (rad::Driver::editSurface, moveSurface; issue 11, point 5) -------------
+    // The worker stops between two steps (the solve is kept), the edit is made, and the solve
+    // goes on from it, also after it had finished: the solution follows the edit. A solve not
+    // begun yet just starts on the edited scene when run. Throws rad::UserError for a bad edit.
+    void editSurface(int surface, std::optional<rad::Rgb> emission, std::optional<rad::Rgb> reflectance);
+    void moveSurface(int surface, const rad::Vec3& offset);
+    // The last edit's reconvergence, and the last cold solve's time to compare it with.
+    struct EditTiming {
+        bool any = false;         // an edit was made in this pipeline's current solve
+        bool done = false;        // it has reconverged (else: so far)
+        std::string what;         // the edit, e.g. "light: emission (30, 20, 10)"
+        rad::EditContinuation how = rad::EditContinuation::NotBegun;
+        long iterations = 0;      // since the edit
+        double seconds = 0.0;     // wall clock from the edit (its own work included)
+        // The last solve from B = E to the tolerance on this pipeline, solver time (rows of F
+        // excluded): what a cold restart of the edited scene is estimated to take (-1: none yet).
+        double cold_seconds = -1.0;
+        long cold_iterations = 0;
+    };
+    EditTiming lastEdit() const;
+
     // ---- Polled by the UI ---------------------------------------------------------------
     PipelineStatus status() const;
     PipelineSpec spec() const;  // the specs in effect, every parameter spelt out
@@ -165,6 +187,9 @@ private:
     void clearStageWarnings();
     template <class F>
     void reconfigure(F&& change);
+    template <class F>
+    void applyEdit(F&& edit);
+    void updateEditTiming();  // worker: the reconvergence so far (under mutex_)
 
     std::string label_;
     std::shared_ptr<const rad::Scene> scene_;
@@ -193,6 +218,10 @@ private:
     // Odd while a solve begins (the driver's history is replaced), even otherwise; the solves
     // begun are solve_sequence_ / 2. history(long*) reads it before and after the history.
     std::atomic<long> solve_sequence_{0};
+
+    EditTiming edit_timing_;  // guarded by mutex_
+    std::chrono::steady_clock::time_point edit_start_;
+    long edit_iteration_ = 0;
 
     // The background rows of computeRows().
     std::thread rows_thread_;

@@ -134,6 +134,19 @@ add_test(NAME gui_final_gather_view
           -- --expect-pipelines 1 --expect-view scene --expect-view final_gather --expect-view convergence)
 set_tests_properties(gui_final_gather_view PROPERTIES LABELS gui TIMEOUT 300)
 
+# Live edits after convergence (issue 11, point 5; edit_panel.h): --then-edit repaints the back
+# wall yellow and brightens the light; Southwell goes on from the converged solve (stderr says
+# "incremental" and the reconvergence time beside the cold solve's), the export is taken after
+# the edits, and the screen agrees with it (walls, shadows, luminance against B).
+add_test(NAME gui_live_edit
+  COMMAND ${RAD_GUI_RUN} $<TARGET_FILE:radiosity-sandbox> $<TARGET_FILE:sandbox-screenshot-check>
+          ${RAD_GUI_OUT}/live_edit ${RAD_GUI_COARSE} --form-factors hemicube:resolution=64
+          --solver southwell:tolerance=1e-5 --then-edit back_wall:reflectance=0.75,0.65,0.15
+          --then-edit light:emission=80,56,19 --frames 3
+          -- --elements @OUT@/export/elements.csv --expect-solves 1 --expect-solver southwell
+          --expect-view scene --expect-view convergence)
+set_tests_properties(gui_live_edit PROPERTIES LABELS gui TIMEOUT 300)
+
 # The lessons in the sandbox (lesson_panel.h): every lesson of lessons/ opens under Xvfb with
 # its narration panel (every second one in Czech), and a few cheap ones are walked step by step
 # with --lesson-step (each step shown, applied to pipeline A and measured); the state JSON says
