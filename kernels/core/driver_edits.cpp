@@ -206,7 +206,7 @@ EditContinuation Driver::moveSurface(int surface, const Vec3& offset) {
         const auto ff_start = Clock::now();
         FormFactorMatrix& f = formFactors();  // a new kernel prepared on the new geometry, no rows
         f.adoptRows(*old_matrix, [&](std::size_t k) { return !is_moved[k]; });
-        f.computeRows(moved);                 // F'_j* of the moved elements
+        arena_->execute([&] { f.computeRows(moved); });  // F'_j* of the moved elements
         edit.rows_recomputed = moved.size();
         const Mesh& m = *mesh_;
         if (incremental) change.assign(n, Rgb(0.0));
