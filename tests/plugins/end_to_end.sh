@@ -45,6 +45,13 @@ expect 0 "PASS  furnace" "$RADIOSITY" check --plugin "$WORK/my_jacobi/build/my_j
 expect 0 "converged" "$RADIOSITY" --plugin "$WORK/my_jacobi/build/my_jacobi.so" solve "$FIXTURES/../../scenes/cube_room/cube_room.json" \
     --mesher none --solver my_jacobi --out "$WORK/solve-out" --reference none
 
+# 2b. The same kernel built against an install (cmake --install: headers, package, bin/radiosity).
+"$CMAKE" --install "$BUILD" --prefix "$WORK/prefix" >"$WORK/install.log" 2>&1 || { cat "$WORK/install.log"; fail "install"; }
+"$CMAKE" -S "$WORK/my_jacobi" -B "$WORK/my_jacobi/build-installed" "${GENERATOR[@]}" "${LAUNCHER[@]}" \
+    -Dradiosity_DIR="$WORK/prefix/lib/cmake/radiosity" >"$WORK/installed.log" 2>&1 &&
+    "$CMAKE" --build "$WORK/my_jacobi/build-installed" >>"$WORK/installed.log" 2>&1 || { cat "$WORK/installed.log"; fail "build against the install"; }
+expect 0 "PASS  furnace" "$WORK/prefix/bin/radiosity" --plugin "$WORK/my_jacobi/build-installed/my_jacobi.so" check solver:my_jacobi
+
 # 3. A kernel that forgets rho (B = E + F B): the furnace names it.
 expect 0 "" "$RADIOSITY" new-kernel solver forgets_rho --dir "$WORK/forgets_rho"
 sed -i 's|state.radiosity\[i\] = previous\[i\];  // TODO.*|for (std::size_t j = 0; j < n; ++j) gathered += row[j] * previous[j];\n            state.radiosity[i] = system.emission(i) + gathered;  // rho forgotten|' \
