@@ -6,6 +6,7 @@
 
 #include <chrono>
 
+#include "conformance/form_factor_checks.h"
 #include "conformance/mesher_checks.h"
 #include "conformance/solver_checks.h"
 #include "core/stages.h"
@@ -81,10 +82,20 @@ TEST_P(ConformanceEveryMesher, PassesEveryProperty) { expectConformance(conforma
 
 INSTANTIATE_TEST_SUITE_P(Registered, ConformanceEveryMesher, ::testing::ValuesIn(registry<Mesher>().names()), name);
 
+class ConformanceEveryFormFactorKernel : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ConformanceEveryFormFactorKernel, PassesEveryProperty) {
+    expectConformance(conformance::checkFormFactors(GetParam()), 8);
+}
+
+INSTANTIATE_TEST_SUITE_P(Registered, ConformanceEveryFormFactorKernel,
+                         ::testing::ValuesIn(registry<FormFactorKernel>().names()), name);
+
 TEST(Conformance, BadSpecsAreUserErrors) {
     EXPECT_THROW(conformance::checkSolver("no_such_solver"), UserError);
     EXPECT_THROW(conformance::checkSolver("jacobi:tol=1"), UserError);
     EXPECT_THROW(conformance::checkMesher("no_such_mesher"), UserError);
+    EXPECT_THROW(conformance::checkFormFactors("no_such_kernel"), UserError);
 }
 
 }  // namespace

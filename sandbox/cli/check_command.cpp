@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "cli/progress.h"
+#include "conformance/form_factor_checks.h"
 #include "conformance/mesher_checks.h"
 #include "conformance/solver_checks.h"
 #include "core/errors.h"
@@ -33,10 +34,17 @@ int runCheckCommand(const CheckCommandOptions& options) {
         std::cout << "\n" << conformance::formatReport(report);
         return report.passed() ? 0 : 1;
     }
+    if (stage == "form-factors" || stage == "form_factors") {
+        const conformance::CheckReport report = conformance::checkFormFactors(spec);
+        std::cout << "checking form factors " << spec;
+        if (const LoadedPlugin* plugin = pluginOf(FormFactorKernel::kStage, name)) std::cout << " (plug-in " << plugin->file << ")";
+        std::cout << "\n" << conformance::formatReport(report);
+        return report.passed() ? 0 : 1;
+    }
     if (stage != "solver") {
-        if (stage == "form-factors" || stage == "form_factors" || stage == "display")
-            throw UserError("check: the " + stage + " properties are not written yet; `check` checks solver:NAME and mesher:NAME");
-        throw UserError("check: unknown stage '" + stage + "'; valid stages: solver, mesher");
+        if (stage == "display")
+            throw UserError("check: the display properties are not written yet; `check` checks solver:, mesher: and form-factors:NAME");
+        throw UserError("check: unknown stage '" + stage + "'; valid stages: solver, mesher, form-factors");
     }
     ProgressLine progress(options.quiet);
     conformance::CheckOptions check;

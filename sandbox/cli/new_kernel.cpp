@@ -143,8 +143,8 @@ const char* kFormFactorStarter = R"TPL(// @NAME@: form factors F_ij, the fractio
 // Parameters: none yet. Reference: the sandbox's `exact` (kernels/formfactors/exact.cpp).
 // Assumes nothing blocks a pair (accountsForOcclusion() is false).
 //
-// As written every row is zero. The lines you write are marked TODO. Build and run (README.md):
-//   cmake --build build && radiosity --plugin build/@NAME@.so solve SCENE --form-factors @NAME@
+// As written every row is zero. The lines you write are marked TODO. Build and check (README.md):
+//   cmake --build build && radiosity --plugin build/@NAME@.so check form-factors:@NAME@
 #include <cmath>
 #include <numbers>
 #include <span>
@@ -345,7 +345,7 @@ int runNewKernelCommand(const NewKernelOptions& options) {
     const std::string run = stage == "solver"   ? "check solver:" + name
                             : stage == "mesher" ? "check mesher:" + name
                             : stage == "display" ? "render SOLVE_OUT --display " + name
-                                                 : "solve SCENE --form-factors " + name;
+                                                 : "check form-factors:" + name;
     auto fill = [&](std::string text) {
         text = replaceAll(text, "@NAME@", name);
         text = replaceAll(text, "@CLASS@", className(name));
