@@ -90,7 +90,18 @@ App::App(Options options) : options_(std::move(options)) {
     if (!options_.switch_solver.empty()) rad::chooseKernel<rad::Solver>(options_.switch_solver, "--switch-solver");
     if (!options_.switch_form_factors.empty())
         rad::chooseKernel<rad::FormFactorKernel>(options_.switch_form_factors, "--switch-form-factors");
-    for (const std::string& edit : options_.then_edit) parseScriptedEdit(edit);
+    for (const std::string& text : options_.then_edit) {
+        const ScriptedEdit edit = parseScriptedEdit(text);
+        std::string names;
+        bool found = false;
+        for (const rad::Surface& surface : scene_->surfaces) {
+            found = found || surface.name == edit.surface;
+            names += (names.empty() ? "" : ", ") + surface.name;
+        }
+        if (!found)
+            throw rad::UserError("--then-edit " + text + ": no surface '" + edit.surface + "' in " + scene_->path +
+                                 "; its surfaces: " + names);
+    }
     for (Side& side : sides_) {
         if (!side.pipeline) continue;
         const PipelineSpec s = side.pipeline->spec();

@@ -146,6 +146,14 @@ add_test(NAME gui_live_edit
           -- --elements @OUT@/export/elements.csv --expect-solves 1 --expect-solver southwell
           --expect-view scene --expect-view convergence)
 set_tests_properties(gui_live_edit PROPERTIES LABELS gui TIMEOUT 300)
+# A --then-edit of a surface the scene does not have is the user's to fix: exit 2, one line listing the surfaces.
+add_test(NAME gui_bad_then_edit
+  COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY $<TARGET_FILE:radiosity-sandbox> --then-edit roof:emission=1,1,1 --frames 1)
+add_test(NAME gui_bad_then_edit_status
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/sandbox/expect_status.sh 2 ${CMAKE_COMMAND} -E env --unset=DISPLAY
+          $<TARGET_FILE:radiosity-sandbox> --then-edit light:emission=1,1 --frames 1)
+set_tests_properties(gui_bad_then_edit PROPERTIES PASS_REGULAR_EXPRESSION "no surface 'roof'.*its surfaces: floor")
+set_tests_properties(gui_bad_then_edit gui_bad_then_edit_status PROPERTIES LABELS gui TIMEOUT 60)
 
 # The lessons in the sandbox (lesson_panel.h): every lesson of lessons/ opens under Xvfb with
 # its narration panel (every second one in Czech), and a few cheap ones are walked step by step
