@@ -145,7 +145,14 @@ add_test(NAME gui_live_edit
           --then-edit light:emission=80,56,19 --frames 3
           -- --elements @OUT@/export/elements.csv --expect-solves 1 --expect-solver southwell
           --expect-view scene --expect-view convergence)
-set_tests_properties(gui_live_edit PROPERTIES LABELS gui TIMEOUT 300)
+# The same during a run: the solve pauses at shot 200 (--stop-at), the light turns green, and the
+# same solve goes on to the tolerance from there.
+add_test(NAME gui_live_edit_during_run
+  COMMAND ${RAD_GUI_RUN} $<TARGET_FILE:radiosity-sandbox> $<TARGET_FILE:sandbox-screenshot-check>
+          ${RAD_GUI_OUT}/live_edit_during_run ${RAD_GUI_COARSE} --form-factors hemicube:resolution=64
+          --solver southwell:tolerance=1e-5 --stop-at 200 --then-edit light:emission=30,60,30 --frames 3
+          -- --elements @OUT@/export/elements.csv --expect-solves 1 --expect-view scene)
+set_tests_properties(gui_live_edit gui_live_edit_during_run PROPERTIES LABELS gui TIMEOUT 300)
 # A --then-edit of a surface the scene does not have is the user's to fix: exit 2, one line listing the surfaces.
 add_test(NAME gui_bad_then_edit
   COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY $<TARGET_FILE:radiosity-sandbox> --then-edit roof:emission=1,1,1 --frames 1)
