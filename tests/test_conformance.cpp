@@ -5,10 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <filesystem>
+#include <functional>
 
 #include "conformance/form_factor_checks.h"
 #include "conformance/mesher_checks.h"
 #include "conformance/solver_checks.h"
+#include "core/plugin.h"
 #include "core/stages.h"
 
 namespace rad {
@@ -96,6 +99,43 @@ TEST(Conformance, BadSpecsAreUserErrors) {
     EXPECT_THROW(conformance::checkSolver("jacobi:tol=1"), UserError);
     EXPECT_THROW(conformance::checkMesher("no_such_mesher"), UserError);
     EXPECT_THROW(conformance::checkFormFactors("no_such_kernel"), UserError);
+}
+
+// Loading refuses, with one line naming the file, what is not a plug-in (the end-to-end test,
+// tests/plugins/end_to_end.sh, builds real ones: starters, another ABI, a duplicate name).
+std::string errorOf(const std::function<void()>& f) {
+    try {
+        f();
+    } catch (const UserError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+TEST(Plugins, RefusesAMissingFileAndALibraryThatIsNoPlugin) {
+    EXPECT_NE(errorOf([] { loadPlugin("/no/such/plugin.so"); }).find("/no/such/plugin.so: no such plug-in file"),
+              std::string::npos);
+    const char* libm = "/usr/lib/x86_64-linux-gnu/libm.so.6";
+    if (!std::filesystem::exists(libm)) GTEST_SKIP() << libm << " is not here";
+    const std::string error = errorOf([&] { loadPlugin(libm); });
+    EXPECT_NE(error.find(std::string(libm) + ": not a radiosity plug-in"), std::string::npos) << error;
+    EXPECT_NE(error.find("version " + std::to_string(kPluginAbi)), std::string::npos) << error;
+    EXPECT_EQ(error.find('\n'), std::string::npos) << "one line";
+    EXPECT_TRUE(loadedPlugins().empty());
+}
+
+TEST(Plugins, ArgumentsLoseTheirPluginOptionsAndKeepTheRest) {
+    unsetenv(kPluginEnvironment);
+    std::string words[] = {"radiosity", "solve", "scene.json", "--solver", "jacobi"};
+    char* argv[] = {words[0].data(), words[1].data(), words[2].data(), words[3].data(), words[4].data(), nullptr};
+    EXPECT_EQ(loadPluginsFromArguments(5, argv), 5);
+    EXPECT_EQ(std::string(argv[4]), "jacobi");
+    std::string more[] = {"radiosity", "check", "--plugin=/no/such.so", "solver:x"};
+    char* argv2[] = {more[0].data(), more[1].data(), more[2].data(), more[3].data(), nullptr};
+    EXPECT_NE(errorOf([&] { loadPluginsFromArguments(4, argv2); }).find("/no/such.so: no such plug-in file"), std::string::npos);
+    std::string last[] = {"radiosity", "kernels", "--plugin"};
+    char* argv3[] = {last[0].data(), last[1].data(), last[2].data(), nullptr};
+    EXPECT_NE(errorOf([&] { loadPluginsFromArguments(3, argv3); }).find("--plugin: needs a file"), std::string::npos);
 }
 
 }  // namespace
