@@ -154,10 +154,10 @@ constexpr std::size_t kLargestCheckedScene = 300;
 #if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
 constexpr std::size_t kLargestCheckedScene = 300;
 #else
-constexpr std::size_t kLargestCheckedScene = 10000;
+constexpr std::size_t kLargestCheckedScene = 40000;
 #endif
 #else
-constexpr std::size_t kLargestCheckedScene = 10000;
+constexpr std::size_t kLargestCheckedScene = 40000;
 #endif
 
 TEST(Occlusion, SameAsTestingEveryPolygonOnEveryShippedScene) {
@@ -166,8 +166,8 @@ TEST(Occlusion, SameAsTestingEveryPolygonOnEveryShippedScene) {
     for (const std::string& file : files) {
         SCOPED_TRACE(file);
         const Scene scene = loadScene(file);
-        // Lucy's box (16,727 triangles): the tree-pruned analysis itself still takes minutes
-        // there on 2 cores; left out until it is faster (the teapot box is checked).
+        // Lucy's box (33,343 polygons) is checked too, on its sampled rows (the analysis takes
+        // about 15 s there on 2 cores; each reference row a few seconds).
         if (scene.polygons.size() > kLargestCheckedScene) continue;
         std::vector<std::string> meshers = {"none"};
         if (scene.pipeline.mesher && scene.polygons.size() <= 200) meshers.push_back(*scene.pipeline.mesher);

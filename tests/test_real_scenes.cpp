@@ -75,7 +75,7 @@ struct RealScene {
     int info_limit_s;  // the cubic analysis took ~174 s (teapot) and most of an hour (Lucy)
 };
 const RealScene kRealScenes[] = {{"teapot_box", "CornellBox-Teapot.obj", "TeapotMaterial", 60},
-                                 {"lucy_box", "CornellBox-Lucy.obj", "LucyMaterial", 120}};
+                                 {"lucy_box", "CornellBox-Lucy.obj", "LucyMaterial", 90}};
 
 TEST(RealScenes, LoadWithTheLightAddedInTheSceneFile) {
     for (const RealScene& real : kRealScenes) {
@@ -129,7 +129,6 @@ TEST(RealScenes, InfoFinishesWithinTheTimeLimit) {
     if (kSanitizerSlowdown > 1.0) GTEST_SKIP() << "time limits are the release build's (the teapot's info takes minutes under ASan)";
     for (const RealScene& real : kRealScenes) {
         SCOPED_TRACE(real.name);
-        if (std::string(real.name) == "lucy_box") continue;  // still minutes: not yet within a limit
         const fs::path scene = kScenes / real.name / (std::string(real.name) + ".json");
         const int limit_s = int(real.info_limit_s * kSanitizerSlowdown);
         const CommandResult r = radiosity("info " + scene.string(), limit_s);

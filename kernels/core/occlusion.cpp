@@ -14,16 +14,25 @@
 namespace rad {
 namespace {
 
+// A polygon's corners, held elsewhere (in one array for all patches, in the tree's order).
+struct Corners {
+    const Vec3* first = nullptr;
+    std::size_t count = 0;
+    const Vec3* begin() const { return first; }
+    const Vec3* end() const { return first + count; }
+    const Vec3* data() const { return first; }
+    std::size_t size() const { return count; }
+};
+
 struct Patch {  // the elements cut from one input polygon, as one convex outline
     int polygon = 0;
-    std::vector<Vec3> points;
+    Corners points;
     Vec3 normal{0.0}, anchor{0.0}, lo{INFINITY}, hi{-INFINITY};
     std::size_t elements = 0;
 };
 
 // Signed distances of points to a plane: are they all on one closed side?
-bool allOnOneSide(const std::vector<Vec3>& a, const std::vector<Vec3>& b, const Vec3& n, const Vec3& p,
-                  double eps) {
+bool allOnOneSide(const Corners& a, const Corners& b, const Vec3& n, const Vec3& p, double eps) {
     bool front = false, back = false;
     for (const auto* set : {&a, &b})
         for (const Vec3& v : *set) {
@@ -34,38 +43,105 @@ bool allOnOneSide(const std::vector<Vec3>& a, const std::vector<Vec3>& b, const 
     return !(front && back);
 }
 
-bool someInFront(const std::vector<Vec3>& points, const Vec3& n, const Vec3& p, double eps) {
+bool someInFront(const Corners& points, const Vec3& n, const Vec3& p, double eps) {
     return std::any_of(points.begin(), points.end(), [&](const Vec3& v) { return glm::dot(n, v - p) > eps; });
 }
 
-// The exact test of one candidate: can polygon R block some segment from P to Q?
-// (box_lo, box_hi) is the open box around P and Q, shrunk by eps.
-bool mayBlock(const Patch& P, const Patch& Q, const Patch& R, const Vec3& box_lo, const Vec3& box_hi, double eps,
-              double graze) {
-    // Cheap rejections first, each implied by the test below: R's box must meet the open
-    // box, and some corner of R must reach in front of both shifted planes (the clip keeps
-    // nothing otherwise); margins of eps cover the rounding of the clipped corners.
+// Clips a polygon to the half-space n . (x - p) >= 0, as clipToHalfSpace (core/geometry.cpp)
+// does, line for line, into `out` (room for twice the corners: each edge gives at most two):
+// the same points, without allocating.
+std::size_t clipInto(const Vec3* polygon, std::size_t count, const Vec3& plane_point, const Vec3& plane_normal,
+                     Vec3* out) {
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+        const Vec3& a = polygon[i];
+        const Vec3& b = polygon[(i + 1) % count];
+        const double da = glm::dot(plane_normal, a - plane_point);
+        const double db = glm::dot(plane_normal, b - plane_point);
+        if (da >= 0.0) out[kept++] = a;
+        if ((da > 0.0 && db < 0.0) || (da < 0.0 && db > 0.0)) {  // a strict crossing only
+            const double t = da / (da - db);  // where the edge crosses the plane
+            out[kept++] = a + t * (b - a);
+        }
+    }
+    return kept;
+}
+
+// The cheap rejections of a candidate R for the pair {P, Q}, the same for both orders and
+// each implied by the exact test below: R's box must meet the open box (lo, hi) around P and
+// Q (margins of eps cover the rounding of clipped corners), some corner of R must reach in
+// front of both shifted planes (the clip keeps nothing otherwise), and R's plane must have
+// P and Q on both sides.
+bool mayBlockEitherWay(const Patch& P, const Patch& Q, const Patch& R, const Vec3& box_lo, const Vec3& box_hi,
+                       double eps, double graze) {
     if (!glm::all(glm::lessThan(R.lo, box_hi + eps)) || !glm::all(glm::greaterThan(R.hi, box_lo - eps))) return false;
     const Vec3 p_plane = P.anchor + P.normal * eps, q_plane = Q.anchor + Q.normal * eps;
-    if (!std::any_of(R.points.begin(), R.points.end(), [&](const Vec3& v) { return glm::dot(P.normal, v - p_plane) >= 0.0; }))
+    if (!std::any_of(R.points.begin(), R.points.end(), [&](const Vec3& v) { return glm::dot(P.normal, v - p_plane) >= -eps; }))
         return false;
     if (!std::any_of(R.points.begin(), R.points.end(), [&](const Vec3& v) { return glm::dot(Q.normal, v - q_plane) >= -eps; }))
         return false;
-    if (allOnOneSide(P.points, Q.points, R.normal, R.anchor, graze)) return false;
-    // The part of R strictly in front of both planes, inside the box.
-    std::vector<Vec3> hull = clipToHalfSpace(R.points, P.anchor + P.normal * eps, P.normal);
-    hull = clipToHalfSpace(hull, Q.anchor + Q.normal * eps, Q.normal);
+    return !allOnOneSide(P.points, Q.points, R.normal, R.anchor, graze);
+}
+
+// The exact test of one candidate: can polygon R block some segment from P to Q? The part of
+// R strictly in front of P's plane, then of Q's (in this order: the other order can round
+// differently), must lie inside the open box (box_lo, box_hi) around P and Q, shrunk by eps.
+bool clipMeetsBox(const Patch& P, const Patch& Q, const Patch& R, const Vec3& box_lo, const Vec3& box_hi, double eps) {
+    // A corner of R in front of both shifted planes (by the clip's own test, da >= 0) is kept
+    // unchanged by both clips: if it is inside the box, so is the clipped polygon (no clip needed).
+    const Vec3 p_plane = P.anchor + P.normal * eps, q_plane = Q.anchor + Q.normal * eps;
+    for (const Vec3& v : R.points)
+        if (glm::dot(P.normal, v - p_plane) >= 0.0 && glm::dot(Q.normal, v - q_plane) >= 0.0 &&
+            glm::all(glm::greaterThan(v, box_lo)) && glm::all(glm::lessThan(v, box_hi)))
+            return true;
+    // Each clip at most doubles the corners (each edge gives at most two).
+    constexpr std::size_t kSmall = 32;  // up to octagons: on the stack
+    Vec3 small_a[kSmall], small_b[kSmall];
+    std::vector<Vec3> large_a, large_b;
+    Vec3 *first = small_a, *second = small_b;
+    if (4 * R.points.size() > kSmall) {
+        large_a.resize(2 * R.points.size());
+        large_b.resize(4 * R.points.size());
+        first = large_a.data();
+        second = large_b.data();
+    }
+    const std::size_t n1 = clipInto(R.points.data(), R.points.size(), P.anchor + P.normal * eps, P.normal, first);
+    const std::size_t n2 = n1 == 0 ? 0 : clipInto(first, n1, Q.anchor + Q.normal * eps, Q.normal, second);
     bool inside = false;
-    for (const Vec3& v : hull)
-        inside |= glm::all(glm::greaterThan(v, box_lo)) && glm::all(glm::lessThan(v, box_hi));
+    for (std::size_t k = 0; k < n2; ++k)
+        inside |= glm::all(glm::greaterThan(second[k], box_lo)) && glm::all(glm::lessThan(second[k], box_hi));
     // R may also cross the box with all its corners outside; compare boxes too.
-    if (!inside && !hull.empty()) {
+    if (!inside && n2 > 0) {
         Vec3 rlo(INFINITY), rhi(-INFINITY);
-        for (const Vec3& v : hull) { rlo = glm::min(rlo, v); rhi = glm::max(rhi, v); }
+        for (std::size_t k = 0; k < n2; ++k) { rlo = glm::min(rlo, second[k]); rhi = glm::max(rhi, second[k]); }
         inside = glm::all(glm::lessThan(rlo, box_hi)) && glm::all(glm::greaterThan(rhi, box_lo));
     }
     return inside;
 }
+
+// The blockers found last, most recent first: a blocker of one pair often blocks the next.
+class RecentBlockers {
+public:
+    static constexpr int kSize = 4;
+    template <class Blocks>
+    bool any(Blocks&& blocks) {  // tries them in order; the one that blocks moves to the front
+        for (int k = 0; k < count_; ++k)
+            if (blocks(at_[k])) {
+                std::rotate(at_, at_ + k, at_ + k + 1);
+                return true;
+            }
+        return false;
+    }
+    void add(std::size_t c) {
+        if (count_ < kSize) ++count_;
+        std::copy_backward(at_, at_ + count_ - 1, at_ + count_);
+        at_[0] = c;
+    }
+
+private:
+    std::size_t at_[kSize] = {};
+    int count_ = 0;
+};
 
 // A bounding-volume hierarchy over the patches' boxes: median splits along the longest
 // axis of the centres, up to kLeaf patches a leaf. It only prunes; every candidate it
@@ -77,10 +153,34 @@ public:
         Vec3 lo{INFINITY}, hi{-INFINITY};
         std::uint32_t first = 0, count = 0;  // a leaf: order_[first, first + count)
         std::uint32_t left = 0, right = 0;   // an inner node (count == 0): its children
+        std::uint32_t end = 0;               // any node: it holds order_[.., end), from its first leaf's first
     };
+
+    // Calls visit(k) for the positions k > after in order(), ascending, of every patch that
+    // may reach in front of the plane (normal n, through p) by more than `threshold`: the
+    // subtrees whose boxes reach less are skipped whole.
+    template <class Visit>
+    void forEachAfter(std::size_t after, const Vec3& n, const Vec3& p, double threshold, Visit&& visit) const {
+        if (nodes_.empty()) return;
+        std::uint32_t stack[64];
+        int top = 0;
+        stack[top++] = 0;
+        while (top > 0) {
+            const Node& node = nodes_[stack[--top]];
+            if (node.end <= after + 1 || reach(node, n, p) < threshold) continue;
+            if (node.count > 0) {
+                for (std::size_t k = std::max<std::size_t>(node.first, after + 1); k < node.end; ++k) visit(k);
+            } else {
+                stack[top++] = node.right;  // the left child (lower positions) first
+                stack[top++] = node.left;
+            }
+        }
+    }
 
     // The patches in the tree's leaf order: neighbours in space are neighbours here.
     const std::vector<std::uint32_t>& order() const { return order_; }
+    // After the patches have been put in that order: patch k is at position k.
+    void renumber() { std::iota(order_.begin(), order_.end(), 0u); }
 
     explicit PatchTree(const std::vector<Patch>& patches) : patches_(patches), order_(patches.size()) {
         std::iota(order_.begin(), order_.end(), 0u);
@@ -135,6 +235,7 @@ private:
         }
         nodes_[index].lo = lo;
         nodes_[index].hi = hi;
+        nodes_[index].end = last;
         if (last - first <= kLeaf) {
             nodes_[index].first = first;
             nodes_[index].count = last - first;
@@ -168,11 +269,12 @@ OcclusionSummary analyseOcclusion(const Mesh& mesh, const RunContext* context) {
     for (const Element& e : mesh.elements) ++patches[std::size_t(e.polygon)].elements;
     for (std::size_t p = 0; p < patches.size(); ++p) {
         Patch& patch = patches[p];
+        const std::vector<Vec3>& vertices = mesh.polygons[p].vertices;
         patch.polygon = int(p);
-        patch.points = mesh.polygons[p].vertices;
-        for (const Vec3& x : patch.points) { patch.lo = glm::min(patch.lo, x); patch.hi = glm::max(patch.hi, x); }
-        patch.normal = polygonUnitNormal(patch.points);
-        patch.anchor = patch.points.front();
+        patch.points = {vertices.data(), vertices.size()};
+        for (const Vec3& x : vertices) { patch.lo = glm::min(patch.lo, x); patch.hi = glm::max(patch.hi, x); }
+        patch.normal = polygonUnitNormal(vertices);
+        patch.anchor = vertices.front();
     }
     patches.erase(std::remove_if(patches.begin(), patches.end(), [](const Patch& p) { return p.elements == 0; }),
                   patches.end());
@@ -185,56 +287,101 @@ OcclusionSummary analyseOcclusion(const Mesh& mesh, const RunContext* context) {
     // box's red wall is 3.2 mm out of plane, split in two) only grazes: not a blocker.
     const double graze = 5e-3 * extent;
 
-    const PatchTree tree(patches);
+    PatchTree tree(patches);
+    // The patches, and their corners in one array, in the tree's order: the rows below walk
+    // them in that order (memory in the order it is read).
+    {
+        std::vector<Patch> sorted;
+        sorted.reserve(patches.size());
+        for (const std::uint32_t k : tree.order()) sorted.push_back(patches[k]);
+        patches = std::move(sorted);
+        tree.renumber();
+    }
+    std::size_t corner_count = 0;
+    for (const Patch& p : patches) corner_count += p.points.size();
+    std::vector<Vec3> corners;
+    corners.reserve(corner_count);
+    for (Patch& p : patches) {
+        const Vec3* first = corners.data() + corners.size();
+        corners.insert(corners.end(), p.points.begin(), p.points.end());
+        p.points = {first, p.points.size()};
+    }
+    const std::vector<std::uint32_t>& order = tree.order();
+    const std::size_t count = patches.size();
     OcclusionSummary summary;
     summary.polygon_pair_blocked.assign(mesh.polygons.size(), std::vector<bool>(mesh.polygons.size(), false));
+    // Each unordered pair {P, Q} is looked at once, by the row of whichever comes first in the
+    // tree's order; the answer for (Q, P) goes to Q's row through these bits (row-major by
+    // patch, one bit per patch), merged into the table at the end.
+    const std::size_t words = (count + 63) / 64;
+    std::vector<std::atomic<std::uint64_t>> backward(count * words);
     std::atomic<std::size_t> facing_pairs{0}, possibly_blocked{0}, rows_done{0};
     if (context) context->report("occlusion", 0.0);
-    // Row P of the table in parallel: each task writes only its own rows.
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, patches.size(), 8), [&](const tbb::blocked_range<std::size_t>& rows) {
+    // Rows in parallel, by position in the tree's order: each task writes only its own rows
+    // of the table (and, atomically, bits of `backward`).
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 8), [&](const tbb::blocked_range<std::size_t>& rows) {
         std::size_t facing = 0, blocked = 0;
-        for (std::size_t a = rows.begin(); a != rows.end(); ++a) {
+        for (std::size_t r = rows.begin(); r != rows.end(); ++r) {
             if (context) context->throwIfCancelled();
+            const std::size_t a = order[r];
             const Patch& P = patches[a];
             std::vector<bool>& row = summary.polygon_pair_blocked[std::size_t(P.polygon)];
-            // Q in the tree's order, so that the blocker of one pair often blocks the next
-            // (it is tried first: any blocker gives the same answer).
-            std::size_t last_blocker = patches.size();
-            for (const std::uint32_t q : tree.order()) {
-                const std::size_t b = q;
-                if (a == b) continue;
+            // The blockers of the last pairs, tried first: neighbours in the tree's order are
+            // neighbours in space, and any blocker gives the same answer.
+            RecentBlockers recent_forward, recent_backward;
+            // The patches after P in the tree's order; subtrees wholly behind P's plane are
+            // skipped (their boxes reach less than eps / 2 in front of it, so no corner reaches
+            // eps: the margin is far above the rounding of the two sums).
+            tree.forEachAfter(r, P.normal, P.anchor, 0.5 * eps, [&](std::size_t s) {
+                const std::size_t b = order[s];
                 const Patch& Q = patches[b];
-                // Do their front sides face each other at all?
+                // Do their front sides face each other at all? (The same test both ways.)
                 if (!someInFront(Q.points, P.normal, P.anchor, eps) || !someInFront(P.points, Q.normal, Q.anchor, eps))
-                    continue;
+                    return;
                 const std::size_t pairs = P.elements * Q.elements;
-                facing += pairs;
+                facing += 2 * pairs;
                 const Vec3 box_lo = glm::min(P.lo, Q.lo) + eps, box_hi = glm::max(P.hi, Q.hi) - eps;
-                if (last_blocker != patches.size() && last_blocker != b &&
-                    mayBlock(P, Q, patches[last_blocker], box_lo, box_hi, eps, graze)) {
-                    blocked += pairs;
-                    row[std::size_t(Q.polygon)] = true;
-                    continue;
-                }
+                // forward: R blocks some segment P -> Q (P's plane clipped first); backward: Q -> P.
+                auto tryForward = [&](std::size_t c) { return clipMeetsBox(P, Q, patches[c], box_lo, box_hi, eps); };
+                auto tryBackward = [&](std::size_t c) { return clipMeetsBox(Q, P, patches[c], box_lo, box_hi, eps); };
+                auto candidate = [&](std::size_t c) {
+                    return c != a && c != b && mayBlockEitherWay(P, Q, patches[c], box_lo, box_hi, eps, graze);
+                };
+                bool forward = recent_forward.any([&](std::size_t c) { return candidate(c) && tryForward(c); });
+                bool back = recent_backward.any([&](std::size_t c) { return candidate(c) && tryBackward(c); });
                 // Only polygons whose boxes meet the pair's box, in front of both planes, can block.
-                const bool hit = tree.any(box_lo, box_hi, P.normal, P.anchor + P.normal * eps, Q.normal,
-                                          Q.anchor + Q.normal * eps, eps, [&](std::uint32_t c) {
-                                              if (c == a || c == b ||
-                                                  !mayBlock(P, Q, patches[c], box_lo, box_hi, eps, graze))
-                                                  return false;
-                                              last_blocker = c;
-                                              return true;
-                                          });
-                if (hit) {
+                if (!forward || !back)
+                    tree.any(box_lo, box_hi, P.normal, P.anchor + P.normal * eps, Q.normal, Q.anchor + Q.normal * eps,
+                             eps, [&](std::uint32_t c) {
+                                 if (!candidate(c)) return false;
+                                 if (!forward && tryForward(c)) forward = true, recent_forward.add(c);
+                                 if (!back && tryBackward(c)) back = true, recent_backward.add(c);
+                                 return forward && back;
+                             });
+                if (forward) {
                     blocked += pairs;
                     row[std::size_t(Q.polygon)] = true;
                 }
-            }
+                if (back) {
+                    blocked += pairs;
+                    backward[b * words + a / 64].fetch_or(std::uint64_t(1) << (a % 64), std::memory_order_relaxed);
+                }
+            });
         }
         facing_pairs += facing;
         possibly_blocked += blocked;
         const std::size_t done = rows_done += rows.size();
-        if (context) context->report("occlusion", double(done) / double(patches.size()));
+        if (context) context->report("occlusion", 0.95 * double(done) / double(count));
+    });
+    // The backward answers into their rows (each task its own rows).
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 64), [&](const tbb::blocked_range<std::size_t>& rows) {
+        for (std::size_t b = rows.begin(); b != rows.end(); ++b) {
+            std::vector<bool>& row = summary.polygon_pair_blocked[std::size_t(patches[b].polygon)];
+            for (std::size_t w = 0; w < words; ++w)
+                for (std::uint64_t bits = backward[b * words + w].load(std::memory_order_relaxed); bits != 0;
+                     bits &= bits - 1)
+                    row[std::size_t(patches[w * 64 + std::size_t(__builtin_ctzll(bits))].polygon)] = true;
+        }
     });
     summary.facing_pairs = facing_pairs;
     summary.possibly_blocked = possibly_blocked;

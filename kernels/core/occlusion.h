@@ -9,11 +9,16 @@
 // Used to warn when an occlusion-blind kernel (`exact`) meets a scene with occluders,
 // and by scene analysis to skip visibility where nothing can block.
 //
-// Cost: every ordered pair of polygons is checked for facing (N^2 cheap tests); for a
-// facing pair only the polygons a bounding-volume hierarchy over the polygons' boxes
-// finds inside the pair's box and in front of both planes get the exact test, and the
-// search stops at the first blocker. The 6,324-triangle teapot box takes seconds where
-// testing every third polygon took minutes; the result is the same. Rows run in parallel,
+// Cost: each unordered pair of polygons is checked for facing once (N^2 / 2 cheap tests,
+// whole subtrees of the hierarchy behind the row's plane skipped); for a facing pair the
+// last blockers found are tried first, then only the polygons a bounding-volume hierarchy
+// over the polygons' boxes finds inside the pair's box and in front of both planes get the
+// exact test, for both directions of the pair in one search (the cheap rejections are the
+// same both ways; the clip is done in each direction's order), which stops once both have a
+// blocker. Patches and corners are stored in the hierarchy's order. The result is the same
+// as testing every third polygon (tests/test_occlusion.cpp): the 6,324-triangle teapot box
+// takes about 1 s of CPU, Lucy's box (33,343 polygons) about 30 s of CPU (16 s on 2 cores),
+// where testing every third polygon took minutes and most of an hour. Rows run in parallel,
 // report progress as "occlusion" and stop when the run is cancelled.
 #pragma once
 
