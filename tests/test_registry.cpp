@@ -66,7 +66,7 @@ TEST(Params, SpecsParseAndFillDefaults) {
     EXPECT_DOUBLE_EQ(choice.params.real("tolerance"), 1e-3);
     EXPECT_EQ(choice.params.word("step"), "row");
     EXPECT_EQ(choice.params.integer("max_iterations"), 100000);
-    EXPECT_EQ(chooseKernel<Mesher>("uniform:max_edge=0.25", "x").spec(), "uniform:max_edge=0.25");
+    EXPECT_EQ(chooseKernel<Mesher>("uniform:max_edge=0.25", "x").spec(), "uniform:max_edge=0.25,elements=2000");
 }
 
 TEST(Params, SpecsPrintRealsThatReadBackExactly) {
@@ -77,7 +77,7 @@ TEST(Params, SpecsPrintRealsThatReadBackExactly) {
         const std::string printed = chooseKernel<Mesher>(text, "x").spec();
         EXPECT_EQ(chooseKernel<Mesher>(printed, "x").params.real("max_edge"), edge) << printed;
     }
-    EXPECT_EQ(chooseKernel<Mesher>("uniform:max_edge=0.05", "x").spec(), "uniform:max_edge=0.05");
+    EXPECT_EQ(chooseKernel<Mesher>("uniform:max_edge=0.05", "x").spec(), "uniform:max_edge=0.05,elements=2000");
 }
 
 TEST(Params, ErrorsListWhatIsValid) {

@@ -262,7 +262,8 @@ TEST_F(Study, InterruptedSolveExits130AndLeavesNothing) {
         EXPECT_EQ(entry.path().filename().string().find(".interrupted.partial"), std::string::npos) << entry.path();
 }
 
-// The Cornell box in millimetres with the default mesh: refused at once, before meshing, with the
+// The Cornell box in millimetres with the old default mesh (max_edge 0.1 units; the default now
+// follows the scene, tests/test_real_scenes.cpp): refused at once, before meshing, with the
 // predicted size and a max_edge that fits (it used to be killed for memory after minutes).
 TEST_F(Study, AMeshThatCannotFitIsRefusedBeforeItIsBuilt) {
     std::ifstream in(fs::path(RAD_SOURCE_DIR) / "scenes/cornell_box/cornell_box.obj");
@@ -282,7 +283,7 @@ TEST_F(Study, AMeshThatCannotFitIsRefusedBeforeItIsBuilt) {
                   fs::copy_options::overwrite_existing);
     for (const char* command : {"info", "solve"}) {
         const auto start = std::chrono::steady_clock::now();
-        const Result r = run(std::string(command) + " " + (dir_ / "cornell_mm.obj").string() + " --mesher uniform" +
+        const Result r = run(std::string(command) + " " + (dir_ / "cornell_mm.obj").string() + " --mesher uniform:max_edge=0.1" +
                              (std::string(command) == "solve" ? " --out " + (dir_ / "mm_out").string() : ""));
         EXPECT_EQ(r.status, 2) << command << ": " << r.output;
         // info: the mesh alone does not fit; solve: its dense form-factor matrix does not either.
