@@ -237,6 +237,7 @@ int solve(const SolveOptions& options) {
                       {"total_cpu", cpuSeconds()}};
     run["form_factor_rows_computed"] = matrix ? matrix->rowsComputed() : 0;
     run["form_factor_statistics"] = matrix ? matrix->kernel().statistics() : nlohmann::json::object();
+    run["solver_statistics"] = driver.solverStatistics();
     run["refinements"] = nlohmann::json::array();
     for (const RefinementRecord& r : driver.refinements())
         run["refinements"].push_back({{"iteration", r.iteration},

@@ -111,9 +111,17 @@ TEST(ErrorMeasure, EverySolverIsExactOnTheFurnaceAgainstItsAnalyticReference) {
         // held to its own standard errors in test_stochastic.cpp.
         if (driver->solver().entry->traits.error_model == ErrorModel::Stochastic) continue;
         driver->solve();
-        const ErrorReport report = measureError(driver->mesh(), driver->latest()->radiosity, reference);
-        EXPECT_LT(report.surface_max, 1e-5) << solver;
-        EXPECT_LT(report.probe_smooth_linf, 1e-5) << solver;
+        const auto latest = driver->latest();
+        const ErrorReport report = measureError(*latest->mesh, latest->radiosity, reference);
+        // A solver with elements and form factors of its own (hierarchical) is held to what 1% off
+        // in its row sums does at rho 0.5: rho delta / (1 - rho (1 + delta)) (test_solvers.cpp).
+        const bool own = latest->mesh.get() != &driver->mesh();
+        // Its points err more than its surface means: a leaf gathers through its ancestors' links as
+        // if uniform over them, so a single leaf's row sum may be off by a few percent (4% allowed).
+        const double allowed = own ? 0.5 * 0.01 / (1.0 - 0.5 * 1.01) : 1e-5;
+        const double allowed_point = own ? 0.5 * 0.04 / (1.0 - 0.5 * 1.04) : 1e-5;
+        EXPECT_LT(report.surface_max, allowed) << solver;
+        EXPECT_LT(report.probe_smooth_linf, allowed_point) << solver;
     }
 }
 

@@ -40,8 +40,6 @@ struct KnownFailure {
 constexpr KnownFailure kKnownFailures[] = {
     {"mesher", "discontinuity", "conforming",
      "the cut elements' corners lie inside their uncut neighbours' edges and are not in Mesh::anchors (Gouraud cracks)"},
-    {"solver", "hierarchical", "cube room",
-     "with --mesher none the ceiling's mean is 5.3% below the closed form at rho 0.5 (allowed 1% rho / (1 - rho))"},
 };
 
 void expectConformance(const conformance::CheckReport& report, std::size_t properties) {

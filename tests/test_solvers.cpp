@@ -18,6 +18,42 @@ double toleranceFor(double error, double rho) { return error * (1.0 - rho) * 0.5
 
 class EverySolver : public ::testing::TestWithParam<std::string> {};
 
+// Methods whose solution lives on elements of their own (hierarchical: the leaves of its
+// quadtrees, SolverState::mesh) approximate F themselves: they are held to the surfaces'
+// area-weighted means, within the tolerance's bound plus what a 1% error of their form factors'
+// row sums does to B.
+bool ownElements(Driver& driver) {
+    const auto latest = driver.latest();
+    return latest && latest->mesh && latest->mesh.get() != &driver.mesh();
+}
+std::vector<Rgb> surfaceMeans(const Mesh& mesh, const std::vector<Rgb>& radiosity) {
+    std::vector<Rgb> sum(mesh.surfaces.size(), Rgb(0.0));
+    std::vector<double> area(mesh.surfaces.size(), 0.0);
+    for (std::size_t i = 0; i < mesh.size(); ++i) {
+        sum[std::size_t(mesh.elements[i].surface)] += mesh.elements[i].area * radiosity[i];
+        area[std::size_t(mesh.elements[i].surface)] += mesh.elements[i].area;
+    }
+    for (std::size_t s = 0; s < sum.size(); ++s)
+        if (area[s] > 0.0) sum[s] /= area[s];
+    return sum;
+}
+// Row sums off by delta = 1%: B = E / (1 - rho (1 + delta)) against E / (1 - rho), a relative error
+// of rho delta / (1 - rho (1 + delta)) (vacuous as rho (1 + delta) reaches 1: the furnace at 0.99).
+double ownFormFactorAllowance(double rho) {
+    const double delta = 0.01;
+    return rho * (1.0 + delta) < 1.0 ? rho * delta / (1.0 - rho * (1.0 + delta)) : INFINITY;
+}
+// Every surface mean of the driver's solution within `relative` of expected[surface].
+void expectSurfaceMeans(Driver& driver, const std::vector<Rgb>& expected, double relative, const std::string& what) {
+    const auto latest = driver.latest();
+    const std::vector<Rgb> got = surfaceMeans(*latest->mesh, latest->radiosity);
+    ASSERT_EQ(got.size(), expected.size()) << what;
+    for (std::size_t s = 0; s < got.size(); ++s)
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(got[s][c], expected[s][c], relative * std::abs(expected[s][c]) + 1e-12)
+                << what << " surface " << latest->mesh->surfaces[s].name << " channel " << c;
+}
+
 // Stochastic solvers (ErrorModel::Stochastic) estimate B with a standard error per element
 // instead of converging to a tolerance: they are run with enough rays to be quick, and every
 // element must lie within 5 of its own standard errors of the exact value, plus the bias the
@@ -88,6 +124,11 @@ TEST_P(EverySolver, FurnaceGivesEOverOneMinusRho) {
             const SolveSummary summary = driver->solve();
             ASSERT_TRUE(summary.converged) << spec << " rho=" << rho;
             const double expected = 1.0 / (1.0 - rho);
+            if (ownElements(*driver)) {
+                expectSurfaceMeans(*driver, std::vector<Rgb>(6, Rgb(expected)), 1e-6 + ownFormFactorAllowance(rho),
+                                   spec + " rho=" + test::num(rho) + " " + mesher);
+                continue;
+            }
             for (const Rgb& b : driver->latest()->radiosity)
                 for (int c = 0; c < 3; ++c) ASSERT_NEAR(b[c], expected, 1e-6 * expected) << spec << " rho=" << rho << " " << mesher;
         }
@@ -113,6 +154,15 @@ TEST_P(EverySolver, CubeRoomMatchesReference) {
         }
         auto driver = test::makeDriver(test::boxRoom(c.rho, 1.0, 0.0), "none", "exact", spec);
         ASSERT_TRUE(driver->solve().converged);
+        if (ownElements(*driver)) {
+            // Its own elements are not one per face: the one-patch values do not apply; a fine
+            // direct solution (400 elements per face ... 0.05) is the continuous one to 0.2%.
+            auto fine = test::makeDriver(test::boxRoom(c.rho, 1.0, 0.0), "uniform:max_edge=0.1", "exact", "direct");
+            fine->solve();
+            expectSurfaceMeans(*driver, surfaceMeans(fine->mesh(), fine->latest()->radiosity),
+                               0.002 + ownFormFactorAllowance(c.rho), spec);
+            continue;
+        }
         const auto& b = driver->latest()->radiosity;
         EXPECT_NEAR(b[0].r, c.floor, 2e-8) << spec;
         EXPECT_NEAR(b[1].g, c.ceiling, 2e-8) << spec;
@@ -145,6 +195,14 @@ TEST_P(EverySolver, AgreesWithDirectWithinTheResidualBound) {
     }
     auto driver = test::makeDriver(scene, "uniform:max_edge=0.5", "exact", spec);
     ASSERT_TRUE(driver->solve().converged);
+    if (ownElements(*driver)) {
+        // Against a direct solution on a mesh as fine as its leaves, by surface means.
+        auto fine = test::makeDriver(scene, "uniform:max_edge=0.1", "exact", "direct");
+        fine->solve();
+        expectSurfaceMeans(*driver, surfaceMeans(fine->mesh(), fine->latest()->radiosity),
+                           0.002 + tolerance / (1.0 - 0.8) + ownFormFactorAllowance(0.8), spec);
+        return;
+    }
     const auto& expected = reference->latest()->radiosity;
     const auto& got = driver->latest()->radiosity;
     // |error| <= |r| / (1 - rho_max), in the area-weighted L1 norm relative to sum A E.
@@ -186,6 +244,17 @@ TEST_P(EverySolver, ClosedRoomEnergyIdentity) {
     }
     auto driver = test::makeDriver(scene, "uniform:max_edge=0.6", "exact", spec);
     ASSERT_TRUE(driver->solve().converged);
+    if (ownElements(*driver)) {
+        const Mesh& leaves = *driver->latest()->mesh;
+        RadiositySystem system{leaves};
+        std::vector<Rgb> emission;
+        for (const Element& e : leaves.elements) emission.push_back(e.emission);
+        const double emitted = power(system, emission);
+        EXPECT_NEAR(power(system, driver->latest()->radiosity), emitted / (1.0 - 0.7),
+                    (1e-7 + ownFormFactorAllowance(0.7)) * emitted / 0.3)
+            << spec;
+        return;
+    }
     RadiositySystem system{driver->mesh(), &driver->formFactors()};
     std::vector<Rgb> emission;
     for (const Element& e : driver->mesh().elements) emission.push_back(e.emission);
@@ -199,7 +268,8 @@ TEST_P(EverySolver, IterationZeroIsEmissionAndResidualFalls) {
     const auto history = driver->history();
     ASSERT_FALSE(history.empty());
     EXPECT_EQ(history.front()->iteration, 0);
-    const auto& mesh = driver->mesh();
+    const Mesh& mesh = history.front()->mesh ? *history.front()->mesh : driver->mesh();  // its own elements, if any
+    ASSERT_EQ(history.front()->radiosity.size(), mesh.size());
     for (std::size_t i = 0; i < mesh.size(); ++i) EXPECT_EQ(history.front()->radiosity[i], mesh.elements[i].emission);
     const auto& curve = driver->convergence();
     EXPECT_LT(curve.back().residual, curve.front().residual);

@@ -146,13 +146,30 @@ TEST_P(HardScenes, StayStableAndMatchWhatIsKnown) {
         // own standard errors below instead of a tolerance.
         const bool stochastic = choice.entry->traits.error_model == ErrorModel::Stochastic;
         if (stochastic && c.method.spec != "exact") continue;
+        // Neither does a method with form factors of its own (FormFactorAccess::None, e.g.
+        // hierarchical): once per scene, checked on its own elements below.
+        const bool own_form_factors = !stochastic && choice.entry->traits.form_factors == FormFactorAccess::None;
+        if (own_form_factors && c.method.spec != "exact") continue;
         // A tolerance whose error bound |r| / (1 - rho) stays below the expected accuracy.
         const double tolerance = std::max(1e-14, 0.1 * scene.expected.relative_tolerance * (1.0 - rho_max));
         if (stochastic) spec += ":" + stochasticSettings(solver);
         else if (choice.params.values().count("tolerance"))
             spec += ":tolerance=" + test::num(tolerance) + ",max_iterations=5000000";
         driver->setSolver(chooseKernel<Solver>(spec, "test"));
-        const SolveSummary summary = driver->solve();
+        SolveSummary summary;
+        if (own_form_factors && rho_max * 1.01 >= 1.0) {
+            // Its own form factors' error delta (about 1%) makes its operator's spectral radius about
+            // rho (1 + delta): at rho this near 1 it may diverge, which must be reported as such
+            // (a NumericalError naming the divergence), never a NaN or a crash.
+            try {
+                summary = driver->solve();
+            } catch (const NumericalError& e) {
+                EXPECT_NE(std::string(e.what()).find("diverged"), std::string::npos) << spec << ": " << e.what();
+                continue;
+            }
+        } else {
+            summary = driver->solve();
+        }
         if (!stochastic)
             EXPECT_TRUE(summary.converged) << spec << ": did not converge after " << summary.iterations
                                            << " iterations, residual " << summary.residual;
@@ -178,6 +195,27 @@ TEST_P(HardScenes, StayStableAndMatchWhatIsKnown) {
             return 5.0 * std::sqrt(variance) + bias;
         };
         const auto& B = driver->latest()->radiosity;
+        if (own_form_factors) {
+            // Stable on its own elements. The scenes' exact values hold for their own pipeline mesh
+            // (REFERENCE.md), not for a method's own elements; what holds for any discretisation is
+            // the energy balance of a closed room with one reflectance, within what 1% off in the
+            // method's own row sums does: rho delta / (1 - rho (1 + delta)) (vacuous near rho = 1).
+            const Mesh& own = *driver->latest()->mesh;
+            ASSERT_EQ(B.size(), own.size()) << spec;
+            double power = 0, emitted = 0;
+            for (std::size_t i = 0; i < own.size(); ++i) {
+                for (int ch = 0; ch < 3; ++ch)
+                    ASSERT_TRUE(std::isfinite(B[i][ch]) && B[i][ch] >= -1e-12 * std::max(emission_max, 1.0))
+                        << spec << " B[" << i << "] = " << B[i][ch];
+                power += own.elements[i].area * B[i].r;
+                emitted += own.elements[i].area * own.elements[i].emission.r;
+            }
+            const double delta = 0.01;
+            const double relative = rho_max * (1.0 + delta) < 1.0 ? rho_max * delta / (1.0 - rho_max * (1.0 + delta)) : INFINITY;
+            if (closed && uniform_rho && rho_max > 0)
+                EXPECT_NEAR(power, emitted / (1.0 - rho_max), (1e-6 + relative) * emitted / (1.0 - rho_max)) << spec << ": energy balance";
+            continue;
+        }
         for (std::size_t i = 0; i < n; ++i)
             for (int ch = 0; ch < 3; ++ch)
                 ASSERT_TRUE(std::isfinite(B[i][ch]) && B[i][ch] >= -1e-12 * std::max(emission_max, 1.0))

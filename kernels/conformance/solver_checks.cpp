@@ -416,15 +416,29 @@ private:
             noteConvergence(run, "cube room " + where);
             std::vector<Rgb> expected = {Rgb(exact[0]), Rgb(exact[1]), Rgb(exact[2]), Rgb(exact[2]), Rgb(exact[2]), Rgb(exact[2])};
             // The exact kernel's form factors are good to 1e-6 relative: B to about that over 1 - rho.
-            const double allowed = 1e-6 / (1.0 - rho);
+            double allowed = 1e-6 / (1.0 - rho);
+            if (run.ownMesh()) {
+                // Its own elements are finer than one per face, so the one-patch closed form does not
+                // apply: the surface means of a direct solve on a fine mesh (0.1: within 0.2% of the
+                // continuous solution) do.
+                Run fine = solve(closedBox(rho, Rgb(1.0), Rgb(0.0)), "uniform:max_edge=0.1", "direct", 0, 1 << 20, false);
+                if (!fine.ok()) {
+                    fail(kCubeRoom, where + ": the fine direct reference failed: " + fine.failure);
+                    continue;
+                }
+                expected = surfaceMeans(fine.mesh(), fine.b());
+                allowed = 2e-3;
+            }
             const Comparison c = compare(run, expected, allowed, rho);
             if (c.worst_excess > 1.0)
                 fail(kCubeRoom, fmt("%s: %s (relative error %.3g, allowed %.3g%s)", where.c_str(), c.where.c_str(),
                                     c.worst_relative, allowed,
                                     run.ownMesh() ? " + 1% rho / (1 - rho) for the solver's own form factors; surface means" : ""));
             else
-                pass(kCubeRoom, fmt("rho %.2g: floor %.9g, ceiling %.9g, walls %.9g (closed form), worst relative error %.3g",
-                                    rho, exact[0], exact[1], exact[2], c.worst_relative));
+                pass(kCubeRoom, fmt("rho %.2g: floor %.9g, ceiling %.9g, walls %.9g (%s), worst relative error %.3g", rho,
+                                    expected[0].r, expected[1].r, expected[2].r,
+                                    run.ownMesh() ? "surface means of a direct solve at max_edge 0.1" : "closed form",
+                                    c.worst_relative));
         }
     }
 

@@ -1,0 +1,95 @@
+// What the benchmarks share to time the whole `radiosity solve` process, as a user waits for
+// it (fork, exec, wait: start-up, scene loading and outputs included), and to read back its
+// run.json. Header-only: each bench_*.cpp is its own program.
+#pragma once
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace rad::bench {
+
+struct Process {
+    bool ok = false;
+    double wall = 0.0;     // seconds, the whole process
+    nlohmann::json report;  // its run.json
+    std::string failure;
+};
+
+// The `radiosity` program beside this benchmark's own executable (both are built into bin/).
+inline std::optional<std::filesystem::path> radiosityBeside(const char* argv0) {
+    std::error_code error;
+    const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
+    std::filesystem::path program = (error ? std::filesystem::path(argv0) : self).parent_path() / "radiosity";
+    if (access(program.c_str(), X_OK) != 0) return std::nullopt;
+    return program;
+}
+
+// `radiosity solve ARGS... --out WORK/out --force --quiet`, timed; its output goes to WORK/log.txt.
+inline Process runSolve(const std::filesystem::path& radiosity, std::vector<std::string> args,
+                        const std::filesystem::path& work) {
+    const std::filesystem::path out = work / "out", log = work / "log.txt";
+    args.insert(args.begin(), {radiosity.string(), "solve"});
+    args.insert(args.end(), {"--out", out.string(), "--force", "--quiet"});
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    Process r;
+    std::fflush(stdout);
+    const auto start = std::chrono::steady_clock::now();
+    const pid_t pid = fork();
+    if (pid < 0) return r.failure = "fork failed", r;
+    if (pid == 0) {
+        if (std::freopen(log.c_str(), "w", stdout)) dup2(STDOUT_FILENO, STDERR_FILENO);
+        execv(argv[0], argv.data());
+        std::_Exit(127);
+    }
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
+    r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        std::ifstream said(log);
+        std::string text((std::istreambuf_iterator<char>(said)), std::istreambuf_iterator<char>());
+        r.failure = "exit status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ": " + text;
+        return r;
+    }
+    try {
+        std::ifstream in(out / "run.json");
+        r.report = nlohmann::json::parse(in);
+        r.ok = true;
+    } catch (const std::exception& e) {
+        r.failure = std::string("run.json: ") + e.what();
+    }
+    return r;
+}
+
+// The median by wall time of `repeats` runs (in a fresh temporary folder), or the first failure.
+inline Process medianSolve(const std::filesystem::path& radiosity, const std::vector<std::string>& args, int repeats,
+                           const std::string& tag) {
+    const std::filesystem::path work = std::filesystem::temp_directory_path() / (tag + "." + std::to_string(getpid()));
+    std::filesystem::create_directories(work);
+    std::vector<Process> runs;
+    for (int rep = 0; rep < std::max(repeats, 1); ++rep) {
+        runs.push_back(runSolve(radiosity, args, work));
+        if (!runs.back().ok) break;
+    }
+    std::filesystem::remove_all(work);
+    if (!runs.back().ok) return runs.back();
+    std::sort(runs.begin(), runs.end(), [](const Process& a, const Process& b) { return a.wall < b.wall; });
+    return runs[runs.size() / 2];
+}
+
+}  // namespace rad::bench

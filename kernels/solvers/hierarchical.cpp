@@ -1,0 +1,599 @@
+// hierarchical: hierarchical radiosity with BF refinement (P. Hanrahan, D. Salzman,
+// L. Aupperle, "A rapid hierarchical radiosity algorithm", SIGGRAPH 1991; Cohen & Wallace,
+// Radiosity and Realistic Image Synthesis, ch. 7; lecture, section 8).
+//
+// Every element of the mesh (with --mesher none: every input polygon) is the root of a
+// quadtree: a node splits into four (a triangle into four triangles at its edge midpoints,
+// a quadrilateral into four quadrilaterals through its centre, an n-gon into n quadrilaterals).
+// Energy moves along LINKS between nodes at whatever levels the refinement oracle chooses:
+// node p gathers from node q over the link (p <- q) with the form factor F_pq, so a far or dim
+// interaction is one link between two large nodes and only bright, near ones go down to
+// small nodes. At a fixed epsilon the links number O(N) for N leaves, not the N^2 entries of F.
+//
+//   Form factor of a link: F_pq = V_pq * F_pq^unoccluded. Far pairs: the mean of Lambert's exact
+//     point-to-polygon form factor F_dA(x_k) -> q at points x_k = (c + v_k) / 2 of the part of p in
+//     front of q's plane (c its centre, v_k its vertices), times that part's share of A_p. Near
+//     pairs (centres closer than 1.5 x the sum of their radii: neighbours, corners) get the exact
+//     double integral (core/form_factor_math.h). V_pq: `visibility_rays` stratified point pairs
+//     between p and q, each weighted by the point-pair kernel cos cos / (pi r^2), V = sum of the
+//     open pairs' weights / sum of all weights; V = 1 without rays where the occlusion analysis
+//     shows no third surface can block the two roots' polygons.
+//   BF refinement: a link is split while  max_c(rho_p,c B_q,c) F A_p > epsilon * Phi,  the power
+//     it brings to p to be reflected, against Phi = sum over the roots of A max_c B_c (the power
+//     leaving every surface; B = E at first). F is the link's F where the rays saw q wholly, its
+//     unoccluded F where they saw it partly or not at all (a shadow's edge is where the light
+//     changes). The larger of p and q is split (only nodes larger than min_area x the scene's
+//     area are), and the link is replaced by links to or from its children. Hidden links are kept
+//     (a later pass, with brighter sources, may refine them).
+//   Gathering:  g_p = rho_p * sum_{links p <- q} F_pq B_q         (every node)
+//   Push-pull:  B_leaf = E + sum of g over the leaf and its ancestors;
+//               B_node = sum_children A_c B_c / A_node (its children's area mean).
+//   One iteration is one sweep of gathering and push-pull: Jacobi (every node from the
+//   previous sweep's B) or Gauss-Seidel (root by root, each root's tree from the B the
+//   sweep has already updated). The residual is that of the hierarchical system,
+//   r = K(B) - B with K one Jacobi sweep, evaluated after every step.
+//   Refinement interleaved with solving (as in the paper): the links are first refined
+//   with B = E; whenever the residual falls below max(tolerance, 1e-3) the links are refined
+//   again with the current B, until a pass splits nothing (or `max_refinements` passes).
+//
+// The solution is the leaves: SolverState::mesh holds them as elements (parent = the mesh
+// element they were cut from), with T-vertices where a leaf meets smaller ones (Mesh::anchors).
+//
+// Roots: a root's hidden part (the floor under a block) drags down its mean B, which coarse links
+// from it then carry: cut such parts off with `--mesher discontinuity:max_edge=1,vertex_edge=false,
+// edge_vertex=false` (the blocks' contact lines only). On the Cornell box so: worst 1.3%, mean 0.47%
+// (with --mesher none: 2.2%, 1.0%). Its own F errs by about 1% in a closed room's row sums, so its
+// operator's spectral radius is about rho (1.01): near rho = 1 (0.999) it diverges, which the driver
+// reports. Links per leaf grow as 1 / epsilon (each node links to one distance shell of nodes);
+// at a fixed epsilon they grow linearly with the leaves (tests/test_hierarchical.cpp).
+//
+// Parameters: epsilon, min_area, visibility_rays, iteration (jacobi | gauss_seidel),
+// max_refinements, seed (0: the run's), tolerance, max_iterations.
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <tuple>
+
+#include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "core/form_factor_math.h"
+#include "core/geometry.h"
+#include "core/occlusion.h"
+#include "core/random.h"
+#include "core/services.h"
+#include "formfactors/embree_scene.h"
+#include "solvers/ray_shooting.h"
+#include "solvers/solver_support.h"
+
+namespace rad {
+
+namespace {
+
+std::vector<ParamSpec> hierarchicalParams() {
+    std::vector<ParamSpec> specs = iterativeSolverParams();
+    for (ParamSpec& s : specs)
+        if (s.name == "tolerance") s.default_value = 1e-5;
+    specs.push_back(ParamSpec::real("epsilon", 2e-5, 0.0, 1.0,
+                                    "split a link while the power it brings, max(rho B) F A, exceeds epsilon x the emitted power"));
+    specs.push_back(ParamSpec::real("min_area", 2e-5, 0.0, 1.0,
+                                    "split only nodes larger than this fraction of the scene's surface area"));
+    specs.push_back(ParamSpec::integer("visibility_rays", 16, 1, 1024,
+                                       "rays per link for its visibility (only where a third surface may block)"));
+    specs.push_back(ParamSpec::word("iteration", "gauss_seidel", {"jacobi", "gauss_seidel"},
+                                    "one sweep over the hierarchy: jacobi (from the last sweep's B) or gauss_seidel (root by root)"));
+    specs.push_back(ParamSpec::integer("max_refinements", 12, 1, 1000,
+                                       "link refinement passes (the first with B = E, then after each convergence)"));
+    specs.push_back(ParamSpec::integer("seed", 0, 0, std::numeric_limits<std::int64_t>::max(),
+                                       "seed of the visibility rays (0: the run's seed, --seed)"));
+    return specs;
+}
+
+// A link of the receiver node: it gathers from `source` with F (visibility included); the
+// unoccluded F is kept for the oracle, which refines partly or wholly hidden links by it
+// (their shadow's edge is where the light changes).
+struct Link {
+    int source = 0;
+    float unoccluded = 0.0f;
+    double form_factor = 0.0;
+};
+
+struct Node {
+    std::vector<Vec3> polygon;
+    Vec3 centroid{0.0}, normal{0.0};
+    double area = 0.0;
+    double radius = 0.0;   // farthest vertex from the centroid
+    int root = 0;          // the mesh element it was cut from
+    int parent = -1;
+    int first_child = -1;  // children are consecutive nodes
+    int children = 0;
+    int level = 0;
+    std::vector<Link> links;
+};
+
+// The children of a convex polygon: triangles and quadrilaterals into four, n-gons into n quads.
+std::vector<std::vector<Vec3>> splitPolygon(const std::vector<Vec3>& p) {
+    const std::size_t n = p.size();
+    std::vector<Vec3> mid(n);
+    for (std::size_t k = 0; k < n; ++k) mid[k] = 0.5 * (p[k] + p[(k + 1) % n]);  // mid[k] on edge (k, k+1)
+    if (n == 3) return {{p[0], mid[0], mid[2]}, {mid[0], p[1], mid[1]}, {mid[2], mid[1], p[2]}, {mid[0], mid[1], mid[2]}};
+    Vec3 centre(0.0);
+    for (const Vec3& v : p) centre += v;
+    centre /= double(n);
+    std::vector<std::vector<Vec3>> out;
+    for (std::size_t k = 0; k < n; ++k) out.push_back({p[k], mid[k], centre, mid[(k + n - 1) % n]});
+    return out;
+}
+
+}  // namespace
+
+class Hierarchical final : public Solver {
+public:
+    static constexpr SolverTraits kTraits{.form_factors = FormFactorAccess::None};
+
+    explicit Hierarchical(const Params& params)
+        : epsilon_(params.real("epsilon")), min_area_fraction_(params.real("min_area")),
+          visibility_rays_(int(params.integer("visibility_rays"))), gauss_seidel_(params.word("iteration") == "gauss_seidel"),
+          max_refinements_(int(params.integer("max_refinements"))), tolerance_(params.real("tolerance")),
+          seed_parameter_(params.integer("seed")) {}
+
+    void init(RadiositySystem& system, SolverState& state) override {
+        system_ = &system;
+        const Mesh& mesh = system.mesh;
+        seed_ = stochasticSeed(system.run(), seed_parameter_);
+        rays_ = &sharedRays(system, own_rays_);
+        occlusion_ = system.services ? &system.services->occlusion(system.context) : nullptr;
+        nodes_.clear();
+        double scene_area = 0.0;
+        power_ = 0.0;
+        for (std::size_t i = 0; i < mesh.size(); ++i) {
+            const Element& e = mesh.elements[i];
+            Node root;
+            root.polygon = mesh.polygon(i);
+            root.centroid = e.centroid, root.normal = e.normal, root.area = e.area;
+            root.root = int(i);
+            for (const Vec3& v : root.polygon) root.radius = std::max(root.radius, glm::length(v - root.centroid));
+            nodes_.push_back(std::move(root));
+            scene_area += e.area;
+        }
+        min_area_ = min_area_fraction_ * scene_area;
+        radiosity_.assign(nodes_.size(), Rgb(0.0));
+        for (std::size_t i = 0; i < nodes_.size(); ++i) radiosity_[i] = mesh.elements[i].emission;  // B = E
+        power_ = scenePower(mesh.elements.size());
+        // Links between every pair of roots that face each other, refined with B = E.
+        const auto start = std::chrono::steady_clock::now();
+        {
+            FlushDenormalsGuard denormals;
+            for (std::size_t p = 0; p < mesh.size(); ++p) {
+                if ((p & 15) == 0) {
+                    system.run().throwIfCancelled();
+                    system.run().report("hierarchy", double(p) / double(mesh.size()));
+                }
+                for (std::size_t q = 0; q < mesh.size(); ++q) {
+                    if (p == q) continue;
+                    const Link link = makeLink(int(p), int(q));
+                    if (link.unoccluded > 0.0f) refineLink(int(p), link);
+                }
+            }
+        }
+        refinement_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        passes_ = 1;
+        refining_ = true;
+        system.run().report("hierarchy", 1.0);
+        rebuildLeaves();
+        pushPullAll(radiosity_);  // B of the new nodes: E pushed to the leaves, pulled up
+        publish(state);
+    }
+
+    void step(RadiositySystem& system, SolverState& state) override {
+        (void)system;
+        if (gauss_seidel_) {
+            // Root by root: gather over the root's tree from the B updated so far, then push-pull it.
+            for (int r = 0; r < roots(); ++r) {
+                gatherTree(r, radiosity_);
+                pushPull(r, Rgb(0.0), radiosity_);
+            }
+        } else {
+            radiosity_ = next_;  // B <- K(B), evaluated at the end of the last step
+        }
+        evaluate(state);
+        // Converged on these links: refine them with the current B (the paper's outer loop).
+        if (refining_ && passes_ < max_refinements_ && state.residual_norm <= std::max(tolerance_, 1e-3)) {
+            const auto start = std::chrono::steady_clock::now();
+            FlushDenormalsGuard denormals;
+            power_ = scenePower(std::size_t(roots()));
+            const bool changed = refinePass();
+            ++passes_;
+            refinement_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            refining_ = changed;
+            if (changed) {
+                rebuildLeaves();
+                evaluate(state);
+            }
+        }
+    }
+
+    nlohmann::json statistics() const override {
+        std::size_t links = 0;
+        std::vector<std::size_t> per_level;
+        for (const Node& node : nodes_) {
+            for (const Link& link : node.links) {
+                // A link's level: the finer of its two ends.
+                const std::size_t level = std::size_t(std::max(node.level, nodes_[std::size_t(link.source)].level));
+                if (per_level.size() <= level) per_level.resize(level + 1, 0);
+                ++per_level[level];
+            }
+            links += node.links.size();
+        }
+        return {{"method", gauss_seidel_ ? "hierarchical, Gauss-Seidel sweeps" : "hierarchical, Jacobi sweeps"},
+                {"roots", roots()},
+                {"nodes", nodes_.size()},
+                {"leaves", leaves_.size()},
+                {"links", links},
+                {"links_per_leaf", leaves_.empty() ? 0.0 : double(links) / double(leaves_.size())},
+                {"links_per_level", per_level},
+                {"link_bytes", links * sizeof(Link)},
+                {"node_bytes", nodes_.size() * sizeof(Node)},
+                {"refinement_passes", passes_},
+                {"refinement_s", refinement_s_},
+                {"form_factor_evaluations", evaluations_},
+                {"exact_form_factor_evaluations", exact_evaluations_},
+                {"visibility_rays", visibility_traced_}};
+    }
+
+private:
+    int roots() const { return int(system_->mesh.size()); }
+    const Rgb& reflectance(int node) const { return system_->mesh.elements[std::size_t(nodes_[std::size_t(node)].root)].reflectance; }
+    const Rgb& emission(int node) const { return system_->mesh.elements[std::size_t(nodes_[std::size_t(node)].root)].emission; }
+    bool splittable(int node) const { return nodes_[std::size_t(node)].area > min_area_; }
+    // Phi = sum over the roots of A max_c B_c: the power leaving every surface (at first B = E,
+    // the emitted power), the scale the oracle's epsilon is relative to.
+    double scenePower(std::size_t roots) const {
+        double phi = 0.0;
+        for (std::size_t r = 0; r < roots; ++r) {
+            const Rgb& b = radiosity_[r];
+            phi += nodes_[r].area * std::max({b.r, b.g, b.b});
+        }
+        return phi;
+    }
+
+    // The link p <- q: F_pq with and without visibility (see the doc block); 0 when they cannot see each other.
+    Link makeLink(int p, int q) {
+        const Node& a = nodes_[std::size_t(p)];
+        const Node& b = nodes_[std::size_t(q)];
+        if ((++evaluations_ & 1023) == 0) system_->run().throwIfCancelled();
+        // Only the part of p in front of q's plane receives from q: the quadrature points go there
+        // (points of all of p could all lie behind q's plane while a part of p sees q).
+        bool inside = true;
+        for (const Vec3& v : a.polygon) inside = inside && glm::dot(b.normal, v - b.centroid) >= 0.0;
+        const std::vector<Vec3> part = inside ? a.polygon : clipToHalfSpace(a.polygon, b.centroid, b.normal);
+        if (part.size() < 3) return {q, 0.0f, 0.0};
+        const double part_area = inside ? a.area : polygonArea(part);
+        if (!(part_area > 0.0)) return {q, 0.0f, 0.0};
+        const Vec3 centre = inside ? a.centroid : polygonCentroid(part);
+        double unoccluded = 0.0;
+        // Near pairs (closer than their sizes: neighbours, corners), where F_dA varies too fast over p
+        // for a few points, get the exact double integral; far pairs the quadrature.
+        const double gap = glm::length(a.centroid - b.centroid);
+        if (gap < kNear * (a.radius + b.radius)) {
+            ++exact_evaluations_;
+            unoccluded = exactFormFactor(a.polygon, b.polygon);
+        } else {
+            for (const Vec3& v : part) unoccluded += pointToPolygonFormFactor(0.5 * (centre + v), a.normal, b.polygon);
+            unoccluded *= part_area / (a.area * double(part.size()));
+        }
+        if (!(unoccluded > 0.0)) return {q, 0.0f, 0.0};
+        return {q, float(unoccluded), unoccluded * visibility(p, q)};
+    }
+
+    // The fraction of rays between random points of p and q that nothing blocks.
+    double visibility(int p, int q) {
+        const Node& a = nodes_[std::size_t(p)];
+        const Node& b = nodes_[std::size_t(q)];
+        const Mesh& mesh = system_->mesh;
+        if (occlusion_ && !occlusion_->mayBeBlocked(mesh.elements[std::size_t(a.root)].polygon, mesh.elements[std::size_t(b.root)].polygon))
+            return 1.0;
+        const ElementSampler from(a.polygon), to(b.polygon);
+        Rng rng(seed_, (std::uint64_t(std::uint32_t(p)) << 32) | std::uint32_t(q));
+        const Vec3 shift_a = a.normal * rays_->offset() - rays_->centre();
+        const Vec3 shift_b = b.normal * rays_->offset() - rays_->centre();
+        RTCIntersectContext context;
+        rtcInitIntersectContext(&context);
+        alignas(64) RTCRay16 packet;
+        alignas(64) int valid[16];
+        double weight[16];
+        const int side = std::max(1, int(std::sqrt(double(visibility_rays_)))), cells = side * side;
+        std::vector<int> order(static_cast<std::size_t>(cells));  // a random pairing of the two grids' cells
+        for (int c = 0; c < cells; ++c) order[std::size_t(c)] = c;
+        for (int c = cells - 1; c > 0; --c) std::swap(order[std::size_t(c)], order[std::size_t(rng.nextUint() % std::uint32_t(c + 1))]);
+        double open = 0.0, total = 0.0;  // sums of the point-pair kernel over open and over all pairs
+        for (int done = 0; done < visibility_rays_; done += 16) {
+            const int count = std::min(16, visibility_rays_ - done);
+            for (int k = 0; k < 16; ++k) {
+                // Stratified: ray i takes cell i of a g x g grid over p, and cell order[i] over q.
+                const int i = done + k;
+                double u[4];
+                for (double& v : u) v = rng.uniform();
+                if (i < cells) {
+                    u[0] = (double(i % side) + u[0]) / double(side), u[1] = (double(i / side) + u[1]) / double(side);
+                    u[2] = (double(order[std::size_t(i)] % side) + u[2]) / double(side);
+                    u[3] = (double(order[std::size_t(i)] / side) + u[3]) / double(side);
+                }
+                const Vec3 x = from.sample(u[0], u[1]);
+                const Vec3 y = to.sample(u[2], u[3]);
+                // Only pairs that face each other carry energy: weight cos cos / (pi r^2).
+                weight[k] = k < count ? pointPairKernel(x, a.normal, y, b.normal) : 0.0;
+                valid[k] = weight[k] > 0.0 ? -1 : 0;
+                const Vec3 from_local = x + shift_a, to_local = y + shift_b;  // ends lifted off both surfaces
+                packet.org_x[k] = float(from_local.x), packet.org_y[k] = float(from_local.y), packet.org_z[k] = float(from_local.z);
+                packet.dir_x[k] = float(to_local.x - from_local.x), packet.dir_y[k] = float(to_local.y - from_local.y);
+                packet.dir_z[k] = float(to_local.z - from_local.z);
+                packet.tnear[k] = 0.0f, packet.tfar[k] = 1.0f, packet.time[k] = 0.0f;
+                packet.mask[k] = 0xFFFFFFFFu, packet.id[k] = 0, packet.flags[k] = 0;
+            }
+            rtcOccluded16(valid, rays_->handle(), &context, &packet);
+            for (int k = 0; k < count; ++k) {
+                if (!valid[k]) continue;
+                total += weight[k];
+                open += packet.tfar[k] >= 0.0f ? weight[k] : 0.0;  // Embree sets tfar = -inf when blocked
+                ++visibility_traced_;
+            }
+        }
+        // V = sum_open w / sum w: the kernel-weighted fraction, the ratio F_occluded / F_unoccluded
+        // of the pairs drawn (no pair facing: the estimate of F itself is about 0, keep it).
+        return total > 0.0 ? open / total : 1.0;
+    }
+
+    // The BF oracle: the power the link brings to p, to be reflected, against epsilon x the emitted power.
+    bool needsSplit(int p, const Link& link) const {
+        const int q = link.source;
+        if (!splittable(p) && !splittable(q)) return false;
+        // Wholly visible: F; partly or not at all (as far as the rays saw): the unoccluded F.
+        const double form_factor = link.form_factor < double(link.unoccluded) * 0.999 ? double(link.unoccluded) : link.form_factor;
+        const Rgb reflected = reflectance(p) * radiosity_[std::size_t(q)];
+        const double brought = std::max({reflected.r, reflected.g, reflected.b}) * form_factor * nodes_[std::size_t(p)].area;
+        return brought > epsilon_ * power_;
+    }
+
+    void split(int node) {
+        if (nodes_[std::size_t(node)].children > 0) return;
+        const std::vector<std::vector<Vec3>> parts = splitPolygon(nodes_[std::size_t(node)].polygon);
+        const int first = int(nodes_.size());
+        for (const std::vector<Vec3>& part : parts) {
+            Node child;
+            child.polygon = part;
+            child.area = polygonArea(part);
+            child.centroid = polygonCentroid(part);
+            for (const Vec3& v : part) child.radius = std::max(child.radius, glm::length(v - child.centroid));
+            child.normal = nodes_[std::size_t(node)].normal;
+            child.root = nodes_[std::size_t(node)].root;
+            child.parent = node;
+            child.level = nodes_[std::size_t(node)].level + 1;
+            nodes_.push_back(std::move(child));
+            radiosity_.push_back(radiosity_[std::size_t(node)]);  // a child starts at its parent's B
+        }
+        nodes_[std::size_t(node)].first_child = first;
+        nodes_[std::size_t(node)].children = int(parts.size());
+    }
+
+    // Link p <- q, or, where the oracle says so, links between the larger one's children and the other.
+    void refineLink(int p, const Link& link) {
+        const int q = link.source;
+        if (!needsSplit(p, link)) {
+            nodes_[std::size_t(p)].links.push_back(link);  // kept even when hidden: a later pass may refine it
+            return;
+        }
+        const bool split_receiver =
+            splittable(p) && (!splittable(q) || nodes_[std::size_t(p)].area >= nodes_[std::size_t(q)].area);
+        const int node = split_receiver ? p : q;
+        split(node);
+        const int first = nodes_[std::size_t(node)].first_child, count = nodes_[std::size_t(node)].children;
+        for (int c = first; c < first + count; ++c) {
+            const int receiver = split_receiver ? c : p, source = split_receiver ? q : c;
+            const Link child = makeLink(receiver, source);
+            if (child.unoccluded > 0.0f) refineLink(receiver, child);
+        }
+    }
+
+    // One pass of the oracle over every link with the current B; true if any link was split.
+    bool refinePass() {
+        bool changed = false;
+        const std::size_t existing = nodes_.size();
+        for (std::size_t p = 0; p < existing; ++p) {
+            if ((p & 255) == 0) system_->run().throwIfCancelled();
+            std::vector<Link> links = std::move(nodes_[p].links);
+            nodes_[p].links.clear();
+            for (const Link& link : links) {
+                if (needsSplit(int(p), link)) {
+                    changed = true;
+                    refineLink(int(p), link);
+                } else {
+                    nodes_[p].links.push_back(link);
+                }
+            }
+        }
+        return changed;
+    }
+
+    // g_p = rho_p sum_links F_pq B_q for every node of root r's tree (gathered_ holds it).
+    void gatherTree(int r, const std::vector<Rgb>& radiosity) {
+        std::vector<int> stack{r};
+        while (!stack.empty()) {
+            const int p = stack.back();
+            stack.pop_back();
+            gatherNode(p, radiosity);
+            const Node& node = nodes_[std::size_t(p)];
+            for (int c = node.first_child; c < node.first_child + node.children; ++c) stack.push_back(c);
+        }
+    }
+    void gatherNode(int p, const std::vector<Rgb>& radiosity) {
+        Rgb sum(0.0);
+        for (const Link& link : nodes_[std::size_t(p)].links) sum += link.form_factor * radiosity[std::size_t(link.source)];
+        gathered_[std::size_t(p)] = reflectance(p) * sum;
+    }
+
+    // Push the gathered radiosity down (plus what the ancestors gathered), pull area means up.
+    Rgb pushPull(int p, Rgb down, std::vector<Rgb>& out) {
+        const Node& node = nodes_[std::size_t(p)];
+        down += gathered_[std::size_t(p)];
+        if (node.children == 0) return out[std::size_t(p)] = emission(p) + down;  // B_leaf = E + sum of g above
+        Rgb sum(0.0);
+        double area = 0.0;
+        for (int c = node.first_child; c < node.first_child + node.children; ++c) {
+            sum += nodes_[std::size_t(c)].area * pushPull(c, down, out);
+            area += nodes_[std::size_t(c)].area;
+        }
+        return out[std::size_t(p)] = sum / area;  // B_node = sum A_c B_c / A_node
+    }
+
+    void pushPullAll(std::vector<Rgb>& out) {
+        gathered_.assign(nodes_.size(), Rgb(0.0));
+        out.resize(nodes_.size());
+        for (int r = 0; r < roots(); ++r) pushPull(r, Rgb(0.0), out);
+    }
+
+    // next = K(B), one Jacobi sweep from the current B (every root's tree in parallel), and
+    // the residual r = K(B) - B on the leaves.
+    void evaluate(SolverState& state) {
+        gathered_.resize(nodes_.size());
+        next_.resize(nodes_.size());
+        tbb::parallel_for(tbb::blocked_range<int>(0, roots()), [&](const tbb::blocked_range<int>& range) {
+            for (int r = range.begin(); r != range.end(); ++r) {
+                gatherTree(r, radiosity_);
+                pushPull(r, Rgb(0.0), next_);
+            }
+        });
+        publish(state);
+    }
+
+    // The leaves' values into the state (and, when the leaves changed, their mesh).
+    void publish(SolverState& state) {
+        if (next_.size() != nodes_.size()) {  // before the first evaluation: K(B) not known yet
+            next_ = radiosity_;
+            gathered_.assign(nodes_.size(), Rgb(0.0));
+            tbb::parallel_for(tbb::blocked_range<int>(0, roots()), [&](const tbb::blocked_range<int>& range) {
+                for (int r = range.begin(); r != range.end(); ++r) {
+                    gatherTree(r, radiosity_);
+                    pushPull(r, Rgb(0.0), next_);
+                }
+            });
+        }
+        state.mesh = leaf_mesh_;
+        state.radiosity.resize(leaves_.size());
+        state.residual.resize(leaves_.size());
+        double emitted = 0.0;
+        for (std::size_t k = 0; k < leaves_.size(); ++k) {
+            const std::size_t p = std::size_t(leaves_[k]);
+            state.radiosity[k] = radiosity_[p];
+            state.residual[k] = next_[p] - radiosity_[p];  // r = E + K_rho B - B on the hierarchy
+            const Rgb e = emission(int(p));
+            emitted += nodes_[p].area * (e.r + e.g + e.b);
+        }
+        double norm = 0.0;
+        for (std::size_t k = 0; k < leaves_.size(); ++k) {
+            const Rgb& r = state.residual[k];
+            norm += nodes_[std::size_t(leaves_[k])].area * (std::abs(r.r) + std::abs(r.g) + std::abs(r.b));
+        }
+        state.residual_norm = emitted > 0.0 ? norm / emitted : 0.0;
+    }
+
+    // The leaves as a mesh: points welded per surface where they coincide on planes within the
+    // mesh builder's crease angle, T-vertices anchored to the edge they lie on.
+    void rebuildLeaves() {
+        const Mesh& mesh = system_->mesh;
+        leaves_.clear();
+        for (int r = 0; r < roots(); ++r) collectLeaves(r);
+        auto leaves = std::make_shared<Mesh>();
+        leaves->surfaces = mesh.surfaces;
+        leaves->polygons = mesh.polygons;
+        leaves->boundaries = mesh.boundaries;
+        std::map<std::tuple<int, double, double, double>, std::vector<std::pair<int, Vec3>>> welded;
+        const double crease = std::cos(30.0 * 3.14159265358979323846 / 180.0);
+        auto find = [&](int surface, const Vec3& at, const Vec3& normal) -> int {
+            auto it = welded.find({surface, at.x, at.y, at.z});
+            if (it == welded.end()) return -1;
+            for (const auto& [id, n] : it->second)
+                if (glm::dot(n, normal) >= crease) return id;
+            return -1;
+        };
+        for (int p : leaves_) {
+            const Node& node = nodes_[std::size_t(p)];
+            const Element& root = mesh.elements[std::size_t(node.root)];
+            Element e;
+            e.surface = root.surface, e.polygon = root.polygon, e.parent = node.root;
+            e.normal = node.normal, e.centroid = node.centroid, e.area = node.area;
+            e.reflectance = root.reflectance, e.emission = root.emission;
+            for (const Vec3& v : node.polygon) {
+                int id = find(root.surface, v, node.normal);
+                if (id < 0) {
+                    id = int(leaves->points.size());
+                    leaves->points.push_back(v);
+                    welded[{root.surface, v.x, v.y, v.z}].push_back({id, node.normal});
+                }
+                e.vertex_ids.push_back(id);
+            }
+            leaves->elements.push_back(std::move(e));
+        }
+        // T-vertices: a point at the midpoint of a leaf's edge belongs to smaller neighbours.
+        std::vector<std::pair<double, Anchor>> anchors;
+        std::vector<std::array<int, 3>> edges;  // (a, b, surface) still to look at
+        for (const Element& e : leaves->elements) {
+            const std::size_t n = e.vertex_ids.size();
+            for (std::size_t k = 0; k < n; ++k) edges.push_back({e.vertex_ids[k], e.vertex_ids[(k + 1) % n], int(&e - leaves->elements.data())});
+        }
+        while (!edges.empty()) {
+            const auto [a, b, element] = edges.back();
+            edges.pop_back();
+            const Element& e = leaves->elements[std::size_t(element)];
+            const Vec3 pa = leaves->points[std::size_t(a)], pb = leaves->points[std::size_t(b)];
+            const int m = find(e.surface, 0.5 * (pa + pb), e.normal);
+            if (m < 0 || m == a || m == b) continue;
+            anchors.push_back({glm::length(pb - pa), Anchor{m, a, b, 0.5}});
+            edges.push_back({a, m, element});
+            edges.push_back({m, b, element});
+        }
+        std::stable_sort(anchors.begin(), anchors.end(), [](const auto& x, const auto& y) { return x.first > y.first; });  // coarsest first
+        for (const auto& [length, anchor] : anchors) leaves->anchors.push_back(anchor);
+        leaf_mesh_ = std::move(leaves);
+    }
+    void collectLeaves(int p) {
+        const Node& node = nodes_[std::size_t(p)];
+        if (node.children == 0) {
+            leaves_.push_back(p);
+            return;
+        }
+        for (int c = node.first_child; c < node.first_child + node.children; ++c) collectLeaves(c);
+    }
+
+    double epsilon_, min_area_fraction_;
+    int visibility_rays_;
+    bool gauss_seidel_;
+    int max_refinements_;
+    double tolerance_;
+    std::int64_t seed_parameter_;
+
+    RadiositySystem* system_ = nullptr;
+    std::uint64_t seed_ = 1;
+    const EmbreeScene* rays_ = nullptr;
+    std::unique_ptr<EmbreeScene> own_rays_;
+    const OcclusionSummary* occlusion_ = nullptr;
+    double min_area_ = 0.0, power_ = 0.0;
+    std::vector<Node> nodes_;
+    std::vector<Rgb> radiosity_, gathered_, next_;  // per node: B, g, K(B)
+    std::vector<int> leaves_;
+    std::shared_ptr<const Mesh> leaf_mesh_;
+    int passes_ = 0;
+    bool refining_ = true;
+    double refinement_s_ = 0.0;
+    std::uint64_t evaluations_ = 0, exact_evaluations_ = 0, visibility_traced_ = 0;
+    static constexpr double kNear = 1.5;  // pairs closer than kNear x (radius_p + radius_q) are integrated exactly
+};
+
+}  // namespace rad
+
+RAD_REGISTER_SOLVER(rad::Hierarchical, "hierarchical",
+                    "hierarchical radiosity: quadtrees over the elements, links refined by BF (Hanrahan et al. 1991)",
+                    rad::hierarchicalParams())

@@ -1,0 +1,148 @@
+// hierarchical radiosity (kernels/solvers/hierarchical.cpp): what the method promises beyond
+// the conformance suites (which run it as every other solver): its error falls as epsilon
+// falls, its links grow about linearly in its leaves (not as N^2), its leaves tile the input,
+// the same seed gives the same bits on any thread count, and a run can be cancelled.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <thread>
+
+#include "accuracy/error_measure.h"
+#include "accuracy/reference.h"
+#include "core/geometry.h"
+#include "scene/scene_loader.h"
+#include "scene_builders.h"
+
+namespace rad {
+namespace {
+
+const Scene& cornellBox() {
+    static const Scene scene = loadScene(std::string(RAD_SOURCE_DIR) + "/scenes/cornell_box/cornell_box.json");
+    return scene;
+}
+
+// The floor cut along the blocks' footprints (D0 contact boundaries) and nothing else: the roots.
+constexpr const char* kRoots = "discontinuity:max_edge=1,vertex_edge=false,edge_vertex=false";
+
+struct HierarchicalRun {
+    double worst = 0, mean = 0;
+    std::size_t leaves = 0, links = 0;
+};
+
+HierarchicalRun solveCornell(const std::string& parameters) {
+    auto driver = test::makeDriver(cornellBox(), kRoots, "exact", "hierarchical:" + parameters);
+    EXPECT_TRUE(driver->solve().converged);
+    const Reference reference = readReference(std::string(RAD_SOURCE_DIR) + "/scenes/cornell_box/reference.json");
+    const auto latest = driver->latest();
+    const ErrorReport error = measureError(*latest->mesh, latest->radiosity, reference);
+    const nlohmann::json stats = driver->solverStatistics();
+    return {error.surface_max, error.surface_mean, stats.at("leaves").get<std::size_t>(), stats.at("links").get<std::size_t>()};
+}
+
+TEST(Hierarchical, ErrorFallsAsEpsilonFalls) {
+    std::vector<HierarchicalRun> runs;
+    for (const char* epsilon : {"1e-3", "2e-4", "2e-5"}) runs.push_back(solveCornell(std::string("epsilon=") + epsilon));
+    for (std::size_t k = 1; k < runs.size(); ++k) {
+        EXPECT_LT(runs[k].mean, runs[k - 1].mean) << "epsilon step " << k;
+        EXPECT_GT(runs[k].leaves, runs[k - 1].leaves);
+    }
+    // The default epsilon against the path-traced reference (issue 11's accuracy target: 2% worst, 0.5% mean).
+    EXPECT_LT(runs.back().worst, 0.02);
+    EXPECT_LT(runs.back().mean, 0.005);
+}
+
+TEST(Hierarchical, LinksGrowLinearlyInTheLeavesAtAFixedEpsilon) {
+    // More leaves from a smaller min_area, epsilon fixed: links ~ leaves^s with s about 1 (a full
+    // matrix: 2). (A smaller epsilon instead raises the links per leaf as 1/epsilon: each node
+    // links to the nodes of one distance shell, about 1/epsilon of them; Hanrahan et al. 1991.)
+    std::vector<HierarchicalRun> runs;
+    for (const char* min_area : {"1e-3", "3e-4", "1e-4"}) runs.push_back(solveCornell(std::string("min_area=") + min_area));
+    ASSERT_GT(runs.back().leaves, 3 * runs.front().leaves / 2);
+    const double slope = std::log(double(runs.back().links) / double(runs.front().links)) /
+                         std::log(double(runs.back().leaves) / double(runs.front().leaves));
+    EXPECT_LT(slope, 1.3) << "links " << runs.front().links << " -> " << runs.back().links << ", leaves "
+                          << runs.front().leaves << " -> " << runs.back().leaves;
+}
+
+TEST(Hierarchical, LeavesTileTheirElementsAndCarryTheirParents) {
+    auto driver = test::makeDriver(cornellBox(), "none", "exact", "hierarchical:epsilon=1e-4");
+    driver->solve();
+    const Mesh& input = driver->mesh();
+    const auto latest = driver->latest();
+    const Mesh& leaves = *latest->mesh;
+    ASSERT_NE(&leaves, &input);
+    ASSERT_GT(leaves.size(), input.size());
+    ASSERT_EQ(latest->radiosity.size(), leaves.size());
+    std::vector<double> area(input.size(), 0.0);
+    for (std::size_t k = 0; k < leaves.size(); ++k) {
+        const Element& e = leaves.elements[k];
+        ASSERT_GE(e.parent, 0);
+        ASSERT_LT(std::size_t(e.parent), input.size());
+        const Element& root = input.elements[std::size_t(e.parent)];
+        EXPECT_EQ(e.surface, root.surface);
+        EXPECT_EQ(e.reflectance, root.reflectance);
+        EXPECT_NEAR(polygonArea(leaves.polygon(k)), e.area, 1e-12);
+        EXPECT_GT(glm::dot(e.normal, root.normal), 1.0 - 1e-12);
+        area[std::size_t(e.parent)] += e.area;
+    }
+    for (std::size_t i = 0; i < input.size(); ++i) EXPECT_NEAR(area[i], input.elements[i].area, 1e-12 * input.elements[i].area);
+    // Every T-vertex sits at the midpoint of the edge it is anchored to.
+    ASSERT_FALSE(leaves.anchors.empty());
+    for (const Anchor& a : leaves.anchors) {
+        const Vec3 mid = 0.5 * (leaves.points[std::size_t(a.a)] + leaves.points[std::size_t(a.b)]);
+        EXPECT_LT(glm::length(leaves.points[std::size_t(a.point)] - mid), 1e-12);
+    }
+}
+
+TEST(Hierarchical, SameSeedSameBitsOnAnyThreadCount) {
+    std::vector<std::vector<Rgb>> results;
+    for (int threads : {1, 2, 2}) {
+        DriverOptions options;
+        options.threads = threads;
+        options.seed = 7;
+        auto driver = test::makeDriver(cornellBox(), "none", "exact", "hierarchical:epsilon=2e-4", options);
+        driver->solve();
+        results.push_back(driver->latest()->radiosity);
+    }
+    EXPECT_EQ(results[0], results[1]);
+    EXPECT_EQ(results[1], results[2]);
+    DriverOptions other;
+    other.seed = 8;
+    auto driver = test::makeDriver(cornellBox(), "none", "exact", "hierarchical:epsilon=2e-4", other);
+    driver->solve();
+    EXPECT_NE(driver->latest()->radiosity, results[0]) << "the seed drives the visibility rays";
+}
+
+TEST(Hierarchical, ReportsItsHierarchyInItsStatistics) {
+    auto driver = test::makeDriver(cornellBox(), "none", "exact", "hierarchical:epsilon=2e-4");
+    driver->solve();
+    const nlohmann::json stats = driver->solverStatistics();
+    EXPECT_EQ(stats.at("roots").get<std::size_t>(), driver->mesh().size());
+    EXPECT_EQ(stats.at("leaves").get<std::size_t>(), driver->latest()->mesh->size());
+    std::size_t by_level = 0;
+    for (const auto& count : stats.at("links_per_level")) by_level += count.get<std::size_t>();
+    EXPECT_EQ(by_level, stats.at("links").get<std::size_t>());
+    EXPECT_GT(stats.at("nodes").get<std::size_t>(), stats.at("leaves").get<std::size_t>());
+    EXPECT_GT(stats.at("visibility_rays").get<std::size_t>(), 0u);  // the blocks may hide pairs
+    EXPECT_GE(stats.at("refinement_passes").get<int>(), 2);
+}
+
+TEST(Hierarchical, CancelMidRunThrowsCancelled) {
+    auto scene = std::make_shared<Scene>(cornellBox());
+    RunContext context;
+    CancelToken cancel = context.cancel;  // shares the flag
+    Driver driver(scene, DriverOptions{}, context);
+    driver.setMesher(chooseKernel<Mesher>("none", "test"));
+    driver.setSolver(chooseKernel<Solver>("hierarchical:epsilon=1e-7,min_area=1e-7", "test"));  // minutes of refinement
+    std::thread stopper([&] {
+        std::this_thread::sleep_for(std::chrono::milliseconds(300));
+        cancel.cancel();
+    });
+    const auto start = std::chrono::steady_clock::now();
+    EXPECT_THROW(driver.solve(), Cancelled);
+    stopper.join();
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 10.0);
+}
+
+}  // namespace
+}  // namespace rad
