@@ -127,6 +127,29 @@ TEST(Hierarchical, ReportsItsHierarchyInItsStatistics) {
     EXPECT_GE(stats.at("refinement_passes").get<int>(), 2);
 }
 
+TEST(Hierarchical, InteractionsListEveryLinkAnElementGathersThrough) {
+    auto driver = test::makeDriver(cornellBox(), "none", "exact", "hierarchical:epsilon=2e-4");
+    driver->solve();
+    const Mesh& leaves = *driver->latest()->mesh;
+    std::size_t total = 0;
+    for (std::size_t k = 0; k < leaves.size(); ++k) {
+        const std::vector<Interaction> links = driver->interactions(k);
+        for (const Interaction& link : links) {
+            EXPECT_GE(link.source.size(), 3u);
+            EXPECT_GE(link.form_factor, 0.0);
+            EXPECT_LE(link.receiver_level, 12);
+        }
+        total += links.size();
+    }
+    // Every leaf gathers from somewhere (the light's leaves too: they see the room), and a link at
+    // a level above the leaves serves every leaf below it, so the sum exceeds the links held.
+    EXPECT_GT(total, driver->solverStatistics().at("links").get<std::size_t>());
+    EXPECT_TRUE(driver->interactions(leaves.size()).empty());
+    auto plain = test::makeDriver(cornellBox(), "none", "exact", "jacobi");
+    plain->solve();
+    EXPECT_TRUE(plain->interactions(0).empty());
+}
+
 TEST(Hierarchical, CancelMidRunThrowsCancelled) {
     auto scene = std::make_shared<Scene>(cornellBox());
     RunContext context;

@@ -160,6 +160,10 @@ public:
     nlohmann::json solverStatistics() const {
         return solver_instance_ ? solver_instance_->statistics() : nlohmann::json::object();
     }
+    // Solver::interactions of the latest snapshot's element (hierarchical links); not while advance() runs.
+    std::vector<Interaction> interactions(std::size_t element) const {
+        return solver_instance_ ? solver_instance_->interactions(element) : std::vector<Interaction>{};
+    }
 
     // ---- Live edits (issue 11, point 5; driver_edits.cpp) ----------------------------------
     // While a solve runs (between advance() calls) or after it finished. The scene and the mesh

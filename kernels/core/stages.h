@@ -190,6 +190,15 @@ struct SolverState {
     std::vector<Rgb> display_radiosity;
 };
 
+// What a method with links (hierarchical) says about one element of its solution, for the
+// sandbox's links view and the lessons' figures: a patch it gathers energy from.
+struct Interaction {
+    std::vector<Vec3> source;   // the linked node's polygon
+    int source_level = 0;       // its level in its quadtree (0: a root, an element of the input mesh)
+    int receiver_level = 0;     // the level of the node holding the link (the element itself or an ancestor)
+    double form_factor = 0.0;   // F of the link (visibility included)
+};
+
 class Solver {
 public:
     static constexpr const char* kStage = "solver";
@@ -203,6 +212,9 @@ public:
     virtual void step(RadiositySystem& system, SolverState& state) = 0;
     // What the method did, for run.json (e.g. links and nodes, rays traced); empty: nothing to say.
     virtual nlohmann::json statistics() const { return nlohmann::json::object(); }
+    // The links through which element `element` of the solution last published (state.mesh, or
+    // the system's mesh) gathers; empty for methods without links. Not while step() runs.
+    virtual std::vector<Interaction> interactions(std::size_t element) const { (void)element; return {}; }
     // After a live edit (traits.incremental): the driver changed the system and added the
     // residual's change to state.unshot and state.radiosity; update residual_norm and the rest.
     virtual void resume(RadiositySystem& system, SolverState& state) { (void)system, (void)state; }

@@ -244,6 +244,17 @@ public:
                 {"visibility_rays", visibility_traced_}};
     }
 
+    std::vector<Interaction> interactions(std::size_t element) const override {
+        std::vector<Interaction> out;
+        if (element >= leaves_.size()) return out;
+        for (int a = leaves_[element]; a >= 0; a = nodes_[std::size_t(a)].parent)  // the leaf, then its ancestors
+            for (const Link& link : nodes_[std::size_t(a)].links) {
+                const Node& source = nodes_[std::size_t(link.source)];
+                out.push_back({source.polygon, source.level, nodes_[std::size_t(a)].level, link.form_factor});
+            }
+        return out;
+    }
+
 private:
     int roots() const { return int(system_->mesh.size()); }
     const Rgb& reflectance(int node) const { return system_->mesh.elements[std::size_t(nodes_[std::size_t(node)].root)].reflectance; }
