@@ -53,6 +53,13 @@ const std::vector<RunFunction>& runFunctions() {
         {"edit_iterations", {}, "edit_iterations()",
          "iterations since the last edit action (the reconvergence; 0 when the solve restarted from B = E)"},
         {"edit_time", {}, "edit_time()", "seconds from the last edit action through the actions after it (wall clock)"},
+        {"solver_statistic", {}, "solver_statistic(NAME)",
+         "a number of the solver's statistics (run.json's solver_statistics: hierarchical's leaves, links, nodes, ...)"},
+        {"links", {}, "links(LEVEL)",
+         "a hierarchical solver's links whose finer end is at quadtree level LEVEL (0: the input mesh's elements)"},
+        {"link_share", {}, "link_share(D_MIN, D_MAX, MAX_LEVEL)",
+         "over every element's links (its own and its ancestors'), those to a node D_MIN <= d < D_MAX away (centre to "
+         "centre, scene units): the share whose finer end is at level MAX_LEVEL or coarser"},
     };
     return table;
 }
@@ -216,6 +223,17 @@ void checkExpression(const Expression& e, const Scope& scope, bool run, const st
             }
             if (n == 2 && wordOf(*call->args[1]) != "r" && wordOf(*call->args[1]) != "g" && wordOf(*call->args[1]) != "b")
                 argument("the channel is r, g or b");
+        } else if (f->name == "solver_statistic") {
+            if (n != 1 || wordOf(*call->args[0]).empty()) argument("takes the name of one statistic");
+        } else if (f->name == "links") {
+            if (n != 1 || call->args[0]->kind != Node::Kind::Number || call->args[0]->number < 0 ||
+                call->args[0]->number != std::floor(call->args[0]->number))
+                argument("takes one level, a whole number >= 0");
+        } else if (f->name == "link_share") {
+            if (n != 3 || std::any_of(call->args.begin(), call->args.end(), [](const auto& a) { return a->kind != Node::Kind::Number; }) ||
+                !(call->args[0]->number >= 0 && call->args[1]->number > call->args[0]->number) || call->args[2]->number < 0 ||
+                call->args[2]->number != std::floor(call->args[2]->number))
+                argument("takes two distances 0 <= D_MIN < D_MAX and a level, a whole number >= 0");
         } else if (f->name == "unshot_share") {
             if (n != 1 || call->args[0]->kind != Node::Kind::Number || !(call->args[0]->number > 0 && call->args[0]->number <= 1))
                 argument("takes one number in (0, 1]");
@@ -285,7 +303,7 @@ Show readShow(const Reader& r, const json& j, const std::string& pointer, const 
     word("point_at", views, show.point_at);
     if (!show.point_at.empty() && std::find(show.views.begin(), show.views.end(), show.point_at) == show.views.end())
         r.fail(pointer + "/point_at", label + ".point_at", "points at '" + show.point_at + "', which is not in \"views\"");
-    word("colouring", {"radiosity", "unshot", "form_factors", "elements", "error_estimate"}, show.colouring);
+    word("colouring", {"radiosity", "unshot", "form_factors", "elements", "error_estimate", "links"}, show.colouring);
     if (j.contains("display")) {
         // flat, smooth (Gouraud), or a display kernel's SPEC, checked against its registry.
         const std::string p = pointer + "/display", l = label + ".display";
@@ -632,6 +650,9 @@ Lesson loadLesson(const fs::path& path) {
         if (step.show.colouring == "form_factors" &&
             std::none_of(step.actions.begin(), step.actions.end(), [](const Action& a) { return a.kind == Action::Kind::pick; }))
             r.fail(p + "/show", l + ".show", "colouring form_factors shows the row F_i* of a picked element: add {\"pick\": ELEMENT}");
+        if (step.show.colouring == "links" &&
+            std::none_of(step.actions.begin(), step.actions.end(), [](const Action& a) { return a.kind == Action::Kind::pick; }))
+            r.fail(p + "/show", l + ".show", "colouring links shows the links of a picked element: add {\"pick\": ELEMENT}");
         lesson.steps.push_back(std::move(step));
     }
 

@@ -79,6 +79,22 @@ fig::Image SceneRenderer::render(const RenderSettings& settings, const Shader& s
     return image;
 }
 
+std::optional<fig::Point> projectToImage(const RenderSettings& settings, const Vec3& point) {
+    // The inverse of render()'s ray: the point's direction in the camera's frame, divided by its
+    // depth along forward, is a point of the image plane at distance 1.
+    const Camera& c = settings.camera;
+    const Vec3 forward = glm::normalize(c.look_at - c.position);
+    const Vec3 right = glm::normalize(glm::cross(forward, c.up));
+    const Vec3 up = glm::cross(right, forward);
+    const Vec3 d = point - c.position;
+    const double depth = glm::dot(d, forward);
+    if (!(depth > 1e-9)) return std::nullopt;
+    const double half_height = std::tan(0.5 * c.vertical_fov_degrees * 3.14159265358979323846 / 180.0);
+    const double half_width = half_height * double(settings.width) / double(settings.height);
+    const double px = glm::dot(d, right) / depth / half_width, py = glm::dot(d, up) / depth / half_height;  // in [-1, 1]
+    return fig::Point{0.5 * (px + 1.0) * settings.width, 0.5 * (1.0 - py) * settings.height};
+}
+
 Camera defaultCamera(const Mesh& mesh) {
     Vec3 low(std::numeric_limits<double>::max()), high(-std::numeric_limits<double>::max());
     for (const Vec3& p : mesh.points) low = glm::min(low, p), high = glm::max(high, p);

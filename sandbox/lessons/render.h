@@ -7,8 +7,10 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 
 #include "core/types.h"
+#include "figures/canvas.h"
 #include "figures/chart.h"
 
 namespace rad {
@@ -38,6 +40,10 @@ private:
     const Mesh& mesh_;
     std::unique_ptr<EmbreeScene> embree_;
 };
+
+// Where the world point lands in the image of `settings` (pixel coordinates, y down, as
+// fig::Canvas takes them), or nothing when it is behind the camera.
+std::optional<fig::Point> projectToImage(const RenderSettings& settings, const Vec3& point);
 
 // A camera that sees the whole mesh from in front of its bounding box (for scenes without one).
 Camera defaultCamera(const Mesh& mesh);

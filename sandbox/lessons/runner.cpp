@@ -31,6 +31,16 @@ double seconds(std::chrono::steady_clock::time_point since) {
 
 const char* say(Language language, const char* en, const char* cs) { return language == Language::cs ? cs : en; }
 
+// A source node of one of the picked element's links, for the links view.
+struct LinkPatch {
+    std::vector<Vec3> polygon;
+    Vec3 normal{0.0}, centre{0.0};
+    int level = 0;  // the link's: the finer of its two ends
+};
+
+// A colour per quadtree level (the palette without its black).
+fig::Colour levelColour(int level) { return fig::paletteColour(std::size_t(level) % 6); }
+
 }  // namespace
 
 // One scene image, to be placed in the step's montage.
@@ -233,12 +243,16 @@ void LessonRunner::runStep() {
                         options_.log("  edit " + driver.edits().back().what + " (" + continuationName(driver.edits().back().how) + ")");
                     break;
                 }
-                case Action::Kind::pick:
-                    if (a.element >= long(driver.mesh().size()))
-                        throw UserError(a.where + ": element " + std::to_string(a.element) + " does not exist (the mesh has " +
-                                        std::to_string(driver.mesh().size()) + " elements)");
+                case Action::Kind::pick: {
+                    // An element of the solution: a solver's own (hierarchical leaves) once it has begun.
+                    const auto latest = st.begun ? driver.latest() : nullptr;
+                    const std::size_t elements = latest && latest->mesh ? latest->mesh->size() : driver.mesh().size();
+                    if (a.element >= long(elements))
+                        throw UserError(a.where + ": element " + std::to_string(a.element) + " does not exist (the solution has " +
+                                        std::to_string(elements) + " elements)");
                     st.picked = a.element;
                     break;
+                }
             }
             if (after_edit && st.since_edit_s >= 0.0) st.since_edit_s += seconds(action_start);
         }
@@ -293,13 +307,61 @@ double LessonRunner::measureRun(const Node& c, const std::string& where) {
     if (!st.driver) throw UserError(where + ": nothing to measure before a scene is set");
     Driver& driver = *st.driver;
     const std::string& f = c.text;
-    const Mesh& mesh = driver.mesh();
+    const auto snapshot = st.begun ? driver.latest() : nullptr;
+    // The solution's elements: the solve's own (a hierarchical solver's leaves) once it has
+    // begun, else the mesh. The form-factor measures below use the mesh F was computed on.
+    const Mesh& mesh = snapshot && snapshot->mesh ? *snapshot->mesh : driver.mesh();
     const std::size_t n = mesh.size();
     auto needSolve = [&] {
         if (!st.begun || !driver.latest())
             throw UserError(where + ": " + f + "() measures a solve: give the step an action (run, step, run_until)");
     };
     if (f == "elements") return double(n);
+    if (f == "solver_statistic" || f == "links") {
+        needSolve();
+        const nlohmann::json stats = driver.solverStatistics();
+        if (f == "links") {
+            // links(LEVEL): the solver's links whose finer end is at LEVEL (0: the input mesh's elements).
+            if (!stats.contains("links_per_level"))
+                throw UserError(where + ": links() counts a hierarchical solver's links; " + driver.solver().entry->name +
+                                " has none");
+            const auto& per_level = stats.at("links_per_level");
+            const std::size_t level = std::size_t(c.args[0]->number);
+            return level < per_level.size() ? per_level[level].get<double>() : 0.0;
+        }
+        const std::string& name = c.args[0]->text;
+        if (!stats.contains(name) || !stats.at(name).is_number()) {
+            std::string list;
+            for (const auto& [key, value] : stats.items())
+                if (value.is_number()) list += (list.empty() ? "" : ", ") + key;
+            throw UserError(where + ": " + driver.solver().entry->name + " has no statistic '" + name +
+                            "'; its numbers: " + (list.empty() ? "none" : list));
+        }
+        return stats.at(name).get<double>();
+    }
+    if (f == "link_share") {
+        // link_share(D_MIN, D_MAX, MAX_LEVEL): over every element's links (Driver::interactions:
+        // its own and its ancestors'), those to a node whose centre lies D_MIN <= d < D_MAX from
+        // the element's centre; the share of them whose finer end is at MAX_LEVEL or coarser.
+        needSolve();
+        const double d_min = c.args[0]->number, d_max = c.args[1]->number;
+        const int max_level = int(c.args[2]->number);
+        std::size_t in_shell = 0, coarse = 0;
+        for (std::size_t e = 0; e < n; ++e)
+            for (const Interaction& link : driver.interactions(e)) {
+                Vec3 centre(0.0);
+                for (const Vec3& v : link.source) centre += v;
+                centre /= double(link.source.size());
+                const double d = glm::length(centre - mesh.elements[e].centroid);
+                if (d < d_min || d >= d_max) continue;
+                ++in_shell;
+                coarse += std::max(link.source_level, link.receiver_level) <= max_level;
+            }
+        if (in_shell == 0)
+            throw UserError(where + ": link_share(): no link of " + driver.solver().entry->name + " spans " +
+                            std::to_string(d_min) + " to " + std::to_string(d_max) + " (a hierarchical solver has links)");
+        return double(coarse) / double(in_shell);
+    }
     if (f == "x") {
         if (!st.x || !st.x->is_number()) throw UserError(where + ": x() needs a series of numbers");
         return st.x->get<double>();
@@ -322,7 +384,6 @@ double LessonRunner::measureRun(const Node& c, const std::string& where) {
     }
     if (f == "converged") return needSolve(), driver.summary().converged ? 1.0 : 0.0;
     if (f == "residual") return needSolve(), driver.latest()->residual;
-    const auto snapshot = driver.latest();
     if (f == "unshot" || f == "unshot_share") {
         needSolve();
         if (snapshot->unshot.empty())
@@ -401,6 +462,9 @@ double LessonRunner::measureRun(const Node& c, const std::string& where) {
     }
     // The form-factor measures read every row of this run's F (computed now where missing, and
     // the time counted as form-factor time).
+    if (&mesh != &driver.mesh())
+        throw UserError(where + ": " + f + "() reads the form factors of the mesh, and " + driver.solver().entry->name +
+                        " solves on elements of its own");
     FormFactorMatrix& matrix = driver.formFactors();
     if (matrix.rowsComputed() < n) {
         const double before = matrix.secondsComputing();
@@ -498,6 +562,7 @@ std::vector<LessonRunner::Tile> LessonRunner::sceneTiles(const Step& step, const
         else
             for (const Element& e : mesh.elements) radiosity.push_back(e.emission);  // before a solve: B = E
         Shader shade;
+        std::shared_ptr<std::vector<LinkPatch>> links;  // colouring links: the picked element's
         if (show.colouring == "radiosity" && show.display != "smooth" && show.display != "flat") {
             // A display kernel: B(x) as it reconstructs it at the ray's hit point (e.g. final gathering).
             auto values = std::make_shared<std::vector<Rgb>>(radiosity);
@@ -542,6 +607,50 @@ std::vector<LessonRunner::Tile> LessonRunner::sceneTiles(const Step& step, const
             shade = [values, largest](long e, const Vec3&, std::uint64_t) {
                 return falseColour(largest > 0 ? std::sqrt((*values)[std::size_t(e)] / largest) : 0.0);
             };
+        } else if (show.colouring == "links") {
+            // The links the picked element gathers through (Driver::interactions: its own and its
+            // ancestors'): each source node filled in its link's level colour over the dimmed
+            // solution, the element white; the lines are drawn over the image below.
+            if (!snapshot || std::size_t(st.picked) >= mesh.size())
+                throw UserError(step.where + ": colouring links needs a solve and a picked element of it");
+            links = std::make_shared<std::vector<LinkPatch>>();
+            for (const Interaction& link : driver.interactions(std::size_t(st.picked))) {
+                LinkPatch patch;
+                patch.polygon = link.source;
+                patch.level = std::max(link.source_level, link.receiver_level);
+                for (std::size_t k = 0; k < link.source.size(); ++k) {
+                    const Vec3& a = link.source[k];
+                    const Vec3& b = link.source[(k + 1) % link.source.size()];
+                    patch.normal += glm::cross(a, b);  // Newell's normal
+                    patch.centre += a;
+                }
+                patch.normal = glm::normalize(patch.normal);
+                patch.centre /= double(link.source.size());
+                links->push_back(std::move(patch));
+            }
+            if (links->empty()) throw UserError(step.where + ": colouring links: " + driver.solver().entry->name +
+                                                " lists no links for element " + std::to_string(st.picked) + " (a hierarchical solver does)");
+            auto values = std::make_shared<std::vector<Rgb>>(radiosity);
+            const long picked = st.picked;
+            const auto patches = links;
+            shade = [values, patches, picked, exposure](long e, const Vec3& p, std::uint64_t) {
+                if (e == picked) return Rgb(1.0);
+                int level = -1;  // the finest link whose source node holds p
+                for (const LinkPatch& patch : *patches) {
+                    if (patch.level <= level || std::abs(glm::dot(p - patch.centre, patch.normal)) > 1e-4) continue;
+                    bool inside = true;
+                    for (std::size_t k = 0; k < patch.polygon.size() && inside; ++k) {
+                        const Vec3& a = patch.polygon[k];
+                        const Vec3& b = patch.polygon[(k + 1) % patch.polygon.size()];
+                        inside = glm::dot(glm::cross(b - a, p - a), patch.normal) >= -1e-9;
+                    }
+                    if (inside) level = patch.level;
+                }
+                const Rgb base = toneMap((*values)[std::size_t(e)], exposure) * 0.35;
+                if (level < 0) return base;
+                const fig::Colour c = levelColour(level);
+                return base * 0.3 + Rgb(c[0], c[1], c[2]) * (0.7 / 255.0);
+            };
         } else {  // form_factors: F_ij / A_j of the picked element i, the picked element white
             FormFactorMatrix& matrix = driver.formFactors();
             const auto row = matrix.row(std::size_t(st.picked));
@@ -557,6 +666,38 @@ std::vector<LessonRunner::Tile> LessonRunner::sceneTiles(const Step& step, const
         }
         Tile tile;
         tile.image = renderer.render(settings, shade);
+        if (links) {
+            // A line from the picked element's centre to each source node's, in its level's colour,
+            // and a legend of the levels.
+            fig::Canvas canvas(tile.image.width, tile.image.height);
+            canvas.blit(0, 0, tile.image.width, tile.image.height, tile.image.rgb);
+            const auto from = projectToImage(settings, mesh.elements[std::size_t(st.picked)].centroid);
+            std::map<int, int> count;
+            for (const LinkPatch& patch : *links) {
+                ++count[patch.level];
+                const auto to = projectToImage(settings, patch.centre);
+                if (!from || !to) continue;
+                fig::Stroke stroke;
+                stroke.colour = levelColour(patch.level);
+                stroke.width = 1.2;
+                stroke.opacity = 0.7;
+                canvas.drawLine(*from, *to, stroke);
+            }
+            if (from) canvas.drawMarker(fig::Marker::circle, *from, 7.0, {255, 255, 255}, {0, 0, 0}, 1.0);
+            fig::TextStyle style;
+            style.size = 13;
+            style.colour = {235, 235, 235};
+            double y = 18.0;
+            for (const auto& [level, links_at] : count) {
+                canvas.fillRect({8.0, y - 10.0, 20.0, y + 2.0}, levelColour(level));
+                char line[96];
+                std::snprintf(line, sizeof line, "%s %d: %d %s", say(lang, "level", "úroveň"), level, links_at,
+                              say(lang, links_at == 1 ? "link" : "links", links_at == 1 ? "vazba" : links_at < 5 ? "vazby" : "vazeb"));
+                canvas.drawText(line, {26.0, y}, style);
+                y += 17.0;
+            }
+            tile.image.rgb = canvas.rgb8();
+        }
         // A series names its run; the step's title names a single run.
         tile.caption = step.series.empty() ? "" : run_caption;
         if (it >= 0) tile.caption += (tile.caption.empty() ? "" : ", ") + std::string(say(lang, "iteration ", "iterace ")) + std::to_string(it);
