@@ -42,6 +42,7 @@
 #include "core/geometry.h"
 #include "core/plugin.h"
 #include "io/output.h"
+#include "meshers/uniform.h"
 #include "scene/scene_loader.h"
 
 namespace fs = std::filesystem;
@@ -388,14 +389,23 @@ int info(const std::string& path, const std::string& mesher_spec) {
     const Scene scene = loadScene(path);
     std::cout << "scene " << scene.name << " (" << scene.path << ")\n";
     if (!scene.description.empty()) std::cout << scene.description << "\n";
+    // Areas and powers in SI: coordinates are in the declared unit (metres when none is declared),
+    // radiosity in W/m^2 whatever the unit, so an area of A units^2 is A m^2 square metres.
+    const double metres = scene.units.empty() ? 1.0 : metresPerUnit(scene.units);
+    const double m2 = metres * metres;
+    const std::string unit = scene.units.empty() ? "scene units" : scene.units;
+    if (scene.units.empty()) std::printf("units: none declared, coordinates taken as metres\n");
+    else std::printf("units: %s (1 %s = %g m); areas below in m^2, powers in W\n", scene.units.c_str(),
+                     scene.units.c_str(), metres);
     std::vector<double> area(scene.surfaces.size(), 0.0);
     std::vector<int> count(scene.surfaces.size(), 0);
     for (const InputPolygon& p : scene.polygons) {
-        area[std::size_t(p.surface)] += polygonArea(p.vertices);
+        area[std::size_t(p.surface)] += m2 * polygonArea(p.vertices);
         ++count[std::size_t(p.surface)];
     }
     double total = 0, emitted = 0;
-    std::printf("%-20s %8s %12s  %-24s %-24s\n", "surface", "polygons", "area", "reflectance", "emitted radiosity");
+    std::printf("%-20s %8s %12s  %-24s %-24s\n", "surface", "polygons", "area m^2", "reflectance",
+                "emitted radiosity W/m^2");
     for (std::size_t s = 0; s < scene.surfaces.size(); ++s) {
         const Surface& surface = scene.surfaces[s];
         char rho[64], e[64];
@@ -406,7 +416,7 @@ int info(const std::string& path, const std::string& mesher_spec) {
         total += area[s];
         emitted += area[s] * (surface.emitted_radiosity.r + surface.emitted_radiosity.g + surface.emitted_radiosity.b);
     }
-    std::printf("%zu surfaces, %zu polygons, total area %.6g, emitted power %.6g W (sum over channels)\n",
+    std::printf("%zu surfaces, %zu polygons, total area %.6g m^2, emitted power %.6g W (sum over channels)\n",
                 scene.surfaces.size(), scene.polygons.size(), total, emitted);
     std::size_t emitters = 0;
     for (const Surface& s : scene.surfaces) emitters += s.emitted_radiosity != Rgb(0.0);
@@ -416,7 +426,15 @@ int info(const std::string& path, const std::string& mesher_spec) {
     driver.setMesher(chooseKernel<Mesher>(pick(mesher_spec, scene.pipeline.mesher, DefaultKernels::mesher),
                                           mesher_spec.empty() ? scene.pipeline.where(scene.path, "mesher") : "--mesher"));
     driver.checkPredictedSize(false);  // `info` never builds a mesh it cannot afford
-    std::printf("elements with %s: %zu\n", driver.mesher().spec().c_str(), driver.mesh().size());
+    const StageChoice<Mesher>& mesher = driver.mesher();
+    std::string edge;  // the uniform mesher's max_edge = 0: the edge its elements target gives
+    if (mesher.entry->name == "uniform" && mesher.params.real("max_edge") == 0.0) {
+        char text[160];
+        std::snprintf(text, sizeof text, " (max_edge from elements=%lld: %.4g %s)",
+                      (long long)mesher.params.integer("elements"), uniformMeshEdge(scene, mesher.params), unit.c_str());
+        edge = text;
+    }
+    std::printf("elements with %s%s: %zu\n", mesher.spec().c_str(), edge.c_str(), driver.mesh().size());
     std::printf("effects (what this scene needs simulated):\n");
     const Effects& effects = driver.effects();
     for (const auto& [name, decision] : {std::pair{"visibility", &effects.visibility}, std::pair{"color", &effects.color},

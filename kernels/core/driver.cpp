@@ -28,6 +28,14 @@ std::string specText(const StageChoice<Interface>& choice, bool only_changed) {
     return out;
 }
 
+// A snapshot's own vectors (its mesh is shared and counted apart).
+double snapshotVectorBytes(const Snapshot& s) {
+    return double(sizeof(Snapshot)) + double(sizeof(Rgb)) * double(s.radiosity.capacity() + s.unshot.capacity() +
+                                                                  s.residual_per_element.capacity() +
+                                                                  s.standard_error.capacity() +
+                                                                  s.display_radiosity.capacity());
+}
+
 }  // namespace
 
 template <class Interface>
@@ -172,15 +180,41 @@ void Driver::checkMemory(std::size_t n) const {
         msg.precision(3);
         msg << scene_->path << ": " << n << " elements need " << bytes / 1e9
             << " GB for the form factors solver '" << solver_.entry->name << "' stores, over the memory budget of " << memoryBudget() / 1e9 << " GB; ";
-        // Elements go as 1 / max_edge^2 and F as their square: the max_edge whose F fits.
+        // Elements go as 1 / max_edge^2 and F as their square: the elements whose F fits.
         const double fits = std::sqrt(memoryBudget() / (8.0 * factor));
-        if (mesher_.params.values().count("max_edge"))
-            msg << "use " << mesher_.entry->name << ":max_edge=" << mesher_.params.real("max_edge") * std::sqrt(double(n) / (0.9 * fits))
-                << " or more, or raise --memory-budget";
-        else
-            msg << "use a coarser mesh (a larger uniform max_edge) or raise --memory-budget";
+        msg << coarserMeshAdvice(double(n), 0.9 * fits) << ", or raise --memory-budget";
         throw UserError(msg.str());
     }
+}
+
+std::string Driver::coarserMeshAdvice(double n, double fits) const {
+    std::ostringstream advice;
+    advice.precision(3);
+    const auto& values = mesher_.params.values();
+    const double max_edge = values.count("max_edge") ? mesher_.params.real("max_edge") : -1.0;
+    if (max_edge > 0.0) {
+        // Elements go as 1 / max_edge^2: the max_edge that gives `fits`.
+        advice << "use " << mesher_.entry->name << ":max_edge=" << max_edge * std::sqrt(n / fits) << " or more";
+    } else if (max_edge == 0.0 && values.count("elements")) {
+        // max_edge = 0 takes its edge from the elements target: a smaller target is the coarser mesh,
+        // down to one element per input polygon.
+        const double polygons = double(scene_->polygons.size());
+        if (fits >= polygons) {
+            advice << "use " << mesher_.entry->name << ":elements=" << std::to_string(long(std::floor(fits)))
+                   << " or fewer (max_edge=0 takes its edge from that target)";
+        } else {
+            advice << "the scene's " << scene_->polygons.size() << " input polygons alone make more elements than fit";
+            if (solver_.entry && solver_.entry->traits.form_factors != FormFactorAccess::None) {
+                std::string none;
+                for (const auto& [name, entry] : registry<Solver>().entries())
+                    if (entry.traits.form_factors == FormFactorAccess::None) none += (none.empty() ? "" : ", ") + name;
+                if (!none.empty()) advice << "; use a solver that stores no form factors (" << none << ")";
+            }
+        }
+    } else {
+        advice << "use a coarser mesh (a larger uniform max_edge)";
+    }
+    return advice.str();
 }
 
 void Driver::checkPredictedSize(bool with_form_factors) const {
@@ -195,14 +229,11 @@ void Driver::checkPredictedSize(bool with_form_factors) const {
         for (const Vec3& v : p.vertices) lo = glm::min(lo, v), hi = glm::max(hi, v);
     std::ostringstream msg;
     msg.precision(3);
-    msg << scene_->path << ": the scene is " << glm::length(hi - lo) << " units across; " << mesher_.spec()
+    msg << scene_->path << ": the scene is " << glm::length(hi - lo) << " " << (scene_->units.empty() ? "units" : scene_->units)
+        << " across; " << mesher_.spec()
         << " would make about " << n << " elements, needing " << mesh_bytes / 1e9
         << " GB for the mesh, over the memory budget of " << budget / 1e9 << " GB";
-    // The element count that fits, and the max_edge that gives it (elements ~ 1 / max_edge^2).
-    if (mesher_.params.values().count("max_edge"))
-        msg << "; use max_edge=" << mesher_.params.real("max_edge") * std::sqrt(n / (0.8 * budget / kMeshBytesPerElement))
-            << " or more";
-    msg << " (or raise --memory-budget)";
+    msg << "; " << coarserMeshAdvice(n, 0.8 * budget / kMeshBytesPerElement) << " (or raise --memory-budget)";
     throw UserError(msg.str());
 }
 
@@ -332,6 +363,7 @@ void Driver::beginSolve() {
     {
         std::lock_guard<std::mutex> lock(history_mutex_);
         history_.clear();
+        history_bytes_ = 0.0;
         history_stride_ = std::max<long>(1, options_.snapshot_every);
     }
     solve_start_ = std::chrono::steady_clock::now();
@@ -429,14 +461,21 @@ void Driver::record(bool force_snapshot) {
     {
         std::lock_guard<std::mutex> lock(history_mutex_);
         latest_ = frozen;
-        if (iteration_ % history_stride_ == 0 || force_snapshot || k == 0) history_.push_back(frozen);
-        if (history_.size() > options_.history_capacity) {
-            // Thin out: keep every other snapshot (and the first), double the stride.
+        if (iteration_ % history_stride_ == 0 || force_snapshot || k == 0) {
+            // A mesh never comes back once replaced: it is new to the history when the last one's differs.
+            const bool new_mesh = history_.empty() || history_.back()->mesh != frozen->mesh;
+            history_bytes_ += snapshotVectorBytes(*frozen) + (new_mesh && frozen->mesh ? meshBytes(*frozen->mesh) : 0.0);
+            history_.push_back(frozen);
+        }
+        const double byte_bound = historyByteBound();
+        while (history_.size() > 2 && (history_.size() > options_.history_capacity || history_bytes_ > byte_bound)) {
+            // Thin out: keep every other snapshot (and the first and the last), double the stride.
             std::deque<std::shared_ptr<const Snapshot>> kept;
             for (std::size_t k = 0; k < history_.size(); ++k)
                 if (k % 2 == 0 || k + 1 == history_.size()) kept.push_back(history_[k]);
             history_.swap(kept);
             history_stride_ *= 2;
+            history_bytes_ = rad::historyBytes({history_.begin(), history_.end()});
         }
     }
     for (const Observer& observer : observers_) observer(frozen);
@@ -450,6 +489,40 @@ std::shared_ptr<const Snapshot> Driver::latest() const {
 std::vector<std::shared_ptr<const Snapshot>> Driver::history() const {
     std::lock_guard<std::mutex> lock(history_mutex_);
     return {history_.begin(), history_.end()};
+}
+
+double Driver::historyBytes() const {
+    std::lock_guard<std::mutex> lock(history_mutex_);
+    return history_bytes_;
+}
+
+double Driver::historyByteBound() const {
+    return options_.history_bytes > 0 ? options_.history_bytes : 0.25 * memoryBudget();
+}
+
+double meshBytes(const Mesh& mesh) {
+    double bytes = double(sizeof(Mesh)) + double(mesh.surfaces.capacity() * sizeof(Surface)) +
+                   double(mesh.points.capacity() * sizeof(Vec3)) + double(mesh.anchors.capacity() * sizeof(Anchor)) +
+                   double(mesh.boundaries.capacity() * sizeof(std::array<Vec3, 2>));
+    bytes += double(mesh.elements.capacity() * sizeof(Element));
+    for (const Element& e : mesh.elements) bytes += double(e.vertex_ids.capacity() * sizeof(int));
+    bytes += double(mesh.polygons.capacity() * sizeof(InputPolygon));
+    for (const InputPolygon& p : mesh.polygons)
+        bytes += double(p.vertices.capacity() * sizeof(Vec3) + p.texcoords.capacity() * sizeof(glm::dvec2));
+    return bytes;
+}
+
+double historyBytes(const std::vector<std::shared_ptr<const Snapshot>>& history) {
+    double bytes = 0.0;
+    std::vector<const Mesh*> meshes;
+    for (const auto& snapshot : history) {
+        bytes += snapshotVectorBytes(*snapshot);
+        if (snapshot->mesh) meshes.push_back(snapshot->mesh.get());
+    }
+    std::sort(meshes.begin(), meshes.end());
+    meshes.erase(std::unique(meshes.begin(), meshes.end()), meshes.end());
+    for (const Mesh* mesh : meshes) bytes += meshBytes(*mesh);
+    return bytes;
 }
 
 }  // namespace rad

@@ -71,6 +71,9 @@ struct DriverOptions {
     int threads = 0;              // 0: every core
     long snapshot_every = 1;      // keep iterations 0, K, 2K, ... and the last
     std::size_t history_capacity = 512;  // snapshots kept in memory (thinned when full)
+    // Bytes the snapshot history may hold (historyBytes: its vectors and the meshes only it keeps
+    // alive), thinned as for history_capacity when over; 0: a quarter of the memory budget.
+    double history_bytes = 0;
     double memory_budget_bytes = 0;      // 0: half the physical memory
 };
 
@@ -181,6 +184,8 @@ public:
     void addObserver(Observer observer) { observers_.push_back(std::move(observer)); }
     std::shared_ptr<const Snapshot> latest() const;
     std::vector<std::shared_ptr<const Snapshot>> history() const;
+    double historyBytes() const;       // of history(), as historyBytes() below counts them
+    double historyByteBound() const;   // options().history_bytes, or a quarter of the memory budget
     const std::vector<ConvergenceRecord>& convergence() const { return convergence_; }
 
     const StageTimes& times() const { return times_; }
@@ -196,6 +201,9 @@ public:
 
 private:
     void checkMemory(std::size_t n) const;
+    // The memory guard's advice for a mesh of n elements when `fits` elements fit: the max_edge,
+    // or for the uniform mesher's max_edge = 0 the elements target, that gives a mesh that fits.
+    std::string coarserMeshAdvice(double n, double fits) const;
     // Bytes of form factors the chosen solver stores for n elements (its traits decide).
     double formFactorBytes(std::size_t n) const;
     void record(bool force_snapshot);
@@ -247,6 +255,7 @@ private:
     mutable std::mutex history_mutex_;
     std::deque<std::shared_ptr<const Snapshot>> history_;
     long history_stride_ = 1;
+    double history_bytes_ = 0.0;  // historyBytes(history_), kept as snapshots come and go
     std::shared_ptr<const Snapshot> latest_;
     StageTimes times_;
     std::unique_ptr<tbb::task_arena> arena_;
@@ -255,6 +264,11 @@ private:
     std::shared_ptr<const Mesh> geometry_mesh_;
     std::vector<EditRecord> edits_;
 };
+
+// Bytes a snapshot history holds: each snapshot's vectors, and each mesh it refers to once
+// (a refined run keeps its older meshes alive through its snapshots).
+double historyBytes(const std::vector<std::shared_ptr<const Snapshot>>& history);
+double meshBytes(const Mesh& mesh);  // the mesh's vectors (elements, points, polygons), approximately
 
 // Peak resident memory of this process, bytes (VmHWM).
 double peakMemoryBytes();

@@ -17,17 +17,71 @@
 #include <algorithm>
 #include <cmath>
 
+#include "meshers/uniform.h"
+
 #include "core/geometry.h"
 #include "meshers/mesh_builder.h"
 
 namespace rad {
 
+double uniformElementCount(const Scene& scene, double h) {
+    const auto divisions = [h](double length) { return std::max(1.0, std::ceil(length / h - 1e-9)); };
+    double total = 0.0;
+    for (const InputPolygon& polygon : scene.polygons) {
+        const auto& v = polygon.vertices;
+        if (v.size() == 4) {
+            total += divisions(std::max(glm::length(v[1] - v[0]), glm::length(v[2] - v[3]))) *
+                     divisions(std::max(glm::length(v[3] - v[0]), glm::length(v[2] - v[1])));
+            continue;
+        }
+        double longest = 0.0;
+        for (std::size_t k = 0; k < v.size(); ++k) longest = std::max(longest, glm::length(v[(k + 1) % v.size()] - v[k]));
+        for (std::size_t k = 2; k < v.size(); ++k) longest = std::max(longest, glm::length(v[k] - v[0]));
+        const double n = divisions(longest);
+        total += double(v.size() - 2) * n * n;
+    }
+    return total;
+}
+
+namespace {
+
+// The edge for max_edge = 0: the smallest h with N(h) <= elements.
+double edgeForTarget(const Scene& scene, double elements) {
+    double area = 0.0;
+    Vec3 lo(INFINITY), hi(-INFINITY);
+    for (const InputPolygon& p : scene.polygons) {
+        area += polygonArea(p.vertices);
+        for (const Vec3& x : p.vertices) lo = glm::min(lo, x), hi = glm::max(hi, x);
+    }
+    if (scene.polygons.empty() || !(area > 0.0)) return 1.0;
+    const double diameter = glm::length(hi - lo);
+    // Every polygon whole already makes too many: elements of about equal area.
+    if (uniformElementCount(scene, diameter) > elements) return std::sqrt(area / elements);
+    // Bisection (in log h) for the smallest h with N(h) <= elements: N(small) > target >= N(large).
+    double small = std::sqrt(area / elements) * 1e-3, large = diameter;
+    while (uniformElementCount(scene, small) <= elements) small *= 0.5;
+    for (int step = 0; step < 60; ++step) {
+        const double mid = std::sqrt(small * large);
+        (uniformElementCount(scene, mid) <= elements ? large : small) = mid;
+    }
+    return large;
+}
+
+// (A caller that gives max_edge alone, as the adaptive mesher does, needs no target.)
+double elementsTarget(const Params& params) {
+    return params.values().count("elements") ? double(params.integer("elements")) : 2000.0;
+}
+
+}  // namespace
+
+double uniformMeshEdge(const Scene& scene, const Params& params) {
+    const double max_edge = params.real("max_edge");
+    return max_edge > 0.0 ? max_edge : edgeForTarget(scene, elementsTarget(params));
+}
+
 class UniformMeshing final : public Mesher {
 public:
-    explicit UniformMeshing(const Params& params)
-        : max_edge_(params.real("max_edge")),
-          // (A caller that gives max_edge alone, as the adaptive mesher does, needs no target.)
-          elements_(params.values().count("elements") ? double(params.integer("elements")) : 2000.0) {}
+    explicit UniformMeshing(const Params& params) : max_edge_(params.real("max_edge")), elements_(elementsTarget(params)) {}
 
     Mesh build(const Scene& scene, const RunContext& context) override {
         h_ = edgeFor(scene);
@@ -43,51 +97,11 @@ public:
 
     // Exactly the elements build() makes (less any degenerate sliver it drops), counted in
     // double so that an absurd max_edge cannot overflow: quads nu x nv, triangles n^2 each.
-    double predictElements(const Scene& scene) const override { return count(scene, edgeFor(scene)); }
+    double predictElements(const Scene& scene) const override { return uniformElementCount(scene, edgeFor(scene)); }
 
 private:
-    // N(h): the elements of a mesh with longest edge h.
-    static double count(const Scene& scene, double h) {
-        const auto divisions = [h](double length) { return std::max(1.0, std::ceil(length / h - 1e-9)); };
-        double total = 0.0;
-        for (const InputPolygon& polygon : scene.polygons) {
-            const auto& v = polygon.vertices;
-            if (v.size() == 4) {
-                total += divisions(std::max(glm::length(v[1] - v[0]), glm::length(v[2] - v[3]))) *
-                         divisions(std::max(glm::length(v[3] - v[0]), glm::length(v[2] - v[1])));
-                continue;
-            }
-            double longest = 0.0;
-            for (std::size_t k = 0; k < v.size(); ++k) longest = std::max(longest, glm::length(v[(k + 1) % v.size()] - v[k]));
-            for (std::size_t k = 2; k < v.size(); ++k) longest = std::max(longest, glm::length(v[k] - v[0]));
-            const double n = divisions(longest);
-            total += double(v.size() - 2) * n * n;
-        }
-        return total;
-    }
-
     // The edge the mesh is built with: max_edge, or, for 0, the one the scene's size gives.
-    double edgeFor(const Scene& scene) const {
-        if (max_edge_ > 0.0) return max_edge_;
-        double area = 0.0, diameter = 0.0;
-        Vec3 lo(INFINITY), hi(-INFINITY);
-        for (const InputPolygon& p : scene.polygons) {
-            area += polygonArea(p.vertices);
-            for (const Vec3& x : p.vertices) lo = glm::min(lo, x), hi = glm::max(hi, x);
-        }
-        if (scene.polygons.empty() || !(area > 0.0)) return 1.0;
-        diameter = glm::length(hi - lo);
-        // Every polygon whole already makes too many: elements of about equal area.
-        if (count(scene, diameter) > elements_) return std::sqrt(area / elements_);
-        // Bisection (in log h) for the smallest h with N(h) <= elements: N(lo) > target >= N(hi).
-        double small = std::sqrt(area / elements_) * 1e-3, large = diameter;
-        while (count(scene, small) <= elements_) small *= 0.5;
-        for (int step = 0; step < 60; ++step) {
-            const double mid = std::sqrt(small * large);
-            (count(scene, mid) <= elements_ ? large : small) = mid;
-        }
-        return large;
-    }
+    double edgeFor(const Scene& scene) const { return max_edge_ > 0.0 ? max_edge_ : edgeForTarget(scene, elements_); }
 
     int divisions(double length) const { return std::max(1, int(std::ceil(length / h_ - 1e-9))); }
 

@@ -169,6 +169,20 @@ Scene loadScene(const std::string& path) {
         fail({path, 0}, "unknown scene file type '" + ext + "' (expected .obj or .json)");
     }
     if (scene.polygons.empty()) fail({path, 0}, "the scene has no polygons");
+    // A scanned model exports thousands of slightly non-planar quads: the first few are named,
+    // the rest counted in one line (Lucy's box had 16,000 such warnings, in run.json too).
+    constexpr std::size_t kNamedNonPlanar = 10;
+    std::vector<std::string> warnings;
+    std::size_t non_planar = 0;
+    for (std::string& w : scene.warnings) {
+        const bool is_non_planar = w.find(": face is not planar (") != std::string::npos;
+        non_planar += is_non_planar;
+        if (!is_non_planar || non_planar <= kNamedNonPlanar) warnings.push_back(std::move(w));
+    }
+    if (non_planar > kNamedNonPlanar)
+        warnings.push_back(path + ": " + std::to_string(non_planar - kNamedNonPlanar) + " more faces are not planar (" +
+                           std::to_string(non_planar) + " in all), each split into triangles");
+    scene.warnings = std::move(warnings);
     scene.name = fileStem(path);
     scene.path = path;
     return scene;

@@ -12,7 +12,7 @@
 //   * removes repeated consecutive vertices (also the last one repeating the first),
 //   * rejects it if fewer than 3 distinct vertices are left or its area is zero,
 //   * splits it into triangles, with a warning, if it is not planar (nonPlanarity() above
-//     1e-5 of its diameter),
+//     1e-5 of its diameter; past the first 10 such faces one more warning counts the rest),
 //   * splits a planar non-convex polygon into triangles by ear clipping (no warning).
 // Every resulting InputPolygon keeps the file and line of the face it came from.
 //

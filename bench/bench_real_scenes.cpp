@@ -1,0 +1,224 @@
+// Lucy's box at scale (issue 14, point 8): the whole `radiosity solve` process (fork, exec,
+// wait: loading, the scene analysis, outputs included) on scenes/lucy_box/ (16,727 input
+// triangles, 33,747 elements with its pipeline's uniform:max_edge=0.2) with the methods that
+// store no dense form factors, against the targets: within 2 minutes and 4 GB. The error is
+// run.json's, against scenes/lucy_box/reference.json (path traced).
+//
+// Baseline, measured in the same run: the teapot box (scenes/teapot_box/, 6,324 triangles) with
+// the same solver and mesher; the ratio Lucy / teapot of the time says how the cost grows with
+// the scene (elements 33,747 / 13,000 or so).
+//
+// These machines are shared: the child's cpu seconds are printed beside the wall time (cpu / 2
+// is what 2 free cores would take at best); the target is judged on the wall time.
+//
+// Each run is killed (SIGTERM) past --limit seconds (default 300) and then reported as over
+// the target with the time it had used. Peak memory is the child's maximum resident set
+// (wait4's ru_maxrss), also for a run that was killed.
+//
+//   bench_real_scenes [--threads N] [--limit S] [--only stochastic_jacobi|hierarchical|...]
+//
+// Besides the whole process, the stages of Lucy's box are timed in this process (loading,
+// meshing, the occlusion analysis of the mesh that the `effects` decision needs) so that a slow
+// run says where its time goes.
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "bench_process.h"
+#include "core/driver.h"
+#include "scene/scene_loader.h"
+
+using namespace rad;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kScenes = fs::path(RAD_SOURCE_DIR) / "scenes";
+constexpr double kTimeTarget = 120.0;  // s, on 2 cores
+constexpr double kMemoryTarget = 4e9;  // bytes
+
+struct Run {
+    bool ok = false, killed = false;
+    double wall = 0.0, cpu = 0.0, peak_bytes = 0.0;  // cpu: the child's user + system seconds
+    nlohmann::json report;
+    std::string failure;
+};
+
+double seconds(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// `radiosity solve SCENE ARGS... --out WORK/out --force --quiet`, killed past `limit` seconds.
+Run solve(const fs::path& radiosity, const fs::path& scene, std::vector<std::string> args, int threads, double limit) {
+    const fs::path work = fs::temp_directory_path() / ("bench_real_scenes." + std::to_string(getpid()));
+    fs::create_directories(work);
+    const fs::path out = work / "out", log = work / "log.txt";
+    args.insert(args.begin(), {radiosity.string(), "solve", scene.string()});
+    args.insert(args.end(), {"--out", out.string(), "--force", "--quiet"});
+    if (threads > 0) args.insert(args.end(), {"--threads", std::to_string(threads)});
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    Run r;
+    std::fflush(stdout);
+    const auto start = std::chrono::steady_clock::now();
+    const pid_t pid = fork();
+    if (pid < 0) return r.failure = "fork failed", r;
+    if (pid == 0) {
+        if (std::freopen(log.c_str(), "w", stdout)) dup2(STDOUT_FILENO, STDERR_FILENO);
+        execv(argv[0], argv.data());
+        std::_Exit(127);
+    }
+    int status = 0;
+    rusage usage{};
+    for (;;) {
+        const pid_t done = wait4(pid, &status, WNOHANG, &usage);
+        if (done == pid) break;
+        if (done < 0 && errno != EINTR) return r.failure = "wait failed", r;
+        if (!r.killed && seconds(start) > limit) {
+            kill(pid, SIGTERM);  // `radiosity` stops within a second and leaves no output folder
+            r.killed = true;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    r.wall = seconds(start);
+    r.peak_bytes = double(usage.ru_maxrss) * 1024.0;
+    r.cpu = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+            1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+    if (r.killed) {
+        r.failure = "killed after " + std::to_string(int(limit)) + " s";
+    } else if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        std::ifstream said(log);
+        std::string text((std::istreambuf_iterator<char>(said)), std::istreambuf_iterator<char>());
+        if (text.size() > 600) text = "..." + text.substr(text.size() - 600);
+        r.failure = "exit status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ": " + text;
+    } else {
+        try {
+            std::ifstream in(out / "run.json");
+            r.report = nlohmann::json::parse(in);
+            r.ok = true;
+        } catch (const std::exception& e) {
+            r.failure = std::string("run.json: ") + e.what();
+        }
+    }
+    fs::remove_all(work);
+    return r;
+}
+
+std::string describe(const char* name, const Run& r) {
+    char line[600];
+    if (!r.ok) {
+        std::snprintf(line, sizeof line, "%s: FAILED after %.1f s (cpu %.1f s), peak %.0f MB: %s", name, r.wall, r.cpu,
+                      r.peak_bytes / 1e6, r.failure.c_str());
+        return line;
+    }
+    const nlohmann::json& t = r.report["times_s"];
+    const nlohmann::json e = r.report.value("error", nlohmann::json::object());
+    std::snprintf(line, sizeof line,
+                  "%s: %ld elements, %.1f s whole process (cpu %.1f s; mesh %.2f, form factors %.2f, solve %.2f, output %.2f; "
+                  "the rest is loading and the scene analysis), peak %.0f MB, %ld iterations%s; error: worst surface "
+                  "%.2f%% (%s), mean %.3f%%",
+                  name, r.report.value("elements", 0L), r.wall, r.cpu, t.value("mesh", NAN), t.value("form_factors", NAN),
+                  t.value("solve", NAN), t.value("output", NAN), r.peak_bytes / 1e6, r.report.value("iterations", 0L),
+                  r.report.value("converged", false) ? "" : " (not converged)", 100 * e.value("surface_max", NAN),
+                  e.value("worst_surface", std::string("?")).c_str(), 100 * e.value("surface_mean", NAN));
+    return line;
+}
+
+// Where the time of a whole process goes before the solve: the stages in this process.
+void timeStages(const fs::path& scene_file, const std::string& mesher, int threads) {
+    const auto start = std::chrono::steady_clock::now();
+    auto scene = std::make_shared<Scene>(loadScene(scene_file.string()));
+    const double load_s = seconds(start);
+    DriverOptions options;
+    options.threads = threads;
+    Driver driver(scene, options, RunContext{});
+    driver.setMesher(chooseKernel<Mesher>(mesher, "bench"));
+    const auto mesh_start = std::chrono::steady_clock::now();
+    const std::size_t n = driver.mesh().size();
+    const double mesh_s = seconds(mesh_start);
+    const auto occlusion_start = std::chrono::steady_clock::now();
+    const OcclusionSummary& occlusion = driver.occlusion();
+    const double occlusion_s = seconds(occlusion_start);
+    std::printf("  stages of %s, --mesher %s: load %.2f s (%zu polygons, %zu warnings), mesh %.2f s (%zu elements), "
+                "occlusion analysis of the mesh %.2f s (%zu facing pairs, %zu possibly blocked)\n",
+                scene_file.filename().c_str(), mesher.c_str(), load_s, scene->polygons.size(), scene->warnings.size(),
+                mesh_s, n, occlusion_s, occlusion.facing_pairs, occlusion.possibly_blocked);
+}
+
+struct Case {
+    const char* solver;
+    std::vector<std::string> args;  // beyond --solver
+    const char* mesher_for_stages;   // the mesher the run uses (for the in-process stage timers)
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    int threads = 0;
+    double limit = 300.0;
+    std::string only;
+    for (int k = 1; k < argc; ++k) {
+        const std::string a = argv[k];
+        if (k + 1 >= argc) {
+            std::fprintf(stderr, "bench_real_scenes: %s needs a value\n", a.c_str());
+            return 2;
+        }
+        const char* v = argv[++k];
+        if (a == "--threads") threads = std::atoi(v);
+        else if (a == "--limit") limit = std::atof(v);
+        else if (a == "--only") only = v;
+        else {
+            std::fprintf(stderr, "bench_real_scenes: unknown option %s\n", a.c_str());
+            return 2;
+        }
+    }
+    const auto radiosity = bench::radiosityBeside(argv[0]);
+    if (!radiosity) {
+        std::fprintf(stderr, "bench_real_scenes: radiosity: not found beside this program (build the `radiosity` target too)\n");
+        return 1;
+    }
+    const fs::path lucy = kScenes / "lucy_box" / "lucy_box.json", teapot = kScenes / "teapot_box" / "teapot_box.json";
+    const std::vector<Case> cases = {
+        {"stochastic_jacobi", {"--solver", "stochastic_jacobi"}, "uniform:max_edge=0.2"},
+        {"stochastic_shooting", {"--solver", "stochastic_shooting"}, "uniform:max_edge=0.2"},
+        {"hierarchical", {"--solver", "hierarchical", "--mesher", "none"}, "none"},
+    };
+    bool pass = true;
+    try {
+        for (const Case& c : cases) {
+            if (!only.empty() && only != c.solver) continue;
+            std::printf("== --solver %s%s\n", c.solver, c.args.size() > 2 ? " --mesher none" : "");
+            const Run base = solve(*radiosity, teapot, c.args, threads, limit);
+            std::printf("  baseline %s\n", describe("teapot_box", base).c_str());
+            const Run run = solve(*radiosity, lucy, c.args, threads, limit);
+            std::printf("  %s\n", describe("lucy_box", run).c_str());
+            const bool ok = run.ok && run.wall <= kTimeTarget && run.peak_bytes <= kMemoryTarget;
+            std::printf("  lucy_box: %.1f s (target <= %.0f s), %.2f GB (target <= %.0f GB); %.2fx the teapot box's time, "
+                        "%.2fx its memory %s\n",
+                        run.wall, kTimeTarget, run.peak_bytes / 1e9, kMemoryTarget / 1e9,
+                        base.wall > 0 ? run.wall / base.wall : NAN, base.peak_bytes > 0 ? run.peak_bytes / base.peak_bytes : NAN,
+                        ok ? "PASS" : "FAIL");
+            if (!ok || run.wall > 0.5 * kTimeTarget) timeStages(lucy, c.mesher_for_stages, threads);
+            pass &= ok;
+        }
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "bench_real_scenes: %s\n", e.what());
+        return 1;
+    }
+    std::printf("%s\n", pass ? "PASS" : "FAIL");
+    return pass ? 0 : 1;
+}
