@@ -45,6 +45,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench_process.h"
 #include "core/driver.h"
 #include "scene/scene_loader.h"
 
@@ -93,60 +94,12 @@ double median(std::vector<double> values) {
 }
 
 // --- one `radiosity solve` process ---------------------------------------------------------
-struct Run {
-    bool ok = false;
-    std::string failure;  // why not ok: the exit status and the command's own output
-    double wall = 0, cpu = 0, peak = 0;  // from outside: seconds, seconds, bytes
-    nlohmann::json report;               // run.json
-};
+using Run = bench::Process;
 
 Run runSolve(const fs::path& radiosity, const std::vector<std::string>& arguments, const fs::path& work) {
-    const fs::path out = work / "out", log = work / "log.txt";
-    std::vector<std::string> args = {radiosity.string(), "solve", g_scene};
+    std::vector<std::string> args = {g_scene};
     args.insert(args.end(), arguments.begin(), arguments.end());
-    for (const char* a : {"--out", out.c_str(), "--force", "--quiet"}) args.emplace_back(a);
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-
-    Run r;
-    std::fflush(stdout);
-    std::fflush(stderr);
-    const auto start = std::chrono::steady_clock::now();
-    const pid_t pid = fork();
-    if (pid < 0) {
-        r.failure = "fork failed";
-        return r;
-    }
-    if (pid == 0) {
-        if (std::freopen(log.c_str(), "w", stdout)) dup2(STDOUT_FILENO, STDERR_FILENO);
-        execv(argv[0], argv.data());
-        std::_Exit(127);
-    }
-    int status = 0;
-    rusage usage{};
-    while (wait4(pid, &status, 0, &usage) < 0 && errno == EINTR) {}
-    r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    r.cpu = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
-            1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-    r.peak = double(usage.ru_maxrss) * 1024.0;  // ru_maxrss: kilobytes
-
-    std::ostringstream said;
-    said << std::ifstream(log).rdbuf();
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-        r.failure = (WIFEXITED(status) ? "exit status " + std::to_string(WEXITSTATUS(status))
-                                       : "killed by signal " + std::to_string(WTERMSIG(status))) +
-                    ": " + said.str();
-        return r;
-    }
-    try {
-        std::ifstream in(out / "run.json");
-        r.report = nlohmann::json::parse(in);
-        r.ok = true;
-    } catch (const std::exception& e) {
-        r.failure = (out / "run.json").string() + ": " + e.what();
-    }
-    return r;
+    return bench::runSolve(radiosity, args, work);
 }
 
 double number(const nlohmann::json& j, const char* key) {

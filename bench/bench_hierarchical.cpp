@@ -28,7 +28,7 @@ struct Options {
     int threads = 0;
     bool skip_large = false;
     std::string solver = "hierarchical";
-    std::string large_solver = "hierarchical:epsilon=1e-6,min_area=2e-6";
+    std::string large_solver = "hierarchical:epsilon=2e-7,min_area=5e-7";
     std::string roots = "discontinuity:max_edge=1,vertex_edge=false,edge_vertex=false";
     std::string scene = std::string(RAD_SOURCE_DIR) + "/scenes/cornell_box/cornell_box.json";
 };

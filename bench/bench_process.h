@@ -3,6 +3,7 @@
 // run.json. Header-only: each bench_*.cpp is its own program.
 #pragma once
 
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -24,9 +25,9 @@ namespace rad::bench {
 
 struct Process {
     bool ok = false;
-    double wall = 0.0;     // seconds, the whole process
-    nlohmann::json report;  // its run.json
-    std::string failure;
+    std::string failure;                 // why not ok: the exit status and the command's own output
+    double wall = 0, cpu = 0, peak = 0;  // from outside: seconds, seconds (user + system), bytes
+    nlohmann::json report;               // its run.json
 };
 
 // The `radiosity` program beside this benchmark's own executable (both are built into bin/).
@@ -49,6 +50,7 @@ inline Process runSolve(const std::filesystem::path& radiosity, std::vector<std:
     argv.push_back(nullptr);
     Process r;
     std::fflush(stdout);
+    std::fflush(stderr);
     const auto start = std::chrono::steady_clock::now();
     const pid_t pid = fork();
     if (pid < 0) return r.failure = "fork failed", r;
@@ -58,12 +60,16 @@ inline Process runSolve(const std::filesystem::path& radiosity, std::vector<std:
         std::_Exit(127);
     }
     int status = 0;
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
+    rusage usage{};
+    while (wait4(pid, &status, 0, &usage) < 0 && errno == EINTR) {}
     r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    r.cpu = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) + 1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+    r.peak = double(usage.ru_maxrss) * 1024.0;  // ru_maxrss: kilobytes
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
         std::ifstream said(log);
         std::string text((std::istreambuf_iterator<char>(said)), std::istreambuf_iterator<char>());
-        r.failure = "exit status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ": " + text;
+        r.failure = (WIFEXITED(status) ? "exit status " + std::to_string(WEXITSTATUS(status))
+                                       : "killed by signal " + std::to_string(WTERMSIG(status))) + ": " + text;
         return r;
     }
     try {
@@ -71,7 +77,7 @@ inline Process runSolve(const std::filesystem::path& radiosity, std::vector<std:
         r.report = nlohmann::json::parse(in);
         r.ok = true;
     } catch (const std::exception& e) {
-        r.failure = std::string("run.json: ") + e.what();
+        r.failure = (out / "run.json").string() + ": " + e.what();
     }
     return r;
 }

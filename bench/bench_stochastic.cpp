@@ -35,6 +35,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "bench_process.h"
 #include "core/driver.h"
 #include "core/random.h"
 #include "formfactors/embree_scene.h"
@@ -119,53 +120,14 @@ double rawRate(const EmbreeScene& scene, const std::vector<RTCRay16>& made, tbb:
     }
 }
 
-struct Process {
-    bool ok = false;
-    double wall = 0.0;
-    nlohmann::json report;
-    std::string failure;
-};
+using bench::Process;
 
 Process runSolve(const fs::path& radiosity, const Options& o, const fs::path& work) {
-    const fs::path out = work / "out", log = work / "log.txt";
     char edge[64];
     std::snprintf(edge, sizeof edge, "uniform:max_edge=%g", o.max_edge);
-    std::vector<std::string> args = {radiosity.string(), "solve", o.scene, "--mesher", edge, "--solver", o.solver,
-                                     "--out", out.string(), "--force", "--quiet"};
-    if (o.threads > 0) {
-        args.emplace_back("--threads");
-        args.push_back(std::to_string(o.threads));
-    }
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    Process r;
-    std::fflush(stdout);
-    const auto start = std::chrono::steady_clock::now();
-    const pid_t pid = fork();
-    if (pid < 0) return r.failure = "fork failed", r;
-    if (pid == 0) {
-        if (std::freopen(log.c_str(), "w", stdout)) dup2(STDOUT_FILENO, STDERR_FILENO);
-        execv(argv[0], argv.data());
-        std::_Exit(127);
-    }
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
-    r.wall = seconds(start);
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-        std::ifstream said(log);
-        std::string text((std::istreambuf_iterator<char>(said)), std::istreambuf_iterator<char>());
-        r.failure = "exit status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ": " + text;
-        return r;
-    }
-    try {
-        std::ifstream in(out / "run.json");
-        r.report = nlohmann::json::parse(in);
-        r.ok = true;
-    } catch (const std::exception& e) {
-        r.failure = std::string("run.json: ") + e.what();
-    }
-    return r;
+    std::vector<std::string> args = {o.scene, "--mesher", edge, "--solver", o.solver};
+    if (o.threads > 0) args.insert(args.end(), {"--threads", std::to_string(o.threads)});
+    return bench::runSolve(radiosity, args, work);
 }
 
 }  // namespace

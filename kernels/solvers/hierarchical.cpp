@@ -10,11 +10,11 @@
 // interaction is one link between two large nodes and only bright, near ones go down to
 // small nodes. At a fixed epsilon the links number O(N) for N leaves, not the N^2 entries of F.
 //
-//   Form factor of a link: F_pq = V_pq * F_pq^unoccluded. Far pairs: the mean of Lambert's exact
+//   Form factor of a link: F_pq = V_pq * F_pq^unoccluded, the mean of Lambert's exact
 //     point-to-polygon form factor F_dA(x_k) -> q at points x_k = (c + v_k) / 2 of the part of p in
-//     front of q's plane (c its centre, v_k its vertices), times that part's share of A_p. Near
-//     pairs (centres closer than 1.5 x the sum of their radii: neighbours, corners) get the exact
-//     double integral (core/form_factor_math.h). V_pq: `visibility_rays` stratified point pairs
+//     front of q's plane (c its centre, v_k its vertices), times that part's share of A_p (the
+//     exact double integral for near pairs was tried: 3x the time, no gain on the Cornell box or
+//     the furnace, the oracle refining near links anyway). V_pq: `visibility_rays` stratified point pairs
 //     between p and q, each weighted by the point-pair kernel cos cos / (pi r^2), V = sum of the
 //     open pairs' weights / sum of all weights; V = 1 without rays where the occlusion analysis
 //     shows no third surface can block the two roots' polygons.
@@ -105,7 +105,6 @@ struct Node {
     std::vector<Vec3> polygon;
     Vec3 centroid{0.0}, normal{0.0};
     double area = 0.0;
-    double radius = 0.0;   // farthest vertex from the centroid
     int root = 0;          // the mesh element it was cut from
     int parent = -1;
     int first_child = -1;  // children are consecutive nodes
@@ -155,7 +154,6 @@ public:
             root.polygon = mesh.polygon(i);
             root.centroid = e.centroid, root.normal = e.normal, root.area = e.area;
             root.root = int(i);
-            for (const Vec3& v : root.polygon) root.radius = std::max(root.radius, glm::length(v - root.centroid));
             nodes_.push_back(std::move(root));
             scene_area += e.area;
         }
@@ -240,7 +238,6 @@ public:
                 {"refinement_passes", passes_},
                 {"refinement_s", refinement_s_},
                 {"form_factor_evaluations", evaluations_},
-                {"exact_form_factor_evaluations", exact_evaluations_},
                 {"visibility_rays", visibility_traced_}};
     }
 
@@ -286,16 +283,8 @@ private:
         if (!(part_area > 0.0)) return {q, 0.0f, 0.0};
         const Vec3 centre = inside ? a.centroid : polygonCentroid(part);
         double unoccluded = 0.0;
-        // Near pairs (closer than their sizes: neighbours, corners), where F_dA varies too fast over p
-        // for a few points, get the exact double integral; far pairs the quadrature.
-        const double gap = glm::length(a.centroid - b.centroid);
-        if (gap < kNear * (a.radius + b.radius)) {
-            ++exact_evaluations_;
-            unoccluded = exactFormFactor(a.polygon, b.polygon);
-        } else {
-            for (const Vec3& v : part) unoccluded += pointToPolygonFormFactor(0.5 * (centre + v), a.normal, b.polygon);
-            unoccluded *= part_area / (a.area * double(part.size()));
-        }
+        for (const Vec3& v : part) unoccluded += pointToPolygonFormFactor(0.5 * (centre + v), a.normal, b.polygon);
+        unoccluded *= part_area / (a.area * double(part.size()));
         if (!(unoccluded > 0.0)) return {q, 0.0f, 0.0};
         return {q, float(unoccluded), unoccluded * visibility(p, q)};
     }
@@ -378,7 +367,6 @@ private:
             child.polygon = part;
             child.area = polygonArea(part);
             child.centroid = polygonCentroid(part);
-            for (const Vec3& v : part) child.radius = std::max(child.radius, glm::length(v - child.centroid));
             child.normal = nodes_[std::size_t(node)].normal;
             child.root = nodes_[std::size_t(node)].root;
             child.parent = node;
@@ -599,8 +587,7 @@ private:
     int passes_ = 0;
     bool refining_ = true;
     double refinement_s_ = 0.0;
-    std::uint64_t evaluations_ = 0, exact_evaluations_ = 0, visibility_traced_ = 0;
-    static constexpr double kNear = 1.5;  // pairs closer than kNear x (radius_p + radius_q) are integrated exactly
+    std::uint64_t evaluations_ = 0, visibility_traced_ = 0;
 };
 
 }  // namespace rad

@@ -33,6 +33,8 @@
 #include <memory>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "core/context.h"
 #include "core/stages.h"
 #include "core/types.h"
@@ -105,6 +107,10 @@ std::uint64_t stochasticSeed(const RunContext& context, std::int64_t seed_parame
 // The run's shared Embree scene (core/services.h), or one of the solver's own (kept in `own`)
 // when the system has no services (a solver driven by hand).
 const EmbreeScene& sharedRays(const RadiositySystem& system, std::unique_ptr<EmbreeScene>& own);
+// What the stochastic solvers report in run.json (Solver::statistics): the rays they traced.
+inline nlohmann::json rayStatistics(const RayShooter* shooter) {
+    return {{"rays_traced", shooter ? shooter->raysTraced() : 0}};
+}
 // The per-element standard error sqrt(variance), per channel.
 std::vector<Rgb> standardErrors(const std::vector<Rgb>& variance, double scale = 1.0);
 // One random-number stream per solver and step: (salt << 48) | step.

@@ -67,6 +67,8 @@ public:
         else incrementalStep(system, state);
     }
 
+    nlohmann::json statistics() const override { return rayStatistics(shooter_.get()); }
+
 private:
     // Incremental: shoot the unshot power Phi_i = A_i dB_i with rays ~ dP (stochastic_shooting).
     void incrementalStep(RadiositySystem& system, SolverState& state) {

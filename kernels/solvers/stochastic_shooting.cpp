@@ -68,6 +68,8 @@ public:
         measure(system, state);
     }
 
+    nlohmann::json statistics() const override { return rayStatistics(shooter_.get()); }
+
 private:
     void measure(RadiositySystem& system, SolverState& state) const {
         state.residual_norm = relativeNorm(system, state.unshot);
