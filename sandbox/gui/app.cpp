@@ -722,6 +722,7 @@ void App::drawPipelineControls(Side& side) {
         ImGui::Text("F rows %zu/%zu (%s)   peak memory %s", f->rowsComputed(), f->size(),
                     megabytes(double(f->rowsComputed()) * double(f->size()) * 8).c_str(),
                     megabytes(rad::peakMemoryBytes()).c_str());
+    ImGui::Text("snapshot history %zu (%s)", side.history.size(), megabytes(rad::historyBytes(side.history)).c_str());
     if (!status.effects.empty() && ImGui::TreeNodeEx("effects simulated", ImGuiTreeNodeFlags_DefaultOpen)) {
         // The scene analysis: each effect, whether it is simulated, and why.
         for (const auto& [name, decision] : status.effects) {
