@@ -2,7 +2,9 @@
 #include "core/plugin.h"
 
 #include <dlfcn.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <deque>
@@ -26,78 +28,164 @@ std::vector<LoadedPlugin>& ordered() {
     return copy;
 }
 
-// The names and refused duplicates of one stage's registry, before a plug-in is loaded.
+// The names and refused duplicates of one stage's registry, before a plug-in is loaded. For a
+// reload (`previous`: the plug-in's record so far) its own names of this stage become replaceable
+// and their entries are kept, to be put back if the new version is refused.
 template <class Interface>
 struct Before {
     std::set<std::string> names;
     std::size_t refused = 0;
-    Before() {
+    std::vector<KernelEntry<Interface>> saved;  // the previous version's entries (a reload)
+    explicit Before(const LoadedPlugin* previous = nullptr) {
         for (const std::string& n : registry<Interface>().names()) names.insert(n);
         refused = registry<Interface>().refusedDuplicates().size();
+        if (!previous) return;
+        std::vector<std::string> own;
+        for (const auto& [stage, name] : previous->kernels)
+            if (stage == Interface::kStage)
+                if (const KernelEntry<Interface>* entry = registry<Interface>().find(name)) {
+                    own.push_back(name);
+                    saved.push_back(*entry);
+                }
+        registry<Interface>().setReplaceable(std::move(own));
     }
-    // What the plug-in added (into `plugin`) and the names it tried to register twice.
+    ~Before() { registry<Interface>().setReplaceable({}); }
+    Before(const Before&) = delete;
+    Before& operator=(const Before&) = delete;
+    // What the plug-in added or replaced (into `plugin`) and the names it tried to register twice.
     void collect(LoadedPlugin& plugin, std::vector<std::string>& duplicates) const {
         for (const std::string& n : registry<Interface>().names())
             if (!names.count(n)) plugin.kernels.emplace_back(Interface::kStage, n);
+        for (const std::string& n : registry<Interface>().replaced()) plugin.kernels.emplace_back(Interface::kStage, n);
         const auto& refused_now = registry<Interface>().refusedDuplicates();
         for (std::size_t k = refused; k < refused_now.size(); ++k)
             duplicates.push_back(std::string(Interface::kStage) + " '" + refused_now[k] + "'");
     }
+    // The new version was refused: its entries go, the previous version's come back.
+    void restore() const {
+        std::vector<std::string> own;
+        for (const auto& e : saved) own.push_back(e.name);
+        registry<Interface>().setReplaceable(own);
+        for (const auto& e : saved) registry<Interface>().add(e);
+    }
 };
 
-}  // namespace
+// A private copy of a plug-in's file to dlopen, under a name of its own (the dynamic loader
+// maps one library per path): TMP/radiosity-plugins-PID/STEM.N.so. Removed once mapped.
+std::string privateCopy(const std::string& file, const std::string& path) {
+    namespace fs = std::filesystem;
+    static int copies = 0;
+    std::error_code error;
+    const fs::path folder = fs::temp_directory_path(error) / ("radiosity-plugins-" + std::to_string(getpid()));
+    fs::create_directories(folder, error);
+    const fs::path copy = folder / (fs::path(path).stem().string() + "." + std::to_string(++copies) + ".so");
+    fs::copy_file(path, copy, fs::copy_options::overwrite_existing, error);
+    if (error) throw UserError(file + ": cannot copy the plug-in to " + copy.string() + " (" + error.message() + ")");
+    return copy.string();
+}
 
-const LoadedPlugin& loadPlugin(const std::string& file) {
+// dlopen plugin.mapped, check its interface version and collect what it registered. A reload
+// (`previous`) replaces the previous version's entries, and puts them back when it is refused.
+void openPlugin(LoadedPlugin& plugin, const LoadedPlugin* previous) {
+    const std::string& file = plugin.file;
+    const Before<Mesher> meshers(previous);
+    const Before<FormFactorKernel> form_factors(previous);
+    const Before<Solver> solvers(previous);
+    const Before<Display> displays(previous);
+    auto restore = [&] {
+        if (!previous) return;
+        meshers.restore();
+        form_factors.restore();
+        solvers.restore();
+        displays.restore();
+    };
+    // RTLD_NOW: a symbol the program does not have is an error here, not a crash later.
+    void* handle = dlopen(plugin.mapped.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (plugin.mapped != plugin.path) {
+        std::error_code ignored;
+        std::filesystem::remove(plugin.mapped, ignored);  // mapped (or refused): the copy is not needed
+        std::filesystem::remove(std::filesystem::path(plugin.mapped).parent_path(), ignored);  // when empty
+    }
+    if (!handle) {
+        const char* why = dlerror();
+        throw UserError(file + ": cannot load the plug-in (" + std::string(why ? why : "unknown error") +
+                        "; was it built against this radiosity, and linked as a MODULE?)");
+    }
+    using AbiFunction = int (*)();
+    dlerror();
+    auto abi = reinterpret_cast<AbiFunction>(dlsym(handle, "rad_plugin_abi"));
+    if (!abi) {
+        restore();
+        throw UserError(file + ": not a radiosity plug-in: it has no rad_plugin_abi() (add the line RAD_PLUGIN() "
+                               "from core/plugin.h); this radiosity's plug-in interface is version " +
+                        std::to_string(kPluginAbi));
+    }
+    plugin.abi = abi();
+    if (plugin.abi != kPluginAbi) {
+        restore();
+        throw UserError(file + ": built for plug-in interface version " + std::to_string(plugin.abi) +
+                        ", this radiosity has version " + std::to_string(kPluginAbi) +
+                        "; rebuild the plug-in against this radiosity");
+    }
+    std::vector<std::string> duplicates;
+    plugin.kernels.clear();
+    meshers.collect(plugin, duplicates);
+    form_factors.collect(plugin, duplicates);
+    solvers.collect(plugin, duplicates);
+    displays.collect(plugin, duplicates);
+    if (!duplicates.empty()) {
+        restore();
+        std::string list;
+        for (const std::string& d : duplicates) list += (list.empty() ? "" : ", ") + d;
+        throw UserError(file + ": registers the " + list + " kernel" + (duplicates.size() > 1 ? "s" : "") +
+                        ", a name that exists already; rename it in its RAD_REGISTER_... line");
+    }
+    if (plugin.kernels.empty() && !previous)
+        throw UserError(file + ": registers no kernel (a plug-in needs a RAD_REGISTER_SOLVER, _MESHER, "
+                               "_FORM_FACTORS or _DISPLAY line)");
+}
+
+const LoadedPlugin& load(const std::string& file, bool copy) {
     namespace fs = std::filesystem;
     std::error_code error;
     if (!fs::is_regular_file(file, error)) throw UserError(file + ": no such plug-in file (--plugin names a .so)");
     const std::string path = fs::absolute(file, error).lexically_normal().string();
     for (const LoadedPlugin& p : store())
         if (p.path == path) return p;  // loaded already (given twice, or through RADIOSITY_PLUGINS)
-
-    const Before<Mesher> meshers;
-    const Before<FormFactorKernel> form_factors;
-    const Before<Solver> solvers;
-    const Before<Display> displays;
-    // RTLD_NOW: a symbol the program does not have is an error here, not a crash later.
-    void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
-    if (!handle) {
-        const char* why = dlerror();
-        throw UserError(file + ": cannot load the plug-in (" + std::string(why ? why : "unknown error") +
-                        "; was it built against this radiosity, and linked as a MODULE?)");
-    }
     LoadedPlugin plugin;
     plugin.file = file;
     plugin.path = path;
-    using AbiFunction = int (*)();
-    dlerror();
-    auto abi = reinterpret_cast<AbiFunction>(dlsym(handle, "rad_plugin_abi"));
-    if (!abi)
-        throw UserError(file + ": not a radiosity plug-in: it has no rad_plugin_abi() (add the line RAD_PLUGIN() "
-                               "from core/plugin.h); this radiosity's plug-in interface is version " +
-                        std::to_string(kPluginAbi));
-    plugin.abi = abi();
-    if (plugin.abi != kPluginAbi)
-        throw UserError(file + ": built for plug-in interface version " + std::to_string(plugin.abi) +
-                        ", this radiosity has version " + std::to_string(kPluginAbi) +
-                        "; rebuild the plug-in against this radiosity");
-    std::vector<std::string> duplicates;
-    meshers.collect(plugin, duplicates);
-    form_factors.collect(plugin, duplicates);
-    solvers.collect(plugin, duplicates);
-    displays.collect(plugin, duplicates);
-    if (!duplicates.empty()) {
-        std::string list;
-        for (const std::string& d : duplicates) list += (list.empty() ? "" : ", ") + d;
-        throw UserError(file + ": registers the " + list + " kernel" + (duplicates.size() > 1 ? "s" : "") +
-                        ", a name that exists already; rename it in its RAD_REGISTER_... line");
-    }
-    if (plugin.kernels.empty())
-        throw UserError(file + ": registers no kernel (a plug-in needs a RAD_REGISTER_SOLVER, _MESHER, "
-                               "_FORM_FACTORS or _DISPLAY line)");
+    plugin.mapped = copy ? privateCopy(file, path) : path;
+    openPlugin(plugin, nullptr);
     store().push_back(plugin);
     ordered().push_back(plugin);
     return store().back();
+}
+
+}  // namespace
+
+const LoadedPlugin& loadPlugin(const std::string& file) { return load(file, false); }
+
+const LoadedPlugin& loadPluginCopy(const std::string& file) { return load(file, true); }
+
+const LoadedPlugin& reloadPlugin(const std::string& file) {
+    namespace fs = std::filesystem;
+    std::error_code error;
+    const std::string path = fs::absolute(file, error).lexically_normal().string();
+    auto it = std::find_if(store().begin(), store().end(), [&](const LoadedPlugin& p) { return p.path == path; });
+    if (it == store().end()) throw UserError(file + ": cannot reload a plug-in that was not loaded");
+    if (!fs::is_regular_file(path, error)) throw UserError(file + ": the plug-in's file is gone; its kernels stay loaded");
+    LoadedPlugin next = *it;
+    next.version = it->version + 1;
+    next.mapped = privateCopy(file, path);
+    openPlugin(next, &*it);
+    // The previous version's kernels that the new one does not register stay (their code is mapped).
+    for (const auto& kernel : it->kernels)
+        if (std::find(next.kernels.begin(), next.kernels.end(), kernel) == next.kernels.end()) next.kernels.push_back(kernel);
+    *it = next;
+    for (LoadedPlugin& p : ordered())
+        if (p.path == path) p = next;
+    return *it;
 }
 
 const std::vector<LoadedPlugin>& loadedPlugins() { return ordered(); }

@@ -32,12 +32,28 @@ struct LoadedPlugin {
     std::string path;   // absolute
     int abi = 0;
     std::vector<std::pair<std::string, std::string>> kernels;  // (stage, name), e.g. ("solver", "my_jacobi")
+    std::string mapped;  // the file dlopen mapped: `path`, or a private copy (loadPluginCopy, reloadPlugin)
+    int version = 1;     // 1 when first loaded, one more at each reloadPlugin
 };
 
 // Loads a plug-in; throws UserError with one line naming the file when it cannot be opened,
 // has no rad_plugin_abi() (no RAD_PLUGIN() line), was built for another interface version,
 // or registers a kernel name that exists. The kernels it registers stay registered.
 const LoadedPlugin& loadPlugin(const std::string& file);
+
+// The same, but dlopen maps a private copy of the file (in the temporary folder), so that the
+// file itself may be rebuilt or overwritten while the program runs (a mapped library must not be
+// written to) and reloaded with reloadPlugin. A file loaded already is not loaded again.
+const LoadedPlugin& loadPluginCopy(const std::string& file);
+
+// Loads the file of a loaded plug-in again, from a new private copy (the same path cannot be
+// dlopened twice): the kernels it registers replace those of its previous version in their
+// registries, in place (a KernelEntry pointer held elsewhere reads the new kernel), names new to
+// it are added, and a name that another kernel has is refused as loadPlugin refuses it. The old
+// library stays mapped (kernels made from it may still live). UserError, one line naming the file,
+// when it was not loaded or the new version is refused; the previous version's entries are then
+// put back. Not while a kernel of it runs (cancel the runs first). Returns the updated record.
+const LoadedPlugin& reloadPlugin(const std::string& file);
 
 // Every plug-in loaded so far, in order.
 const std::vector<LoadedPlugin>& loadedPlugins();

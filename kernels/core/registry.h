@@ -7,6 +7,7 @@
 // compiled into an OBJECT library, so these registrations are never dropped by the linker.
 #pragma once
 
+#include <algorithm>
 #include <functional>
 #include <map>
 #include <memory>
@@ -79,6 +80,11 @@ public:
     bool add(KernelEntry<Interface> entry) {
         const std::string name = entry.name;
         if (entries_.count(name)) {
+            if (std::find(replaceable_.begin(), replaceable_.end(), name) != replaceable_.end()) {
+                entries_[name] = std::move(entry);  // in place: pointers to the entry read the new kernel
+                replaced_.push_back(name);
+                return true;
+            }
             refused_.push_back(name);
             return false;
         }
@@ -87,6 +93,13 @@ public:
     }
     // Names registered twice (the second registration was refused).
     const std::vector<std::string>& refusedDuplicates() const { return refused_; }
+    // A plug-in reloaded (core/plugin.h, reloadPlugin) registers its own names again: while they
+    // are replaceable, add() overwrites their entries in place and lists them in replaced().
+    void setReplaceable(std::vector<std::string> names) {
+        replaceable_ = std::move(names);
+        replaced_.clear();
+    }
+    const std::vector<std::string>& replaced() const { return replaced_; }
 
     const KernelEntry<Interface>* find(const std::string& name) const {
         auto it = entries_.find(name);
@@ -112,6 +125,7 @@ public:
 private:
     std::map<std::string, KernelEntry<Interface>> entries_;
     std::vector<std::string> refused_;
+    std::vector<std::string> replaceable_, replaced_;
 };
 
 template <class Interface>

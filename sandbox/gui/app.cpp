@@ -62,6 +62,8 @@ nlohmann::json rectJson(const Rect& r) { return {r[0], r[1], r[2], r[3]}; }
 }  // namespace
 
 App::App(Options options) : options_(std::move(options)) {
+    // The watched plug-ins first: --solver may name one of their kernels.
+    if (!options_.plugin_dir.empty()) plugin_watch_ = std::make_unique<PluginWatch>(options_.plugin_dir);
     if (options_.benchmark_fps) {
         // ~4000 elements of the Cornell box; shooting, so rows are computed as they are shot.
         if (options_.scene.empty()) options_.scene = defaultScenePath();
@@ -316,7 +318,51 @@ int App::run() {
 
 // ---- Polling --------------------------------------------------------------------------
 
+void App::pollPlugins() {
+    if (!plugin_watch_) return;
+    auto nameOf = [](const std::string& spec) { return spec.substr(0, spec.find(':')); };
+    for (const PluginWatch::Change& change : plugin_watch_->poll()) {
+        if (change.loaded) continue;  // new kernels: the kernel lists show them from now on
+        // The pipelines that use one of its kernels are cancelled first: their code is being replaced.
+        const auto kernels = plugin_watch_->kernelsOf(change.file);
+        std::array<std::array<bool, 3>, 2> stages{};
+        std::array<bool, 2> uses{}, resume{};
+        for (std::size_t k = 0; k < 2; ++k) {
+            if (!sides_[k].pipeline) continue;
+            const PipelineSpec spec = sides_[k].pipeline->spec();
+            for (const auto& [stage, name] : kernels) {
+                stages[k][0] = stages[k][0] || (stage == rad::Mesher::kStage && nameOf(spec.mesher) == name);
+                stages[k][1] = stages[k][1] || (stage == rad::FormFactorKernel::kStage && nameOf(spec.form_factors) == name);
+                stages[k][2] = stages[k][2] || (stage == rad::Solver::kStage && nameOf(spec.solver) == name);
+            }
+            uses[k] = stages[k][0] || stages[k][1] || stages[k][2];
+            if (uses[k]) resume[k] = sides_[k].pipeline->cancelForReload();
+        }
+        try {
+            plugin_watch_->reload(change.file);
+            std::fprintf(stderr, "radiosity-sandbox: %s: reloaded\n", change.file.c_str());
+        } catch (const rad::UserError& e) {
+            std::fprintf(stderr, "radiosity-sandbox: %s\n", e.what());  // the previous version goes on
+        }
+        for (std::size_t k = 0; k < 2; ++k) {
+            if (!uses[k]) continue;
+            Side& side = sides_[k];
+            try {
+                side.pipeline->kernelsReloaded(stages[k][0], stages[k][1], stages[k][2], resume[k]);
+                side.message.clear();
+            } catch (const rad::UserError& e) {
+                side.message = e.what();
+            }
+            const PipelineSpec spec = side.pipeline->spec();
+            side.mesher.load(spec.mesher);
+            side.form_factors.load(spec.form_factors);
+            side.solver.load(spec.solver);
+        }
+    }
+}
+
 void App::poll() {
+    pollPlugins();
     const auto now = Clock::now();
     const bool live_due = now - last_live_update_ > std::chrono::duration<double>(1.0 / live_updates_per_second_);
     if (live_due) last_live_update_ = now;
@@ -330,8 +376,9 @@ void App::poll() {
             if (k == 0 && !options_.exposure) display_.exposure = defaultExposure(*mesh);
         }
         if (mesh && !pick_applied_ && options_.pick >= 0 && k == 0) {
-            pick_applied_ = true;
             pickElement(options_.pick);
+            // A method with elements of its own (hierarchical leaves) has the element once it publishes them.
+            pick_applied_ = side.picked >= 0;
         }
         // While following a running solve, refresh at most live_updates_per_second_.
         if (follow_latest_ && status.running && !live_due && side.shown) continue;
@@ -367,6 +414,7 @@ void App::poll() {
         DisplaySettings s = display_;
         side.view->setSettings(s);
         side.view->setPicked(side.picked);
+        side.links.update(*side.pipeline, side.picked, side.shown, *side.view);
         char caption[256];
         // Short (the full spec is in the pipeline panel): it must fit a narrow view.
         const std::shared_ptr<const rad::Mesh> shown_mesh = shownMesh(side);
@@ -735,6 +783,7 @@ void App::drawPipelineControls(Side& side) {
         }
         ImGui::TreePop();
     }
+    side.links.draw();
     if (!status.error.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", status.error.c_str());
     for (const std::string& w : status.warnings) {
         ImGui::PushTextWrapPos(0);
@@ -769,6 +818,7 @@ void App::drawPipelinePanel(ImVec2 pos, ImVec2 size) {
         if (ImGui::CollapsingHeader(title.c_str(), ImGuiTreeNodeFlags_DefaultOpen)) drawPipelineControls(sides_[std::size_t(k)]);
     }
     if (!options_.then_edit.empty()) ImGui::SetNextItemOpen(true, ImGuiCond_Once);  // shown in the scripted screenshot
+    if (plugin_watch_ && ImGui::CollapsingHeader("Plug-ins (watched)", ImGuiTreeNodeFlags_DefaultOpen)) plugin_watch_->draw();
     if (ImGui::CollapsingHeader("Edit surfaces (live)")) edit_panel_.draw(*sides_[0].pipeline);
     if (ImGui::CollapsingHeader("Display", ImGuiTreeNodeFlags_DefaultOpen)) {
         int colouring = int(display_.colouring);
@@ -1412,6 +1462,13 @@ void App::writeState(const std::string& path) {
         p["shown_elements"] = shown_mesh ? shown_mesh->size() : 0;
         p["shown_boundaries"] = shown_mesh ? shown_mesh->boundaries.size() : 0;
         p["scene_view_elements"] = side.view->mesh() ? side.view->mesh()->size() : 0;
+        if (shown_mesh && side.picked >= 0 && side.picked < long(shown_mesh->size()))
+            p["picked_surface"] = shown_mesh->surfaces[std::size_t(shown_mesh->elements[std::size_t(side.picked)].surface)].name;
+        if (const auto* entry = rad::registry<rad::Solver>().find(spec.solver.substr(0, spec.solver.find(':'))))
+            p["solver_summary"] = entry->summary;
+        p["solver_statistics"] = s.solver_statistics;
+        p["links"] = side.links.state();  // the picked element's links (links_panel.h)
+        p["links"]["drawn"] = side.view->linksShown();
         nlohmann::json refinements = nlohmann::json::array();
         const auto runs = side.pipeline->runs();
         if (!runs.empty())
@@ -1443,6 +1500,7 @@ void App::writeState(const std::string& path) {
         pipelines.push_back(p);
     }
     state["pipelines"] = pipelines;
+    if (plugin_watch_) state["plugin_watch"] = plugin_watch_->state();
     state["reference"] = {{"path", reference_.path.string()},
                           {"usable", reference_.usable()},
                           {"status", reference_.status}};
@@ -1620,6 +1678,14 @@ bool App::scriptStep() {
         if (then_edited_ > 0 && then_edited_ == options_.then_edit.size()) {
             std::fprintf(stderr, "--then-edit: %s\n", editTimingText(sides_[0].pipeline->lastEdit()).c_str());
             ++then_edited_;  // reported once
+        }
+        if (plugin_watch_ && plugin_watch_->reloads() < options_.wait_for_reload) {
+            // --wait-for-reload: the test changes a plug-in's file now; its reload restarts the solve.
+            if (!reload_wait_said_)
+                std::fprintf(stderr, "radiosity-sandbox: waiting for %ld plug-in reloads in %s\n",
+                             options_.wait_for_reload, plugin_watch_->folder().c_str());
+            reload_wait_said_ = true;
+            return false;
         }
         phase_ = Phase::Settling;
         settle_frames_ = 0;

@@ -46,8 +46,10 @@
 #include "form_factor_view.h"
 #include "kernel_editor.h"
 #include "lesson_panel.h"
+#include "links_panel.h"
 #include "options.h"
 #include "pipeline.h"
+#include "plugin_watch.h"
 #include "scene_view.h"
 #include "study_view.h"
 
@@ -89,6 +91,7 @@ private:
         ErrorTracker accuracy;          // the true error of its snapshots
         bool accuracy_done = true;      // every snapshot of `history` measured
         std::chrono::steady_clock::time_point last_report{};  // the shown snapshot's error measured
+        LinksPanel links;               // the picked element's links (links_panel.h)
     };
 
     bool openWindow();
@@ -118,6 +121,7 @@ private:
     void lessonWalk();                       // --lesson-step: one frame of the walk
     void highlightIfPointedAt(const char* view);
     void setCompare(bool on);
+    void pollPlugins();  // --plugin-dir: load new plug-ins, reload changed ones (plugin_watch.h)
     void pickElement(long id);
     // The mesh of the snapshot a side shows, else its pipeline's newest (before a solve).
     std::shared_ptr<const rad::Mesh> shownMesh(const Side& side) const;
@@ -179,6 +183,9 @@ private:
         std::vector<std::string> measured;  // the names measured when it was shown
     };
     std::vector<WalkRecord> walk_;
+
+    std::unique_ptr<PluginWatch> plugin_watch_;  // --plugin-dir
+    bool reload_wait_said_ = false;
 
     // Scripted mode.
     enum class Phase { Solving, Settling, Finishing, Done };

@@ -75,6 +75,10 @@ int parseCommandLine(int argc, char** argv, Options& o) {
     app.add_flag("--final-gather", o.final_gather,
                  "show the final-gathered image of the shown solution (in the form-factor view's place)");
     app.add_flag("--edges", o.edges, "draw the mesh edges (the elements, e.g. a refined mesh's)");
+    app.add_option("--plugin-dir", o.plugin_dir,
+                   "load every .so in this folder as a plug-in and reload one when its file changes (polled once a second)");
+    app.add_option("--wait-for-reload", o.wait_for_reload,
+                   "scripted: after the solve, wait until this many plug-ins of --plugin-dir were reloaded and solved again");
     app.add_option("--colouring,--colour", o.colouring,
                    "colour the scene view by: radiosity, residual, unshot, emission, reflectance, form-factor, error, "
                    "error estimate (the mesher's)");

@@ -9,6 +9,12 @@
 //                     [--width W] [--height H] [--font-scale F] [--figure] [--benchmark-fps] [--no-run] [--edges] [--final-gather]
 //                     [--colouring WORD] [--reference FILE] [--show-error | --no-error] [--study DIR]
 //                     [--lesson lessons/NN_slug] [--lesson-step K] [--lang en|cs]
+//                     [--plugin FILE.so] [--plugin-dir DIR] [--wait-for-reload N]
+//
+// --plugin-dir DIR watches a folder of plug-ins (plugin_watch.h): each .so there is loaded at
+// start, and reloaded when its file changes (the pipelines that use its kernels are cancelled and
+// go on with the new code). In scripted mode --wait-for-reload N waits, after the first solve, for
+// N reloads and the solves after them (it says so on stderr once: "waiting for N plug-in reloads").
 //
 // --lesson opens a lesson's narration panel (lesson_panel.h) at its first step; --lesson-step K
 // walks it: steps 1 to K in turn, each shown, applied to pipeline A and measured, waiting for
@@ -76,6 +82,8 @@ struct Options {
     bool benchmark_fps = false;
     bool no_run = false;
     bool final_gather = false;  // --final-gather: the final-gather view in the form-factor view's place
+    std::string plugin_dir;     // --plugin-dir DIR: a watched folder of plug-ins (plugin_watch.h)
+    long wait_for_reload = 0;   // --wait-for-reload N: scripted, wait for N reloads of --plugin-dir's plug-ins
     // From a preset's "views".
     bool show_scene = true, show_form_factors = true, show_convergence = true;
     std::string colouring = "radiosity";

@@ -146,6 +146,25 @@ FormFactorLease Pipeline::formFactors(std::chrono::milliseconds wait) const {
     return lease;
 }
 
+std::optional<std::vector<rad::Interaction>> Pipeline::interactions(std::size_t element, const rad::Mesh* mesh,
+                                                                     std::chrono::milliseconds wait) const {
+    // The lock of a lease: while it is held shared, stepLocked() cannot run advance().
+    ++readers_waiting_;
+    std::shared_lock<std::shared_timed_mutex> lock(matrix_mutex_, wait);
+    --readers_waiting_;
+    if (!lock.owns_lock()) return std::nullopt;
+    // Outside the solve loop a running worker may be replacing the solver (beginSolve): not then.
+    // A new run only starts from this (the UI) thread, so an idle worker stays idle meanwhile.
+    if (running_.load()) {
+        std::lock_guard<std::mutex> guard(mutex_);
+        if (status_.stage != "solve") return std::nullopt;
+    }
+    if (!history_valid_) return std::nullopt;
+    const std::shared_ptr<const rad::Snapshot> latest = driver_->latest();
+    if (!latest || !mesh || latest->mesh.get() != mesh || element >= mesh->size()) return std::nullopt;
+    return driver_->interactions(element);
+}
+
 void Pipeline::stepLocked() {
     // Readers first: a frame's few rows wait at most one step, the step at most their rows.
     while (readers_waiting_.load() > 0) std::this_thread::yield();
@@ -186,6 +205,21 @@ void Pipeline::cancelAndJoin() {
 
 void Pipeline::wait() {
     if (worker_.joinable()) worker_.join();
+}
+
+bool Pipeline::cancelForReload() {
+    const bool resume = running_.load() || (!need_begin_ && history_valid_);
+    cancelAndJoin();
+    return resume;
+}
+
+void Pipeline::kernelsReloaded(bool mesher, bool form_factors, bool solver, bool run) {
+    const PipelineSpec now = spec();
+    // The specs are checked again: the new version may have other parameters (UserError then).
+    if (mesher) setMesher(now.mesher);
+    if (form_factors) setFormFactors(now.form_factors);
+    if (solver) setSolver(now.solver);
+    if (run) this->run();
 }
 
 template <class F>
@@ -376,6 +410,7 @@ void Pipeline::publishRecords() {
     }
     status_.times = driver_->times();
     status_.summary = driver_->summary();
+    status_.solver_statistics = driver_->solverStatistics();
     status_.iteration = status_.summary.iterations;
     status_.residual = status_.summary.residual;
     if (!records.empty()) status_.unshot_power = records.back().unshot_power;
@@ -405,15 +440,19 @@ void Pipeline::work(long steps, bool complete_matrix) {
             status_.times = driver_->times();
             ++status_.mesh_generation;
         }
-        setStage("form factors");
-        rad::FormFactorMatrix& matrix = driver_->formFactors();
-        if (!matrix_) {
-            matrix_ = &matrix;
-            std::lock_guard<std::mutex> lock(mutex_);
-            status_.times = driver_->times();
-            ++status_.ff_generation;
+        // A method that stores no F (its traits say FormFactorAccess::None: hierarchical, a toy
+        // that makes its rows per sweep) gets none: the matrix is made only when asked for.
+        if (complete_matrix || driver_->solver().entry->traits.form_factors != rad::FormFactorAccess::None) {
+            setStage("form factors");
+            rad::FormFactorMatrix& matrix = driver_->formFactors();
+            if (!matrix_) {
+                matrix_ = &matrix;
+                std::lock_guard<std::mutex> lock(mutex_);
+                status_.times = driver_->times();
+                ++status_.ff_generation;
+            }
+            if (complete_matrix) matrix.computeAll();
         }
-        if (complete_matrix) matrix.computeAll();
         if (steps != 0) {
             if (need_begin_ || driver_->finished()) {
                 ++solve_sequence_;  // odd: the history is about to be the new solve's

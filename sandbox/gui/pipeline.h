@@ -84,6 +84,7 @@ struct PipelineStatus {
     double unshot_power = 0;
     rad::StageTimes times;
     rad::SolveSummary summary;
+    nlohmann::json solver_statistics = nlohmann::json::object();  // rad::Solver::statistics() of the current solve
     long mesh_generation = 0;  // bumps whenever the mesh is rebuilt or refined
     long ff_generation = 0;    // bumps whenever the form-factor matrix is rebuilt
     long solves = 0;           // solves begun (runs)
@@ -133,6 +134,13 @@ public:
     const std::vector<long>& stopAt() const { return stop_at_; }
     // Block until the worker is idle (scripted mode, export).
     void wait();
+    // A plug-in is about to be reloaded (plugin_watch.h): cancel the worker, whose kernels may be
+    // the plug-in's. Returns whether it was running or had a solve (what kernelsReloaded resumes).
+    bool cancelForReload();
+    // After the reload: choose the kernels of these stages again by their specs (the registry's
+    // entries are the new library's), as a kernel change does (a new solver keeps the mesh and the
+    // form factors), and run again if `run`.
+    void kernelsReloaded(bool mesher, bool form_factors, bool solver, bool run);
 
     // ---- Live edits (rad::Driver::editSurface, moveSurface; issue 11, point 5) -------------
     // The worker stops between two steps (the solve is kept), the edit is made, and the solve
@@ -175,6 +183,14 @@ public:
     // may be read from any thread while the lease lives (FormFactorMatrix::row is thread-safe).
     // The UI passes a short `wait`: past it the lease is empty and busy() (try next frame).
     FormFactorLease formFactors(std::chrono::milliseconds wait = std::chrono::milliseconds::max()) const;
+    // The links through which `element` of `mesh` gathers (rad::Driver::interactions: a
+    // hierarchical solver's links; empty for methods without links). Asked only between two
+    // steps: under the same lock as a lease (the worker cannot step meanwhile), and only while the
+    // worker is in the solve loop or idle. Null when it cannot answer now (the worker is in
+    // another stage, or the wait ran out: ask next frame) or when `mesh` is not the mesh of the
+    // latest snapshot (element indices are that mesh's).
+    std::optional<std::vector<rad::Interaction>> interactions(std::size_t element, const rad::Mesh* mesh,
+                                                              std::chrono::milliseconds wait) const;
 
 private:
     void start(long steps, bool complete_matrix);  // steps < 0: run

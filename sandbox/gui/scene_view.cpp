@@ -115,6 +115,8 @@ SceneView::SceneView() {
     boundary_actor_->SetVisibility(false);
     renderer_->AddActor(boundary_actor_);
 
+    links_.attach(renderer_);  // the picked element's links (hierarchical methods)
+
     caption_ = vtkSmartPointer<vtkTextActor>::New();
     caption_->GetTextProperty()->SetFontSize(16);
     caption_->GetTextProperty()->SetColor(0.95, 0.95, 0.95);
@@ -301,6 +303,12 @@ void SceneView::setPicked(long element) {
     if (element == picked_) return;
     picked_ = element;
     rebuildHighlight();
+    markDirty();
+}
+
+void SceneView::setLinks(const rad::Mesh* mesh, long picked, const std::vector<rad::Interaction>& links) {
+    if (links.empty() && !links_.shown()) return;
+    links_.set(mesh, picked, links);
     markDirty();
 }
 

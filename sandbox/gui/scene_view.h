@@ -17,6 +17,7 @@
 #include <vtkSmartPointer.h>
 
 #include "core/driver.h"
+#include "links_view.h"
 #include "vtk_view.h"
 
 #include <vtkActor.h>
@@ -83,6 +84,10 @@ public:
     void setErrorEstimate(std::vector<double> estimate);
     void setPicked(long element);
     long picked() const { return picked_; }
+    // The links element `picked` of `mesh` gathers through, drawn over the scene (links_view.h);
+    // empty: none drawn.
+    void setLinks(const rad::Mesh* mesh, long picked, const std::vector<rad::Interaction>& links);
+    bool linksShown() const { return links_.shown(); }
     void setCaption(const std::string& caption);
     // Text size of the caption and the scalar bar (title and labels), in step with the
     // UI's font-scale setting: 1 gives 18 px captions and 15 px labels.
@@ -142,6 +147,7 @@ private:
     vtkSmartPointer<vtkActor> highlight_;
     vtkSmartPointer<vtkPolyData> boundary_poly_;
     vtkSmartPointer<vtkActor> boundary_actor_;
+    LinksOverlay links_;
     vtkSmartPointer<vtkTextActor> caption_;
     vtkSmartPointer<vtkCellPicker> picker_;
 };

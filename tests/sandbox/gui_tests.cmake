@@ -180,3 +180,29 @@ add_test(NAME gui_bad_lesson_status
           $<TARGET_FILE:radiosity-sandbox> --lesson ${PROJECT_SOURCE_DIR}/lessons/01_furnace --lesson-step 99)
 set_tests_properties(gui_bad_lesson PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent/lesson")
 set_tests_properties(gui_bad_lesson gui_bad_lesson_status PROPERTIES LABELS gui TIMEOUT 60)
+
+# The hierarchical links view (issue 11, point 2; links_panel.h): the Cornell box with --mesher none
+# --solver hierarchical, leaf 450 of the solver's (on the floor, at the front) picked; the scene view
+# draws the leaves (--edges: the quadtrees' edges) and the element's links coloured by level, the
+# links panel lists them per level, their form factors add up to at most 1 (run_gui_links.sh).
+add_test(NAME gui_hierarchical_links
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/sandbox/run_gui_links.sh $<TARGET_FILE:radiosity-sandbox>
+          $<TARGET_FILE:sandbox-screenshot-check> ${RAD_GUI_OUT}/hierarchical_links 450)
+# A method that stores no F, as a plug-in (tests/plugins/toy_no_f), run through the sandbox: it
+# converges, the views render, no form-factor matrix is made or shown (issue 11's done-when).
+add_test(NAME gui_toy_method_no_F
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/sandbox/run_gui_plugins.sh toy $<TARGET_FILE:radiosity-sandbox>
+          $<TARGET_FILE:sandbox-screenshot-check> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+          ${RAD_GUI_OUT}/toy_method_no_F ${CMAKE_COMMAND})
+# A watched plug-in folder (issue 15, points 1 and 5; plugin_watch.h): version 2 of the toy copied
+# over version 1 while the sandbox runs is reloaded, and the solve runs again on it, mesh kept.
+add_test(NAME gui_plugin_reload
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/sandbox/run_gui_plugins.sh reload $<TARGET_FILE:radiosity-sandbox>
+          $<TARGET_FILE:sandbox-screenshot-check> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+          ${RAD_GUI_OUT}/plugin_reload ${CMAKE_COMMAND})
+# A --plugin-dir that is not a folder is the user's to fix: exit 2, one line naming it.
+add_test(NAME gui_bad_plugin_dir
+  COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY $<TARGET_FILE:radiosity-sandbox> --plugin-dir /nonexistent/plugins)
+set_tests_properties(gui_bad_plugin_dir PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent/plugins: --plugin-dir names no folder")
+set_tests_properties(gui_hierarchical_links gui_toy_method_no_F gui_plugin_reload gui_bad_plugin_dir
+  PROPERTIES LABELS gui TIMEOUT 300)
