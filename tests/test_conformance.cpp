@@ -4,6 +4,7 @@
 // solver); a failure prints the whole report, as a student would see it.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <chrono>
 #include <filesystem>
 #include <functional>
@@ -37,10 +38,8 @@ struct KnownFailure {
     const char* property;
     const char* why;
 };
-constexpr KnownFailure kKnownFailures[] = {
-    {"mesher", "discontinuity", "conforming",
-     "the cut elements' corners lie inside their uncut neighbours' edges and are not in Mesh::anchors (Gouraud cracks)"},
-};
+// None at present (discontinuity's undeclared T-vertices are anchored since issue 12).
+constexpr std::array<KnownFailure, 0> kKnownFailures{};
 
 void expectConformance(const conformance::CheckReport& report, std::size_t properties) {
     const std::string name = parseKernelChoice(report.spec).name;

@@ -2,14 +2,16 @@
 // polygon_split): on a square light over a square blocker over a floor the boundaries are the
 // closed-form umbra and penumbra lines (similar triangles); on the Cornell box the blocks'
 // footprints (D0) are there; no element straddles a boundary; the elements tile the polygons;
-// and the accuracy against the Cornell box's reference, beside uniform meshing.
+// and the accuracy against the Cornell box's reference, beside uniform meshing; its T-vertices are anchored.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
 #include "accuracy/error_measure.h"
 #include "core/geometry.h"
+#include "io/output.h"
 #include "meshers/polygon_split.h"
 #include "meshers/shadow_boundaries.h"
 #include "scene/scene_loader.h"
@@ -269,3 +271,110 @@ TEST(DiscontinuityMesher, CornellAccuracyAgainstUniform) {
     EXPECT_LT(pieces.blocks, uniform.blocks) << "the blocks' worst surface error, same max_edge";
     EXPECT_LT(disc.blocks, similar.blocks) << "the blocks' worst surface error, about as many elements";
 }
+
+namespace rad {
+namespace {
+
+// The blocks' footprint edges on the Cornell box's floor (y = 0): its D0 boundaries.
+std::vector<std::array<Vec3, 2>> footprints(const Scene& scene) {
+    std::vector<std::array<Vec3, 2>> out;
+    for (const InputPolygon& p : scene.polygons) {
+        const std::string& name = scene.surfaces[std::size_t(p.surface)].name;
+        if (name != "short_block" && name != "tall_block") continue;
+        for (std::size_t k = 0; k < p.vertices.size(); ++k) {
+            const Vec3 a = p.vertices[k], b = p.vertices[(k + 1) % p.vertices.size()];
+            if (a.y == 0.0 && b.y == 0.0) out.push_back({a, b});
+        }
+    }
+    return out;
+}
+
+// Whether the segment (a, b) lies on the line of one of `lines` (within 1e-8).
+bool onLineOf(const std::vector<std::array<Vec3, 2>>& lines, const Vec3& a, const Vec3& b) {
+    for (const auto& s : lines) {
+        auto off = [&](const Vec3& x) {
+            const double t = glm::dot(x - s[0], s[1] - s[0]) / glm::dot(s[1] - s[0], s[1] - s[0]);
+            return glm::length(s[0] + t * (s[1] - s[0]) - x);
+        };
+        if (off(a) < 1e-8 && off(b) < 1e-8) return true;
+    }
+    return false;
+}
+
+// Every point of a surface strictly inside an edge of another element of that surface (not at
+// one of its corners), found by brute force over every element, with the edge it lies on. Edges
+// on a D0 boundary are left out: the other side's points are its own (B jumps there).
+std::vector<std::pair<int, std::array<int, 2>>> tVerticesByBruteForce(const Mesh& mesh, double eps,
+                                                                       const std::vector<std::array<Vec3, 2>>& d0) {
+    std::vector<std::pair<int, std::array<int, 2>>> out;
+    std::vector<int> surface_of(mesh.points.size(), -1);
+    for (const Element& e : mesh.elements)
+        for (int v : e.vertex_ids) surface_of[std::size_t(v)] = e.surface;
+    for (std::size_t id = 0; id < mesh.points.size(); ++id) {
+        if (surface_of[id] < 0) continue;
+        const Vec3& x = mesh.points[id];
+        for (const Element& e : mesh.elements) {
+            if (e.surface != surface_of[id]) continue;
+            bool corner = false;
+            for (int v : e.vertex_ids) corner = corner || glm::length(mesh.points[std::size_t(v)] - x) <= eps;
+            if (corner) continue;
+            for (std::size_t k = 0; k < e.vertex_ids.size(); ++k) {
+                const int a = e.vertex_ids[k], b = e.vertex_ids[(k + 1) % e.vertex_ids.size()];
+                const Vec3 &pa = mesh.points[std::size_t(a)], &pb = mesh.points[std::size_t(b)];
+                const double t = glm::dot(x - pa, pb - pa) / glm::dot(pb - pa, pb - pa);
+                if (t > 1e-9 && t < 1.0 - 1e-9 && glm::length(pa + t * (pb - pa) - x) <= eps && !onLineOf(d0, pa, pb))
+                    out.push_back({int(id), {a, b}});
+            }
+        }
+    }
+    return out;
+}
+
+// Issue 12: the cut cells' corners that lie inside their uncut neighbours' edges are anchored
+// (Mesh::anchors), so vertex-interpolated display has no crack: every T-vertex the brute force
+// finds is anchored, each anchor's point is where its t says on its edge, an anchored edge end is
+// placed before the points on that edge, and no anchor ties a point to the other side of a block's
+// footprint (D0), whose points stay apart. Gouraud values (io/output.h's vertexAveraged) at each
+// anchored point are then the edge's interpolation: continuous across the T.
+TEST(DiscontinuityMesher, TVerticesAreAnchoredOnTheCornellBox) {
+    const Scene scene = loadScene(std::string(RAD_SOURCE_DIR) + "/scenes/cornell_box/cornell_box.json");
+    for (const std::string spec : {"discontinuity:max_edge=0.05", "discontinuity:max_edge=0.05,order=cut_then_grid"}) {
+        SCOPED_TRACE(spec);
+        const Mesh mesh = meshWith(scene, spec);
+        const double eps = 1e-9 * 0.56;  // the conformance check's, 1e-9 of the box's size
+        const auto d0 = footprints(scene);
+        const auto t_vertices = tVerticesByBruteForce(mesh, eps, d0);
+        std::printf("%s: %zu elements, %zu points on a neighbour's edge, %zu anchors\n", spec.c_str(), mesh.size(),
+                    t_vertices.size(), mesh.anchors.size());
+        EXPECT_GT(t_vertices.size(), 10u);  // the cuts make T-vertices: the test tests something
+        std::vector<int> anchored_at(mesh.points.size(), -1);
+        for (std::size_t k = 0; k < mesh.anchors.size(); ++k) {
+            const Anchor& a = mesh.anchors[k];
+            EXPECT_EQ(anchored_at[std::size_t(a.point)], -1) << "point " << a.point << " anchored twice";
+            anchored_at[std::size_t(a.point)] = int(k);
+            const Vec3 on_edge = (1.0 - a.t) * mesh.points[std::size_t(a.a)] + a.t * mesh.points[std::size_t(a.b)];
+            EXPECT_LT(glm::length(on_edge - mesh.points[std::size_t(a.point)]), 1e-8) << "anchor " << k;
+            EXPECT_GT(a.t, 0.0);
+            EXPECT_LT(a.t, 1.0);
+        }
+        for (const auto& [point, edge] : t_vertices) EXPECT_GE(anchored_at[std::size_t(point)], 0) << "point " << point;
+        for (std::size_t k = 0; k < mesh.anchors.size(); ++k)
+            for (int end : {mesh.anchors[k].a, mesh.anchors[k].b})
+                EXPECT_LT(anchored_at[std::size_t(end)], int(k)) << "anchor " << k << ": its edge's end " << end << " is placed later";
+        // Not across D0: the lit and the shadowed floor at a footprint keep their own values.
+        for (const Anchor& a : mesh.anchors)
+            EXPECT_FALSE(onLineOf(d0, mesh.points[std::size_t(a.a)], mesh.points[std::size_t(a.b)]))
+                << "point " << a.point << " is anchored to an edge on a block's footprint";
+        // Gouraud: a radiosity that varies from element to element, averaged to the vertices.
+        std::vector<Rgb> per_element(mesh.size());
+        for (std::size_t i = 0; i < mesh.size(); ++i) per_element[i] = Rgb(1.0 + std::sin(double(i)), 2.0, 0.5 * double(i % 7));
+        const std::vector<Rgb> vertex = vertexAveraged(mesh, per_element);
+        for (const Anchor& a : mesh.anchors)
+            for (int c = 0; c < 3; ++c)
+                EXPECT_NEAR(vertex[std::size_t(a.point)][c], (1.0 - a.t) * vertex[std::size_t(a.a)][c] + a.t * vertex[std::size_t(a.b)][c],
+                            1e-12);
+    }
+}
+
+}  // namespace
+}  // namespace rad

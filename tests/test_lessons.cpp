@@ -263,3 +263,61 @@ TEST(LessonFiles, EveryShippedLessonLoads) {
     EXPECT_FALSE(folders.empty());
     for (const fs::path& folder : folders) EXPECT_NO_THROW(loadLesson(folder)) << folder;
 }
+
+// The measures of a hierarchical solve (solver_statistic, links, link_share) take literal
+// arguments, checked with the file and line; colouring links needs a picked element.
+TEST(LessonFormat, BadLinkMeasuresAreRefused) {
+    auto refused = [](const std::string& slug, const std::string& from, const std::string& to, const std::string& what) {
+        std::string text = furnaceLesson("B > 0");
+        text.replace(text.find(from), from.size(), to);
+        const std::string error = errorOf(writeLesson(slug, text));
+        EXPECT_NE(error.find(what), std::string::npos) << slug << ": " << error;
+    };
+    refused("83_links_negative", "\"iterations()\"", "\"links(-1)\"", ":11: steps[0].measure.it: links(LEVEL): takes one level");
+    refused("82_links_fraction", "\"iterations()\"", "\"links(1.5)\"", "links(LEVEL): takes one level");
+    refused("81_link_share_order", "\"iterations()\"", "\"link_share(0.5, 0.1, 2)\"", "link_share(D_MIN, D_MAX, MAX_LEVEL): takes two distances");
+    refused("80_statistic_number", "\"iterations()\"", "\"solver_statistic(3)\"", "solver_statistic(NAME): takes the name");
+    refused("79_links_no_pick", "\"views\": [\"scene\", \"convergence\"]", "\"views\": [\"scene\"], \"colouring\": \"links\"",
+            "colouring links shows the links of a picked element");
+}
+
+// On the furnace (rho = 0.5, B = 2 everywhere) solved hierarchically from its 6 faces: elements()
+// counts the leaves (as the solver's own statistic does), the links by level add up to the links,
+// every link lies in the shell [0, 100) at a level <= 100, the error is measured on the leaves,
+// and the links figure is drawn. A gathering solver without statistics is told so at run time.
+TEST(LessonRun, HierarchicalMeasuresOnTheFurnace) {
+    std::string text = furnaceLesson(
+        "n == leaves and links == l0 + l1 + l2 + l3 + l4 + l5 + l6 + l7 + l8 + l9 and all == 1 and e < 0.03");
+    auto replace = [&](const std::string& from, const std::string& to) { text.replace(text.find(from), from.size(), to); };
+    replace("jacobi:tolerance=1e-8", "hierarchical:epsilon=1e-3,min_area=1e-3,tolerance=1e-6");
+    replace("[\"run\"]", "[\"run\", {\"pick\": 0}]");
+    replace("\"views\": [\"scene\", \"convergence\"]", "\"views\": [\"scene\"], \"colouring\": \"links\"");
+    std::string levels;
+    for (int k = 0; k < 10; ++k) levels += ", \"l" + std::to_string(k) + "\": \"links(" + std::to_string(k) + ")\"";
+    replace("\"n\": \"elements()\"", "\"n\": \"elements()\", \"leaves\": \"solver_statistic(leaves)\", \"links\": "
+                                     "\"solver_statistic(links)\", \"all\": \"link_share(0, 100, 100)\", \"e\": "
+                                     "\"surface_error(floor)\"" + levels);
+    const Lesson lesson = loadLesson(writeLesson("78_hierarchical", text));
+    const fs::path out = fs::path(RAD_BINARY_DIR) / "test-lessons" / "78_hierarchical-out";
+    fs::remove_all(out);
+    RunnerOptions options;
+    options.figures = out;
+    LessonRunner runner(lesson, options);
+    const Outcome& outcome = runner.runAll();
+    EXPECT_TRUE(outcome.held) << outcome.explanation;
+    EXPECT_GT(outcome.values.at("n").numbers.at(0), 6.0);  // the faces were split into leaves
+    EXPECT_GT(outcome.values.at("links").numbers.at(0), 30.0);  // at least the 6 x 5 root pairs' worth
+    ASSERT_EQ(outcome.steps[0].figures.size(), 1u);
+    EXPECT_GT(fs::file_size(out / outcome.steps[0].figures[0].file), 500u);
+
+    std::string plain = furnaceLesson("s > 0");
+    plain.replace(plain.find("\"n\": \"elements()\""), 17, "\"n\": \"elements()\", \"s\": \"solver_statistic(links)\"");
+    const Lesson jacobi = loadLesson(writeLesson("77_no_statistic", plain));
+    LessonRunner jacobi_runner(jacobi, RunnerOptions{});
+    try {
+        jacobi_runner.runAll();
+        ADD_FAILURE() << "solver_statistic(links) of jacobi was not refused";
+    } catch (const UserError& e) {
+        EXPECT_NE(std::string(e.what()).find("jacobi has no statistic 'links'"), std::string::npos) << e.what();
+    }
+}

@@ -22,16 +22,24 @@
 //       meshed with the uniform rule. The pieces do not conform to each other (T-vertices along
 //       the cuts), and thin pieces get whole grids of thin elements: on the Cornell box at
 //       max_edge 0.05 it makes 3,280 elements where grid_then_cut makes 1,955 (uniform: 1,287),
-//       with a larger probe error (2.9% against 3.2% at 1,955; uniform 3.8% at 1,934).
+//       with a mean Gouraud probe error, T-vertices not anchored, of 2.9% against 3.2% at 1,955
+//       (uniform 3.8% at 1,934); anchored, see below.
 // Either way no element straddles a boundary. Across a D0 boundary elements share no points
 // (B jumps there: Gouraud display must not average the lit floor with the dark floor under a
 // block; on the Cornell box this alone took the mean probe error from 3.44% to 2.94%). The
-// segments are kept in Mesh::boundaries for display. Elements are ordered by input polygon,
+// segments are kept in Mesh::boundaries for display. Where a cut cell's corner lies inside an
+// uncut neighbour's edge (a T-vertex) it is anchored to that edge (Mesh::anchors), so Gouraud
+// display has no crack there (anchorTVertices; `anchor_t_vertices`, default true). No crack has a
+// price where the two sides' corners interleave along one line (cut_then_grid's pieces along a
+// cut): a display without cracks must then be linear over the whole run of the line. On the
+// Cornell box at max_edge 0.05 (hemicube, Southwell) the mean Gouraud probe error goes from 3.17%
+// to 3.33% (grid_then_cut, 158 anchors) and from 2.94% to 4.61% (cut_then_grid, 683 anchors);
+// inserting the T-vertices into the neighbours' polygons instead would keep both. Elements are ordered by input polygon,
 // then cell by cell (grid_then_cut) or piece by piece (cut_then_grid).
 //
 // Parameters: max_edge (as uniform); contact, vertex_edge, edge_vertex (which events to use);
 // max_segments (per receiver polygon: the first that many, D0 first then the longest, cut it);
-// order. predictElements() computes the boundaries (independent of max_edge, cheap next to the
+// order; anchor_t_vertices. predictElements() computes the boundaries (independent of max_edge, cheap next to the
 // form factors) and counts the elements exactly (see predictElements for the one exception).
 //
 // References: P. Heckbert, "Discontinuity meshing for radiosity", Third Eurographics Workshop
@@ -39,6 +47,7 @@
 // accurate radiosity", IEEE Computer Graphics and Applications 12(6), 1992.
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 
 #include "core/geometry.h"
@@ -52,7 +61,7 @@ class DiscontinuityMeshing final : public Mesher {
 public:
     explicit DiscontinuityMeshing(const Params& params)
         : max_edge_(params.real("max_edge")), max_segments_(std::size_t(params.integer("max_segments"))),
-          grid_first_(params.word("order") == "grid_then_cut") {
+          grid_first_(params.word("order") == "grid_then_cut"), anchor_(params.boolean("anchor_t_vertices")) {
         options_.contact = params.boolean("contact");
         options_.vertex_edge = params.boolean("vertex_edge");
         options_.edge_vertex = params.boolean("edge_vertex");
@@ -73,6 +82,7 @@ public:
         Mesh mesh = builder.finish();
         for (const auto& lines : cuts.lines) mesh.boundaries.insert(mesh.boundaries.end(), lines.begin(), lines.end());
         separateAtContacts(mesh, cuts.contact, 10.0 * boundaryTolerance(scene, options_));
+        if (anchor_) anchorTVertices(mesh, cuts.contact, 10.0 * boundaryTolerance(scene, options_));
         return mesh;
     }
 
@@ -214,6 +224,145 @@ private:
         }
     }
 
+    // T-vertices: a cell cut along a boundary gets corners where the cut meets its edges, and its
+    // uncut neighbour (or a piece cut by fewer segments) does not, so those corners lie inside the
+    // neighbour's edge; cut_then_grid's pieces do not conform along the cuts at all. Every point of
+    // a surface strictly inside an edge (a, b) of another element of that surface, not one of its
+    // corners, is anchored to it, v = (1 - t) v_a + t v_b: to the longest such edge, and an anchor
+    // placed after the anchors of its edge's ends, longest edges first among the rest (Mesh::anchors:
+    // coarsest edges first). Not across a D0 boundary: an edge lying on a contact
+    // segment belongs to the other side, whose points separateAtContacts kept apart.
+    void anchorTVertices(Mesh& mesh, const std::vector<std::vector<std::array<Vec3, 2>>>& contact, double tolerance) const {
+        struct Edge {
+            int a = 0, b = 0;
+            std::size_t element = 0;
+        };
+        auto onContact = [&](int polygon, const Vec3& a, const Vec3& b) {
+            for (const auto& [p, q] : contact[std::size_t(polygon)]) {
+                auto distance = [&](const Vec3& x) {  // from x to the segment's line
+                    const double t = glm::dot(x - p, q - p) / glm::dot(q - p, q - p);
+                    return glm::length(p + t * (q - p) - x);
+                };
+                if (distance(a) <= tolerance && distance(b) <= tolerance) return true;
+            }
+            return false;
+        };
+        // A hash grid of cells about an element across, per surface: each edge in every cell its
+        // box meets, each point looked up in its own cell.
+        Vec3 lo(INFINITY), hi(-INFINITY);
+        for (const Vec3& v : mesh.points) lo = glm::min(lo, v), hi = glm::max(hi, v);
+        double longest = 0.0;
+        for (std::size_t i = 0; i < mesh.size(); ++i) {
+            const std::vector<Vec3> c = mesh.polygon(i);
+            for (std::size_t k = 0; k < c.size(); ++k) longest = std::max(longest, glm::length(c[(k + 1) % c.size()] - c[k]));
+        }
+        const double cell = std::max({longest, 1e-6 * glm::length(hi - lo), 1e-300});
+        using Key = std::array<long long, 4>;  // surface, cell x, y, z
+        auto key = [&](int surface, const Vec3& x) {
+            const Vec3 q = glm::floor((x - lo) / cell);
+            return Key{surface, (long long)q.x, (long long)q.y, (long long)q.z};
+        };
+        std::map<Key, std::vector<Edge>> grid;
+        for (std::size_t i = 0; i < mesh.size(); ++i) {
+            const Element& e = mesh.elements[i];
+            for (std::size_t k = 0; k < e.vertex_ids.size(); ++k) {
+                const Edge edge{e.vertex_ids[k], e.vertex_ids[(k + 1) % e.vertex_ids.size()], i};
+                const Vec3 &a = mesh.points[std::size_t(edge.a)], &b = mesh.points[std::size_t(edge.b)];
+                if (onContact(e.polygon, a, b)) continue;
+                const Key from = key(e.surface, glm::min(a, b) - tolerance), to = key(e.surface, glm::max(a, b) + tolerance);
+                for (long long x = from[1]; x <= to[1]; ++x)
+                    for (long long y = from[2]; y <= to[2]; ++y)
+                        for (long long z = from[3]; z <= to[3]; ++z) grid[Key{e.surface, x, y, z}].push_back(edge);
+            }
+        }
+        std::vector<int> surface_of(mesh.points.size(), -1);
+        for (const Element& e : mesh.elements)
+            for (int v : e.vertex_ids) surface_of[std::size_t(v)] = e.surface;
+        std::vector<std::pair<double, Anchor>> found;  // (edge length, anchor)
+        for (std::size_t id = 0; id < mesh.points.size(); ++id) {
+            if (surface_of[id] < 0) continue;
+            const Vec3& x = mesh.points[id];
+            const auto in = grid.find(key(surface_of[id], x));
+            if (in == grid.end()) continue;
+            double best = 0.0;
+            Anchor anchor;
+            for (const Edge& edge : in->second) {
+                const Element& e = mesh.elements[edge.element];
+                bool corner = false;  // x is a corner of the edge's element: no T there
+                for (int v : e.vertex_ids) corner = corner || glm::length(mesh.points[std::size_t(v)] - x) <= tolerance;
+                if (corner) continue;
+                const Vec3 &a = mesh.points[std::size_t(edge.a)], &b = mesh.points[std::size_t(edge.b)];
+                const double t = glm::dot(x - a, b - a) / glm::dot(b - a, b - a);  // x = (1 - t) a + t b
+                if (!(t > 1e-9 && t < 1.0 - 1e-9) || glm::length(a + t * (b - a) - x) > tolerance) continue;
+                if (glm::length(b - a) > best) best = glm::length(b - a), anchor = Anchor{int(id), edge.a, edge.b, t};
+            }
+            if (best > 0.0) found.push_back({best, anchor});
+        }
+        // Two cut cells facing each other across an edge each put a corner on it, each inside the
+        // other's edge (u - Q1 - Q2 - v): anchored to each other they would form a cycle. So an
+        // edge's end that is itself a T-vertex on the same line is replaced by the far end of its
+        // own edge, until the ends are free (or T-vertices of another line): both then hang on (u, v).
+        const std::vector<std::pair<double, Anchor>> first = found;
+        std::vector<int> first_of(mesh.points.size(), -1);
+        for (std::size_t k = 0; k < first.size(); ++k) first_of[std::size_t(first[k].second.point)] = int(k);
+        for (auto& [length, anchor] : found) {
+            const Vec3& x = mesh.points[std::size_t(anchor.point)];
+            for (int* end : {&anchor.a, &anchor.b})
+                for (int step = 0; step < 64; ++step) {
+                    const int j = first_of[std::size_t(*end)];
+                    if (j < 0) break;
+                    const Anchor& host = first[std::size_t(j)].second;
+                    const Vec3 &e = mesh.points[std::size_t(*end)], &c = mesh.points[std::size_t(host.a)],
+                               &d = mesh.points[std::size_t(host.b)];
+                    const double t = glm::dot(x - c, d - c) / glm::dot(d - c, d - c);
+                    if (glm::length(c + t * (d - c) - x) > tolerance) break;  // another line
+                    const int beyond = glm::dot(c - e, e - x) > 0.0 ? host.a : host.b;  // past the end, away from x
+                    if (beyond == anchor.point) break;
+                    *end = beyond;
+                }
+            const Vec3 &a = mesh.points[std::size_t(anchor.a)], &b = mesh.points[std::size_t(anchor.b)];
+            anchor.t = glm::dot(x - a, b - a) / glm::dot(b - a, b - a);
+            length = glm::length(b - a);
+        }
+        // An anchor after those of its edge's ends: by depth (0 for a point on an edge between two
+        // free points, 1 + the deeper end's otherwise), then longest edge first. A cycle (collinear
+        // edges overlapping from both sides, as cut_then_grid's pieces can) is broken by dropping the
+        // anchor that closes it.
+        std::vector<int> anchor_of(mesh.points.size(), -1), depth;
+        for (std::size_t k = 0; k < found.size(); ++k) anchor_of[std::size_t(found[k].second.point)] = int(k);
+        std::vector<bool> dropped(found.size(), false);
+        for (bool again = true; again;) {
+            again = false;
+            depth.assign(found.size(), -1);  // -1: not yet, -2: on the stack
+            std::function<int(std::size_t)> depthOf = [&](std::size_t k) -> int {
+                if (depth[k] >= 0 || depth[k] == -2) return depth[k];
+                depth[k] = -2;
+                int d = 0;
+                for (int end : {found[k].second.a, found[k].second.b}) {
+                    const int j = anchor_of[std::size_t(end)];
+                    if (j < 0 || dropped[std::size_t(j)]) continue;
+                    const int e = depthOf(std::size_t(j));
+                    if (e == -2 || again) {  // k closes a cycle: drop its anchor and start again
+                        if (!again) dropped[k] = true;
+                        again = true;
+                        return -2;
+                    }
+                    d = std::max(d, e + 1);
+                }
+                return depth[k] = d;
+            };
+            for (std::size_t k = 0; k < found.size() && !again; ++k)
+                if (!dropped[k]) depthOf(k);
+        }
+        std::vector<std::size_t> order;
+        for (std::size_t k = 0; k < found.size(); ++k)
+            if (!dropped[k]) order.push_back(k);
+        std::stable_sort(order.begin(), order.end(), [&](std::size_t p, std::size_t q) {
+            return depth[p] != depth[q] ? depth[p] < depth[q] : found[p].first > found[q].first;
+        });
+        for (std::size_t k : order) mesh.anchors.push_back(found[k].second);
+    }
+
     int divisions(double length) const { return int(std::max(1.0, std::ceil(length / max_edge_ - 1e-9))); }
 
     // nu (axis 0: edges 0 and 2) or nv (axis 1: edges 1 and 3) of a quad, as uniform.cpp.
@@ -261,6 +410,7 @@ private:
     double max_edge_;
     std::size_t max_segments_;
     bool grid_first_;
+    bool anchor_;
     ShadowBoundaryOptions options_;
 };
 
@@ -274,4 +424,6 @@ RAD_REGISTER_MESHER(rad::DiscontinuityMeshing, "discontinuity",
                      rad::ParamSpec::boolean("edge_vertex", true, "VE events: occluder vertex x emitter edge"),
                      rad::ParamSpec::integer("max_segments", 512, 0, 1000000, "most boundary segments cutting one polygon"),
                      rad::ParamSpec::word("order", "grid_then_cut", {"grid_then_cut", "cut_then_grid"},
-                                          "cut the polygon then grid each piece, or grid the polygon then cut the cells")})
+                                          "cut the polygon then grid each piece, or grid the polygon then cut the cells"),
+                     rad::ParamSpec::boolean("anchor_t_vertices", true,
+                                             "anchor T-vertices to the edges they lie on (Gouraud display without cracks)")})
