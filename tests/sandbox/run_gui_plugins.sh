@@ -6,8 +6,9 @@
 #   toy:    the sandbox runs it (--plugin): it converges, the scene and convergence views render,
 #           no form-factor matrix is made (generation 0, no matrix view).
 #   reload: the sandbox watches a folder (--plugin-dir) holding version 1; once it has solved, the
-#           test copies version 2 over the file; the sandbox reloads it, the solve runs again on the
-#           new kernel (its summary and statistics in the state JSON) on the same mesh.
+#           test copies a version that also registers `jacobi` over the file: refused (one line),
+#           version 1 stays and solves again; then version 2: the sandbox reloads it, the solve runs
+#           again on the new kernel (its summary and statistics in the state JSON) on the same mesh.
 set -u
 mode=$1 sandbox=$2 checker=$3 build=$4 source=$5 out=$6 cmake=$7
 unset RADIOSITY_PLUGINS
@@ -52,10 +53,17 @@ reload)
         sleep 0.5
     done
     grep -q "waiting for 1 plug-in reloads" "$out/sandbox.log" || { kill "$pid" 2>/dev/null; fail "the sandbox never waited for the reload"; }
+    # A version that also registers `jacobi` (a name the program has) is refused; the previous one
+    # stays and solves again.
+    cp "$out/toy/build/on_the_fly_jacobi_clash.so" "$out/watch/toy.so"
+    for _ in $(seq 1 120); do grep -q "a name that exists" "$out/sandbox.log" && break; sleep 0.5; done
+    grep -q "registers the solver 'jacobi' kernel, a name that exists already" "$out/sandbox.log" ||
+        { kill "$pid" 2>/dev/null; fail "the clashing version was not refused"; }
+    sleep 3
     cp "$v2" "$out/watch/toy.so"  # in place, as a rebuild writes it: the sandbox maps a private copy
     wait "$pid" || fail "radiosity-sandbox exited with $?"
     grep -q "toy.so: reloaded" "$out/sandbox.log" || fail "the sandbox did not say it reloaded"
-    "$checker" "$out/shot.png" "$out/shot.json" --expect-solver on_the_fly_jacobi --expect-solves 2 \
+    "$checker" "$out/shot.png" "$out/shot.json" --expect-solver on_the_fly_jacobi --expect-solves 3 \
         --expect-view scene --expect-view convergence || fail "the screenshot check"
     case "$(field '.pipelines[0].solver_summary')" in "toy v2:"*) ;; *) fail "the solver's summary is not version 2's";; esac
     [ "$(field '.pipelines[0].solver_statistics.toy_version')" = 2 ] || fail "the solve after the reload is not version 2's"
@@ -63,7 +71,7 @@ reload)
     [ "$(field '.pipelines[0].mesh_generation')" = 1 ] || fail "the mesh was rebuilt (only the solver changed)"
     [ "$(field '.plugin_watch.reloads')" = 1 ] || fail "plugin_watch.reloads is not 1"
     [ "$(field '.plugin_watch.files[0].version')" = 2 ] || fail "the watched file is not at version 2"
-    echo "reload: version 1 solved, the file replaced, version 2 reloaded and solved on the same mesh ($(field '.pipelines[0].iteration') sweeps)"
+    echo "reload: version 1 solved, a clashing version refused, version 2 reloaded and solved on the same mesh ($(field '.pipelines[0].iteration') sweeps)"
     ;;
 *) echo "usage: run_gui_plugins.sh toy|reload ..."; exit 2 ;;
 esac
