@@ -17,6 +17,17 @@
 //
 //   bench_real_scenes [--threads N] [--limit S] [--only stochastic_jacobi|hierarchical|...]
 //
+// Measured 2026-12-16, --threads 2 on the shared 2-core machine (4 engineers building; cpu is the
+// load-free figure): stochastic_jacobi 78.5 s wall, 41.8 s cpu, 324 MB, worst surface 0.59%, mean
+// 0.30% (PASS; teapot 1.5 s); stochastic_shooting 88.6 s, 45.2 s cpu, 324 MB, worst 1.29% (PASS);
+// hierarchical --mesher none killed at 240 s (124.7 s cpu, 502 MB; teapot 51 s wall, 15 s cpu,
+// worst 2.6%): FAIL. Where the time goes: for the stochastic solvers nearly all of it is the
+// occlusion analysis of the mesh (core/occlusion.cpp, asked for by Driver::effects() for the
+// visibility decision: 224 million facing element pairs over 33,343 polygons, 53-86 s here) while
+// their solve takes 0.4-1.7 s; for hierarchical, its initial links (solvers/hierarchical.cpp,
+// init: makeLink for every ordered pair of the 33,343 roots, 1.1e9 pairs, on one thread; the
+// teapot's 6,325 roots make 4e7) after the same analysis.
+//
 // Besides the whole process, the stages of Lucy's box are timed in this process (loading,
 // meshing, the occlusion analysis of the mesh that the `effects` decision needs) so that a slow
 // run says where its time goes.
