@@ -9,6 +9,7 @@
 //                                  exists (coordinates below are relative to it)
 //     sleep SECONDS
 //     click X Y                    move to (X, Y), press and release button 1
+//     move X Y                     move to (X, Y) (e.g. off a widget, so its tooltip closes)
 //     drag X0 Y0 X1 Y1             press button 1 at (X0, Y0), move to (X1, Y1) in 10 steps,
 //                                  release
 // Exit 0 when every step ran; 1 (with one line on stderr) when a window never appeared or
@@ -91,7 +92,7 @@ private:
 };
 
 int usage() {
-    std::fprintf(stderr, "usage: sandbox-x-input [wait-window TEXT SECONDS | sleep S | click X Y | drag X0 Y0 X1 Y1]...\n");
+    std::fprintf(stderr, "usage: sandbox-x-input [wait-window TEXT SECONDS | sleep S | click X Y | move X Y | drag X0 Y0 X1 Y1]...\n");
     return 2;
 }
 
@@ -122,6 +123,13 @@ int main(int argc, char** argv) {
         } else if (step == "sleep" && k + 1 < args.size()) {
             sleepSeconds(number(k + 1));
             k += 2;
+        } else if (step == "move" && k + 2 < args.size()) {
+            if (!window) {
+                std::fprintf(stderr, "sandbox-x-input: move before wait-window\n");
+                return 2;
+            }
+            Pointer(display, window).moveTo(int(number(k + 1)), int(number(k + 2)));
+            k += 3;
         } else if ((step == "click" && k + 2 < args.size()) || (step == "drag" && k + 4 < args.size())) {
             if (!window) {
                 std::fprintf(stderr, "sandbox-x-input: %s before wait-window\n", step.c_str());

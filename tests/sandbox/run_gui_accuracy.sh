@@ -11,7 +11,8 @@
 #    curve's colour in the chart, the error colouring, the error numbers in the state JSON
 #    and the study's points (sandbox-accuracy-check).
 # 3. The same run with the mouse (sandbox-x-input): a click on the study's coarser run
-#    (uniform:max_edge=0.2) loads its configuration into pipeline A, which solves it.
+#    (uniform:max_edge=0.2) loads its configuration into pipeline A, which solves it; then the
+#    pointer moves off the plot, so the point's tooltip does not cover the charts checked.
 set -u
 radiosity=$1 sandbox=$2 screenshot_check=$3 accuracy_check=$4 input=$5 source=$6 out=$7
 dir=$out/cornell_box_empty
@@ -64,7 +65,7 @@ cat > "$out/with_mouse.sh" <<SCRIPT
 #!/bin/bash
 "$sandbox" $(printf '%q ' "${common[@]}") --frames 300 --screenshot "$out/clicked.png" &
 app=\$!
-"$input" wait-window "radiosity sandbox" 60 sleep 2 click $x $y sleep 1 click $x $y || { kill \$app; exit 1; }
+"$input" wait-window "radiosity sandbox" 60 sleep 2 click $x $y sleep 1 click $x $y move 1270 5 || { kill \$app; exit 1; }
 wait \$app
 SCRIPT
 chmod +x "$out/with_mouse.sh"
