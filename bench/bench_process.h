@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <csignal>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -17,6 +18,7 @@
 #include <iterator>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -25,6 +27,7 @@ namespace rad::bench {
 
 struct Process {
     bool ok = false;
+    bool killed = false;                 // stopped (SIGTERM) past the time limit
     std::string failure;                 // why not ok: the exit status and the command's own output
     double wall = 0, cpu = 0, peak = 0;  // from outside: seconds, seconds (user + system), bytes
     nlohmann::json report;               // its run.json
@@ -40,8 +43,10 @@ inline std::optional<std::filesystem::path> radiosityBeside(const char* argv0) {
 }
 
 // `radiosity solve ARGS... --out WORK/out --force --quiet`, timed; its output goes to WORK/log.txt.
+// Past `limit_s` seconds (0: no limit) it is sent SIGTERM (`radiosity` stops within a second and
+// leaves no output folder) and reported as killed.
 inline Process runSolve(const std::filesystem::path& radiosity, std::vector<std::string> args,
-                        const std::filesystem::path& work) {
+                        const std::filesystem::path& work, double limit_s = 0.0) {
     const std::filesystem::path out = work / "out", log = work / "log.txt";
     args.insert(args.begin(), {radiosity.string(), "solve"});
     args.insert(args.end(), {"--out", out.string(), "--force", "--quiet"});
@@ -61,10 +66,28 @@ inline Process runSolve(const std::filesystem::path& radiosity, std::vector<std:
     }
     int status = 0;
     rusage usage{};
-    while (wait4(pid, &status, 0, &usage) < 0 && errno == EINTR) {}
-    r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+    if (limit_s <= 0.0) {
+        while (wait4(pid, &status, 0, &usage) < 0 && errno == EINTR) {}
+    } else {
+        for (;;) {
+            const pid_t done = wait4(pid, &status, WNOHANG, &usage);
+            if (done == pid) break;
+            if (done < 0 && errno != EINTR) return r.failure = "wait failed", r;
+            if (!r.killed && elapsed() > limit_s) {
+                kill(pid, SIGTERM);
+                r.killed = true;
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        }
+    }
+    r.wall = elapsed();
     r.cpu = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) + 1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
     r.peak = double(usage.ru_maxrss) * 1024.0;  // ru_maxrss: kilobytes
+    if (r.killed) {
+        r.failure = "killed after " + std::to_string(int(limit_s)) + " s";
+        return r;
+    }
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
         std::ifstream said(log);
         std::string text((std::istreambuf_iterator<char>(said)), std::istreambuf_iterator<char>());

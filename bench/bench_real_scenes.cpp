@@ -61,12 +61,7 @@ const fs::path kScenes = fs::path(RAD_SOURCE_DIR) / "scenes";
 constexpr double kTimeTarget = 120.0;  // s, on 2 cores
 constexpr double kMemoryTarget = 4e9;  // bytes
 
-struct Run {
-    bool ok = false, killed = false;
-    double wall = 0.0, cpu = 0.0, peak_bytes = 0.0;  // cpu: the child's user + system seconds
-    nlohmann::json report;
-    std::string failure;
-};
+using Run = bench::Process;
 
 double seconds(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -76,55 +71,10 @@ double seconds(std::chrono::steady_clock::time_point start) {
 Run solve(const fs::path& radiosity, const fs::path& scene, std::vector<std::string> args, int threads, double limit) {
     const fs::path work = fs::temp_directory_path() / ("bench_real_scenes." + std::to_string(getpid()));
     fs::create_directories(work);
-    const fs::path out = work / "out", log = work / "log.txt";
-    args.insert(args.begin(), {radiosity.string(), "solve", scene.string()});
-    args.insert(args.end(), {"--out", out.string(), "--force", "--quiet"});
+    args.insert(args.begin(), scene.string());
     if (threads > 0) args.insert(args.end(), {"--threads", std::to_string(threads)});
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    Run r;
-    std::fflush(stdout);
-    const auto start = std::chrono::steady_clock::now();
-    const pid_t pid = fork();
-    if (pid < 0) return r.failure = "fork failed", r;
-    if (pid == 0) {
-        if (std::freopen(log.c_str(), "w", stdout)) dup2(STDOUT_FILENO, STDERR_FILENO);
-        execv(argv[0], argv.data());
-        std::_Exit(127);
-    }
-    int status = 0;
-    rusage usage{};
-    for (;;) {
-        const pid_t done = wait4(pid, &status, WNOHANG, &usage);
-        if (done == pid) break;
-        if (done < 0 && errno != EINTR) return r.failure = "wait failed", r;
-        if (!r.killed && seconds(start) > limit) {
-            kill(pid, SIGTERM);  // `radiosity` stops within a second and leaves no output folder
-            r.killed = true;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-    r.wall = seconds(start);
-    r.peak_bytes = double(usage.ru_maxrss) * 1024.0;
-    r.cpu = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
-            1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-    if (r.killed) {
-        r.failure = "killed after " + std::to_string(int(limit)) + " s";
-    } else if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-        std::ifstream said(log);
-        std::string text((std::istreambuf_iterator<char>(said)), std::istreambuf_iterator<char>());
-        if (text.size() > 600) text = "..." + text.substr(text.size() - 600);
-        r.failure = "exit status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ": " + text;
-    } else {
-        try {
-            std::ifstream in(out / "run.json");
-            r.report = nlohmann::json::parse(in);
-            r.ok = true;
-        } catch (const std::exception& e) {
-            r.failure = std::string("run.json: ") + e.what();
-        }
-    }
+    Run r = bench::runSolve(radiosity, args, work, limit);
+    if (r.failure.size() > 600) r.failure = "..." + r.failure.substr(r.failure.size() - 600);
     fs::remove_all(work);
     return r;
 }
@@ -133,7 +83,7 @@ std::string describe(const char* name, const Run& r) {
     char line[600];
     if (!r.ok) {
         std::snprintf(line, sizeof line, "%s: FAILED after %.1f s (cpu %.1f s), peak %.0f MB: %s", name, r.wall, r.cpu,
-                      r.peak_bytes / 1e6, r.failure.c_str());
+                      r.peak / 1e6, r.failure.c_str());
         return line;
     }
     const nlohmann::json& t = r.report["times_s"];
@@ -143,7 +93,7 @@ std::string describe(const char* name, const Run& r) {
                   "the rest is loading and the scene analysis), peak %.0f MB, %ld iterations%s; error: worst surface "
                   "%.2f%% (%s), mean %.3f%%",
                   name, r.report.value("elements", 0L), r.wall, r.cpu, t.value("mesh", NAN), t.value("form_factors", NAN),
-                  t.value("solve", NAN), t.value("output", NAN), r.peak_bytes / 1e6, r.report.value("iterations", 0L),
+                  t.value("solve", NAN), t.value("output", NAN), r.peak / 1e6, r.report.value("iterations", 0L),
                   r.report.value("converged", false) ? "" : " (not converged)", 100 * e.value("surface_max", NAN),
                   e.value("worst_surface", std::string("?")).c_str(), 100 * e.value("surface_mean", NAN));
     return line;
@@ -217,11 +167,11 @@ int main(int argc, char** argv) {
             std::printf("  baseline %s\n", describe("teapot_box", base).c_str());
             const Run run = solve(*radiosity, lucy, c.args, threads, limit);
             std::printf("  %s\n", describe("lucy_box", run).c_str());
-            const bool ok = run.ok && run.wall <= kTimeTarget && run.peak_bytes <= kMemoryTarget;
+            const bool ok = run.ok && run.wall <= kTimeTarget && run.peak <= kMemoryTarget;
             std::printf("  lucy_box: %.1f s (target <= %.0f s), %.2f GB (target <= %.0f GB); %.2fx the teapot box's time, "
                         "%.2fx its memory %s\n",
-                        run.wall, kTimeTarget, run.peak_bytes / 1e9, kMemoryTarget / 1e9,
-                        base.wall > 0 ? run.wall / base.wall : NAN, base.peak_bytes > 0 ? run.peak_bytes / base.peak_bytes : NAN,
+                        run.wall, kTimeTarget, run.peak / 1e9, kMemoryTarget / 1e9,
+                        base.wall > 0 ? run.wall / base.wall : NAN, base.peak > 0 ? run.peak / base.peak : NAN,
                         ok ? "PASS" : "FAIL");
             if (!ok || run.wall > 0.5 * kTimeTarget) timeStages(lucy, c.mesher_for_stages, threads);
             pass &= ok;
