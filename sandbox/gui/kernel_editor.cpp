@@ -2,6 +2,7 @@
 #include "kernel_editor.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 #include <imgui.h>
@@ -85,7 +86,10 @@ bool KernelEditor<Interface>::draw(const char* label) {
             case rad::ParamType::Integer: {
                 auto v = std::get<std::int64_t>(value);
                 ImGui::InputScalar(p.name.c_str(), ImGuiDataType_S64, &v);
-                if (ranged) v = std::clamp<std::int64_t>(v, std::int64_t(p.min), std::int64_t(p.max));
+                // Compared as doubles, as the range is declared: an upper bound of INT64_MAX is 2^63 as a
+                // double, and converting it back to int64 overflowed (the seed of 0 became INT64_MIN).
+                if (ranged && double(v) < p.min) v = std::int64_t(std::ceil(p.min));
+                if (ranged && double(v) > p.max) v = std::int64_t(std::floor(p.max));
                 if (v != std::get<std::int64_t>(value)) value = v;
                 if (ImGui::IsItemDeactivatedAfterEdit()) changed = true;
                 break;
