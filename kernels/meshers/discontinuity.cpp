@@ -238,7 +238,9 @@ private:
             std::size_t element = 0;
         };
         auto onContact = [&](int polygon, const Vec3& a, const Vec3& b) {
-            for (const auto& [p, q] : contact[std::size_t(polygon)]) {
+            for (const std::array<Vec3, 2>& segment : contact[std::size_t(polygon)]) {
+                const Vec3& p = segment[0];
+                const Vec3& q = segment[1];
                 auto distance = [&](const Vec3& x) {  // from x to the segment's line
                     const double t = glm::dot(x - p, q - p) / glm::dot(q - p, q - p);
                     return glm::length(p + t * (q - p) - x);

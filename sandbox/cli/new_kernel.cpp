@@ -341,7 +341,9 @@ int runNewKernelCommand(const NewKernelOptions& options) {
     } else if (!fs::create_directories(dir, error) || error) {
         throw UserError(dir.string() + ": cannot create (" + error.message() + ")");
     }
-    const auto [package, radiosity] = whereAmI();
+    const auto installation = whereAmI();
+    const std::string& package = installation.first;
+    const std::string& radiosity = installation.second;
     const std::string run = stage == "solver"   ? "check solver:" + name
                             : stage == "mesher" ? "check mesher:" + name
                             : stage == "display" ? "render SOLVE_OUT --display " + name
