@@ -3,7 +3,9 @@
 // reach 10%, 3% and 1% worst per-surface error and 3% and 1% mean probe error, each beside the
 // time the reference path tracer needs for the same error, measured in the same run on the
 // same probes and surfaces. Radiosity pays once for every point of the scene; the path tracer
-// pays per point.
+// pays per point. The study's final-gathering runs pay per point too (one more bounce at each
+// probe: direct light by shadow rays, the coarse solution gathered by hemisphere rays), and
+// their time at the probes is in their whole-process time, as the tracer's is in its.
 //
 // Targets (issue 10): the best radiosity configuration reaches 3% mean probe error at least 5x
 // faster than the path tracer, and 3% worst per-surface error in under 1 s.
@@ -123,10 +125,14 @@ int main(int argc, char** argv) {
         std::fflush(stdout);
         if (p.surface_max < 0.01 || p.seconds > 60) break;
     }
-    // The time the tracer needs for an error: the first budget that reached it.
+    // The time the tracer needs for an error. Its budgets grow 4x at a time, so the first budget
+    // that reached the error may have paid up to 4x too much: its time is scaled down to the
+    // target, by the tracer's own law (error ~ 1 / sqrt(paths), time ~ paths):
+    //     t(target) = t_k (e_k / target)^2  <=  t_k.
+    // That is the tracer's best case, so the ratio below does not flatter radiosity.
     auto tracerTime = [&](double target, bool probes) {
         for (const auto& [seconds, error] : probes ? probe_runs : surface_runs)
-            if (error <= target) return seconds;
+            if (error <= target) return seconds * (error / target) * (error / target);
         return std::nan("");
     };
 
@@ -142,12 +148,12 @@ int main(int argc, char** argv) {
                               {"probe_l1", "probe mean", 0.01}};
     std::printf("\ntime of the whole radiosity solve to reach each error (fastest run of the study), beside the path "
                 "tracer's:\n");
-    std::printf("%-34s", "method");
+    std::printf("%-50s", "method");
     for (const Target& t : targets) std::printf(" %12s %3.0f%%", t.label, 100 * t.value);
     std::printf("\n");
     double best_probe_3 = std::nan(""), best_surface_3 = std::nan("");
     for (const auto& [method, unused] : methods) {
-        std::printf("%-34s", method.c_str());
+        std::printf("%-50s", method.c_str());
         for (const Target& t : targets) {
             double best = std::nan("");
             for (const Row& row : rows)
@@ -162,7 +168,7 @@ int main(int argc, char** argv) {
         }
         std::printf("\n");
     }
-    std::printf("%-34s", "path tracer (same probes)");
+    std::printf("%-50s", "path tracer (same probes, scaled)");
     for (const Target& t : targets) {
         const double s = tracerTime(t.value, !std::strcmp(t.column, "probe_l1"));
         if (std::isnan(s)) std::printf(" %17s", "not reached");

@@ -3,7 +3,7 @@
 //   radiosity solve SCENE [--mesher SPEC] [--form-factors SPEC] [--solver SPEC]
 //                         [--out DIR] [--snapshot-every K] [--seed N] [--threads N]
 //                         [--force] [--quiet] [--write-form-factors] [--memory-budget GB]
-//                         [--reference FILE|none] [--snapshots]
+//                         [--reference FILE|none] [--snapshots] [--display SPEC]
 //   radiosity reference SCENE [--out FILE] [--seed N] [--probes N] [--paths-per-probe N] ...
 //   radiosity study STUDY.json [--out DIR]   (or a quick grid: --scene S --mesher ... --solver ...)
 //   radiosity render OUT_DIR [--display SPEC] [--camera ...] [--size WxH] [--out FILE.png]
@@ -79,6 +79,7 @@ std::optional<Reference> findReference(const Scene& scene, const std::string& gi
 struct SolveOptions {
     std::string scene, mesher, form_factors, solver, out = "radiosity-out", effects = "auto";
     std::string reference;  // "": reference.json beside the scene if there; "none": no error measure
+    std::string display;    // "": the probes read through Gouraud display; else that display kernel's SPEC
     bool snapshots = false;  // write the snapshot series (also implied by --snapshot-every)
     long snapshot_every = 0;
     std::uint64_t seed = 1;
@@ -154,6 +155,12 @@ int solve(const SolveOptions& options) {
     const auto solver = chooseKernel<Solver>(pick(options.solver, scene->pipeline.solver, DefaultKernels::solver),
                                              options.solver.empty() ? scene->pipeline.where(scene->path, "solver") : "--solver");
 
+    // The display kernel the error's probes are read through (e.g. final gathering): checked
+    // before anything is computed; its time (preparing it, evaluating it at every probe) is
+    // the run's "display" time, part of the total, like the path tracer's time at those probes.
+    std::optional<DisplayChoice> display_choice;
+    if (!options.display.empty()) display_choice = chooseDisplay(options.display, "--display");
+
     StagingFolder folder(options.out, options.force);
 
     std::vector<std::string> warnings = scene->warnings;
@@ -215,7 +222,25 @@ int solve(const SolveOptions& options) {
     writeVtp(folder.path() / "solution.vtp", mesh, *final_snapshot);
     if (write_snapshots) writePvd(folder.path() / "snapshots.pvd", series);
     std::optional<ErrorReport> error;
-    if (reference) error = measureError(mesh, final_snapshot->radiosity, *reference);
+    double display_s = 0.0;
+    nlohmann::json display_statistics = nlohmann::json::object();
+    if (reference && display_choice) {
+        const auto display_start = std::chrono::steady_clock::now();
+        const std::unique_ptr<Display> display = display_choice->create();
+        RunContext display_context;
+        display_context.seed = options.seed;
+        display_context.threads = options.threads;
+        display->prepare(mesh, final_snapshot->radiosity, display_context);
+        error = measureError(mesh, final_snapshot->radiosity, *reference, *display);
+        display_statistics = display->statistics();
+        display_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - display_start).count();
+    } else if (reference) {
+        error = measureError(mesh, final_snapshot->radiosity, *reference);
+    } else if (display_choice) {
+        context.warning("--display " + options.display +
+                        ": the scene has no reference, so no probe is read through it (`radiosity render "
+                        "--display` shows a solution through it)");
+    }
 
     nlohmann::json run;
     run["schema_version"] = 1;
@@ -223,6 +248,10 @@ int solve(const SolveOptions& options) {
     run["kernels"] = {{"mesher", kernelJson(driver.mesher())},
                       {"form_factors", kernelJson(driver.formFactorKernel())},
                       {"solver", kernelJson(driver.solver())}};
+    if (display_choice)
+        run["kernels"]["display"] = {{"name", display_choice->entry->name},
+                                     {"parameters", paramsJson(display_choice->params)},
+                                     {"statistics", display_statistics}};
     run["effects"] = effects.toJson();
     run["seed"] = options.seed;
     run["threads"] = options.threads;
@@ -233,7 +262,8 @@ int solve(const SolveOptions& options) {
     run["times_s"] = {{"mesh", driver.times().mesh_s},
                       {"form_factors", driver.times().form_factors_s},
                       {"solve", driver.times().solve_s},
-                      {"output", output_s},
+                      {"display", display_s},
+                      {"output", output_s - display_s},
                       {"total_wall", wall_s},
                       {"total_cpu", cpuSeconds()}};
     run["form_factor_rows_computed"] = matrix ? matrix->rowsComputed() : 0;
@@ -269,12 +299,16 @@ int solve(const SolveOptions& options) {
     if (!out) throw UserError((folder.path() / "run.json").string() + ": write failed");
     folder.commit();
     if (!options.quiet) {
-        char line[300];
+        char display_part[48] = "";
+        if (display_choice && reference) std::snprintf(display_part, sizeof display_part, "display %.2f, ", display_s);
+        char line[400];
         std::snprintf(line, sizeof line,
                       "%zu elements: %s after %ld iterations, residual %.3g; %.2f s (mesh %.2f, form factors %.2f, "
-                      "solve %.2f, output %.2f), peak %.0f MB; wrote %s",
+                      "solve %.2f, %soutput %.2f), peak %.0f MB; wrote %s",
                       mesh.size(), summary.converged ? "converged" : "stopped", summary.iterations, summary.residual,
-                      wall_s, driver.times().mesh_s, driver.times().form_factors_s, driver.times().solve_s, output_s,
+                      wall_s, driver.times().mesh_s, driver.times().form_factors_s, driver.times().solve_s,
+                      display_part,
+                      output_s - display_s,
                       peakMemoryBytes() / 1e6, options.out.c_str());
         std::cerr << line << '\n';
         if (error) std::cerr << error->summaryLine() << '\n';
@@ -493,6 +527,9 @@ int main(int argc, char** argv) {
     solve_cmd->add_option("--reference", options.reference,
                           "reference of the scene for the error measure (default: reference.json beside the scene, "
                           "if there; none: no error)");
+    solve_cmd->add_option("--display", options.display,
+                          "display kernel NAME[:key=value,...] the error's probes are read through (default: Gouraud; "
+                          "e.g. final_gather: one more bounce per probe, its time counted)");
     solve_cmd->add_flag("--snapshots", options.snapshots,
                         "write the snapshot series (iterations 0, 1, 2, 4, ... and the last; see --snapshot-every)");
     solve_cmd->add_flag("--force", options.force, "replace an existing output folder");

@@ -8,8 +8,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -128,6 +130,65 @@ TEST_F(Study, SolveMeasuresItsErrorAndWritesNoHeavyOutputsUnlessAsked) {
                   out.string()).status, 0);
     std::ifstream again(out / "run.json");
     EXPECT_FALSE(nlohmann::json::parse(again).contains("error"));
+}
+
+// --display reads the error's probes through a display kernel (final gathering: one more bounce
+// per probe, issue 10's "timing final gathering against the path tracer"), times it as the run's
+// display time, and leaves the surface means (not read through any display) as they were.
+TEST_F(Study, SolveReadsTheProbesThroughADisplayKernelAndTimesIt) {
+    ASSERT_EQ(reference_result_.status, 0) << reference_result_.output;
+    const std::string common = "solve " + scene_ + " --mesher uniform:max_edge=0.2 --form-factors hemicube:resolution=64 "
+                               "--solver southwell:tolerance=1e-4 --force --quiet --out ";
+    ASSERT_EQ(run(common + (dir_ / "gouraud").string()).status, 0);
+    const Result r = run(common + (dir_ / "gathered").string() + " --display final_gather:samples=1024,light_samples=256");
+    ASSERT_EQ(r.status, 0) << r.output;
+    auto read = [](const fs::path& folder) {
+        std::ifstream in(folder / "run.json");
+        return nlohmann::json::parse(in);
+    };
+    const nlohmann::json gouraud = read(dir_ / "gouraud"), gathered = read(dir_ / "gathered");
+    ASSERT_TRUE(gathered.contains("error"));
+    EXPECT_EQ(gathered["kernels"]["display"]["name"], "final_gather");
+    EXPECT_EQ(gathered["kernels"]["display"]["parameters"]["samples"], 1024);
+    // 48 probes x (1024 hemisphere + 256 shadow rays), but for probes on the light (no direct light to sample there).
+    EXPECT_GT(gathered["kernels"]["display"]["statistics"]["rays"].get<double>(), 40.0 * 1024);
+    EXPECT_GT(gathered["times_s"]["display"].get<double>(), 0.0);
+    EXPECT_EQ(gouraud["times_s"]["display"].get<double>(), 0.0);
+    EXPECT_FALSE(gouraud["kernels"].contains("display"));
+    EXPECT_DOUBLE_EQ(gathered["error"]["surface_max"].get<double>(), gouraud["error"]["surface_max"].get<double>());
+    EXPECT_DOUBLE_EQ(gathered["error"]["probe_flat_l1"].get<double>(), gouraud["error"]["probe_flat_l1"].get<double>());
+    const double smooth_gouraud = gouraud["error"]["probe_smooth_l1"].get<double>();
+    const double smooth_gathered = gathered["error"]["probe_smooth_l1"].get<double>();
+    EXPECT_NE(smooth_gathered, smooth_gouraud);
+    std::printf("probe error at 90 elements: Gouraud %.2f%%, final gathering %.2f%%\n", 100 * smooth_gouraud,
+                100 * smooth_gathered);
+    EXPECT_LT(smooth_gathered, smooth_gouraud);  // the bounce resolves what the 20 cm elements blur
+    // A display that is not there is the user's to fix, before anything is computed.
+    const Result bad = run(common + (dir_ / "bad_display").string() + " --display phong");
+    EXPECT_EQ(bad.status, 2) << bad.output;
+    EXPECT_NE(bad.output.find("--display"), std::string::npos) << bad.output;
+    EXPECT_NE(bad.output.find("final_gather"), std::string::npos) << bad.output;  // the valid names are listed
+    EXPECT_FALSE(fs::exists(dir_ / "bad_display"));
+    // A study block with displays: a column for the display and each of its parameters, the
+    // display in the method's name, and the rows found again on resuming.
+    const std::string grid = "study --scene " + scene_ + " --mesher uniform:max_edge=0.2 --form-factors hemicube:resolution=32"
+                             " --solver southwell:tolerance=1e-3 --display final_gather:samples=64"
+                             " --display final_gather:samples=256 --out " + (dir_ / "display_grid").string();
+    const Result study = run(grid);
+    ASSERT_EQ(study.status, 0) << study.output;
+    const auto rows = rad::readCsvRows(dir_ / "display_grid" / "study.csv");
+    ASSERT_EQ(rows.size(), 2u);
+    std::set<std::string> samples;
+    for (const auto& row : rows) {
+        EXPECT_EQ(row.at("status"), "ok") << row.at("message");
+        EXPECT_EQ(row.at("method"), "hemicube + southwell + final_gather");
+        EXPECT_EQ(row.at("display").rfind("final_gather:", 0), 0u) << row.at("display");
+        EXPECT_GT(std::stod(row.at("display_s")), 0.0);
+        samples.insert(row.at("display.samples"));
+    }
+    EXPECT_EQ(samples, (std::set<std::string>{"64", "256"}));
+    const Result again = run(grid);
+    EXPECT_NE(again.output.find("0 to run"), std::string::npos) << again.output;
 }
 
 TEST_F(Study, SolveRefusesAReferenceOfAnotherSceneVersionGivenExplicitly) {

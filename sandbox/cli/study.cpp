@@ -23,6 +23,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/display.h"
 #include "core/driver.h"
 #include "core/errors.h"
 #include "figures/chart.h"
@@ -42,7 +43,20 @@ struct Configuration {
     std::string block;
     std::string mesher, form_factors, solver;  // full specs (every parameter)
     std::uint64_t seed = 1;
-    std::string key() const { return mesher + " | " + form_factors + " | " + solver + " | " + std::to_string(seed); }
+    std::string display;  // full spec of the display the probes are read through; "" for the solve's Gouraud
+    std::string key() const { return keyOf(mesher, form_factors, solver, std::to_string(seed), display); }
+    // The same key from a study.csv row (rows written before the display column have none: Gouraud).
+    static std::string keyOf(const std::string& mesher, const std::string& form_factors, const std::string& solver,
+                             const std::string& seed, const std::string& display) {
+        return mesher + " | " + form_factors + " | " + solver + " | " + seed + (display.empty() ? "" : " | " + display);
+    }
+};
+
+// A block of the study file: every combination of its meshers, form factors, solvers and displays.
+struct Block {
+    std::string name;
+    std::vector<std::string> meshers, form_factors, solvers, displays;  // displays: {""} for Gouraud
+    std::string where;  // for messages
 };
 
 struct Study {
@@ -77,23 +91,41 @@ void addColumns(const StageChoice<Interface>& choice, const std::string& stage, 
     }
 }
 
-Study expand(Study study, const std::vector<std::tuple<std::string, std::vector<std::string>, std::vector<std::string>,
-                                                        std::vector<std::string>, std::string>>& blocks) {
+// The display's full spec, its parameters added to the columns ("" stays "": Gouraud, the solve's own).
+std::string displaySpec(const std::string& spec, const std::string& where, std::vector<std::string>& columns) {
+    if (spec.empty()) return spec;
+    const DisplayChoice display = chooseDisplay(spec, where);
+    std::string full = display.entry->name;
+    bool first = true;
+    for (const auto& entry : display.params.values()) {
+        full += (first ? ":" : ",") + entry.first + "=" + toString(entry.second);
+        first = false;
+        const std::string column = "display." + entry.first;
+        if (std::find(columns.begin(), columns.end(), column) == columns.end()) columns.push_back(column);
+    }
+    return full;
+}
+
+Study expand(Study study, const std::vector<Block>& blocks) {
     std::set<std::string> seen;
-    for (const auto& [name, meshers, form_factors, solvers, where] : blocks) {
-        for (const std::string& m : meshers) {
-            const auto mesher = checkSpec<Mesher>(m, where + ": mesher");
+    for (const Block& block : blocks) {
+        for (const std::string& m : block.meshers) {
+            const auto mesher = checkSpec<Mesher>(m, block.where + ": mesher");
             addColumns(mesher, "mesher", study.parameter_columns);
-            for (const std::string& f : form_factors) {
-                const auto ff = checkSpec<FormFactorKernel>(f, where + ": form_factors");
+            for (const std::string& f : block.form_factors) {
+                const auto ff = checkSpec<FormFactorKernel>(f, block.where + ": form_factors");
                 addColumns(ff, "form_factors", study.parameter_columns);
                 const bool random = ff.params.values().count("seed") > 0;
-                for (const std::string& s : solvers) {
-                    const auto solver = checkSpec<Solver>(s, where + ": solver");
+                for (const std::string& s : block.solvers) {
+                    const auto solver = checkSpec<Solver>(s, block.where + ": solver");
                     addColumns(solver, "solver", study.parameter_columns);
-                    for (int k = 1; k <= (random ? study.seeds : 1); ++k) {
-                        Configuration c{name, mesher.spec(), ff.spec(), solver.spec(), std::uint64_t(k)};
-                        if (seen.insert(c.key()).second) study.configurations.push_back(c);
+                    for (const std::string& d : block.displays) {
+                        const std::string display = displaySpec(d, block.where + ": display", study.parameter_columns);
+                        const bool random_display = !display.empty() && display.rfind("final_gather", 0) == 0;
+                        for (int k = 1; k <= (random || random_display ? study.seeds : 1); ++k) {
+                            Configuration c{block.name, mesher.spec(), ff.spec(), solver.spec(), std::uint64_t(k), display};
+                            if (seen.insert(c.key()).second) study.configurations.push_back(c);
+                        }
                     }
                 }
             }
@@ -105,8 +137,6 @@ Study expand(Study study, const std::vector<std::tuple<std::string, std::vector<
 
 Study readStudy(const StudyOptions& options) {
     Study study;
-    using Block = std::tuple<std::string, std::vector<std::string>, std::vector<std::string>, std::vector<std::string>,
-                             std::string>;
     std::vector<Block> blocks;
     if (options.study_file.empty()) {
         if (options.scene.empty())
@@ -115,9 +145,10 @@ Study readStudy(const StudyOptions& options) {
         auto or_default = [](const std::vector<std::string>& given, const char* fallback) {
             return given.empty() ? std::vector<std::string>{fallback} : given;
         };
-        blocks.emplace_back("grid", or_default(options.meshers, DefaultKernels::mesher),
-                            or_default(options.form_factors, DefaultKernels::form_factors),
-                            or_default(options.solvers, DefaultKernels::solver), std::string("--"));
+        blocks.push_back({"grid", or_default(options.meshers, DefaultKernels::mesher),
+                          or_default(options.form_factors, DefaultKernels::form_factors),
+                          or_default(options.solvers, DefaultKernels::solver),
+                          options.displays.empty() ? std::vector<std::string>{""} : options.displays, "--"});
     } else {
         study.file = options.study_file;
         std::ifstream in(study.file);
@@ -178,8 +209,10 @@ Study readStudy(const StudyOptions& options) {
                                       std::to_string(index) + "]";
             if (!block.is_object()) throw UserError(where + ": must be an object {mesher, form_factors, solver}");
             for (const auto& item : block.items())
-                if (item.key() != "name" && item.key() != "mesher" && item.key() != "form_factors" && item.key() != "solver")
-                    fail(item.key(), "unknown key \"" + item.key() + "\" in a block; valid keys: name, mesher, form_factors, solver");
+                if (item.key() != "name" && item.key() != "mesher" && item.key() != "form_factors" &&
+                    item.key() != "solver" && item.key() != "display")
+                    fail(item.key(), "unknown key \"" + item.key() +
+                                         "\" in a block; valid keys: name, mesher, form_factors, solver, display");
             auto list = [&](const char* key, const char* fallback) {
                 std::vector<std::string> out;
                 if (!block.contains(key)) return std::vector<std::string>{fallback};
@@ -192,9 +225,9 @@ Study readStudy(const StudyOptions& options) {
                 }
                 return out;
             };
-            blocks.emplace_back(block.value("name", "block " + std::to_string(index)), list("mesher", DefaultKernels::mesher),
-                                list("form_factors", DefaultKernels::form_factors), list("solver", DefaultKernels::solver),
-                                where);
+            blocks.push_back({block.value("name", "block " + std::to_string(index)), list("mesher", DefaultKernels::mesher),
+                              list("form_factors", DefaultKernels::form_factors), list("solver", DefaultKernels::solver),
+                              list("display", ""), where});
             ++index;
         }
     }
@@ -211,9 +244,9 @@ Study readStudy(const StudyOptions& options) {
 std::vector<Row> readCsv(const fs::path& file) { return readCsvRows(file); }
 
 const std::vector<std::string> kLeadingColumns{"block", "status", "method", "mesher", "form_factors", "solver", "seed",
-                                                "scene", "scene_hash"};
+                                                "display", "scene", "scene_hash"};
 const std::vector<std::string> kResultColumns{
-    "elements", "wall_s", "cpu_s", "peak_memory_mb", "mesh_s", "form_factors_s", "solve_s", "output_s",
+    "elements", "wall_s", "cpu_s", "peak_memory_mb", "mesh_s", "form_factors_s", "solve_s", "display_s", "output_s",
     "form_factor_rows", "iterations", "converged", "residual", "tolerance",
     "surface_max", "worst_surface", "surface_mean", "probe_l1", "probe_linf", "probe_flat_l1", "probe_flat_linf",
     "noise_surface_max", "noise_probe_l1", "message"};
@@ -249,7 +282,9 @@ std::string methodOf(const Configuration& c) {
     const auto solver = chooseKernel<Solver>(c.solver, "study");
     std::string name = ff.entry->name;
     if (ff.params.values().count("strategy")) name += " " + ff.params.word("strategy");
-    return name + " + " + solver.entry->name;
+    name += " + " + solver.entry->name;
+    if (!c.display.empty()) name += " + " + chooseDisplay(c.display, "study").entry->name;
+    return name;
 }
 
 // ---- Running one configuration ----------------------------------------------------------------
@@ -318,6 +353,11 @@ Row runConfiguration(const Study& study, const Configuration& c, const fs::path&
     row["form_factors"] = c.form_factors;
     row["solver"] = c.solver;
     row["seed"] = std::to_string(c.seed);
+    row["display"] = c.display;
+    if (!c.display.empty()) {
+        const DisplayChoice display = chooseDisplay(c.display, "study");
+        for (const auto& entry : display.params.values()) row["display." + entry.first] = toString(entry.second);
+    }
     row["scene"] = study.scene;
     row["scene_hash"] = study.scene_hash;
     for (const auto& [stage, spec] : {std::pair{"mesher", c.mesher}, std::pair{"form_factors", c.form_factors},
@@ -332,10 +372,11 @@ Row runConfiguration(const Study& study, const Configuration& c, const fs::path&
     std::error_code ignored;
     fs::remove_all(out, ignored);
     const fs::path log = work / "run.log";
-    const std::vector<std::string> args{self, "solve", study.scene, "--mesher", c.mesher, "--form-factors",
-                                        c.form_factors, "--solver", c.solver, "--seed", std::to_string(c.seed),
-                                        "--threads", std::to_string(study.threads), "--out", out.string(),
-                                        "--force", "--quiet"};
+    std::vector<std::string> args{self, "solve", study.scene, "--mesher", c.mesher, "--form-factors",
+                                  c.form_factors, "--solver", c.solver, "--seed", std::to_string(c.seed),
+                                  "--threads", std::to_string(study.threads), "--out", out.string(),
+                                  "--force", "--quiet"};
+    if (!c.display.empty()) args.insert(args.end(), {"--display", c.display});
     const Outcome outcome = runProcess(args, log, study.budget_s);
     if (outcome.interrupted) throw Cancelled();  // the runs so far are in study.csv: it resumes there
     row["wall_s"] = text(outcome.wall_s);
@@ -354,7 +395,7 @@ Row runConfiguration(const Study& study, const Configuration& c, const fs::path&
             const nlohmann::json run = nlohmann::json::parse(in);
             row["status"] = "ok";
             row["elements"] = std::to_string(run.at("elements").get<long>());
-            for (const char* stage : {"mesh", "form_factors", "solve", "output"})
+            for (const char* stage : {"mesh", "form_factors", "solve", "display", "output"})
                 row[std::string(stage) + "_s"] = text(run.at("times_s").value(stage, 0.0));
             row["form_factor_rows"] = std::to_string(run.value("form_factor_rows_computed", 0L));
             row["iterations"] = std::to_string(run.at("iterations").get<long>());
@@ -529,10 +570,24 @@ std::string specText(const std::string& full, const std::string& stage, const st
     return out;
 }
 
+std::string displayText(const std::string& full, const std::set<std::string>& varying) {
+    const DisplayChoice choice = chooseDisplay(full, "study");
+    std::string out = choice.entry->name;
+    bool first = true;
+    for (const ParamSpec& p : choice.entry->params) {
+        const bool shown = choice.params.value(p.name) != p.default_value || varying.count("display." + p.name);
+        if (!shown) continue;
+        out += (first ? ":" : ",") + p.name + "=" + toString(choice.params.value(p.name));
+        first = false;
+    }
+    return out;
+}
+
 std::string configurationText(const Row& row, const std::set<std::string>& varying) {
     return "`" + specText<Mesher>(row.at("mesher"), "mesher", varying) + "` `" +
            specText<FormFactorKernel>(row.at("form_factors"), "form_factors", varying) + "` `" +
            specText<Solver>(row.at("solver"), "solver", varying) + "`" +
+           (row.count("display") && !row.at("display").empty() ? " `" + displayText(row.at("display"), varying) + "`" : "") +
            (row.at("seed") != "1" ? " seed " + row.at("seed") : "");
 }
 
@@ -567,7 +622,8 @@ void writeReport(const fs::path& file, const Study& study, const std::vector<Row
           "meshing, form factors, solve, writing the outputs). Errors are against the scene's reference "
           "(`reference.json`): the worst surface error is the largest relative error of a surface's mean "
           "radiosity over all surfaces and channels; the probe error is the area-weighted mean relative error at "
-          "the reference's probe points, the solution read through Gouraud display.\n\n";
+          "the reference's probe points, the solution read through Gouraud display (or through the display "
+          "kernel a run's `display` column names, e.g. final gathering, whose time is in the run's).\n\n";
     const double noise_surface = noiseOf(rows, "noise_surface_max"), noise_probe = noiseOf(rows, "noise_probe_l1");
     md << "The reference's own noise: " << percent(noise_surface) << " per surface (worst), " << percent(noise_probe)
        << " per probe (mean); errors below twice these cannot be told from zero.\n\n";
@@ -636,6 +692,8 @@ void addStudyOptions(CLI::App& command, StudyOptions& options) {
     command.add_option("--mesher", options.meshers, "quick grid: a mesher SPEC (repeat for several)");
     command.add_option("--form-factors", options.form_factors, "quick grid: a form-factor SPEC (repeat for several)");
     command.add_option("--solver", options.solvers, "quick grid: a solver SPEC (repeat for several)");
+    command.add_option("--display", options.displays,
+                       "quick grid: a display SPEC the probes are read through (repeat for several; default Gouraud)");
     command.add_option("--seeds", options.seeds, "runs (seeds 1..N) of each configuration of a random kernel")
         ->check(CLI::Range(1, 1000));
     command.add_option("--threads", options.threads, "threads of each run (default: every core)")->check(CLI::Range(0, 1024));
@@ -666,7 +724,8 @@ int runStudy(const StudyOptions& options, const char* self) {
     if (!options.fresh)
         for (const Row& row : readCsv(csv)) {
             if (!row.count("mesher") || !row.count("form_factors") || !row.count("solver") || !row.count("seed")) continue;
-            done[row.at("mesher") + " | " + row.at("form_factors") + " | " + row.at("solver") + " | " + row.at("seed")] = row;
+            done[Configuration::keyOf(row.at("mesher"), row.at("form_factors"), row.at("solver"), row.at("seed"),
+                                      row.count("display") ? row.at("display") : "")] = row;
         }
     std::vector<Row> rows;
     std::vector<const Configuration*> pending;
@@ -690,10 +749,11 @@ int runStudy(const StudyOptions& options, const char* self) {
             const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
             if (!options.quiet) {
                 const std::string left = k == 0 ? "?" : duration(elapsed / double(k) * double(pending.size() - k));
-                std::printf("[%zu/%zu] %s %s %s%s  (%s so far, about %s left)\n", k + 1, pending.size(),
+                std::printf("[%zu/%zu] %s %s %s%s%s  (%s so far, about %s left)\n", k + 1, pending.size(),
                             chooseKernel<Mesher>(c.mesher, "study").shortSpec().c_str(),
                             chooseKernel<FormFactorKernel>(c.form_factors, "study").shortSpec().c_str(),
                             chooseKernel<Solver>(c.solver, "study").shortSpec().c_str(),
+                            c.display.empty() ? "" : (" " + c.display).c_str(),
                             c.seed != 1 ? (" seed " + std::to_string(c.seed)).c_str() : "", duration(elapsed).c_str(),
                             left.c_str());
                 std::fflush(stdout);

@@ -20,7 +20,11 @@
 //     "budget_s": 300,       (optional: a run taking longer is stopped and reported)
 //     "targets": [0.1, 0.03, 0.01, 0.003],   (optional: errors of study.md's table)
 //     "blocks": [ { "name": "...", "mesher": [SPEC, ...], "form_factors": [SPEC, ...],
-//                   "solver": [SPEC, ...] }, ... ] }    (each block: every combination)
+//                   "solver": [SPEC, ...],
+//                   "display": [SPEC, ...] }, ... ] }   (optional: the display kernels the
+//                                                          probes are read through, e.g.
+//                                                          "final_gather:samples=256"; default
+//                                                          Gouraud; each block: every combination)
 #pragma once
 
 #include <string>
@@ -35,7 +39,7 @@ struct StudyOptions {
     std::string out;         // default: the study file's name without .json, in the current folder
     // Quick grid (instead of a file):
     std::string scene;
-    std::vector<std::string> meshers, form_factors, solvers;
+    std::vector<std::string> meshers, form_factors, solvers, displays;
     int seeds = 0, threads = -1;
     double budget_s = 0;
     bool fresh = false, quiet = false, figures_only = false;
