@@ -11,6 +11,8 @@
 // faster than the path tracer, and 3% worst per-surface error in under 1 s.
 //
 //   bench_accuracy [--study FILE] [--out DIR] [--reuse]     (--reuse: keep the runs of an earlier study)
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -41,8 +43,15 @@ double number(const Row& row, const std::string& column) {
 // The path tracer's own error, in the study's measures, against the shipped reference: its
 // estimates at the same probes (same seed, same positions) and of the same surface means.
 struct TracerPoint {
-    double seconds, surface_max, probe_l1;
+    double seconds, cpu_seconds, surface_max, probe_l1;
 };
+
+double cpuSeconds() {  // this process, every thread
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    return double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+           1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
 
 TracerPoint traceAt(const Scene& scene, const Reference& truth, long paths_per_probe, long surface_paths) {
     PathTracerOptions options;
@@ -54,8 +63,10 @@ TracerPoint traceAt(const Scene& scene, const Reference& truth, long paths_per_p
     options.max_paths_per_surface = surface_paths;
     options.target_relative_error = 1e-9;  // exactly surface_paths per surface
     const auto start = std::chrono::steady_clock::now();
+    const double cpu_start = cpuSeconds();
     const Reference traced = computeReference(scene, options, RunContext{});
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double cpu_seconds = cpuSeconds() - cpu_start;
     // Its errors: surface means and probes against the shipped reference.
     double surface_max = 0.0;
     for (std::size_t s = 0; s < truth.surfaces.size(); ++s)
@@ -75,7 +86,7 @@ TracerPoint traceAt(const Scene& scene, const Reference& truth, long paths_per_p
                          std::abs(p.radiosity.b - t.radiosity.b)) / sum;
         weights += w;
     }
-    return {seconds, surface_max, weights > 0 ? weighted / weights : 0.0};
+    return {seconds, cpu_seconds, surface_max, weights > 0 ? weighted / weights : 0.0};
 }
 
 }  // namespace
@@ -109,19 +120,21 @@ int main(int argc, char** argv) {
     // The path tracer at growing budgets, timed separately for the probes (few surface paths) and for
     // the surface means (one path per probe), until it is below every target or at 2^20 paths.
     std::printf("\nreference path tracer (seed 7) against the shipped reference:\n");
-    std::printf("%-10s %12s %10s %14s %12s\n", "part", "paths", "time (s)", "worst surface", "probe mean");
-    std::vector<std::pair<double, double>> probe_runs, surface_runs;  // (seconds, error)
+    std::printf("%-10s %12s %10s %9s %14s %12s\n", "part", "paths", "time (s)", "CPU (s)", "worst surface", "probe mean");
+    std::vector<TracerPoint> probe_runs, surface_runs;
     for (long paths = 16; paths <= (1L << 20); paths *= 4) {
         const TracerPoint p = traceAt(scene, truth, paths, 16);
-        probe_runs.emplace_back(p.seconds, p.probe_l1);
-        std::printf("%-10s %12ld %10.3f %14s %11.2f%%\n", "probes", paths, p.seconds, "-", 100 * p.probe_l1);
+        probe_runs.push_back(p);
+        std::printf("%-10s %12ld %10.3f %9.3f %14s %11.2f%%\n", "probes", paths, p.seconds, p.cpu_seconds, "-",
+                    100 * p.probe_l1);
         std::fflush(stdout);
         if (p.probe_l1 < 0.01 || p.seconds > 60) break;
     }
     for (long paths = 64; paths <= (1L << 22); paths *= 4) {
         const TracerPoint p = traceAt(scene, truth, 1, paths);
-        surface_runs.emplace_back(p.seconds, p.surface_max);
-        std::printf("%-10s %12ld %10.3f %13.2f%% %12s\n", "surfaces", paths, p.seconds, 100 * p.surface_max, "-");
+        surface_runs.push_back(p);
+        std::printf("%-10s %12ld %10.3f %9.3f %13.2f%% %12s\n", "surfaces", paths, p.seconds, p.cpu_seconds,
+                    100 * p.surface_max, "-");
         std::fflush(stdout);
         if (p.surface_max < 0.01 || p.seconds > 60) break;
     }
@@ -130,9 +143,11 @@ int main(int argc, char** argv) {
     // target, by the tracer's own law (error ~ 1 / sqrt(paths), time ~ paths):
     //     t(target) = t_k (e_k / target)^2  <=  t_k.
     // That is the tracer's best case, so the ratio below does not flatter radiosity.
-    auto tracerTime = [&](double target, bool probes) {
-        for (const auto& [seconds, error] : probes ? probe_runs : surface_runs)
-            if (error <= target) return seconds * (error / target) * (error / target);
+    auto tracerTime = [&](double target, bool probes, bool cpu = false) {
+        for (const TracerPoint& p : probes ? probe_runs : surface_runs) {
+            const double error = probes ? p.probe_l1 : p.surface_max;
+            if (error <= target) return (cpu ? p.cpu_seconds : p.seconds) * (error / target) * (error / target);
+        }
         return std::nan("");
     };
 
@@ -177,6 +192,15 @@ int main(int argc, char** argv) {
     std::printf("\n\n");
     const double tracer_probe_3 = tracerTime(0.03, true);
     const double ratio = tracer_probe_3 / best_probe_3;
+    // The same in CPU seconds (every thread; radiosity's whole process, from the study's rows),
+    // which a loaded machine disturbs less than the wall clock.
+    double best_probe_3_cpu = std::nan("");
+    for (const Row& row : rows)
+        if (row.at("status") == "ok" && number(row, "probe_l1") <= 0.03 && !(number(row, "cpu_s") >= best_probe_3_cpu))
+            best_probe_3_cpu = number(row, "cpu_s");
+    const double tracer_probe_3_cpu = tracerTime(0.03, true, true);
+    std::printf("3%% mean probe error in CPU seconds: radiosity %.3f s, path tracer %.3f s: %.1fx\n", best_probe_3_cpu,
+                tracer_probe_3_cpu, tracer_probe_3_cpu / best_probe_3_cpu);
     const bool probe_ok = ratio >= 5.0;
     const bool surface_ok = best_surface_3 < 1.0;
     std::printf("3%% mean probe error: radiosity %.2f s, path tracer %.2f s: %.1fx faster (target >= 5x): %s\n",

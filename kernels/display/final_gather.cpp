@@ -26,11 +26,21 @@
 //   light_samples  L, shadow rays per point (direct)
 //   direct         add D(x) (false: only the gathered indirect light and the emission)
 //   indirect       add I(x) (false: only the direct light and the emission)
+//   stratified     jittered strata (true): of a point's `count` samples, the first n^2
+//                  (n = floor(sqrt(count))) take one cell each of an n x n grid over the
+//                  unit square of their two uniforms, the rest are independent. Each sample
+//                  is still uniform, so the estimate stays unbiased; its variance falls
+//                  faster than 1/count where the integrand is smooth (the light's cosines,
+//                  a wall's radiosity seen across the hemisphere). For the direct light the
+//                  first uniform also picks the emitting element (through P_j / P) and is
+//                  rescaled to a uniform within it, so the strata cover the lights' area.
+//                  false: independent samples (the kernel's numbers before the strata).
 // Random numbers keyed by (the run's seed, the caller's sample key): the same point key gives
 // the same value on any thread. Rays through Embree (formfactors/embree_scene.h), 16 at a time.
 // statistics(): rays traced (shadow and hemisphere).
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <numbers>
@@ -48,7 +58,8 @@ public:
         : samples_(std::size_t(params.integer("samples"))),
           light_samples_(std::size_t(params.integer("light_samples"))),
           direct_(params.boolean("direct")),
-          indirect_(params.boolean("indirect")) {}
+          indirect_(params.boolean("indirect")),
+          stratified_(params.boolean("stratified")) {}
 
     void prepare(const Mesh& mesh, const std::vector<Rgb>& radiosity, const RunContext& context) override {
         mesh_ = &mesh;
@@ -101,6 +112,17 @@ public:
 private:
     static constexpr std::size_t kPacket = 16;
 
+    // The k-th of `count` pairs of uniforms: jittered in cell k of an n x n grid (n^2 <= count),
+    // independent past the grid or when not stratified.
+    std::pair<double, double> strataPair(std::size_t k, std::size_t count, Rng& rng) const {
+        const double a = rng.uniform(), b = rng.uniform();
+        if (!stratified_) return {a, b};
+        const std::size_t n = std::size_t(std::sqrt(double(count)));
+        if (k >= n * n) return {a, b};
+        const double cell = 1.0 / double(n);
+        return {std::min((double(k / n) + a) * cell, 1.0 - 0x1.0p-53), std::min((double(k % n) + b) * cell, 1.0 - 0x1.0p-53)};
+    }
+
     static void startRay(RTCRay16& r, std::size_t k, const std::array<float, 3>& o, const Vec3& d, float tfar) {
         r.org_x[k] = o[0], r.org_y[k] = o[1], r.org_z[k] = o[2];
         r.dir_x[k] = float(d.x), r.dir_y[k] = float(d.y), r.dir_z[k] = float(d.z);
@@ -123,9 +145,22 @@ private:
             for (std::size_t k = 0; k < kPacket; ++k) {
                 valid[k] = 0;
                 if (k >= count) continue;
-                const double u = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
-                const std::size_t pick = std::size_t(std::lower_bound(emitter_cdf_.begin(), emitter_cdf_.end(), u) -
-                                                     emitter_cdf_.begin());
+                std::size_t pick;
+                double u2, u3;
+                if (stratified_) {
+                    // u picks element j with probability P_j / P, then is rescaled to a uniform in it.
+                    const auto [u, v] = strataPair(done + k, light_samples_, rng);
+                    pick = std::min(std::size_t(std::upper_bound(emitter_cdf_.begin(), emitter_cdf_.end(), u) -
+                                                emitter_cdf_.begin()),
+                                    emitters_.size() - 1);
+                    const double low = pick > 0 ? emitter_cdf_[pick - 1] : 0.0;
+                    u2 = std::clamp((u - low) / (emitter_cdf_[pick] - low), 0.0, 1.0 - 0x1.0p-53);
+                    u3 = v;
+                } else {
+                    const double u = rng.uniform();
+                    u2 = rng.uniform(), u3 = rng.uniform();
+                    pick = std::size_t(std::lower_bound(emitter_cdf_.begin(), emitter_cdf_.end(), u) - emitter_cdf_.begin());
+                }
                 const std::size_t j = emitters_[std::min(pick, emitters_.size() - 1)];  // P_j / P
                 const Element& light = mesh_->elements[j];
                 const Vec3 y = samplers_[j].sample(u2, u3);  // uniform on A_j
@@ -169,8 +204,14 @@ private:
             for (std::size_t k = 0; k < kPacket; ++k) {
                 valid[k] = k < count ? -1 : 0;
                 if (k >= count) continue;
-                startRay(packet.ray, k, origin, cosineDirectionByRejection(frame, uniform32),
-                         std::numeric_limits<float>::infinity());  // pdf cos(theta) / pi
+                Vec3 direction;  // pdf cos(theta) / pi
+                if (stratified_) {
+                    const auto [u1, u2] = strataPair(done + k, samples_, rng);
+                    direction = cosineDirection(frame, u1, u2);  // Malley: the strata of the disc, lifted
+                } else {
+                    direction = cosineDirectionByRejection(frame, uniform32);
+                }
+                startRay(packet.ray, k, origin, direction, std::numeric_limits<float>::infinity());
                 packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
                 packet.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
             }
@@ -189,7 +230,7 @@ private:
     }
 
     std::size_t samples_, light_samples_;
-    bool direct_, indirect_;
+    bool direct_, indirect_, stratified_;
     const Mesh* mesh_ = nullptr;
     const std::vector<Rgb>* radiosity_ = nullptr;
     std::uint64_t seed_ = 1;
@@ -210,4 +251,6 @@ RAD_REGISTER_DISPLAY(rad::FinalGatherDisplay, "final_gather",
                      {rad::ParamSpec::integer("samples", 64, 1, 1 << 20, "hemisphere rays per point (indirect light)"),
                       rad::ParamSpec::integer("light_samples", 16, 1, 1 << 20, "shadow rays per point (direct light)"),
                       rad::ParamSpec::boolean("direct", true, "add the direct light, sampled from the emitters"),
-                      rad::ParamSpec::boolean("indirect", true, "add the indirect light, gathered from the solution")})
+                      rad::ParamSpec::boolean("indirect", true, "add the indirect light, gathered from the solution"),
+                      rad::ParamSpec::boolean("stratified", true,
+                                              "jittered strata over each point's samples (false: independent samples)")})
