@@ -1,8 +1,9 @@
 #!/bin/bash
 # Every exercise of lessons/exercises/ graded end to end (tests/plugins/plugins.cmake):
 #   exercises.sh RADIOSITY BUILD_DIR WORK_DIR EXERCISES_DIR CMAKE
-# For each: the starter builds, `check` fails it at the furnace with the property's sentence,
-# the reference lines (reference_lines.txt) go between the markers, and `check` passes it.
+# For each: the starter builds, `check` fails it with the property a starter breaks and that
+# property's sentence, the reference lines (reference_lines.txt) go between the markers, and
+# `check` passes it. The stage is the exercise's file `stage` (solver when it has none).
 set -u
 RADIOSITY=$1 BUILD=$2 WORK=$3 EXERCISES=$4 CMAKE=$5
 unset RADIOSITY_PLUGINS
@@ -15,7 +16,14 @@ fail() { echo "FAILED: $*"; exit 1; }
 
 for dir in "$EXERCISES"/*/; do
     name=$(basename "$dir")
-    stage=solver  # every exercise so far is a solver
+    stage=solver
+    [ -f "$dir/stage" ] && stage=$(tr -d '[:space:]' <"$dir/stage")
+    # What a starter of each stage breaks, and a piece of the sentence saying what usually breaks it.
+    case $stage in
+        solver) property="furnace" because="forgets rho" ;;
+        form-factors) property="row sums" because="every ray leaving an element lands somewhere" ;;
+        *) fail "$name: no grading for the stage '$stage'" ;;
+    esac
     kernel=exercise_$name
     cp -r "$dir" "$WORK/$name"
     src="$WORK/$name/$kernel.cpp"
@@ -25,9 +33,9 @@ for dir in "$EXERCISES"/*/; do
     "$CMAKE" --build "$WORK/$name/build" >"$WORK/$name.build.log" 2>&1 || { cat "$WORK/$name.build.log"; fail "$name: the starter does not build"; }
     out=$("$RADIOSITY" --plugin "$WORK/$name/build/$kernel.so" check --quiet $stage:$kernel 2>&1); status=$?
     [ $status = 1 ] || { echo "$out"; fail "$name: check of the starter exited $status, expected 1"; }
-    grep -q "FAIL  furnace" <<<"$out" || { echo "$out"; fail "$name: the starter's failure does not name the furnace"; }
-    grep -q "forgets rho" <<<"$out" || { echo "$out"; fail "$name: the failure does not say what usually breaks it"; }
-    echo "ok: $name starter fails the furnace"
+    grep -q "FAIL  $property:" <<<"$out" || { echo "$out"; fail "$name: the starter's failure does not name $property"; }
+    grep -q "$because" <<<"$out" || { echo "$out"; fail "$name: the failure does not say what usually breaks $property"; }
+    echo "ok: $name starter fails $property ($stage)"
     # The reference lines replace what lies between the markers.
     awk -v lines="$dir/reference_lines.txt" '
         /\/\/ >>> your lines/ { print; while ((getline l < lines) > 0) print l; skip = 1; next }
