@@ -529,6 +529,41 @@ double pointToPolygonFormFactor(const Vec3& p, const Vec3& n, const std::vector<
     return std::clamp(f, 0.0, 1.0);
 }
 
+double pointToPolygonFormFactor(const Vec3& p, const Vec3& n, const Vec3* polygon, std::size_t count,
+                                const Vec3& polygon_normal, const Vec3& polygon_centroid) {
+    if (count < 3 || count > kSmallPolygon) return count < 3 ? 0.0 : pointToPolygonFormFactor(p, n, std::vector<Vec3>(polygon, polygon + count));
+    if (glm::dot(polygon_normal, p - polygon_centroid) <= 0.0) return 0.0;  // front side only
+    // The polygon clipped to the point's horizon, dot(n, x - p) >= 0 (clipToHalfSpace's rule).
+    std::array<Vec3, kSmallPolygon + 1> visible;
+    std::size_t m = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+        const Vec3& a = polygon[i];
+        const Vec3& b = polygon[i + 1 == count ? 0 : i + 1];
+        const double da = glm::dot(n, a - p), db = glm::dot(n, b - p);
+        if (da >= 0.0) visible[m++] = a;
+        if ((da > 0.0 && db < 0.0) || (da < 0.0 && db > 0.0)) visible[m++] = a + (da / (da - db)) * (b - a);
+    }
+    if (m < 3) return 0.0;
+    // Lambert's formula in centre-relative coordinates, as prepareLambert + lambert compute it.
+    Vec3 mean(0.0);
+    for (std::size_t i = 0; i < m; ++i) mean += visible[i];
+    const Vec3 center = mean / double(m);
+    std::array<Vec3, kSmallPolygon + 1> q;
+    for (std::size_t i = 0; i < m; ++i) q[i] = visible[i] - center;
+    const Vec3 d = center - p;
+    double sum = 0.0;
+    Vec3 r0 = d + q[0];
+    for (std::size_t i = 0; i < m; ++i) {
+        const std::size_t j = (i + 1 == m) ? 0 : i + 1;
+        const Vec3 r1 = d + q[j];
+        const Vec3 c = glm::cross(d, q[j] - q[i]) + glm::cross(q[i], q[j]);  // R_i x R_i+1
+        const double cl = glm::length(c);
+        if (cl > 0.0) sum += std::atan2(cl, glm::dot(r0, r1)) * glm::dot(n, c) / cl;  // theta_i n.c / |c|
+        r0 = r1;
+    }
+    return std::clamp(-sum / (2.0 * kPi), 0.0, 1.0);
+}
+
 double exactAreaFormFactor(const std::vector<Vec3>& source, const std::vector<Vec3>& target,
                            FormFactorMethod method) {
     if (source.size() < 3 || target.size() < 3) return 0.0;

@@ -17,6 +17,7 @@
 //    the inner line integral in closed form and the outer one by adaptive Gauss-Kronrod.
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
 #include "core/types.h"
@@ -29,6 +30,13 @@ namespace rad {
 // side its counter-clockwise order faces) receives: if that side faces away from p the
 // result is 0. Result in [0, 1].
 double pointToPolygonFormFactor(const Vec3& p, const Vec3& n, const std::vector<Vec3>& polygon);
+
+// The same for a polygon of `count` vertices (at most kSmallPolygon) whose unit normal and
+// centroid the caller knows, without allocating: for inner loops (hierarchical radiosity's
+// links). The same arithmetic as above, so the same values.
+inline constexpr std::size_t kSmallPolygon = 15;
+double pointToPolygonFormFactor(const Vec3& p, const Vec3& n, const Vec3* polygon, std::size_t count,
+                                const Vec3& polygon_normal, const Vec3& polygon_centroid);
 
 // F from `source` to `target` (planar, convex, one-sided, counter-clockwise seen from the
 // front), unoccluded. Only front sides exchange energy; coplanar or back-to-back pairs give

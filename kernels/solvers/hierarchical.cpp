@@ -32,6 +32,9 @@
 //   previous sweep's B) or Gauss-Seidel (root by root, each root's tree from the B the
 //   sweep has already updated). The residual is that of the hierarchical system,
 //   r = K(B) - B with K one Jacobi sweep, evaluated after every step.
+//   Refinement breadth first: each round splits what the oracle says in order (the nodes are
+//   numbered the same on any thread count), then computes the new links' F and visibility in
+//   parallel; the links kept are those of the paper's depth-first recursion.
 //   Refinement interleaved with solving (as in the paper): the links are first refined
 //   with B = E; whenever the residual falls below max(tolerance, 1e-3) the links are refined
 //   again with the current B, until a pass splits nothing (or `max_refinements` passes).
@@ -51,6 +54,7 @@
 // max_refinements, seed (0: the run's), tolerance, max_iterations.
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -146,6 +150,7 @@ public:
         rays_ = &sharedRays(system, own_rays_);
         occlusion_ = system.services ? &system.services->occlusion(system.context) : nullptr;
         nodes_.clear();
+        samplers_.clear();
         double scene_area = 0.0;
         power_ = 0.0;
         for (std::size_t i = 0; i < mesh.size(); ++i) {
@@ -154,6 +159,7 @@ public:
             root.polygon = mesh.polygon(i);
             root.centroid = e.centroid, root.normal = e.normal, root.area = e.area;
             root.root = int(i);
+            samplers_.emplace_back(root.polygon);
             nodes_.push_back(std::move(root));
             scene_area += e.area;
         }
@@ -161,21 +167,19 @@ public:
         radiosity_.assign(nodes_.size(), Rgb(0.0));
         for (std::size_t i = 0; i < nodes_.size(); ++i) radiosity_[i] = mesh.elements[i].emission;  // B = E
         power_ = scenePower(mesh.elements.size());
-        // Links between every pair of roots that face each other, refined with B = E.
+        // Links between every pair of roots that face each other, refined with B = E: receivers
+        // a block at a time (a block's pairs evaluated in parallel, then refined).
         const auto start = std::chrono::steady_clock::now();
-        {
-            FlushDenormalsGuard denormals;
-            for (std::size_t p = 0; p < mesh.size(); ++p) {
-                if ((p & 15) == 0) {
-                    system.run().throwIfCancelled();
-                    system.run().report("hierarchy", double(p) / double(mesh.size()));
-                }
-                for (std::size_t q = 0; q < mesh.size(); ++q) {
-                    if (p == q) continue;
-                    const Link link = makeLink(int(p), int(q));
-                    if (link.unoccluded > 0.0f) refineLink(int(p), link);
-                }
-            }
+        const std::size_t n = mesh.size();
+        const std::size_t block = std::max<std::size_t>(1, (std::size_t(1) << 20) / std::max<std::size_t>(1, n));
+        for (std::size_t p0 = 0; p0 < n; p0 += block) {
+            system.run().throwIfCancelled();
+            system.run().report("hierarchy", double(p0) / double(n));
+            std::vector<std::pair<int, int>> pairs;
+            for (std::size_t p = p0; p < std::min(n, p0 + block); ++p)
+                for (std::size_t q = 0; q < n; ++q)
+                    if (p != q) pairs.emplace_back(int(p), int(q));
+            refine(evaluateLinks(pairs));
         }
         refinement_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         passes_ = 1;
@@ -234,11 +238,11 @@ public:
                 {"links_per_leaf", leaves_.empty() ? 0.0 : double(links) / double(leaves_.size())},
                 {"links_per_level", per_level},
                 {"link_bytes", links * sizeof(Link)},
-                {"node_bytes", nodes_.size() * sizeof(Node)},
+                {"node_bytes", nodes_.size() * (sizeof(Node) + sizeof(ElementSampler))},
                 {"refinement_passes", passes_},
                 {"refinement_s", refinement_s_},
-                {"form_factor_evaluations", evaluations_},
-                {"visibility_rays", visibility_traced_}};
+                {"form_factor_evaluations", evaluations_.load()},
+                {"visibility_rays", visibility_traced_.load()}};
     }
 
     std::vector<Interaction> interactions(std::size_t element) const override {
@@ -272,18 +276,22 @@ private:
     Link makeLink(int p, int q) {
         const Node& a = nodes_[std::size_t(p)];
         const Node& b = nodes_[std::size_t(q)];
-        if ((++evaluations_ & 1023) == 0) system_->run().throwIfCancelled();
+        if ((evaluations_.fetch_add(1, std::memory_order_relaxed) & 1023) == 1023) system_->run().throwIfCancelled();
         // Only the part of p in front of q's plane receives from q: the quadrature points go there
         // (points of all of p could all lie behind q's plane while a part of p sees q).
         bool inside = true;
         for (const Vec3& v : a.polygon) inside = inside && glm::dot(b.normal, v - b.centroid) >= 0.0;
-        const std::vector<Vec3> part = inside ? a.polygon : clipToHalfSpace(a.polygon, b.centroid, b.normal);
+        std::vector<Vec3> clipped;  // allocated only for a receiver that straddles q's plane
+        if (!inside) clipped = clipToHalfSpace(a.polygon, b.centroid, b.normal);
+        const std::vector<Vec3>& part = inside ? a.polygon : clipped;
         if (part.size() < 3) return {q, 0.0f, 0.0};
         const double part_area = inside ? a.area : polygonArea(part);
         if (!(part_area > 0.0)) return {q, 0.0f, 0.0};
         const Vec3 centre = inside ? a.centroid : polygonCentroid(part);
         double unoccluded = 0.0;
-        for (const Vec3& v : part) unoccluded += pointToPolygonFormFactor(0.5 * (centre + v), a.normal, b.polygon);
+        for (const Vec3& v : part)
+            unoccluded += pointToPolygonFormFactor(0.5 * (centre + v), a.normal, b.polygon.data(), b.polygon.size(),
+                                                   b.normal, b.centroid);
         unoccluded *= part_area / (a.area * double(part.size()));
         if (!(unoccluded > 0.0)) return {q, 0.0f, 0.0};
         return {q, float(unoccluded), unoccluded * visibility(p, q)};
@@ -296,7 +304,7 @@ private:
         const Mesh& mesh = system_->mesh;
         if (occlusion_ && !occlusion_->mayBeBlocked(mesh.elements[std::size_t(a.root)].polygon, mesh.elements[std::size_t(b.root)].polygon))
             return 1.0;
-        const ElementSampler from(a.polygon), to(b.polygon);
+        const ElementSampler &from = samplers_[std::size_t(p)], &to = samplers_[std::size_t(q)];
         Rng rng(seed_, (std::uint64_t(std::uint32_t(p)) << 32) | std::uint32_t(q));
         const Vec3 shift_a = a.normal * rays_->offset() - rays_->centre();
         const Vec3 shift_b = b.normal * rays_->offset() - rays_->centre();
@@ -306,10 +314,11 @@ private:
         alignas(64) int valid[16];
         double weight[16];
         const int side = std::max(1, int(std::sqrt(double(visibility_rays_)))), cells = side * side;
-        std::vector<int> order(static_cast<std::size_t>(cells));  // a random pairing of the two grids' cells
+        std::array<int, 1024> order;  // a random pairing of the two grids' cells (cells <= visibility_rays <= 1024)
         for (int c = 0; c < cells; ++c) order[std::size_t(c)] = c;
         for (int c = cells - 1; c > 0; --c) std::swap(order[std::size_t(c)], order[std::size_t(rng.nextUint() % std::uint32_t(c + 1))]);
         double open = 0.0, total = 0.0;  // sums of the point-pair kernel over open and over all pairs
+        std::uint64_t traced = 0;
         for (int done = 0; done < visibility_rays_; done += 16) {
             const int count = std::min(16, visibility_rays_ - done);
             for (int k = 0; k < 16; ++k) {
@@ -339,9 +348,10 @@ private:
                 if (!valid[k]) continue;
                 total += weight[k];
                 open += packet.tfar[k] >= 0.0f ? weight[k] : 0.0;  // Embree sets tfar = -inf when blocked
-                ++visibility_traced_;
+                ++traced;
             }
         }
+        visibility_traced_.fetch_add(traced, std::memory_order_relaxed);
         // V = sum_open w / sum w: the kernel-weighted fraction, the ratio F_occluded / F_unoccluded
         // of the pairs drawn (no pair facing: the estimate of F itself is about 0, keep it).
         return total > 0.0 ? open / total : 1.0;
@@ -371,6 +381,7 @@ private:
             child.root = nodes_[std::size_t(node)].root;
             child.parent = node;
             child.level = nodes_[std::size_t(node)].level + 1;
+            samplers_.emplace_back(child.polygon);
             nodes_.push_back(std::move(child));
             radiosity_.push_back(radiosity_[std::size_t(node)]);  // a child starts at its parent's B
         }
@@ -378,43 +389,68 @@ private:
         nodes_[std::size_t(node)].children = int(parts.size());
     }
 
-    // Link p <- q, or, where the oracle says so, links between the larger one's children and the other.
-    void refineLink(int p, const Link& link) {
-        const int q = link.source;
-        if (!needsSplit(p, link)) {
-            nodes_[std::size_t(p)].links.push_back(link);  // kept even when hidden: a later pass may refine it
-            return;
-        }
-        const bool split_receiver =
-            splittable(p) && (!splittable(q) || nodes_[std::size_t(p)].area >= nodes_[std::size_t(q)].area);
-        const int node = split_receiver ? p : q;
-        split(node);
-        const int first = nodes_[std::size_t(node)].first_child, count = nodes_[std::size_t(node)].children;
-        for (int c = first; c < first + count; ++c) {
-            const int receiver = split_receiver ? c : p, source = split_receiver ? q : c;
-            const Link child = makeLink(receiver, source);
-            if (child.unoccluded > 0.0f) refineLink(receiver, child);
+    // A link still to be judged by the oracle: kept by its receiver, or split.
+    struct Candidate {
+        int receiver;
+        Link link;
+    };
+
+    // makeLink for every (receiver, source) pair, in parallel (nodes are only read); the pairs
+    // that can see each other, in the pairs' order.
+    std::vector<Candidate> evaluateLinks(const std::vector<std::pair<int, int>>& pairs) {
+        std::vector<Link> links(pairs.size());
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pairs.size(), 64), [&](const tbb::blocked_range<std::size_t>& r) {
+            FlushDenormalsGuard denormals;
+            for (std::size_t k = r.begin(); k != r.end(); ++k) links[k] = makeLink(pairs[k].first, pairs[k].second);
+        });
+        std::vector<Candidate> out;
+        for (std::size_t k = 0; k < pairs.size(); ++k)
+            if (links[k].unoccluded > 0.0f) out.push_back({pairs[k].first, links[k]});
+        return out;
+    }
+
+    // The oracle over the candidates, breadth first: a link it keeps goes to its receiver (even
+    // when hidden: a later pass may refine it); a link it splits is replaced by links between the
+    // larger end's children and the other end, judged in the next round. The splits are made in
+    // the candidates' order (so the nodes are numbered the same on any thread count), the new
+    // links' form factors and visibility computed in parallel. The links kept are those the
+    // depth-first recursion of the paper keeps: the oracle reads only the link, B and Phi.
+    void refine(std::vector<Candidate> candidates) {
+        while (!candidates.empty()) {
+            system_->run().throwIfCancelled();
+            std::vector<std::pair<int, int>> children;
+            for (const Candidate& c : candidates) {
+                const int p = c.receiver, q = c.link.source;
+                if (!needsSplit(p, c.link)) {
+                    nodes_[std::size_t(p)].links.push_back(c.link);
+                    continue;
+                }
+                const bool split_receiver =
+                    splittable(p) && (!splittable(q) || nodes_[std::size_t(p)].area >= nodes_[std::size_t(q)].area);
+                const int node = split_receiver ? p : q;
+                split(node);
+                const int first = nodes_[std::size_t(node)].first_child, count = nodes_[std::size_t(node)].children;
+                for (int child = first; child < first + count; ++child)
+                    children.emplace_back(split_receiver ? child : p, split_receiver ? q : child);
+            }
+            candidates = evaluateLinks(children);
         }
     }
 
     // One pass of the oracle over every link with the current B; true if any link was split.
     bool refinePass() {
-        bool changed = false;
+        std::vector<Candidate> split_now;
         const std::size_t existing = nodes_.size();
         for (std::size_t p = 0; p < existing; ++p) {
-            if ((p & 255) == 0) system_->run().throwIfCancelled();
             std::vector<Link> links = std::move(nodes_[p].links);
             nodes_[p].links.clear();
             for (const Link& link : links) {
-                if (needsSplit(int(p), link)) {
-                    changed = true;
-                    refineLink(int(p), link);
-                } else {
-                    nodes_[p].links.push_back(link);
-                }
+                if (needsSplit(int(p), link)) split_now.push_back({int(p), link});
+                else nodes_[p].links.push_back(link);
             }
         }
-        return changed;
+        refine(split_now);
+        return !split_now.empty();
     }
 
     // g_p = rho_p sum_links F_pq B_q for every node of root r's tree (gathered_ holds it).
@@ -581,13 +617,14 @@ private:
     const OcclusionSummary* occlusion_ = nullptr;
     double min_area_ = 0.0, power_ = 0.0;
     std::vector<Node> nodes_;
+    std::vector<ElementSampler> samplers_;  // per node: uniform points on its polygon (visibility rays)
     std::vector<Rgb> radiosity_, gathered_, next_;  // per node: B, g, K(B)
     std::vector<int> leaves_;
     std::shared_ptr<const Mesh> leaf_mesh_;
     int passes_ = 0;
     bool refining_ = true;
     double refinement_s_ = 0.0;
-    std::uint64_t evaluations_ = 0, visibility_traced_ = 0;
+    std::atomic<std::uint64_t> evaluations_{0}, visibility_traced_{0};  // counted from the refinement's threads
 };
 
 }  // namespace rad
