@@ -27,7 +27,9 @@ struct Options {
     int repeats = 3;
     int threads = 0;
     bool skip_large = false;
-    std::string solver = "hierarchical";
+    // The variation oracle (26,612 links at the accuracy BF reaches with 105,300; tests/test_hierarchical.cpp);
+    // --solver hierarchical for the lecture's BF oracle.
+    std::string solver = "hierarchical:oracle=variation,epsilon=4e-5";
     std::string large_solver = "hierarchical:epsilon=2e-7,min_area=5e-7";
     std::string roots = "discontinuity:max_edge=1,vertex_edge=false,edge_vertex=false";
     std::string scene = std::string(RAD_SOURCE_DIR) + "/scenes/cornell_box/cornell_box.json";

@@ -9,9 +9,11 @@
 #include <filesystem>
 #include <functional>
 
+#include "conformance/display_checks.h"
 #include "conformance/form_factor_checks.h"
 #include "conformance/mesher_checks.h"
 #include "conformance/solver_checks.h"
+#include "core/display.h"
 #include "core/plugin.h"
 #include "core/stages.h"
 
@@ -91,11 +93,26 @@ TEST_P(ConformanceEveryFormFactorKernel, PassesEveryProperty) {
 INSTANTIATE_TEST_SUITE_P(Registered, ConformanceEveryFormFactorKernel,
                          ::testing::ValuesIn(registry<FormFactorKernel>().names()), name);
 
+class ConformanceEveryDisplay : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ConformanceEveryDisplay, PassesEveryProperty) {
+    const conformance::CheckReport report = conformance::checkDisplay(GetParam());
+    expectConformance(report, 5);
+    // flat and gouraud reconstruct from the element values: judged within range, never skipped as random.
+    if (GetParam() == "flat" || GetParam() == "gouraud") {
+        EXPECT_EQ(report.find("within range")->outcome, conformance::Outcome::Pass) << conformance::formatReport(report);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Registered, ConformanceEveryDisplay, ::testing::ValuesIn(registry<Display>().names()), name);
+
 TEST(Conformance, BadSpecsAreUserErrors) {
     EXPECT_THROW(conformance::checkSolver("no_such_solver"), UserError);
     EXPECT_THROW(conformance::checkSolver("jacobi:tol=1"), UserError);
     EXPECT_THROW(conformance::checkMesher("no_such_mesher"), UserError);
     EXPECT_THROW(conformance::checkFormFactors("no_such_kernel"), UserError);
+    EXPECT_THROW(conformance::checkDisplay("phong"), UserError);
+    EXPECT_THROW(conformance::checkDisplay("final_gather:samples=0"), UserError);
 }
 
 // Loading refuses, with one line naming the file, what is not a plug-in (the end-to-end test,

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <thread>
 
 #include "accuracy/error_measure.h"
@@ -49,6 +50,24 @@ TEST(Hierarchical, ErrorFallsAsEpsilonFalls) {
     // The default epsilon against the path-traced reference (issue 11's accuracy target: 2% worst, 0.5% mean).
     EXPECT_LT(runs.back().worst, 0.02);
     EXPECT_LT(runs.back().mean, 0.005);
+}
+
+// The variation oracle splits a link by the power it may bring wrongly (F's range over the
+// receiver, the visibility's uncertainty, the source's spread of B), not by all the power it
+// brings: on the Cornell box it meets the same accuracy targets as BF with far fewer links.
+TEST(Hierarchical, VariationOracleMeetsTheTargetsWithFewerLinksThanBF) {
+    const HierarchicalRun bf = solveCornell("epsilon=2e-5");
+    const HierarchicalRun variation = solveCornell("oracle=variation,epsilon=4e-5");
+    std::printf("BF: %zu links, %zu leaves, worst %.2f%%, mean %.3f%%; variation: %zu links, %zu leaves, worst %.2f%%, "
+                "mean %.3f%%\n", bf.links, bf.leaves, 100 * bf.worst, 100 * bf.mean, variation.links, variation.leaves,
+                100 * variation.worst, 100 * variation.mean);
+    EXPECT_LT(variation.worst, 0.02);
+    EXPECT_LT(variation.mean, 0.005);
+    EXPECT_LT(variation.links, bf.links / 3);  // measured: 26,612 against 105,300
+    // And its error falls as its epsilon falls.
+    const HierarchicalRun finer = solveCornell("oracle=variation,epsilon=5e-6");
+    EXPECT_LT(finer.mean, variation.mean);
+    EXPECT_LT(finer.worst, variation.worst);
 }
 
 TEST(Hierarchical, LinksGrowLinearlyInTheLeavesAtAFixedEpsilon) {

@@ -89,6 +89,9 @@ std::vector<ParamSpec> hierarchicalParams() {
                                        "rays per link for its visibility (only where a third surface may block)"));
     specs.push_back(ParamSpec::word("iteration", "gauss_seidel", {"jacobi", "gauss_seidel"},
                                     "one sweep over the hierarchy: jacobi (from the last sweep's B) or gauss_seidel (root by root)"));
+    specs.push_back(ParamSpec::word("oracle", "bf", {"bf", "variation"},
+                                    "bf: split by the power a link brings; variation: by the power it may bring wrongly "
+                                    "(F's range over the receiver, visibility's uncertainty, the source's spread of B)"));
     specs.push_back(ParamSpec::integer("max_refinements", 12, 1, 1000,
                                        "link refinement passes (the first with B = E, then after each convergence)"));
     specs.push_back(ParamSpec::integer("seed", 0, 0, std::numeric_limits<std::int64_t>::max(),
@@ -102,6 +105,10 @@ std::vector<ParamSpec> hierarchicalParams() {
 struct Link {
     int source = 0;
     float unoccluded = 0.0f;
+    // For the variation oracle: how uncertain F is as one number for the whole receiver, the range
+    // of the point-to-area F over its quadrature points plus, where rays were traced, the
+    // visibility's uncertainty (2 min(V, 1 - V) F_unoccluded; F_unoccluded / rays when V is 0 or 1).
+    float uncertainty = 0.0f;
     double form_factor = 0.0;
 };
 
@@ -141,6 +148,7 @@ public:
         : epsilon_(params.real("epsilon")), min_area_fraction_(params.real("min_area")),
           visibility_rays_(int(params.integer("visibility_rays"))), gauss_seidel_(params.word("iteration") == "gauss_seidel"),
           max_refinements_(int(params.integer("max_refinements"))), tolerance_(params.real("tolerance")),
+          variation_oracle_(params.word("oracle") == "variation"),
           seed_parameter_(params.integer("seed")) {}
 
     void init(RadiositySystem& system, SolverState& state) override {
@@ -284,26 +292,36 @@ private:
         std::vector<Vec3> clipped;  // allocated only for a receiver that straddles q's plane
         if (!inside) clipped = clipToHalfSpace(a.polygon, b.centroid, b.normal);
         const std::vector<Vec3>& part = inside ? a.polygon : clipped;
-        if (part.size() < 3) return {q, 0.0f, 0.0};
+        if (part.size() < 3) return {q, 0.0f, 0.0f, 0.0};
         const double part_area = inside ? a.area : polygonArea(part);
-        if (!(part_area > 0.0)) return {q, 0.0f, 0.0};
+        if (!(part_area > 0.0)) return {q, 0.0f, 0.0f, 0.0};
         const Vec3 centre = inside ? a.centroid : polygonCentroid(part);
-        double unoccluded = 0.0;
-        for (const Vec3& v : part)
-            unoccluded += pointToPolygonFormFactor(0.5 * (centre + v), a.normal, b.polygon.data(), b.polygon.size(),
-                                                   b.normal, b.centroid);
-        unoccluded *= part_area / (a.area * double(part.size()));
-        if (!(unoccluded > 0.0)) return {q, 0.0f, 0.0};
-        return {q, float(unoccluded), unoccluded * visibility(p, q)};
+        double unoccluded = 0.0, lowest = INFINITY, highest = 0.0;
+        for (const Vec3& v : part) {
+            const double f = pointToPolygonFormFactor(0.5 * (centre + v), a.normal, b.polygon.data(), b.polygon.size(),
+                                                      b.normal, b.centroid);
+            unoccluded += f, lowest = std::min(lowest, f), highest = std::max(highest, f);
+        }
+        const double share = part_area / a.area;  // of p, in front of q
+        unoccluded *= share / double(part.size());
+        if (!(unoccluded > 0.0)) return {q, 0.0f, 0.0f, 0.0};
+        bool traced = false;
+        const double v = visibility(p, q, traced);
+        double uncertainty = (highest - lowest) * share + (share < 1.0 ? unoccluded : 0.0);  // a clipped p: a horizon inside it
+        if (traced) uncertainty += v > 0.0 && v < 1.0 ? 2.0 * std::min(v, 1.0 - v) * unoccluded : unoccluded / visibility_rays_;
+        return {q, float(unoccluded), float(uncertainty), unoccluded * v};
     }
 
     // The fraction of rays between random points of p and q that nothing blocks.
-    double visibility(int p, int q) {
+    // `traced`: whether rays were traced (false: the occlusion analysis shows nothing can block).
+    double visibility(int p, int q, bool& traced) {
         const Node& a = nodes_[std::size_t(p)];
         const Node& b = nodes_[std::size_t(q)];
         const Mesh& mesh = system_->mesh;
+        traced = false;
         if (occlusion_ && !occlusion_->mayBeBlocked(mesh.elements[std::size_t(a.root)].polygon, mesh.elements[std::size_t(b.root)].polygon))
             return 1.0;
+        traced = true;
         const ElementSampler &from = samplers_[std::size_t(p)], &to = samplers_[std::size_t(q)];
         Rng rng(seed_, (std::uint64_t(std::uint32_t(p)) << 32) | std::uint32_t(q));
         const Vec3 shift_a = a.normal * rays_->offset() - rays_->centre();
@@ -318,7 +336,7 @@ private:
         for (int c = 0; c < cells; ++c) order[std::size_t(c)] = c;
         for (int c = cells - 1; c > 0; --c) std::swap(order[std::size_t(c)], order[std::size_t(rng.nextUint() % std::uint32_t(c + 1))]);
         double open = 0.0, total = 0.0;  // sums of the point-pair kernel over open and over all pairs
-        std::uint64_t traced = 0;
+        std::uint64_t rays_traced = 0;
         for (int done = 0; done < visibility_rays_; done += 16) {
             const int count = std::min(16, visibility_rays_ - done);
             for (int k = 0; k < 16; ++k) {
@@ -348,19 +366,34 @@ private:
                 if (!valid[k]) continue;
                 total += weight[k];
                 open += packet.tfar[k] >= 0.0f ? weight[k] : 0.0;  // Embree sets tfar = -inf when blocked
-                ++traced;
+                ++rays_traced;
             }
         }
-        visibility_traced_.fetch_add(traced, std::memory_order_relaxed);
+        visibility_traced_.fetch_add(rays_traced, std::memory_order_relaxed);
         // V = sum_open w / sum w: the kernel-weighted fraction, the ratio F_occluded / F_unoccluded
         // of the pairs drawn (no pair facing: the estimate of F itself is about 0, keep it).
         return total > 0.0 ? open / total : 1.0;
     }
 
     // The BF oracle: the power the link brings to p, to be reflected, against epsilon x the emitted power.
+    // The variation oracle: the power the link may bring wrongly, by treating F as one number over
+    // p (its uncertainty) and B_q as one number over q (its children's spread), against the same.
     bool needsSplit(int p, const Link& link) const {
         const int q = link.source;
         if (!splittable(p) && !splittable(q)) return false;
+        if (variation_oracle_) {
+            const Rgb& rho = reflectance(p);
+            const Rgb& b = radiosity_[std::size_t(q)];
+            double spread = 0.0;  // max_c |B_child - B_q|, 0 while q is a leaf
+            const Node& source = nodes_[std::size_t(q)];
+            for (int c = source.first_child; c < source.first_child + source.children; ++c) {
+                const Rgb d = radiosity_[std::size_t(c)] - b;
+                spread = std::max({spread, rho.r * std::abs(d.r), rho.g * std::abs(d.g), rho.b * std::abs(d.b)});
+            }
+            const double wrong = (std::max({rho.r * b.r, rho.g * b.g, rho.b * b.b}) * double(link.uncertainty) +
+                                  spread * link.form_factor) * nodes_[std::size_t(p)].area;
+            return wrong > epsilon_ * power_;
+        }
         // Wholly visible: F; partly or not at all (as far as the rays saw): the unoccluded F.
         const double form_factor = link.form_factor < double(link.unoccluded) * 0.999 ? double(link.unoccluded) : link.form_factor;
         const Rgb reflected = reflectance(p) * radiosity_[std::size_t(q)];
@@ -608,6 +641,7 @@ private:
     bool gauss_seidel_;
     int max_refinements_;
     double tolerance_;
+    bool variation_oracle_;
     std::int64_t seed_parameter_;
 
     RadiositySystem* system_ = nullptr;

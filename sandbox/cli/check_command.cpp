@@ -4,9 +4,11 @@
 #include <iostream>
 
 #include "cli/progress.h"
+#include "conformance/display_checks.h"
 #include "conformance/form_factor_checks.h"
 #include "conformance/mesher_checks.h"
 #include "conformance/solver_checks.h"
+#include "core/display.h"
 #include "core/errors.h"
 #include "core/plugin.h"
 #include "core/stages.h"
@@ -14,7 +16,7 @@
 namespace rad::cli {
 
 void addCheckOptions(CLI::App& command, CheckCommandOptions& options) {
-    command.add_option("kernel", options.kernel, "STAGE:NAME[:key=value,...], e.g. solver:my_jacobi or solver:jacobi:step=row")
+    command.add_option("kernel", options.kernel, "STAGE:NAME[:key=value,...], e.g. solver:my_jacobi or solver:jacobi:step=row; stages: solver, mesher, form-factors, display")
         ->required();
     command.add_option("--seed", options.seed, "seed of the random kernels");
     command.add_flag("--quiet", options.quiet, "no progress on stderr");
@@ -41,11 +43,15 @@ int runCheckCommand(const CheckCommandOptions& options) {
         std::cout << "\n" << conformance::formatReport(report);
         return report.passed() ? 0 : 1;
     }
-    if (stage != "solver") {
-        if (stage == "display")
-            throw UserError("check: the display properties are not written yet; `check` checks solver:, mesher: and form-factors:NAME");
-        throw UserError("check: unknown stage '" + stage + "'; valid stages: solver, mesher, form-factors");
+    if (stage == "display") {
+        const conformance::CheckReport report = conformance::checkDisplay(spec);
+        std::cout << "checking display " << spec;
+        if (const LoadedPlugin* plugin = pluginOf(Display::kStage, name)) std::cout << " (plug-in " << plugin->file << ")";
+        std::cout << "\n" << conformance::formatReport(report);
+        return report.passed() ? 0 : 1;
     }
+    if (stage != "solver")
+        throw UserError("check: unknown stage '" + stage + "'; valid stages: solver, mesher, form-factors, display");
     ProgressLine progress(options.quiet);
     conformance::CheckOptions check;
     check.seed = options.seed;

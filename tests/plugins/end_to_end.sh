@@ -64,6 +64,16 @@ expect 0 "check mesher:my_mesher" "$RADIOSITY" new-kernel mesher my_mesher --dir
 build "$WORK/my_mesher"
 expect 1 "FAIL  max_edge" "$RADIOSITY" --plugin "$WORK/my_mesher/build/my_mesher.so" check mesher:my_mesher
 
+# 4b. A display starter (flat, which is correct) passes the display check; one that shows 0.9 B_i fails the furnace.
+expect 0 "" "$RADIOSITY" new-kernel display my_display --dir "$WORK/my_display"
+build "$WORK/my_display"
+expect 0 "PASS  furnace" "$RADIOSITY" --plugin "$WORK/my_display/build/my_display.so" check display:my_display
+sed -i 's|return (\*radiosity_)\[std::size_t(element)\];  // B(x) = B_i|return 0.9 * (*radiosity_)[std::size_t(element)];  // too dark|' \
+    "$WORK/my_display/my_display.cpp"
+grep -q "too dark" "$WORK/my_display/my_display.cpp" || fail "the display starter's return line has changed"
+build "$WORK/my_display"
+expect 1 "FAIL  furnace" "$RADIOSITY" --plugin "$WORK/my_display/build/my_display.so" check display:my_display
+
 # 5. Refusals: another interface version, no RAD_PLUGIN(), a name that exists (exit 2, one line each).
 cp -r "$FIXTURES/fixtures" "$WORK/fixtures"
 build "$WORK/fixtures"
