@@ -3,8 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
-#include <cstdio>
 #include <limits>
 #include <memory>
 #include <thread>
@@ -15,16 +13,6 @@
 
 namespace rad::conformance {
 namespace {
-
-std::string fmt(const char* format, ...) __attribute__((format(printf, 1, 2)));
-std::string fmt(const char* format, ...) {
-    char buffer[512];
-    va_list args;
-    va_start(args, format);
-    std::vsnprintf(buffer, sizeof buffer, format, args);
-    va_end(args);
-    return buffer;
-}
 
 // Face `side` (0: at lo, 1: at hi) across `axis` of the box [lo, hi], counter-clockwise seen
 // from inside the box (its front faces the box's inside). lo[axis] == hi[axis]: a plate.
@@ -183,21 +171,9 @@ public:
     }
 
 private:
-    void fail(Property p, const std::string& numbers) {
-        PropertyResult& r = report_.properties[std::size_t(p)];
-        if (r.outcome == Outcome::Fail) return;
-        r.outcome = Outcome::Fail;
-        r.numbers = numbers;
-    }
-    void note(Property p, const std::string& numbers) {
-        PropertyResult& r = report_.properties[std::size_t(p)];
-        if (r.outcome != Outcome::Pass) return;
-        r.numbers += (r.numbers.empty() ? "" : "; ") + numbers;
-    }
-    void skip(Property p, const std::string& why) {
-        report_.properties[std::size_t(p)].outcome = Outcome::Skip;
-        report_.properties[std::size_t(p)].numbers = why;
-    }
+    void fail(Property p, const std::string& numbers) { report_.fail(std::size_t(p), numbers); }
+    void note(Property p, const std::string& numbers) { report_.note(std::size_t(p), numbers); }
+    void skip(Property p, const std::string& why) { report_.skip(std::size_t(p), why); }
 
     std::unique_ptr<Display> prepared(const Case& c, std::uint64_t seed) const {
         auto display = choice_.create();
@@ -219,24 +195,24 @@ private:
 
     std::string where(const Case& c, std::size_t k) const {
         const Probe& p = c.probes[k];
-        return fmt("element %ld at (%.4g, %.4g, %.4g)", p.element, p.point.x, p.point.y, p.point.z);
+        return format("element %ld at (%.4g, %.4g, %.4g)", p.element, p.point.x, p.point.y, p.point.z);
     }
 
     void noNaN(const std::vector<Rgb>& shown, const Case& c, const char* scene) {
         for (std::size_t k = 0; k < shown.size(); ++k)
             for (int ch = 0; ch < 3; ++ch)
                 if (!std::isfinite(shown[k][ch]) || shown[k][ch] < 0.0) {
-                    fail(kNaN, fmt("%s, %s, channel %d: %.6g", scene, where(c, k).c_str(), ch, shown[k][ch]));
+                    fail(kNaN, format("%s, %s, channel %d: %.6g", scene, where(c, k).c_str(), ch, shown[k][ch]));
                     return;
                 }
-        note(kNaN, fmt("%s: %zu points (vertices, edge midpoints, inside), every value finite and >= 0", scene, shown.size()));
+        note(kNaN, format("%s: %zu points (vertices, edge midpoints, inside), every value finite and >= 0", scene, shown.size()));
     }
 
     void furnaceProperty(const std::vector<Rgb>& shown) {
         const double exact = 2.0;
         for (std::size_t k = 0; k < shown.size(); ++k)
             if (shown[k].r != shown[k].g || shown[k].g != shown[k].b) {
-                fail(kFurnace, fmt("%s: (%.17g, %.17g, %.17g) from a grey solution, expected r = g = b",
+                fail(kFurnace, format("%s: (%.17g, %.17g, %.17g) from a grey solution, expected r = g = b",
                                    where(*furnace_, k).c_str(), shown[k].r, shown[k].g, shown[k].b));
                 return;
             }
@@ -245,7 +221,7 @@ private:
             std::size_t at = 0;
             for (std::size_t k = 0; k < shown.size(); ++k)
                 if (std::abs(shown[k].r - exact) > worst) worst = std::abs(shown[k].r - exact), at = k;
-            const std::string numbers = fmt("B = E / (1 - rho) = 2 on every element: worst |B(x) - 2| = %.3g at %s over %zu "
+            const std::string numbers = format("B = E / (1 - rho) = 2 on every element: worst |B(x) - 2| = %.3g at %s over %zu "
                                             "points, allowed 2e-12", worst, where(*furnace_, at).c_str(), shown.size());
             if (worst > 1e-12 * exact) fail(kFurnace, numbers);
             else note(kFurnace, numbers);
@@ -261,7 +237,7 @@ private:
         }
         const double mean = sum / double(n);
         const double standard_error = std::sqrt(std::max(0.0, sum2 / double(n) - mean * mean) / double(n - 1));
-        const std::string numbers = fmt("a random display: mean %.6g over %zu points at least 0.1 from the edges, exact 2, "
+        const std::string numbers = format("a random display: mean %.6g over %zu points at least 0.1 from the edges, exact 2, "
                                         "|difference| %.3g, allowed 4 standard errors (4 x %.3g); standard error allowed 0.02",
                                         mean, n, std::abs(mean - exact), standard_error);
         if (std::abs(mean - exact) > 4.0 * standard_error + 1e-12 || standard_error > 0.01 * exact) fail(kFurnace, numbers);
@@ -279,12 +255,12 @@ private:
             for (int ch = 0; ch < 3; ++ch) {
                 const double slack = 1e-12 * std::max(1.0, std::abs(hi[ch]));
                 if (shown[k][ch] < lo[ch] - slack || shown[k][ch] > hi[ch] + slack) {
-                    fail(kRange, fmt("open room, %s, channel %d: %.9g, outside the solution's [%.9g, %.9g]",
+                    fail(kRange, format("open room, %s, channel %d: %.9g, outside the solution's [%.9g, %.9g]",
                                      where(*room_, k).c_str(), ch, shown[k][ch], lo[ch], hi[ch]));
                     return;
                 }
             }
-        note(kRange, fmt("open room, %zu points: every value within the solution's [min, max] per channel "
+        note(kRange, format("open room, %zu points: every value within the solution's [min, max] per channel "
                          "(red [%.4g, %.4g])", shown.size(), lo.r, hi.r));
     }
 
@@ -293,7 +269,7 @@ private:
             const Probe& p = room_->probes[back];
             const Rgb again = display.radiosityAt(p.element, p.point, back);
             if (again != first[back]) {
-                fail(kDeterministic, fmt("open room, %s, key %zu: %.17g the first time, %.17g the second (red)",
+                fail(kDeterministic, format("open room, %s, key %zu: %.17g the first time, %.17g the second (red)",
                                          where(*room_, back).c_str(), back, first[back].r, again.r));
                 return;
             }
@@ -301,11 +277,11 @@ private:
         const std::vector<Rgb> other = values(*prepared(*room_, 1), *room_, 0);
         for (std::size_t k = 0; k < other.size(); ++k)
             if (other[k] != first[k]) {
-                fail(kDeterministic, fmt("open room, %s: %.17g from one instance, %.17g from another prepared alike (red)",
+                fail(kDeterministic, format("open room, %s: %.17g from one instance, %.17g from another prepared alike (red)",
                                          where(*room_, k).c_str(), first[k].r, other[k].r));
                 return;
             }
-        note(kDeterministic, fmt("open room, %zu points: the same values asked twice, in reverse order, and of a second "
+        note(kDeterministic, format("open room, %zu points: the same values asked twice, in reverse order, and of a second "
                                  "instance (seed 1)", first.size()));
     }
 
@@ -321,11 +297,11 @@ private:
         for (std::thread& thread : threads) thread.join();
         for (std::size_t k = 0; k < shown.size(); ++k)
             if (shown[k] != one_thread[k]) {
-                fail(kThreads, fmt("open room, %s: %.17g on one thread, %.17g on 4 at once (red)", where(*room_, k).c_str(),
+                fail(kThreads, format("open room, %s: %.17g on one thread, %.17g on 4 at once (red)", where(*room_, k).c_str(),
                                    one_thread[k].r, shown[k].r));
                 return;
             }
-        note(kThreads, fmt("open room, %zu points: the same values on 4 threads at once as on one", shown.size()));
+        note(kThreads, format("open room, %zu points: the same values on 4 threads at once as on one", shown.size()));
     }
 
     DisplayChoice choice_;

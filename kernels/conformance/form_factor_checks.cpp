@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 #include <memory>
 #include <numbers>
@@ -13,16 +12,6 @@
 
 namespace rad::conformance {
 namespace {
-
-std::string fmt(const char* format, ...) __attribute__((format(printf, 1, 2)));
-std::string fmt(const char* format, ...) {
-    char buffer[512];
-    va_list args;
-    va_start(args, format);
-    std::vsnprintf(buffer, sizeof buffer, format, args);
-    va_end(args);
-    return buffer;
-}
 
 // Two directly opposed parallel rectangles a x b at distance c (Howell's catalogue, C-11).
 double opposedRectangles(double a, double b, double c) {
@@ -200,7 +189,7 @@ private:
         options.threads = threads;
         auto driver = std::make_unique<Driver>(std::make_shared<Scene>(scene), options, RunContext{});
         try {
-            driver->setMesher(chooseKernel<Mesher>(fmt("uniform:max_edge=%.17g", max_edge), "check"));
+            driver->setMesher(chooseKernel<Mesher>(format("uniform:max_edge=%.17g", max_edge), "check"));
             driver->setFormFactors(chooseKernel<FormFactorKernel>(spec, "check"));
             driver->setSolver(chooseKernel<Solver>("direct", "check"));
             const Mesh& mesh = driver->mesh();
@@ -235,13 +224,13 @@ private:
             for (std::size_t j = 0; j < m.F.size(); ++j) {
                 const double f = m.F[i][j];
                 if (!std::isfinite(f) || f < 0.0 || f > 1.0 || (i == j && f != 0.0)) {
-                    fail(kValid, fmt("F(%zu, %zu) = %.6g", i, j, f));
+                    fail(kValid, format("F(%zu, %zu) = %.6g", i, j, f));
                     return;
                 }
             }
         rows_checked_ += m.F.size();
         report_.properties[std::size_t(kValid)].numbers =
-            fmt("every F_ij finite, in [0, 1], F_ii = 0 (%zu rows over the check's scenes)", rows_checked_);
+            format("every F_ij finite, in [0, 1], F_ii = 0 (%zu rows over the check's scenes)", rows_checked_);
     }
 
     void rowSums(const Matrix& m) {
@@ -252,7 +241,7 @@ private:
             for (double f : m.F[i]) sum += f;
             if (std::abs(sum - 1.0) > worst) worst = std::abs(sum - 1.0), where = i;
         }
-        const std::string numbers = fmt("closed unit box, %zu elements: worst |sum_j F_ij - 1| = %.3g (row %zu), allowed 0.01",
+        const std::string numbers = format("closed unit box, %zu elements: worst |sum_j F_ij - 1| = %.3g (row %zu), allowed 0.01",
                                         m.F.size(), worst, where);
         if (worst > 0.01) fail(kRowSums, numbers);
         else note(kRowSums, numbers);
@@ -267,16 +256,16 @@ private:
                 const double scale = std::max(a, b);
                 if (scale <= 0.0) continue;
                 const double rel = std::abs(a - b) / scale;
-                if (rel > worst) worst = rel, where = fmt("A_S F_ST = %.6g, A_T F_TS = %.6g (surfaces %zu, %zu)", a, b, s, t);
+                if (rel > worst) worst = rel, where = format("A_S F_ST = %.6g, A_T F_TS = %.6g (surfaces %zu, %zu)", a, b, s, t);
             }
-        const std::string numbers = fmt("%s: worst relative difference %.3g, allowed 0.02; %s", scene, worst, where.c_str());
+        const std::string numbers = format("%s: worst relative difference %.3g, allowed 0.02; %s", scene, worst, where.c_str());
         if (worst > 0.02) fail(kReciprocity, numbers);
-        else note(kReciprocity, fmt("%s: worst relative difference %.3g (allowed 0.02)", scene, worst));
+        else note(kReciprocity, format("%s: worst relative difference %.3g (allowed 0.02)", scene, worst));
     }
 
     void analytic(Property p, double got, double exact, const char* what) {
         const double rel = std::abs(got - exact) / exact;
-        const std::string numbers = fmt("%s = %.6g, exact %.6g (relative error %.3g, allowed 0.02; 25 elements a square)",
+        const std::string numbers = format("%s = %.6g, exact %.6g (relative error %.3g, allowed 0.02; 25 elements a square)",
                                         what, got, exact, rel);
         if (rel > 0.02 && !randomised_) fail(p, numbers);
         else if (rel > 0.02) fail(p, numbers + "; a randomised kernel: see statistics for its mean over seeds");
@@ -289,7 +278,7 @@ private:
             return;
         }
         const double f = m.surfaceFormFactor(0, 1);
-        const std::string numbers = fmt("F bottom -> top through a 1.6 x 1.6 plate = %.3g, exact 0", f);
+        const std::string numbers = format("F bottom -> top through a 1.6 x 1.6 plate = %.3g, exact 0", f);
         if (f > 1e-12) fail(kBlocker, numbers);
         else note(kBlocker, numbers);
     }
@@ -299,7 +288,7 @@ private:
         if (!compute(parallelSquares(false), 0.2, spec_, 1, 1, one) || !compute(parallelSquares(false), 0.2, spec_, 1, 2, two)) return;
         for (const Matrix* m : {&one, &two})
             if (m->F != reference.F) {
-                fail(kDeterministic, fmt("the rows differ between runs with seed 1 on %d thread(s) and on every core",
+                fail(kDeterministic, format("the rows differ between runs with seed 1 on %d thread(s) and on every core",
                                          m == &one ? 1 : 2));
                 return;
             }
@@ -329,7 +318,7 @@ private:
     void statisticalAnalytic(Property p, const Seeds& s, double exact, const char* what) {
         const auto [mean, sd] = s.stats([](const Matrix& m) { return m.surfaceFormFactor(0, 1); });
         const double se = sd / std::sqrt(8.0), allowed = 4.0 * se + 0.01 * exact;
-        const std::string numbers = fmt("%s over 8 seeds: mean %.6g, exact %.6g, |difference| %.3g, allowed 4 standard "
+        const std::string numbers = format("%s over 8 seeds: mean %.6g, exact %.6g, |difference| %.3g, allowed 4 standard "
                                         "errors (4 x %.3g) + 1%%", what, mean, exact, std::abs(mean - exact), se);
         if (std::abs(mean - exact) > allowed) fail(p, numbers);
         else note(p, numbers);
@@ -349,12 +338,12 @@ private:
                 const double allowed = 4.0 * sd / std::sqrt(8.0) + 0.02 * side;
                 if (std::abs(diff) / allowed > worst) {
                     worst = std::abs(diff) / allowed;
-                    where = fmt("surfaces %zu, %zu: mean A_S F_ST - A_T F_TS = %.3g over 8 seeds, allowed 4 standard errors "
+                    where = format("surfaces %zu, %zu: mean A_S F_ST - A_T F_TS = %.3g over 8 seeds, allowed 4 standard errors "
                                 "+ 2%% = %.3g", a, b, diff, allowed);
                 }
             }
-        if (worst > 1.0) fail(kReciprocity, fmt("%s: %s", scene, where.c_str()));
-        else note(kReciprocity, fmt("%s: worst %s", scene, where.c_str()));
+        if (worst > 1.0) fail(kReciprocity, format("%s: %s", scene, where.c_str()));
+        else note(kReciprocity, format("%s: worst %s", scene, where.c_str()));
     }
 
     // Randomised kernels: 4x the samples shrinking the spread by about 2 (0.3 to 0.75).
@@ -372,7 +361,7 @@ private:
         double mean = 0.0, sd = 0.0;
         if (!spread(spec_, mean, sd)) return;
         if (!has_samples_) {
-            note(kStatistics, fmt("parallel squares over 8 seeds: spread %.3g (no `samples` parameter to vary)", sd));
+            note(kStatistics, format("parallel squares over 8 seeds: spread %.3g (no `samples` parameter to vary)", sd));
             return;
         }
         KernelChoice more = choice_;
@@ -385,7 +374,7 @@ private:
         double mean4 = 0.0, sd4 = 0.0;
         if (!spread(more.str(), mean4, sd4)) return;
         const double ratio = sd > 0.0 ? sd4 / sd : 0.0;
-        const std::string spread_numbers = fmt("4x the samples (%ld -> %ld): spread %.3g -> %.3g (x%.2f, expected about 0.5: 0.3 to 0.75)",
+        const std::string spread_numbers = format("4x the samples (%ld -> %ld): spread %.3g -> %.3g (x%.2f, expected about 0.5: 0.3 to 0.75)",
                                                samples, 4 * samples, sd, sd4, ratio);
         if (sd > 0.0 && (ratio < 0.3 || ratio > 0.75)) fail(kStatistics, spread_numbers);
         else note(kStatistics, spread_numbers);

@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 #include <memory>
 
@@ -12,16 +11,6 @@
 
 namespace rad::conformance {
 namespace {
-
-std::string fmt(const char* format, ...) __attribute__((format(printf, 1, 2)));
-std::string fmt(const char* format, ...) {
-    char buffer[512];
-    va_list args;
-    va_start(args, format);
-    std::vsnprintf(buffer, sizeof buffer, format, args);
-    va_end(args);
-    return buffer;
-}
 
 // Newell's vector: twice the area times the unit normal of a planar polygon,
 // sum_k v_k x v_(k+1).
@@ -139,7 +128,7 @@ public:
             const Case& c = cases[0];
             if (!counts.empty() && build(c.scene, c.max_edge / 2, fine)) {
                 const double ratio = double(fine.size()) / double(counts[0]);
-                const std::string numbers = fmt("halving max_edge %.3g -> %.3g took %zu elements to %zu (x%.2f, expected 2 to 8)",
+                const std::string numbers = format("halving max_edge %.3g -> %.3g took %zu elements to %zu (x%.2f, expected 2 to 8)",
                                                 c.max_edge, c.max_edge / 2, counts[0], fine.size(), ratio);
                 if (ratio < 2.0 || ratio > 8.0) fail(kMaxEdge, c.scene.name + ": " + numbers);
                 else note(kMaxEdge, numbers);
@@ -186,7 +175,7 @@ private:
             return false;
         }
         if (out.surfaces.size() != scene.surfaces.size() || out.polygons.size() != scene.polygons.size()) {
-            fail(kValid, fmt("%s: the mesh has %zu surfaces and %zu polygons, the scene %zu and %zu", scene.name.c_str(),
+            fail(kValid, format("%s: the mesh has %zu surfaces and %zu polygons, the scene %zu and %zu", scene.name.c_str(),
                              out.surfaces.size(), out.polygons.size(), scene.surfaces.size(), scene.polygons.size()));
             return false;
         }
@@ -207,12 +196,12 @@ private:
         std::size_t elements_with_problems = 0;
         for (std::size_t i = 0; i < mesh.size(); ++i) {
             const Element& e = mesh.elements[i];
-            const std::string where = fmt("%s element %zu", scene.name.c_str(), i);
+            const std::string where = format("%s element %zu", scene.name.c_str(), i);
             // Valid: vertices, indices, material.
             bool valid = e.vertex_ids.size() >= 3 && e.polygon >= 0 && std::size_t(e.polygon) < scene.polygons.size();
             for (int v : e.vertex_ids) valid = valid && v >= 0 && std::size_t(v) < mesh.points.size();
             if (!valid) {
-                fail(kValid, where + fmt(": %zu vertices, polygon %d (of %zu), or a vertex index out of range",
+                fail(kValid, where + format(": %zu vertices, polygon %d (of %zu), or a vertex index out of range",
                                          e.vertex_ids.size(), e.polygon, scene.polygons.size()));
                 ++elements_with_problems;
                 continue;
@@ -224,14 +213,14 @@ private:
             bool finite = std::isfinite(a);
             for (const Vec3& v : corners) finite = finite && std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
             if (!finite || a <= 0.0)
-                fail(kValid, where + fmt(": area %.3g from its vertices", a));
+                fail(kValid, where + format(": area %.3g from its vertices", a));
             else if (e.surface != input.surface || e.reflectance != surface.reflectance || e.emission != surface.emitted_radiosity)
-                fail(kValid, where + fmt(": surface %d, rho or E differ from its polygon's (surface %d, %s)", e.surface,
+                fail(kValid, where + format(": surface %d, rho or E differ from its polygon's (surface %d, %s)", e.surface,
                                          input.surface, surface.name.c_str()));
             covered[std::size_t(e.polygon)] += a;
             // Area field.
             if (std::abs(e.area - a) > 1e-9 * a)
-                fail(kArea, where + fmt(": area field %.12g, its vertices give %.12g", e.area, a));
+                fail(kArea, where + format(": area field %.12g, its vertices give %.12g", e.area, a));
             // Inside: the polygon's plane and its edges (convex, counter-clockwise about n).
             const Vec3 n = glm::normalize(newell(input.vertices));
             for (const Vec3& v : corners) {
@@ -244,7 +233,7 @@ private:
                     outside = std::max(outside, -glm::dot(v - p, inward));  // distance beyond edge pq
                 }
                 if (off_plane > eps || outside > eps) {
-                    fail(kInside, where + fmt(": vertex (%.6g, %.6g, %.6g) lies %.3g off its polygon's plane and %.3g "
+                    fail(kInside, where + format(": vertex (%.6g, %.6g, %.6g) lies %.3g off its polygon's plane and %.3g "
                                               "outside its edges", v.x, v.y, v.z, off_plane, outside));
                     break;
                 }
@@ -252,18 +241,18 @@ private:
             // Orientation: the element's own normal and its normal field, against its polygon's.
             const double facing = glm::dot(glm::normalize(newell(corners)), n);
             if (facing < 1.0 - 1e-9)
-                fail(kOrientation, where + fmt(": its vertices face %.6f of its polygon's normal (1 = the same way)", facing));
+                fail(kOrientation, where + format(": its vertices face %.6f of its polygon's normal (1 = the same way)", facing));
             else if (glm::dot(e.normal, n) < 1.0 - 1e-9)
-                fail(kOrientation, where + fmt(": its normal field (%.4g, %.4g, %.4g) is not its polygon's", e.normal.x,
+                fail(kOrientation, where + format(": its normal field (%.4g, %.4g, %.4g) is not its polygon's", e.normal.x,
                                                e.normal.y, e.normal.z));
         }
         for (std::size_t p = 0; p < scene.polygons.size(); ++p) {
             const double expected = area(scene.polygons[p].vertices);
             if (std::abs(covered[p] - expected) > 1e-9 * expected)
-                fail(kArea, fmt("%s polygon %zu (%s): its elements cover %.12g, the polygon is %.12g", scene.name.c_str(), p,
+                fail(kArea, format("%s polygon %zu (%s): its elements cover %.12g, the polygon is %.12g", scene.name.c_str(), p,
                                 scene.surfaces[std::size_t(scene.polygons[p].surface)].name.c_str(), covered[p], expected));
         }
-        note(kArea, fmt("%s: %zu polygons, %zu elements, every polygon covered to 1e-9", scene.name.c_str(),
+        note(kArea, format("%s: %zu polygons, %zu elements, every polygon covered to 1e-9", scene.name.c_str(),
                         scene.polygons.size(), mesh.size()));
         conforming(scene, mesh, eps);
         if (has_max_edge_) checkEdges(scene, mesh, max_edge);
@@ -277,9 +266,9 @@ private:
             for (std::size_t k = 0; k < c.size(); ++k) longest = std::max(longest, glm::length(c[(k + 1) % c.size()] - c[k]));
         }
         if (longest > max_edge * (1.0 + 1e-9))
-            fail(kMaxEdge, fmt("%s: the longest element edge is %.6g, max_edge %.6g", scene.name.c_str(), longest, max_edge));
+            fail(kMaxEdge, format("%s: the longest element edge is %.6g, max_edge %.6g", scene.name.c_str(), longest, max_edge));
         else
-            note(kMaxEdge, fmt("%s: longest edge %.4g <= max_edge %.4g", scene.name.c_str(), longest, max_edge));
+            note(kMaxEdge, format("%s: longest edge %.4g <= max_edge %.4g", scene.name.c_str(), longest, max_edge));
     }
 
     // T-vertices: a point of an element strictly inside an edge of another element of the same
@@ -319,17 +308,17 @@ private:
                 ++t_vertices;
                 if (!anchored[std::size_t(id)]) {
                     if (!undeclared)
-                        first = fmt("%s: point %d (%.6g, %.6g, %.6g) on surface %s lies inside a neighbour's edge and is "
+                        first = format("%s: point %d (%.6g, %.6g, %.6g) on surface %s lies inside a neighbour's edge and is "
                                     "not in Mesh::anchors", scene.name.c_str(), id, x.x, x.y, x.z, scene.surfaces[s].name.c_str());
                     ++undeclared;
                 }
             }
         }
         if (undeclared)
-            fail(kConforming, first + fmt(" (%zu of %zu T-vertices undeclared)", undeclared, t_vertices));
+            fail(kConforming, first + format(" (%zu of %zu T-vertices undeclared)", undeclared, t_vertices));
         else
-            note(kConforming, t_vertices ? fmt("%s: %zu T-vertices, every one declared", scene.name.c_str(), t_vertices)
-                                         : fmt("%s: conforming (no T-vertex)", scene.name.c_str()));
+            note(kConforming, t_vertices ? format("%s: %zu T-vertices, every one declared", scene.name.c_str(), t_vertices)
+                                         : format("%s: conforming (no T-vertex)", scene.name.c_str()));
     }
 
     void deterministic(const Scene& scene, const Mesh& a, const Mesh& b) {
@@ -338,10 +327,10 @@ private:
         for (std::size_t i = 0; same && i < a.size(); ++i)
             same = a.elements[i].vertex_ids == b.elements[i].vertex_ids && a.elements[i].polygon == b.elements[i].polygon;
         if (!same)
-            fail(kDeterministic, fmt("%s: two builds differ (%zu and %zu elements, %zu and %zu points)", scene.name.c_str(),
+            fail(kDeterministic, format("%s: two builds differ (%zu and %zu elements, %zu and %zu points)", scene.name.c_str(),
                                      a.size(), b.size(), a.points.size(), b.points.size()));
         else
-            note(kDeterministic, fmt("%s: two builds identical (%zu elements)", scene.name.c_str(), a.size()));
+            note(kDeterministic, format("%s: two builds identical (%zu elements)", scene.name.c_str(), a.size()));
     }
 
     const KernelEntry<Mesher>* entry_ = nullptr;

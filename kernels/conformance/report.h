@@ -3,6 +3,7 @@
 // the property means and what usually breaks it.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -31,7 +32,15 @@ struct CheckReport {
             if (p.name == name) return &p;
         return nullptr;
     }
+    // Recording what a check measured for property `index`: the first failure is kept; a note
+    // adds to a passing property's numbers; a skip says why the property was not judged.
+    void fail(std::size_t index, const std::string& numbers);
+    void note(std::size_t index, const std::string& numbers);
+    void skip(std::size_t index, const std::string& why);
 };
+
+// printf-style text for a property's numbers (at most 511 characters).
+std::string format(const char* text, ...) __attribute__((format(printf, 1, 2)));
 
 // The report as `radiosity check` prints it: one block per property, then a summary line.
 std::string formatReport(const CheckReport& report);

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cstdarg>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -71,16 +70,6 @@ std::array<double, 3> cubeRoomSolution(double rho) {
                 for (int c = 0; c < 4; ++c) A[r][c] -= m * A[k][c];
             }
     return {A[0][3] / A[0][0], A[1][3] / A[1][1], A[2][3] / A[2][2]};
-}
-
-std::string fmt(const char* format, ...) __attribute__((format(printf, 1, 2)));
-std::string fmt(const char* format, ...) {
-    char buffer[512];
-    va_list args;
-    va_start(args, format);
-    std::vsnprintf(buffer, sizeof buffer, format, args);
-    va_end(args);
-    return buffer;
 }
 
 // sum_i A_i sum_c |v_ic| / sum_i A_i sum_c E_ic: the residual's norm (README).
@@ -194,10 +183,10 @@ public:
         converges();
         PropertyResult& nan = result(kNoNan);
         if (nan_failures_.empty()) {
-            nan.numbers = fmt("every B of the %d runs finite and >= 0 (smallest %.3g)", runs_, smallest_b_);
+            nan.numbers = format("every B of the %d runs finite and >= 0 (smallest %.3g)", runs_, smallest_b_);
         } else {
             nan.outcome = Outcome::Fail;
-            nan.numbers = nan_failures_.front() + (nan_failures_.size() > 1 ? fmt(" (and %zu more)", nan_failures_.size() - 1) : "");
+            nan.numbers = nan_failures_.front() + (nan_failures_.size() > 1 ? format(" (and %zu more)", nan_failures_.size() - 1) : "");
         }
         progress("done", 1.0);
         return report_;
@@ -216,7 +205,7 @@ private:
             return;
         }
         ++more_failures_[p];
-        r.numbers = first_failure_[p] + fmt(" (and %d more run%s failing)", more_failures_[p], more_failures_[p] > 1 ? "s" : "");
+        r.numbers = first_failure_[p] + format(" (and %d more run%s failing)", more_failures_[p], more_failures_[p] > 1 ? "s" : "");
     }
     void pass(Property p, const std::string& numbers) {
         PropertyResult& r = result(p);
@@ -282,13 +271,13 @@ private:
             for (int c = 0; c < 3; ++c) {
                 const double v = run.b()[i][c];
                 if (!std::isfinite(v) || v < -1e-12) {
-                    nan_failures_.push_back(fmt("B[%zu] channel %d = %.6g (%s)", i, c, v, scene.name.c_str()));
+                    nan_failures_.push_back(format("B[%zu] channel %d = %.6g (%s)", i, c, v, scene.name.c_str()));
                     return run;
                 }
                 smallest_b_ = std::min(smallest_b_, v);
             }
         if (run.b().size() != run.mesh().size())
-            run.failure = fmt("the solver returned %zu values for %zu elements", run.b().size(), run.mesh().size());
+            run.failure = format("the solver returned %zu values for %zu elements", run.b().size(), run.mesh().size());
         else if (under_check && stochastic_ && run.se().size() != run.b().size())
             run.failure = "a stochastic solver must report a standard error per element (SolverState::standard_error)";
         return run;
@@ -321,7 +310,7 @@ private:
             out.worst_relative = std::max(out.worst_relative, rel);
             if (error / allowed > out.worst_excess) {
                 out.worst_excess = error / allowed;
-                out.where = where + fmt(": %.9g, expected %.9g", got, expected);
+                out.where = where + format(": %.9g, expected %.9g", got, expected);
             }
         };
         const bool per_surface = run.ownMesh() || !expected_per_element;
@@ -352,7 +341,7 @@ private:
                                                              : expected_per_surface[std::size_t(mesh.elements[i].surface)][c];
                 double allowed = relative * std::abs(expected) + 1e-12;
                 if (stochastic_) allowed += 5.0 * run.se()[i][c] + stochasticBias(run, rho_max, mesh.elements[i].area);
-                judge(run.b()[i][c], expected, allowed, fmt("element %zu (%s) channel %d", i,
+                judge(run.b()[i][c], expected, allowed, format("element %zu (%s) channel %d", i,
                                                              mesh.surfaces[std::size_t(mesh.elements[i].surface)].name.c_str(), c));
             }
         return out;
@@ -362,7 +351,7 @@ private:
         if (stochastic_ || entry_->traits.direct) return;
         worst_iterations_ = std::max(worst_iterations_, run.summary.iterations);
         if (!run.summary.converged)
-            fail(kConverges, fmt("%s: not converged after %ld iterations (cap %ld), residual %.3g > tolerance %.3g",
+            fail(kConverges, format("%s: not converged after %ld iterations (cap %ld), residual %.3g > tolerance %.3g",
                                  where.c_str(), run.summary.iterations, run.summary.max_iterations, run.summary.residual,
                                  run.summary.tolerance));
     }
@@ -380,7 +369,7 @@ private:
                 // |B - B*| <= |r| / (1 - rho): a tolerance of 1e-6 (1 - rho) / 2 gives 1e-6 / 2.
                 const double tolerance = 0.5e-6 * (1.0 - rho);
                 Run run = solve(scene, mesher, specFor(tolerance, capFor(n, tolerance, rho)));
-                const std::string where = fmt("rho %.2g, mesher %s", rho, mesher);
+                const std::string where = format("rho %.2g, mesher %s", rho, mesher);
                 if (!run.ok()) {
                     fail(kFurnace, where + ": " + run.failure);
                     continue;
@@ -391,10 +380,10 @@ private:
                 const char* extra = stochastic_ ? " + 5 standard errors + bias"
                                     : run.ownMesh() ? " + 1% rho / (1 - rho) for the solver's own form factors; surface means" : "";
                 if (c.worst_excess > 1.0)
-                    fail(kFurnace, fmt("%s: %s (relative error %.3g, allowed %.3g%s)", where.c_str(), c.where.c_str(),
+                    fail(kFurnace, format("%s: %s (relative error %.3g, allowed %.3g%s)", where.c_str(), c.where.c_str(),
                                        c.worst_relative, allowed, extra));
                 else if (rho == 0.85 && std::string(mesher) != "none")
-                    pass(kFurnace, fmt("%s = %.9g, expected E / (1 - rho) = %.9g (rho 0.85, %zu elements); worst relative "
+                    pass(kFurnace, format("%s = %.9g, expected E / (1 - rho) = %.9g (rho 0.85, %zu elements); worst relative "
                                        "error %.3g here, every one of the 4 runs within %.3g%s",
                                        run.ownMesh() ? "the floor's mean B" : "B of element 0",
                                        run.ownMesh() ? surfaceMeans(run.mesh(), run.b())[0].r : run.b()[0].r,
@@ -408,7 +397,7 @@ private:
             const auto exact = cubeRoomSolution(rho);  // floor, ceiling, wall
             const double tolerance = 1e-11;
             Run run = solve(closedBox(rho, Rgb(1.0), Rgb(0.0)), "none", specFor(tolerance, capFor(6, tolerance, rho)));
-            const std::string where = fmt("rho %.2g", rho);
+            const std::string where = format("rho %.2g", rho);
             if (!run.ok()) {
                 fail(kCubeRoom, where + ": " + run.failure);
                 continue;
@@ -431,11 +420,11 @@ private:
             }
             const Comparison c = compare(run, expected, allowed, rho);
             if (c.worst_excess > 1.0)
-                fail(kCubeRoom, fmt("%s: %s (relative error %.3g, allowed %.3g%s)", where.c_str(), c.where.c_str(),
+                fail(kCubeRoom, format("%s: %s (relative error %.3g, allowed %.3g%s)", where.c_str(), c.where.c_str(),
                                     c.worst_relative, allowed,
                                     run.ownMesh() ? " + 1% rho / (1 - rho) for the solver's own form factors; surface means" : ""));
             else
-                pass(kCubeRoom, fmt("rho %.2g: floor %.9g, ceiling %.9g, walls %.9g (%s), worst relative error %.3g", rho,
+                pass(kCubeRoom, format("rho %.2g: floor %.9g, ceiling %.9g, walls %.9g (%s), worst relative error %.3g", rho,
                                     expected[0].r, expected[1].r, expected[2].r,
                                     run.ownMesh() ? "surface means of a direct solve at max_edge 0.1" : "closed form",
                                     c.worst_relative));
@@ -499,10 +488,10 @@ private:
             const double bound = run.summary.residual / (1.0 - rho_max) + 1e-2;
             const Comparison c = compare(run, surfaceMeans(mesh, expected), bound, rho_max);
             if (c.worst_excess > 1.0)
-                fail(kDirect, fmt("%s (relative %.3g, allowed %.3g: per-surface means, the solver has its own elements)",
+                fail(kDirect, format("%s (relative %.3g, allowed %.3g: per-surface means, the solver has its own elements)",
                                   c.where.c_str(), c.worst_relative, bound));
             else
-                pass(kDirect, fmt("per-surface means (the solver has its own elements): worst relative difference %.3g, "
+                pass(kDirect, format("per-surface means (the solver has its own elements): worst relative difference %.3g, "
                                   "allowed |r| / (1 - rho_max) + 1%% = %.3g", c.worst_relative, bound));
             skip(kResidual, "the solution lives on the solver's own elements; the check's F belongs to the input mesh");
             return;
@@ -510,9 +499,9 @@ private:
         if (stochastic_) {
             const Comparison c = compare(run, {}, 0.0, rho_max, &expected);
             if (c.worst_excess > 1.0)
-                fail(kDirect, fmt("%s (%.3g of the allowed 5 standard errors + bias)", c.where.c_str(), c.worst_excess));
+                fail(kDirect, format("%s (%.3g of the allowed 5 standard errors + bias)", c.where.c_str(), c.worst_excess));
             else
-                pass(kDirect, fmt("every element within %.3g of its allowed 5 standard errors + bias of the direct solution",
+                pass(kDirect, format("every element within %.3g of its allowed 5 standard errors + bias of the direct solution",
                                   c.worst_excess));
             skip(kResidual, "a stochastic solver's residual is its own estimate; its standard errors are judged instead");
             return;
@@ -527,10 +516,10 @@ private:
         const double reciprocity = entry_->traits.shoots ? 1e-6 * rho_max / (1.0 - rho_max) : 0.0;
         const double bound = r / (1.0 - rho_max) * 1.01 + reciprocity;
         if (error > bound)
-            fail(kDirect, fmt("|B - B_direct| = %.3g > |r| / (1 - rho_max) = %.3g (r = %.3g recomputed, rho_max %.2g, %zu elements)",
+            fail(kDirect, format("|B - B_direct| = %.3g > |r| / (1 - rho_max) = %.3g (r = %.3g recomputed, rho_max %.2g, %zu elements)",
                               error, bound, r, rho_max, n));
         else
-            pass(kDirect, fmt("|B - B_direct| = %.3g <= |r| / (1 - rho_max) = %.3g (r = %.3g recomputed, %zu elements)", error,
+            pass(kDirect, format("|B - B_direct| = %.3g <= |r| / (1 - rho_max) = %.3g (r = %.3g recomputed, %zu elements)", error,
                               bound, r, n));
 
         // Every snapshot's reported residual against the one recomputed from its B.
@@ -548,14 +537,14 @@ private:
             const double discrepancy = std::abs(snapshot->residual - recomputed) / std::max(recomputed, 1e-12);
             if (discrepancy > worst) {
                 worst = discrepancy;
-                worst_where = fmt("iteration %ld: reported %.6g, recomputed %.6g", snapshot->iteration, snapshot->residual, recomputed);
+                worst_where = format("iteration %ld: reported %.6g, recomputed %.6g", snapshot->iteration, snapshot->residual, recomputed);
             }
         }
         const double allowed = 1e-3;
         if (worst > allowed)
-            fail(kResidual, fmt("%s (relative discrepancy %.3g, allowed %.3g)", worst_where.c_str(), worst, allowed));
+            fail(kResidual, format("%s (relative discrepancy %.3g, allowed %.3g)", worst_where.c_str(), worst, allowed));
         else
-            pass(kResidual, fmt("%zu iterations: reported and recomputed residuals%s agree within %.3g relative (allowed %.3g)",
+            pass(kResidual, format("%zu iterations: reported and recomputed residuals%s agree within %.3g relative (allowed %.3g)",
                                 history.size(), of_shot ? " (of the shot solution B - dB)" : "", worst, allowed));
     }
 
@@ -594,7 +583,7 @@ private:
                 worst_allowed = allowed, worst_got = got, worst_expected = expected;
             }
         }
-        const std::string numbers = fmt("sum A B = %.9g, sum A E / (1 - rho) = %.9g (worst channel; allowed +- %.3g, %zu elements)",
+        const std::string numbers = format("sum A B = %.9g, sum A E / (1 - rho) = %.9g (worst channel; allowed +- %.3g, %zu elements)",
                                         worst_got, worst_expected, worst_allowed, mesh.size());
         if (worst > 1.0) fail(kEnergy, numbers);
         else pass(kEnergy, numbers);
@@ -612,17 +601,17 @@ private:
         }
         for (const auto& [other, label] : {std::pair{&two, "2 threads"}, std::pair{&again, "2 threads again"}}) {
             if (other->b().size() != one.b().size()) {
-                fail(kDeterministic, fmt("%zu values on 1 thread, %zu on %s", one.b().size(), other->b().size(), label));
+                fail(kDeterministic, format("%zu values on 1 thread, %zu on %s", one.b().size(), other->b().size(), label));
                 return;
             }
             for (std::size_t i = 0; i < one.b().size(); ++i)
                 if (one.b()[i] != other->b()[i]) {
-                    fail(kDeterministic, fmt("element %zu: %.17g on 1 thread, %.17g on %s (seed %llu)", i, one.b()[i].r,
+                    fail(kDeterministic, format("element %zu: %.17g on 1 thread, %.17g on %s (seed %llu)", i, one.b()[i].r,
                                              other->b()[i].r, label, (unsigned long long)options_.seed));
                     return;
                 }
         }
-        pass(kDeterministic, fmt("identical B on 1 and 2 threads and on a second run (%zu elements, seed %llu)",
+        pass(kDeterministic, format("identical B on 1 and 2 threads and on a second run (%zu elements, seed %llu)",
                                  one.b().size(), (unsigned long long)options_.seed));
     }
 
@@ -630,7 +619,7 @@ private:
     void converges() {
         if (stochastic_) skip(kConverges, "a stochastic solver stops on its own noise estimate; its standard errors are judged");
         else if (entry_->traits.direct) pass(kConverges, "a direct solver: one step");
-        else pass(kConverges, fmt("every run reached its tolerance; the slowest took %ld iterations", worst_iterations_));
+        else pass(kConverges, format("every run reached its tolerance; the slowest took %ld iterations", worst_iterations_));
     }
 
     CheckOptions options_;
