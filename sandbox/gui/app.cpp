@@ -1221,6 +1221,12 @@ void App::applyLessonStep(std::size_t k) {
                                                                 : Colouring::Radiosity;
         display_.edges = show.colouring == "elements";  // the elements: their edges drawn
         display_.smooth = show.display == "smooth";
+        // A display kernel's SPEC (not flat or smooth): the final-gather view renders it beside
+        // the scene, as the step's images show it; otherwise that view closes.
+        const bool kernel_display = show.display != "flat" && show.display != "smooth";
+        show_gather_ = kernel_display;
+        display_.display_kernel = kernel_display ? show.display : "final_gather";
+        if (show.camera) sides_[0].view->setSceneCamera(show.camera);  // the step's camera (linked: B's too)
         if (show.exposure > 0) display_.exposure = show.exposure;
     } catch (const rad::UserError& e) {
         lesson_message_ = e.what();
@@ -1432,7 +1438,8 @@ void App::writeState(const std::string& path) {
                         {"gamma", display_.gamma},
                         {"tone_map", display_.tone_map == ToneMap::Clamp ? "clamp" : "reinhard"},
                         {"colouring", kColouringNames[int(display_.colouring)]},
-                        {"smooth", display_.smooth}};
+                        {"smooth", display_.smooth},
+                        {"final_gather_view", gatherShown() ? display_.display_kernel : std::string()}};
     nlohmann::json pipelines = nlohmann::json::array();
     for (int k = 0; k < (compare_ ? 2 : 1); ++k) {
         Side& side = sides_[std::size_t(k)];

@@ -84,7 +84,7 @@ void FinalGatherView::start() {
         setpriority(PRIO_PROCESS, id_t(syscall(SYS_gettid)), 10);  // the window first
 #endif
         try {
-            const rad::DisplayChoice choice = rad::chooseDisplay("final_gather", "final gather view");
+            const rad::DisplayChoice choice = rad::chooseDisplay(r.display.display_kernel, "final gather view");
             std::unique_ptr<rad::Display> display = choice.create();
             rad::RunContext context;  // seed 1: the same picture for the same solution
             display->prepare(*r.mesh, r.snapshot->radiosity, context);

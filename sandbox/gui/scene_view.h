@@ -50,6 +50,9 @@ struct DisplaySettings {
     bool edges = false;
     bool log_scale = true;        // scalar colouring on a log scale
     bool boundaries = true;       // the mesh's discontinuity boundaries as lines (when it has any)
+    // The display kernel the final-gather view renders (core/display.h SPEC; a lesson step's
+    // "display" sets it, e.g. "final_gather:samples=32,light_samples=8").
+    std::string display_kernel = "final_gather";
     bool operator==(const DisplaySettings&) const = default;
 };
 

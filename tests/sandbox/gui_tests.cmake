@@ -172,6 +172,13 @@ add_test(NAME gui_lessons_walk
   COMMAND ${PROJECT_SOURCE_DIR}/tests/sandbox/run_gui_lessons.sh $<TARGET_FILE:radiosity-sandbox>
           $<TARGET_FILE:sandbox-screenshot-check> ${PROJECT_SOURCE_DIR} ${RAD_GUI_OUT}/lessons)
 set_tests_properties(gui_lessons_walk PROPERTIES LABELS gui TIMEOUT 300)
+# A lesson step whose "display" names a display kernel (lesson 14's last step: final gathering
+# with 32 + 8 rays per pixel) opens the final-gather view rendering that kernel beside the scene.
+add_test(NAME gui_lesson_step_display_kernel
+  COMMAND ${RAD_GUI_RUN} $<TARGET_FILE:radiosity-sandbox> $<TARGET_FILE:sandbox-screenshot-check>
+          ${RAD_GUI_OUT}/lesson_display_kernel --lesson ${PROJECT_SOURCE_DIR}/lessons/14_final_gathering
+          --lesson-step 3 --frames 3 -- --expect-view scene --expect-view final_gather)
+set_tests_properties(gui_lesson_step_display_kernel PROPERTIES LABELS gui TIMEOUT 300)
 # A lesson that is not there, or a step it does not have, is the user's to fix (exit 2, one line).
 add_test(NAME gui_bad_lesson
   COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY $<TARGET_FILE:radiosity-sandbox> --lesson /nonexistent/lesson)
