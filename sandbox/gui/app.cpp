@@ -654,7 +654,8 @@ void App::frame() {
     const bool study = show_study_ && study_.loaded();
     const bool ff = formFactorsShown();
     const bool gather = gatherShown();
-    const bool bottom = ff || study || gather || show_convergence_;
+    const bool chart = lessonChartShown();
+    const bool bottom = ff || study || gather || chart || show_convergence_;
     const bool top = show_scene_ || show_figure_;
     // The figure gets more of the height: two rows of tiles.
     const float top_share = show_figure_ ? 0.68f : 0.58f;
@@ -662,7 +663,7 @@ void App::frame() {
     if (lesson) {
         const float lesson_h = std::floor((display.y - scrub_h) * 0.72f);
         const LessonPanel::Request request =
-            lessons_.draw(ImVec2(0, y0), ImVec2(left_w, lesson_h), highlighted_ == "chart");
+            lessons_.draw(ImVec2(0, y0), ImVec2(left_w, lesson_h), highlighted_ == "chart" && !lessonChartShown());
         if (request == LessonPanel::Request::Back && lessons_.shown() > 0) lessons_.show(lessons_.shown() - 1);
         if (request == LessonPanel::Request::Next) lessons_.show(lessons_.shown() + 1);
         if (request == LessonPanel::Request::RunStep) runLessonStep();
@@ -686,9 +687,10 @@ void App::frame() {
     if (bottom) {
         // The study plot, when shown, takes the form-factor view's place.
         const float share = study ? 0.5f : 0.58f;  // the study plot needs less room than the form factors
-        const float ff_w = ff || study || gather ? (show_convergence_ ? std::floor(right_w * share) : right_w) : 0;
+        const float ff_w = ff || study || gather || chart ? (show_convergence_ ? std::floor(right_w * share) : right_w) : 0;
         if (study) drawStudyWindow(ImVec2(right_x, y0 + top_h), ImVec2(ff_w, bottom_h));
         else if (gather) drawFinalGatherWindow(ImVec2(right_x, y0 + top_h), ImVec2(ff_w, bottom_h));
+        else if (chart) drawLessonChartWindow(ImVec2(right_x, y0 + top_h), ImVec2(ff_w, bottom_h));
         else if (ff) drawFormFactorWindow(ImVec2(right_x, y0 + top_h), ImVec2(ff_w, bottom_h));
         if (show_convergence_)
             drawConvergenceWindow(ImVec2(right_x + ff_w, y0 + top_h), ImVec2(right_w - ff_w, bottom_h));
@@ -1012,6 +1014,46 @@ void App::drawFinalGatherWindow(ImVec2 pos, ImVec2 size) {
     ImGui::End();
 }
 
+void App::drawLessonChartWindow(ImVec2 pos, ImVec2 size) {
+    beginFixedWindow("Lesson chart", pos, size, ImGuiWindowFlags_NoScrollbar);
+    if (ImGui::SmallButton("close")) show_lesson_chart_ = false;
+    ImGui::SameLine();
+    helpMarker("The step's measured series, as `radiosity lesson` draws them in its report: they fill in once the "
+               "step is measured (Run this step).");
+    lesson_chart_rect_ = {0, 0, 0, 0};
+    const std::size_t k = lessons_.shown();
+    const rad::lessons::Step& step = lessons_.lesson().steps[k];
+    const LessonPanel::Published published = lessons_.published();
+    const ImVec2 slot = ImGui::GetContentRegionAvail();
+    const int width = std::max(480, int(slot.x)), height = std::max(300, int(slot.y) - 4);
+    const std::string key = std::to_string(k) + "/" + std::to_string(published.measured) + "/" +
+                            rad::lessons::code(lessons_.language()) + "/" + std::to_string(width) + "x" + std::to_string(height);
+    if (key != lesson_chart_key_) {  // new numbers, step, language or size: draw it again
+        lesson_chart_key_ = key;
+        lesson_chart_message_.clear();
+        try {
+            rad::fig::Chart chart = rad::lessons::measuredChart(step, published.values, lessons_.language());
+            chart.width = width, chart.height = height;  // drawn at the slot's size: crisp text
+            const rad::fig::Image image = rad::fig::renderChart(chart);
+            lesson_chart_.upload(Image::fromRgb(image.width, image.height, image.rgb));
+        } catch (const rad::UserError& e) {
+            lesson_chart_message_ = published.measured > k ? e.what() : "the chart fills in once this step is measured (Run this step)";
+            lesson_chart_.upload(Image{});
+        }
+    }
+    if (!lesson_chart_message_.empty()) ImGui::TextDisabled("%s", lesson_chart_message_.c_str());
+    if (lesson_chart_.id() != 0 && lesson_chart_.width() > 0) {
+        const ImVec2 avail = ImGui::GetContentRegionAvail();
+        const float scale = std::min(avail.x / float(lesson_chart_.width()), avail.y / float(lesson_chart_.height()));
+        ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(lesson_chart_.id())),
+                     ImVec2(lesson_chart_.width() * scale, lesson_chart_.height() * scale));
+        const ImVec2 lo = ImGui::GetItemRectMin(), hi = ImGui::GetItemRectMax();
+        lesson_chart_rect_ = {lo.x, lo.y, hi.x, hi.y};
+    }
+    highlightIfPointedAt("chart");
+    ImGui::End();
+}
+
 void App::drawStudyWindow(ImVec2 pos, ImVec2 size) {
     beginFixedWindow("Study: worst surface error against time", pos, size, ImGuiWindowFlags_NoScrollbar);
     std::size_t failed = 0, plotted = 0;
@@ -1227,6 +1269,8 @@ void App::applyLessonStep(std::size_t k) {
         show_gather_ = kernel_display;
         display_.display_kernel = kernel_display ? show.display : "final_gather";
         if (show.camera) sides_[0].view->setSceneCamera(show.camera);  // the step's camera (linked: B's too)
+        show_lesson_chart_ = show.chart.has_value();
+        lesson_chart_key_.clear();
         if (show.exposure > 0) display_.exposure = show.exposure;
     } catch (const rad::UserError& e) {
         lesson_message_ = e.what();
@@ -1432,6 +1476,7 @@ void App::writeState(const std::string& path) {
     }
     if (show_convergence_) views["convergence"] = rectJson(convergence_->rect());
     if (gatherShown() && gather_->ready()) views["final_gather"] = rectJson(gather_->rect());
+    if (lessonChartShown() && lesson_chart_rect_[2] > lesson_chart_rect_[0]) views["lesson_chart"] = rectJson(lesson_chart_rect_);
     if (show_study_ && study_.loaded()) views["study"] = rectJson(study_.rect());
     state["views"] = views;
     state["display"] = {{"exposure", display_.exposure},

@@ -130,7 +130,7 @@ private:
     void saveViewPng(const std::string& dir, const std::string& name);
     void writeState(const std::string& path);
     // The form-factor view is shown (the study plot takes its place while it is).
-    bool formFactorsShown() const { return show_ff_ && !(show_study_ && study_.loaded()) && !show_gather_; }
+    bool formFactorsShown() const { return show_ff_ && !(show_study_ && study_.loaded()) && !show_gather_ && !lessonChartShown(); }
     // The final-gather view (final_gather_view.h) takes the form-factor view's place while shown.
     bool gatherShown() const { return show_gather_ && !(show_study_ && study_.loaded()); }
     void drawFinalGatherWindow(ImVec2 pos, ImVec2 size);
@@ -159,6 +159,14 @@ private:
     std::unique_ptr<FigureView> figure_;
     std::unique_ptr<FinalGatherView> gather_;
     bool show_gather_ = false;
+    // A lesson step's chart of measured series (its show.chart), drawn as the headless lesson
+    // draws it once the step's numbers have arrived; it takes the form-factor view's place.
+    bool show_lesson_chart_ = false;
+    Texture lesson_chart_;
+    std::string lesson_chart_key_, lesson_chart_message_;
+    Rect lesson_chart_rect_{0, 0, 0, 0};
+    bool lessonChartShown() const { return show_lesson_chart_ && lessons_.isOpen() && !gatherShown() && !(show_study_ && study_.loaded()); }
+    void drawLessonChartWindow(ImVec2 pos, ImVec2 size);
     // The true error and the study plot.
     SceneReference reference_;
     bool show_error_ = true;

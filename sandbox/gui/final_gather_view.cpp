@@ -107,12 +107,7 @@ void FinalGatherView::start() {
                     const auto c = toneMapped(display->radiosityAt(element, point, key), r.display);
                     return rad::Rgb(c[0] / 255.0, c[1] / 255.0, c[2] / 255.0);
                 });
-                Image rgba;
-                rgba.width = image.width;
-                rgba.height = image.height;
-                rgba.rgba.resize(std::size_t(image.width) * std::size_t(image.height) * 4, 255);
-                for (std::size_t p = 0; p < std::size_t(image.width) * std::size_t(image.height); ++p)
-                    for (std::size_t k = 0; k < 3; ++k) rgba.rgba[p * 4 + k] = image.rgb[p * 3 + k];
+                Image rgba = Image::fromRgb(image.width, image.height, image.rgb);
                 std::lock_guard<std::mutex> lock(mutex_);
                 finished_ = std::move(rgba);
                 finished_level_ = level;

@@ -87,6 +87,17 @@ void Texture::upload(const Image& image) {
     glBindTexture(GL_TEXTURE_2D, 0);
 }
 
+Image Image::fromRgb(int width, int height, const std::vector<std::uint8_t>& rgb) {
+    Image out;
+    out.width = width;
+    out.height = height;
+    const std::size_t pixels = std::size_t(width) * std::size_t(height);
+    out.rgba.assign(pixels * 4, 255);
+    for (std::size_t p = 0; p < pixels && 3 * p + 2 < rgb.size(); ++p)
+        for (std::size_t c = 0; c < 3; ++c) out.rgba[p * 4 + c] = rgb[p * 3 + c];
+    return out;
+}
+
 Image readWindow(int width, int height) {
     glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
     glReadBuffer(GL_BACK);

@@ -16,6 +16,8 @@ namespace sandbox {
 struct Image {
     int width = 0, height = 0;
     std::vector<std::uint8_t> rgba;
+    // From 8-bit RGB pixels (row 0 at the top, as rad::fig::Image holds them), opaque.
+    static Image fromRgb(int width, int height, const std::vector<std::uint8_t>& rgb);
 };
 
 // Colour texture + depth renderbuffer; resize() keeps it at the size the view is shown at.

@@ -706,6 +706,55 @@ std::vector<LessonRunner::Tile> LessonRunner::sceneTiles(const Step& step, const
     return tiles;
 }
 
+// The chart of a step's measured series (show.chart): each y against x, and the fitted power
+// laws where the step asks for them. Throws UserError naming the step when a series is missing.
+fig::Chart measuredChart(const Step& step, const std::map<std::string, Value>& values, Language lang) {
+    const Show& show = step.show;
+    if (!show.chart) throw UserError(step.where + ": the step shows no chart");
+    for (const std::string& name : show.chart->y)
+        if (!values.count(name)) throw UserError(step.where + ": show.chart: '" + name + "' is not measured yet");
+    if (!values.count(show.chart->x)) throw UserError(step.where + ": show.chart: '" + show.chart->x + "' is not measured yet");
+    const ChartSpec& spec = *show.chart;
+    fig::Chart chart;
+    chart.title = spec.title.empty() ? (show.title.empty() ? "" : show.title.in(lang)) : spec.title.in(lang);
+    chart.x_label = spec.x_label.empty() ? spec.x : spec.x_label.in(lang);
+    chart.y_label = spec.y_label.empty() ? spec.y.front() : spec.y_label.in(lang);
+    chart.log_x = spec.log_x;
+    chart.log_y = spec.log_y;
+    const std::vector<double>& x = values.at(spec.x).numbers;
+    for (std::size_t s = 0; s < spec.y.size(); ++s) {
+        const std::vector<double>& y = values.at(spec.y[s]).numbers;
+        fig::Series series;
+        series.label = spec.y[s];
+        series.colour = fig::paletteColour(s);
+        series.line = true;
+        series.x = x;
+        series.y = y;
+        chart.series.push_back(series);
+        if (spec.fit) {
+            // The fitted power law y = exp(a) x^b over the measured range of x.
+            const double b = logLogSlope(x, y, step.where + ": show.chart.fit");
+            const double a = logLogIntercept(x, y, step.where + ": show.chart.fit");
+            const double lo = *std::min_element(x.begin(), x.end()), hi = *std::max_element(x.begin(), x.end());
+            fig::Series fit;
+            char label[96];
+            std::snprintf(label, sizeof label, "%s %s %.2f", spec.y[s].c_str(), say(lang, "fit, slope", "proložení, sklon"), b);
+            fit.label = label;
+            fit.colour = series.colour;
+            fit.markers = false;
+            fit.line = true;
+            fit.dashed = true;
+            fit.line_width = 1.5;
+            for (double t : {lo, hi}) {
+                fit.x.push_back(t);
+                fit.y.push_back(std::exp(a + b * std::log(t)));
+            }
+            chart.series.push_back(fit);
+        }
+    }
+    return chart;
+}
+
 void LessonRunner::drawFigures(std::size_t k, const std::vector<std::vector<Tile>>& tiles,
                                const std::vector<RunHistory>& histories, StepOutcome& result) {
     const Step& step = lesson_.steps[k];
@@ -780,44 +829,7 @@ void LessonRunner::drawFigures(std::size_t k, const std::vector<std::vector<Tile
         result.figures.push_back({file, chart.title});
     }
     if (show.chart) {
-        const ChartSpec& spec = *show.chart;
-        fig::Chart chart;
-        chart.title = spec.title.empty() ? (show.title.empty() ? "" : show.title.in(lang)) : spec.title.in(lang);
-        chart.x_label = spec.x_label.empty() ? spec.x : spec.x_label.in(lang);
-        chart.y_label = spec.y_label.empty() ? spec.y.front() : spec.y_label.in(lang);
-        chart.log_x = spec.log_x;
-        chart.log_y = spec.log_y;
-        const std::vector<double>& x = outcome_.values.at(spec.x).numbers;
-        for (std::size_t s = 0; s < spec.y.size(); ++s) {
-            const std::vector<double>& y = outcome_.values.at(spec.y[s]).numbers;
-            fig::Series series;
-            series.label = spec.y[s];
-            series.colour = fig::paletteColour(s);
-            series.line = true;
-            series.x = x;
-            series.y = y;
-            chart.series.push_back(series);
-            if (spec.fit) {
-                // The fitted power law y = exp(a) x^b over the measured range of x.
-                const double b = logLogSlope(x, y, step.where + ": show.chart.fit");
-                const double a = logLogIntercept(x, y, step.where + ": show.chart.fit");
-                const double lo = *std::min_element(x.begin(), x.end()), hi = *std::max_element(x.begin(), x.end());
-                fig::Series fit;
-                char label[96];
-                std::snprintf(label, sizeof label, "%s %s %.2f", spec.y[s].c_str(), say(lang, "fit, slope", "proložení, sklon"), b);
-                fit.label = label;
-                fit.colour = series.colour;
-                fit.markers = false;
-                fit.line = true;
-                fit.dashed = true;
-                fit.line_width = 1.5;
-                for (double t : {lo, hi}) {
-                    fit.x.push_back(t);
-                    fit.y.push_back(std::exp(a + b * std::log(t)));
-                }
-                chart.series.push_back(fit);
-            }
-        }
+        const fig::Chart chart = measuredChart(step, outcome_.values, lang);
         const std::string file = prefix + "chart.png";
         fig::writeChartPng(options_.figures / file, chart);
         result.figures.push_back({file, chart.title.empty() ? chart.y_label : chart.title});

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/driver.h"
+#include "figures/chart.h"
 #include "lessons/lesson.h"
 
 namespace rad::lessons {
@@ -75,5 +76,10 @@ private:
     std::size_t next_ = 0;
     Outcome outcome_;
 };
+
+// The chart of a step's measured series (its show.chart), as the headless figures draw it and
+// the sandbox shows it: each y against x, with fitted power laws where asked. Throws UserError
+// naming the step when it shows no chart or a series is not measured yet.
+fig::Chart measuredChart(const Step& step, const std::map<std::string, Value>& values, Language language);
 
 }  // namespace rad::lessons

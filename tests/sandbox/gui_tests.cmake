@@ -178,7 +178,13 @@ add_test(NAME gui_lesson_step_display_kernel
   COMMAND ${RAD_GUI_RUN} $<TARGET_FILE:radiosity-sandbox> $<TARGET_FILE:sandbox-screenshot-check>
           ${RAD_GUI_OUT}/lesson_display_kernel --lesson ${PROJECT_SOURCE_DIR}/lessons/14_final_gathering
           --lesson-step 3 --frames 3 -- --expect-view scene --expect-view final_gather)
-set_tests_properties(gui_lesson_step_display_kernel PROPERTIES LABELS gui TIMEOUT 300)
+# A lesson step with a chart of measured series (lesson 13's step 2: probe error against N, with
+# the fitted slopes) draws it in the sandbox once the step is measured, where it points.
+add_test(NAME gui_lesson_step_chart
+  COMMAND ${RAD_GUI_RUN} $<TARGET_FILE:radiosity-sandbox> $<TARGET_FILE:sandbox-screenshot-check>
+          ${RAD_GUI_OUT}/lesson_chart --lesson ${PROJECT_SOURCE_DIR}/lessons/13_gouraud_display
+          --lesson-step 2 --frames 3 -- --expect-view scene --expect-view lesson_chart)
+set_tests_properties(gui_lesson_step_display_kernel gui_lesson_step_chart PROPERTIES LABELS gui TIMEOUT 300)
 # A lesson that is not there, or a step it does not have, is the user's to fix (exit 2, one line).
 add_test(NAME gui_bad_lesson
   COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY $<TARGET_FILE:radiosity-sandbox> --lesson /nonexistent/lesson)
