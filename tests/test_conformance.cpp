@@ -31,6 +31,21 @@ std::vector<std::string> everySolver() {
     return specs;
 }
 
+// Every registered form-factor kernel, and each other choice of its `strategy` (montecarlo's
+// point pairs besides its default hemisphere rays): a strategy is another estimator, with its
+// own errors.
+std::vector<std::string> everyFormFactorKernel() {
+    std::vector<std::string> specs;
+    for (const auto& [name, entry] : registry<FormFactorKernel>().entries()) {
+        specs.push_back(name);
+        for (const ParamSpec& p : entry.params)
+            if (p.name == "strategy")
+                for (const std::string& choice : p.choices)
+                    if (choice != toString(p.default_value)) specs.push_back(name + ":strategy=" + choice);
+    }
+    return specs;
+}
+
 // Known failures the check found in kernels of the tree, each with what is wrong: the test
 // requires them to fail still (so that a fix is noticed and its line removed) and every other
 // property to pass.
@@ -91,7 +106,7 @@ TEST_P(ConformanceEveryFormFactorKernel, PassesEveryProperty) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Registered, ConformanceEveryFormFactorKernel,
-                         ::testing::ValuesIn(registry<FormFactorKernel>().names()), name);
+                         ::testing::ValuesIn(everyFormFactorKernel()), name);
 
 class ConformanceEveryDisplay : public ::testing::TestWithParam<std::string> {};
 

@@ -239,6 +239,24 @@ TEST(MonteCarloFormFactors, PairsHaveAHeavyTailOnASharedEdge) {
     for (std::size_t k = 1; k < edge.size(); ++k) EXPECT_GT(edge[k].variance, edge[k - 1].variance);
 }
 
+// So the kernel does not estimate such a pair when nothing can come between the two: the floor
+// and the wall alone share an edge and no third polygon exists, so F is the exact one, on any seed
+// and in both directions, and no point pair is drawn for it.
+TEST(MonteCarloFormFactors, PairsTakeTheExactFormFactorOfTouchingPairsNothingCanBlock) {
+    const Mesh mesh = meshOf(sceneOf({floorSquare(), wallSquare()}));
+    ASSERT_EQ(mesh.size(), 2u);
+    auto kernel = makeKernel("montecarlo:strategy=pairs,samples=16");
+    kernel->prepare(mesh, RunContext{});
+    for (std::uint64_t seed : {1u, 2u}) {
+        EXPECT_EQ(rowOf(*kernel, mesh, 0, seed)[1], exactFormFactor(mesh.polygon(0), mesh.polygon(1)));
+        EXPECT_EQ(rowOf(*kernel, mesh, 1, seed)[0], exactFormFactor(mesh.polygon(1), mesh.polygon(0)));
+    }
+    const auto stats = kernel->statistics();
+    EXPECT_EQ(stats["exact_touching_pairs"].get<std::uint64_t>(), 4u);  // two rows on two seeds
+    EXPECT_EQ(stats["point_pairs"].get<std::uint64_t>(), 0u);
+    EXPECT_NEAR(exactFormFactor(mesh.polygon(0), mesh.polygon(1)), kPerpendicular, 1e-9);
+}
+
 // Emitter (y = 0, up), a blocker at y = 0.5 facing down, receiver at y = 1 facing down.
 Scene shadowPlates(double lo, double hi) {
     return sceneOf({floorSquare(), test::quad({lo, 0.5, lo}, {hi - lo, 0, 0}, {0, 0, hi - lo}, 0), ceilingSquare(1)});

@@ -106,7 +106,8 @@ const char* kMeaning[] = {
     "threads that compute rows breaks it.",
     // statistics
     "A Monte Carlo estimate must be unbiased with a spread that falls as 1/sqrt(N): over 8 seeds its mean lies within "
-    "4 standard errors of the exact value; a biased sampler (not cosine-weighted, points not uniform) breaks it.",
+    "4 standard errors of the exact value, and 4x the samples halve its spread; a biased sampler (not cosine-weighted, "
+    "points not uniform) breaks the first, an estimator of infinite variance (1/r^2 near a shared edge) the second.",
 };
 enum Property { kValid, kRowSums, kReciprocity, kParallel, kPerpendicular, kBlocker, kDeterministic, kStatistics, kCount };
 const char* kNames[] = {"valid rows", "row sums", "reciprocity", "parallel squares",
@@ -114,6 +115,7 @@ const char* kNames[] = {"valid rows", "row sums", "reciprocity", "parallel squar
 
 // A kernel's rows on a scene's mesh, and the surface totals A_S F_ST.
 struct Matrix {
+    std::string scene;
     std::vector<std::vector<double>> F;
     std::vector<double> area;                 // per element
     std::vector<int> surface;                 // per element
@@ -140,11 +142,11 @@ public:
                         compute(parallelSquares(true), 0.2, spec_, 1, 0, blocked);
         if (!ok) return report_;
         for (const Matrix* m : {&box, &parallel, &perpendicular, &blocked}) validRows(*m);
-        rowSums(box);
         const double exact_parallel = opposedRectangles(1, 1, 1), exact_perpendicular = perpendicularRectangles(1, 1, 1);
         Matrix other_seed;
         randomised_ = compute(parallelSquares(false), 0.2, spec_, 2, 0, other_seed) && other_seed.F != parallel.F;
         if (!randomised_) {
+            rowSums(box, "");
             reciprocity(box, "check_box");
             reciprocity(perpendicular, "perpendicular squares");
             analytic(kParallel, parallel.surfaceFormFactor(0, 1), exact_parallel, "F bottom -> top");
@@ -155,6 +157,7 @@ public:
             if (!seeds(parallelSquares(false), 0.2, spec_, p) || !seeds(perpendicularSquares(), 0.2, spec_, q) ||
                 !seeds(closedBox(), 0.25, spec_, b))
                 return report_;
+            rowSums(meanRows(b), "each row's mean over 8 seeds, ");
             statisticalReciprocity(b, "check_box");
             statisticalReciprocity(q, "perpendicular squares");
             statisticalAnalytic(kParallel, p, exact_parallel, "F bottom -> top");
@@ -196,6 +199,7 @@ private:
             FormFactorMatrix& matrix = driver->formFactors();
             matrix.computeAll();
             const std::size_t n = mesh.size();
+            out.scene = scene.name;
             out.F.assign(n, std::vector<double>(n));
             for (std::size_t i = 0; i < n; ++i)
                 for (std::size_t j = 0; j < n; ++j) out.F[i][j] = matrix.at(i, j);
@@ -224,16 +228,18 @@ private:
             for (std::size_t j = 0; j < m.F.size(); ++j) {
                 const double f = m.F[i][j];
                 if (!std::isfinite(f) || f < 0.0 || f > 1.0 || (i == j && f != 0.0)) {
-                    fail(kValid, format("F(%zu, %zu) = %.6g", i, j, f));
+                    fail(kValid, format("%s: F(%zu, %zu) = %.6g", m.scene.c_str(), i, j, f));
                     return;
                 }
             }
         rows_checked_ += m.F.size();
+        if (report_.properties[std::size_t(kValid)].outcome == Outcome::Fail) return;  // keep the failure's numbers
         report_.properties[std::size_t(kValid)].numbers =
             format("every F_ij finite, in [0, 1], F_ii = 0 (%zu rows over the check's scenes)", rows_checked_);
     }
 
-    void rowSums(const Matrix& m) {
+    // `how`: what the rows are (a randomised kernel's are the means over the seeds).
+    void rowSums(const Matrix& m, const char* how) {
         double worst = 0.0;
         std::size_t where = 0;
         for (std::size_t i = 0; i < m.F.size(); ++i) {
@@ -241,8 +247,8 @@ private:
             for (double f : m.F[i]) sum += f;
             if (std::abs(sum - 1.0) > worst) worst = std::abs(sum - 1.0), where = i;
         }
-        const std::string numbers = format("closed unit box, %zu elements: worst |sum_j F_ij - 1| = %.3g (row %zu), allowed 0.01",
-                                        m.F.size(), worst, where);
+        const std::string numbers = format("closed unit box, %zu elements, %sworst |sum_j F_ij - 1| = %.3g (row %zu), allowed 0.01",
+                                        m.F.size(), how, worst, where);
         if (worst > 0.01) fail(kRowSums, numbers);
         else note(kRowSums, numbers);
     }
@@ -307,9 +313,21 @@ private:
             return {mean, std::sqrt(var)};
         }
     };
-    bool seeds(const Scene& scene, double max_edge, const std::string& spec, Seeds& out) {
-        out.runs.assign(8, Matrix{});
-        for (std::uint64_t k = 0; k < 8; ++k)
+    // The seeds' rows averaged, F_ij over the runs: what a randomised kernel's row sums are judged on
+    // (one seed's sum carries the estimate's noise; the property is about the F the kernel estimates).
+    static Matrix meanRows(const Seeds& s) {
+        Matrix mean = s.runs[0];
+        for (std::size_t i = 0; i < mean.F.size(); ++i)
+            for (std::size_t j = 0; j < mean.F.size(); ++j) {
+                double sum = 0.0;
+                for (const Matrix& m : s.runs) sum += m.F[i][j];
+                mean.F[i][j] = sum / double(s.runs.size());
+            }
+        return mean;
+    }
+    bool seeds(const Scene& scene, double max_edge, const std::string& spec, Seeds& out, std::size_t count = 8) {
+        out.runs.assign(count, Matrix{});
+        for (std::uint64_t k = 0; k < count; ++k)
             if (!compute(scene, max_edge, spec, (k + 1) * 7919, 0, out.runs[k])) return false;
         return true;
     }
@@ -346,7 +364,20 @@ private:
         else note(kReciprocity, format("%s: worst %s", scene, where.c_str()));
     }
 
-    // Randomised kernels: 4x the samples shrinking the spread by about 2 (0.3 to 0.75).
+    // Randomised kernels: 4x the samples shrinking the spread by 2. The two spreads are estimated
+    // from kSpreadSeeds seeds each, so their ratio scatters: for independent samples the ratio of
+    // the variances is 1/4 times an F(n - 1, n - 1) variable, whose logarithm has standard
+    // deviation sqrt(2 psi_1((n - 1) / 2)) (psi_1 the trigamma function). The check asks
+    // ln(variance ratio) within 4 of those of ln(1/4): with 128 seeds the spread ratio x0.35 to
+    // x0.71, which a correct kernel leaves once in 14,000 (computed from the F distribution);
+    // 0.3 to 0.75 over 8 seeds failed a correct kernel one time in 4.
+    static constexpr std::size_t kSpreadSeeds = 128;
+    static double trigamma(double x) {
+        double sum = 0.0;
+        for (; x < 6.0; x += 1.0) sum += 1.0 / (x * x);  // psi_1(x) = 1/x^2 + psi_1(x + 1)
+        const double r = 1.0 / (x * x);                  // then the asymptotic series
+        return sum + 1.0 / x + r / 2.0 + r / x * (1.0 / 6.0 - r * (1.0 / 30.0 - r * (1.0 / 42.0 - r / 30.0)));
+    }
     void statistics() {
         if (!randomised_) {
             skip(kStatistics, "deterministic: the rows do not change with the seed");
@@ -354,14 +385,15 @@ private:
         }
         auto spread = [&](const std::string& spec, double& mean, double& sd) {
             Seeds s;
-            if (!seeds(parallelSquares(false), 0.2, spec, s)) return false;
+            if (!seeds(parallelSquares(false), 0.2, spec, s, kSpreadSeeds)) return false;
             std::tie(mean, sd) = s.stats([](const Matrix& m) { return m.surfaceFormFactor(0, 1); });
             return true;
         };
         double mean = 0.0, sd = 0.0;
         if (!spread(spec_, mean, sd)) return;
         if (!has_samples_) {
-            note(kStatistics, format("parallel squares over 8 seeds: spread %.3g (no `samples` parameter to vary)", sd));
+            note(kStatistics, format("parallel squares over %zu seeds: spread %.3g (no `samples` parameter to vary)",
+                                     kSpreadSeeds, sd));
             return;
         }
         KernelChoice more = choice_;
@@ -374,9 +406,14 @@ private:
         double mean4 = 0.0, sd4 = 0.0;
         if (!spread(more.str(), mean4, sd4)) return;
         const double ratio = sd > 0.0 ? sd4 / sd : 0.0;
-        const std::string spread_numbers = format("4x the samples (%ld -> %ld): spread %.3g -> %.3g (x%.2f, expected about 0.5: 0.3 to 0.75)",
-                                               samples, 4 * samples, sd, sd4, ratio);
-        if (sd > 0.0 && (ratio < 0.3 || ratio > 0.75)) fail(kStatistics, spread_numbers);
+        const double deviation = std::sqrt(2.0 * trigamma(double(kSpreadSeeds - 1) / 2.0));  // of ln(variance ratio)
+        const double z = ratio > 0.0 ? (std::log(ratio * ratio) - std::log(0.25)) / deviation : -HUGE_VAL;
+        const std::string spread_numbers =
+            format("parallel squares over %zu seeds, 4x the samples (%ld -> %ld): spread %.3g -> %.3g (x%.2f, expected "
+                   "x0.5: %.1f standard deviations of the log of the variance ratio from ln(1/4), allowed 4: x%.2f to x%.2f)",
+                   kSpreadSeeds, samples, 4 * samples, sd, sd4, ratio, z, 0.5 * std::exp(-2.0 * deviation),
+                   0.5 * std::exp(2.0 * deviation));
+        if (sd > 0.0 && !(std::abs(z) <= 4.0)) fail(kStatistics, spread_numbers);
         else note(kStatistics, spread_numbers);
     }
 

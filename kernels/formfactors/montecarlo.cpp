@@ -15,11 +15,16 @@
 //   small. For elements that share an edge or a vertex the weight grows like 1/r^2 near it,
 //   and sigma_w is INFINITE: the estimate converges (the mean is finite) but its error does
 //   not fall like 1/sqrt(N), the sample variance never settles and rare huge weights
-//   dominate (tests/test_montecarlo.cpp shows it). Cost: N^2 x N rays for N elements.
-//   Pairs that face away from each other give exactly 0, with no rays; pairs whose input
-//   polygons no third polygon can come between (a conservative test on the input polygons,
-//   core/occlusion.h, shared with the scene analysis; all pairs of a convex room) skip their
-//   shadow rays (V = 1), unless --effects all asks for every ray. Random numbers keyed by (seed, i, j).
+//   dominate (tests/test_montecarlo.cpp shows it): in a closed unit box meshed at 0.25, 256
+//   pairs gave a row summing to 5.1 and single F_ij above 1. So touching pairs (a vertex of
+//   one on an edge or a vertex of the other) whose input polygons no third polygon can come
+//   between get their exact form factor (core/form_factor_math.h) and no rays; touching pairs
+//   that might be blocked are estimated, and keep the infinite variance. Cost: N^2 x N rays
+//   for N elements. Pairs that face away from each other give exactly 0, with no rays; pairs
+//   whose input polygons no third polygon can come between (a conservative test on the input
+//   polygons, core/occlusion.h, shared with the scene analysis; all pairs of a convex room)
+//   skip their shadow rays (V = 1), unless --effects all asks for every ray (the touching
+//   pairs keep their exact value then too). Random numbers keyed by (seed, i, j).
 //
 // strategy=hemisphere. N rays from element i: origins uniform by area on A_i, directions
 //   cosine-weighted (pdf cos(theta) / pi), so the first element hit is j with probability
@@ -57,6 +62,7 @@
 #include <memory>
 #include <numbers>
 
+#include "core/form_factor_math.h"
 #include "core/random.h"
 #include "core/stages.h"
 #include "core/occlusion.h"
@@ -100,15 +106,18 @@ public:
         }
         polygon_count_ = mesh.polygons.size();
         blocked_.clear();
-        if (strategy_ == Strategy::Pairs && !context.full_computation) {
-            // Which input-polygon pairs might a third polygon block? The others need no rays.
+        may_be_blocked_.clear();
+        if (strategy_ == Strategy::Pairs) {
+            // Which input-polygon pairs might a third polygon block? The others need no rays
+            // (unless --effects all asks for them), and their touching pairs are exact.
             const OcclusionSummary occlusion = context.occlusion ? *context.occlusion : analyseOcclusion(mesh);
-            blocked_.assign(polygon_count_ * polygon_count_, 0);
+            may_be_blocked_.assign(polygon_count_ * polygon_count_, 0);
             for (std::size_t p = 0; p < polygon_count_; ++p)
                 for (std::size_t q = 0; q < polygon_count_; ++q)
-                    blocked_[p * polygon_count_ + q] = occlusion.mayBeBlocked(int(p), int(q));
+                    may_be_blocked_[p * polygon_count_ + q] = occlusion.mayBeBlocked(int(p), int(q));
+            if (!context.full_computation) blocked_ = may_be_blocked_;
         }
-        for (auto* counter : {&rays_, &back_hits_, &escaped_, &shadow_rays_, &shadow_blocked_, &point_pairs_})
+        for (auto* counter : {&rays_, &back_hits_, &escaped_, &shadow_rays_, &shadow_blocked_, &point_pairs_, &exact_pairs_})
             counter->store(0);
         context.throwIfCancelled();
     }
@@ -137,6 +146,7 @@ public:
             s["point_pairs"] = point_pairs_.load();
             s["shadow_rays"] = shadow_rays_.load();
             s["blocked_fraction"] = shadow > 0 ? double(shadow_blocked_.load()) / shadow : 0.0;
+            s["exact_touching_pairs"] = exact_pairs_.load();
         }
         return s;
     }
@@ -220,15 +230,20 @@ private:
             packet.tnear[k] = 0.0f, packet.time[k] = 0.0f;
             packet.mask[k] = 0xFFFFFFFFu, packet.id[k] = 0, packet.flags[k] = 0;
         }
-        std::uint64_t shadow = 0, blocked_rays = 0, pairs = 0;
+        std::uint64_t shadow = 0, blocked_rays = 0, pairs = 0, exact = 0;
         for (std::size_t j = 0; j < row.size(); ++j) {
             if ((j & 63) == 0) context.throwIfCancelled();
             if (j == i) continue;
             const ElementData& b = elements_[j];
             if (!anyInFront(b.polygon, a.polygon.front(), a.normal) || !anyInFront(a.polygon, b.polygon.front(), b.normal))
                 continue;  // they face away: exactly 0
-            const bool need_rays =
-                blocked_.empty() || blocked_[std::size_t(a.polygon_id) * polygon_count_ + std::size_t(b.polygon_id)];
+            const std::size_t polygon_pair = std::size_t(a.polygon_id) * polygon_count_ + std::size_t(b.polygon_id);
+            if (!may_be_blocked_[polygon_pair] && touching(a.polygon, b.polygon)) {
+                row[j] = exactFormFactor(a.polygon, b.polygon);  // infinite variance: not estimated
+                ++exact;
+                continue;
+            }
+            const bool need_rays = blocked_.empty() || blocked_[polygon_pair];
             const Vec3 shift_b = b.normal * scene_->offset() - scene_->centre();
             Rng rng(seed, i, j);
             double sum = 0.0;
@@ -279,6 +294,22 @@ private:
         shadow_rays_.fetch_add(shadow, std::memory_order_relaxed);
         shadow_blocked_.fetch_add(blocked_rays, std::memory_order_relaxed);
         point_pairs_.fetch_add(pairs, std::memory_order_relaxed);
+        exact_pairs_.fetch_add(exact, std::memory_order_relaxed);
+    }
+
+    // Do two elements touch: a vertex of one on an edge (or a vertex) of the other, within
+    // 1e-9 of that edge's length?
+    static bool touching(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+        return vertexOnBoundary(a, b) || vertexOnBoundary(b, a);
+    }
+    static bool vertexOnBoundary(const std::vector<Vec3>& vertices, const std::vector<Vec3>& polygon) {
+        for (const Vec3& v : vertices)
+            for (std::size_t k = 0; k < polygon.size(); ++k) {
+                const Vec3 start = polygon[k], edge = polygon[(k + 1) % polygon.size()] - start;
+                const double t = std::clamp(glm::dot(v - start, edge) / glm::dot(edge, edge), 0.0, 1.0);
+                if (glm::length(v - (start + t * edge)) <= 1e-9 * glm::length(edge)) return true;
+            }
+        return false;
     }
 
     static bool anyInFront(const std::vector<Vec3>& polygon, const Vec3& point, const Vec3& normal) {
@@ -292,10 +323,11 @@ private:
     const EmbreeScene* scene_ = nullptr;
     std::unique_ptr<EmbreeScene> owned_scene_;
     std::vector<ElementData> elements_;
-    std::vector<std::uint8_t> blocked_;  // polygons x polygons: may a third polygon block?
+    std::vector<std::uint8_t> may_be_blocked_;  // polygons x polygons: may a third polygon block? (pairs)
+    std::vector<std::uint8_t> blocked_;         // the same where rays are skipped; empty: every pair traces
     std::size_t polygon_count_ = 0;
     mutable std::atomic<std::uint64_t> rays_{0}, back_hits_{0}, escaped_{0}, shadow_rays_{0}, shadow_blocked_{0},
-        point_pairs_{0};
+        point_pairs_{0}, exact_pairs_{0};
 };
 
 }  // namespace rad

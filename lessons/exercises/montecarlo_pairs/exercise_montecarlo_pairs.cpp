@@ -9,8 +9,7 @@
 // elements that touch (share an edge or a vertex): there the weight grows like 1/r^2 and its
 // variance is infinite, so the estimate of such a pair stays unreliable at any N. This kernel
 // gives those pairs their exact form factor (core/form_factor_math.h) when nothing can come
-// between them, and estimates every other pair; the sandbox's `montecarlo:strategy=pairs`
-// estimates them all.
+// between them, and estimates every other pair, as the sandbox's `montecarlo:strategy=pairs` does.
 //
 // Parameter: samples (N, point pairs per element pair). Random numbers keyed by (the run's
 // seed, i, j): the same seed gives the same rows on any thread count. Reference: Cohen &
