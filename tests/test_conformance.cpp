@@ -153,6 +153,32 @@ TEST(Plugins, RefusesAMissingFileAndALibraryThatIsNoPlugin) {
     EXPECT_TRUE(loadedPlugins().empty());
 }
 
+// A refused plug-in leaves every registry as it was, though dlopen ran its registrations: the
+// fixtures of tests/plugins/fixtures/, built in the tree (plugins.cmake). wrong_abi registers
+// `wrong_abi_solver` and says it is of another interface version; duplicate registers `jacobi`.
+TEST(Plugins, ARefusedPluginLeavesTheRegistriesAsTheyWere) {
+    const std::vector<std::string> names = registry<Solver>().names();
+    const std::size_t refused = registry<Solver>().refusedDuplicates().size();
+    const std::string jacobi = registry<Solver>().get("jacobi", "test").summary;
+    const std::string folder = RAD_PLUGIN_FIXTURES_DIR;
+
+    const std::string error = errorOf([&] { loadPlugin(folder + "/wrong_abi.so"); });
+    EXPECT_NE(error.find("built for plug-in interface version " + std::to_string(kPluginAbi + 1) +
+                         ", this radiosity has version " + std::to_string(kPluginAbi)),
+              std::string::npos)
+        << error;
+    EXPECT_EQ(registry<Solver>().find("wrong_abi_solver"), nullptr);
+    EXPECT_EQ(registry<Solver>().names(), names);
+
+    const std::string duplicate = errorOf([&] { loadPlugin(folder + "/duplicate.so"); });
+    EXPECT_NE(duplicate.find("registers the solver 'jacobi' kernel, a name that exists"), std::string::npos) << duplicate;
+    EXPECT_EQ(registry<Solver>().names(), names);
+    EXPECT_EQ(registry<Solver>().get("jacobi", "test").summary, jacobi);  // the program's, not the plug-in's
+    EXPECT_EQ(registry<Solver>().refusedDuplicates().size(), refused);
+    EXPECT_EQ(pluginOf("solver", "wrong_abi_solver"), nullptr);
+    EXPECT_TRUE(loadedPlugins().empty());
+}
+
 TEST(Plugins, ArgumentsLoseTheirPluginOptionsAndKeepTheRest) {
     unsetenv(kPluginEnvironment);
     std::string words[] = {"radiosity", "solve", "scene.json", "--solver", "jacobi"};

@@ -31,6 +31,12 @@ std::vector<LoadedPlugin>& ordered() {
 // The names and refused duplicates of one stage's registry, before a plug-in is loaded. For a
 // reload (`previous`: the plug-in's record so far) its own names of this stage become replaceable
 // and their entries are kept, to be put back if the new version is refused.
+//
+// dlopen runs the plug-in's static initialisers, so its RAD_REGISTER_... lines add their kernels
+// before its interface version can be asked; and that registration code is the plug-in's own
+// (Registry::add is inline, compiled against the headers the plug-in was built with, perhaps
+// another version's), so it cannot be told to wait. What the loader can do is put back what the
+// load changed, from the program's side, before it says the plug-in is refused: undo().
 template <class Interface>
 struct Before {
     std::set<std::string> names;
@@ -61,12 +67,17 @@ struct Before {
         for (std::size_t k = refused; k < refused_now.size(); ++k)
             duplicates.push_back(std::string(Interface::kStage) + " '" + refused_now[k] + "'");
     }
-    // The new version was refused: its entries go, the previous version's come back.
-    void restore() const {
+    // The plug-in was refused: the registry as it was before the load. The names it added go, the
+    // previous version's entries (a reload) come back in place, its refused duplicates are forgotten.
+    void undo() const {
+        for (const std::string& n : registry<Interface>().names())
+            if (!names.count(n)) registry<Interface>().remove(n);
         std::vector<std::string> own;
         for (const auto& e : saved) own.push_back(e.name);
         registry<Interface>().setReplaceable(own);
         for (const auto& e : saved) registry<Interface>().add(e);
+        registry<Interface>().setReplaceable({});
+        registry<Interface>().forgetRefusedAfter(refused);
     }
 };
 
@@ -93,11 +104,10 @@ void openPlugin(LoadedPlugin& plugin, const LoadedPlugin* previous) {
     const Before<Solver> solvers(previous);
     const Before<Display> displays(previous);
     auto restore = [&] {
-        if (!previous) return;
-        meshers.restore();
-        form_factors.restore();
-        solvers.restore();
-        displays.restore();
+        meshers.undo();
+        form_factors.undo();
+        solvers.undo();
+        displays.undo();
     };
     // RTLD_NOW: a symbol the program does not have is an error here, not a crash later.
     void* handle = dlopen(plugin.mapped.c_str(), RTLD_NOW | RTLD_LOCAL);
@@ -108,7 +118,9 @@ void openPlugin(LoadedPlugin& plugin, const LoadedPlugin* previous) {
     }
     if (!handle) {
         const char* why = dlerror();
-        throw UserError(file + ": cannot load the plug-in (" + std::string(why ? why : "unknown error") +
+        const std::string reason = why ? why : "unknown error";
+        restore();  // a library that failed in its initialisers may have registered some kernels
+        throw UserError(file + ": cannot load the plug-in (" + reason +
                         "; was it built against this radiosity, and linked as a MODULE?)");
     }
     using AbiFunction = int (*)();

@@ -38,7 +38,8 @@ struct LoadedPlugin {
 
 // Loads a plug-in; throws UserError with one line naming the file when it cannot be opened,
 // has no rad_plugin_abi() (no RAD_PLUGIN() line), was built for another interface version,
-// or registers a kernel name that exists. The kernels it registers stay registered.
+// or registers a kernel name that exists. The kernels it registers stay registered; a refused
+// plug-in leaves every registry as it was (what its static initialisers registered is undone).
 const LoadedPlugin& loadPlugin(const std::string& file);
 
 // The same, but dlopen maps a private copy of the file (in the temporary folder), so that the

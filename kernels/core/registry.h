@@ -100,6 +100,12 @@ public:
         replaced_.clear();
     }
     const std::vector<std::string>& replaced() const { return replaced_; }
+    // Undoing a refused plug-in's registrations (core/plugin.cpp): its new entry goes (nothing
+    // holds a pointer to it yet), and the names it was refused forget it.
+    void remove(const std::string& name) { entries_.erase(name); }
+    void forgetRefusedAfter(std::size_t count) {
+        if (refused_.size() > count) refused_.resize(count);
+    }
 
     const KernelEntry<Interface>* find(const std::string& name) const {
         auto it = entries_.find(name);

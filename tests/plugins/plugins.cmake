@@ -12,3 +12,16 @@ add_test(NAME plugins.exercises
   COMMAND ${CMAKE_CURRENT_LIST_DIR}/exercises.sh $<TARGET_FILE:radiosity> ${PROJECT_BINARY_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/plugins_exercises ${PROJECT_SOURCE_DIR}/lessons/exercises ${CMAKE_COMMAND})
 set_tests_properties(plugins.exercises PROPERTIES LABELS "plugins;exercises" TIMEOUT 300)
+# The refused fixtures built in the tree too, for the loader's test in rad_tests
+# (test_conformance.cpp, Plugins.ARefusedPluginLeavesTheRegistriesAsTheyWere): loaded into
+# rad_tests itself, whose registries and support functions they must find, so rad_tests exports
+# its symbols as the programs do.
+set_target_properties(rad_tests PROPERTIES ENABLE_EXPORTS ON)
+foreach(fixture wrong_abi duplicate)
+  add_library(plugin_fixture_${fixture} MODULE ${CMAKE_CURRENT_LIST_DIR}/fixtures/${fixture}.cpp)
+  target_link_libraries(plugin_fixture_${fixture} PRIVATE rad_plugin)
+  set_target_properties(plugin_fixture_${fixture} PROPERTIES PREFIX "" OUTPUT_NAME ${fixture}
+                        LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/plugin_fixtures)
+  add_dependencies(rad_tests plugin_fixture_${fixture})
+endforeach()
+target_compile_definitions(rad_tests PRIVATE RAD_PLUGIN_FIXTURES_DIR="${CMAKE_CURRENT_BINARY_DIR}/plugin_fixtures")
