@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include "core/context.h"
@@ -28,8 +29,17 @@ struct Patch {  // the elements cut from one input polygon, as one convex outlin
     int polygon = 0;
     Corners points;
     Vec3 normal{0.0}, anchor{0.0}, lo{INFINITY}, hi{-INFINITY};
+    double diameter = 0.0;  // the largest distance between two corners
     std::size_t elements = 0;
 };
+
+// The largest distance between two corners of P and Q together.
+double jointDiameter(const Patch& P, const Patch& Q) {
+    double d = std::max(P.diameter, Q.diameter);
+    for (const Vec3& u : P.points)
+        for (const Vec3& v : Q.points) d = std::max(d, glm::length(u - v));
+    return d;
+}
 
 // Signed distances of points to a plane: are they all on one closed side?
 bool allOnOneSide(const Corners& a, const Corners& b, const Vec3& n, const Vec3& p, double eps) {
@@ -67,70 +77,81 @@ std::size_t clipInto(const Vec3* polygon, std::size_t count, const Vec3& plane_p
     return kept;
 }
 
-// The cheap rejections of a candidate R for the pair {P, Q}, the same for both orders and
-// each implied by the exact test below: R's box must meet the open box (lo, hi) around P and
-// Q (margins of eps cover the rounding of clipped corners), some corner of R must reach in
-// front of both shifted planes (the clip keeps nothing otherwise), and R's plane must have
-// P and Q on both sides.
-bool mayBlockEitherWay(const Patch& P, const Patch& Q, const Patch& R, const Vec3& box_lo, const Vec3& box_hi,
-                       double eps, double graze) {
-    if (!glm::all(glm::lessThan(R.lo, box_hi + eps)) || !glm::all(glm::greaterThan(R.hi, box_lo - eps))) return false;
-    const Vec3 p_plane = P.anchor + P.normal * eps, q_plane = Q.anchor + Q.normal * eps;
-    if (!std::any_of(R.points.begin(), R.points.end(), [&](const Vec3& v) { return glm::dot(P.normal, v - p_plane) >= -eps; }))
-        return false;
-    if (!std::any_of(R.points.begin(), R.points.end(), [&](const Vec3& v) { return glm::dot(Q.normal, v - q_plane) >= -eps; }))
-        return false;
-    return !allOnOneSide(P.points, Q.points, R.normal, R.anchor, graze);
-}
+// One unordered pair {P, Q} and what the tests of its candidates R share: the open box
+// around P and Q (shrunk by eps) and both planes shifted by eps to their fronts.
+struct PairTest {
+    const Patch& P;
+    const Patch& Q;
+    Vec3 box_lo, box_hi, p_plane, q_plane;
+    double eps, graze;
 
-// The exact test of one candidate: can polygon R block some segment from P to Q? The part of
-// R strictly in front of P's plane, then of Q's (in this order: the other order can round
-// differently), must lie inside the open box (box_lo, box_hi) around P and Q, shrunk by eps.
-bool clipMeetsBox(const Patch& P, const Patch& Q, const Patch& R, const Vec3& box_lo, const Vec3& box_hi, double eps) {
-    // A corner of R in front of both shifted planes (by the clip's own test, da >= 0) is kept
-    // unchanged by both clips: if it is inside the box, so is the clipped polygon (no clip needed).
-    const Vec3 p_plane = P.anchor + P.normal * eps, q_plane = Q.anchor + Q.normal * eps;
-    for (const Vec3& v : R.points)
-        if (glm::dot(P.normal, v - p_plane) >= 0.0 && glm::dot(Q.normal, v - q_plane) >= 0.0 &&
-            glm::all(glm::greaterThan(v, box_lo)) && glm::all(glm::lessThan(v, box_hi)))
-            return true;
-    // Each clip at most doubles the corners (each edge gives at most two).
-    constexpr std::size_t kSmall = 32;  // up to octagons: on the stack
-    Vec3 small_a[kSmall], small_b[kSmall];
-    std::vector<Vec3> large_a, large_b;
-    Vec3 *first = small_a, *second = small_b;
-    if (4 * R.points.size() > kSmall) {
-        large_a.resize(2 * R.points.size());
-        large_b.resize(4 * R.points.size());
-        first = large_a.data();
-        second = large_b.data();
+    PairTest(const Patch& p, const Patch& q, double eps_, double graze_)
+        : P(p), Q(q), box_lo(glm::min(p.lo, q.lo) + eps_), box_hi(glm::max(p.hi, q.hi) - eps_),
+          p_plane(p.anchor + p.normal * eps_), q_plane(q.anchor + q.normal * eps_), eps(eps_), graze(graze_) {}
+
+    // The cheap rejections of R, the same for both orders and each implied by the exact test
+    // below: R's box must meet the box (margins of eps cover the rounding of clipped corners),
+    // some corner of R must reach in front of both shifted planes (the clip keeps nothing
+    // otherwise), and R's plane must have P and Q on both sides.
+    bool mayBlockEitherWay(const Patch& R) const {
+        if (!glm::all(glm::lessThan(R.lo, box_hi + eps)) || !glm::all(glm::greaterThan(R.hi, box_lo - eps)))
+            return false;
+        if (!std::any_of(R.points.begin(), R.points.end(), [&](const Vec3& v) { return glm::dot(P.normal, v - p_plane) >= -eps; }))
+            return false;
+        if (!std::any_of(R.points.begin(), R.points.end(), [&](const Vec3& v) { return glm::dot(Q.normal, v - q_plane) >= -eps; }))
+            return false;
+        return !allOnOneSide(P.points, Q.points, R.normal, R.anchor, graze);
     }
-    const std::size_t n1 = clipInto(R.points.data(), R.points.size(), P.anchor + P.normal * eps, P.normal, first);
-    const std::size_t n2 = n1 == 0 ? 0 : clipInto(first, n1, Q.anchor + Q.normal * eps, Q.normal, second);
-    bool inside = false;
-    for (std::size_t k = 0; k < n2; ++k)
-        inside |= glm::all(glm::greaterThan(second[k], box_lo)) && glm::all(glm::lessThan(second[k], box_hi));
-    // R may also cross the box with all its corners outside; compare boxes too.
-    if (!inside && n2 > 0) {
-        Vec3 rlo(INFINITY), rhi(-INFINITY);
-        for (std::size_t k = 0; k < n2; ++k) { rlo = glm::min(rlo, second[k]); rhi = glm::max(rhi, second[k]); }
-        inside = glm::all(glm::lessThan(rlo, box_hi)) && glm::all(glm::greaterThan(rhi, box_lo));
+
+    // The exact tests: can R block some segment from P to Q (forward), from Q to P (backward)?
+    bool blocksForward(const Patch& R) const { return clipMeetsBox(R, P.normal, p_plane, Q.normal, q_plane); }
+    bool blocksBackward(const Patch& R) const { return clipMeetsBox(R, Q.normal, q_plane, P.normal, p_plane); }
+
+private:
+    // The part of R strictly in front of the first plane, then of the second (in this order:
+    // the other order can round differently), must lie inside the open box.
+    bool clipMeetsBox(const Patch& R, const Vec3& n1, const Vec3& p1, const Vec3& n2, const Vec3& p2) const {
+        // A corner of R in front of both shifted planes (by the clip's own test, da >= 0) is kept
+        // unchanged by both clips: if it is inside the box, so is the clipped polygon (no clip needed).
+        for (const Vec3& v : R.points)
+            if (glm::dot(n1, v - p1) >= 0.0 && glm::dot(n2, v - p2) >= 0.0 && glm::all(glm::greaterThan(v, box_lo)) &&
+                glm::all(glm::lessThan(v, box_hi)))
+                return true;
+        // Each clip at most doubles the corners (each edge gives at most two).
+        constexpr std::size_t kSmall = 32;  // up to octagons: on the stack
+        Vec3 small_a[kSmall], small_b[kSmall];
+        std::vector<Vec3> large_a, large_b;
+        Vec3 *first = small_a, *second = small_b;
+        if (4 * R.points.size() > kSmall) {
+            large_a.resize(2 * R.points.size());
+            large_b.resize(4 * R.points.size());
+            first = large_a.data();
+            second = large_b.data();
+        }
+        const std::size_t n_first = clipInto(R.points.data(), R.points.size(), p1, n1, first);
+        const std::size_t n_second = n_first == 0 ? 0 : clipInto(first, n_first, p2, n2, second);
+        bool inside = false;
+        for (std::size_t k = 0; k < n_second; ++k)
+            inside |= glm::all(glm::greaterThan(second[k], box_lo)) && glm::all(glm::lessThan(second[k], box_hi));
+        // R may also cross the box with all its corners outside; compare boxes too.
+        if (!inside && n_second > 0) {
+            Vec3 rlo(INFINITY), rhi(-INFINITY);
+            for (std::size_t k = 0; k < n_second; ++k) { rlo = glm::min(rlo, second[k]); rhi = glm::max(rhi, second[k]); }
+            inside = glm::all(glm::lessThan(rlo, box_hi)) && glm::all(glm::greaterThan(rhi, box_lo));
+        }
+        return inside;
     }
-    return inside;
-}
+};
 
 // The blockers found last, most recent first: a blocker of one pair often blocks the next.
 class RecentBlockers {
 public:
     static constexpr int kSize = 4;
-    template <class Blocks>
-    bool any(Blocks&& blocks) {  // tries them in order; the one that blocks moves to the front
-        for (int k = 0; k < count_; ++k)
-            if (blocks(at_[k])) {
-                std::rotate(at_, at_ + k, at_ + k + 1);
-                return true;
-            }
-        return false;
+    // Calls found(c) for each in order until done(); each for which it returns true moves to the front.
+    template <class Found, class Done>
+    void tryEach(Found&& found, Done&& done) {
+        for (int k = 0; k < count_ && !done(); ++k)
+            if (found(at_[k])) std::rotate(at_, at_ + k, at_ + k + 1);
     }
     void add(std::size_t c) {
         if (count_ < kSize) ++count_;
@@ -141,6 +162,50 @@ public:
 private:
     std::size_t at_[kSize] = {};
     int count_ = 0;
+};
+
+// A square matrix of bits, 64 to a word, rows padded to whole 64 x 64 tiles; rows written by
+// different threads do not share words.
+class BitMatrix {
+public:
+    explicit BitMatrix(std::size_t n) : words_((n + 63) / 64), bits_(64 * words_ * words_, 0) {}
+    void set(std::size_t row, std::size_t column) { bits_[row * words_ + column / 64] |= std::uint64_t(1) << (column % 64); }
+    // Calls visit(column) for the set bits of a row, ascending.
+    template <class Visit>
+    void forEachInRow(std::size_t row, Visit&& visit) const {
+        for (std::size_t w = 0; w < words_; ++w)
+            for (std::uint64_t bits = bits_[row * words_ + w]; bits != 0; bits &= bits - 1)
+                visit(64 * w + std::size_t(__builtin_ctzll(bits)));
+    }
+    // In place, tile by tile (each pair of tiles swapped by one task).
+    void transpose() {
+        tbb::parallel_for(std::size_t(0), words_, [&](std::size_t i) {
+            std::uint64_t a[64], b[64];
+            for (std::size_t j = i; j < words_; ++j) {
+                for (std::size_t r = 0; r < 64; ++r) a[r] = word(64 * i + r, j), b[r] = word(64 * j + r, i);
+                transposeTile(a);
+                transposeTile(b);
+                for (std::size_t r = 0; r < 64; ++r) word(64 * i + r, j) = b[r], word(64 * j + r, i) = a[r];
+            }
+        });
+    }
+
+private:
+    std::uint64_t& word(std::size_t row, std::size_t w) { return bits_[row * words_ + w]; }
+    // Bit c of t[r] to bit r of t[c]: the halves off the diagonal swapped, then the quarters
+    // within each half, and so on down to single bits.
+    static void transposeTile(std::uint64_t t[64]) {
+        std::uint64_t mask = 0x00000000FFFFFFFFull;  // the low half of each block of 2 j columns
+        for (std::size_t j = 32; j != 0; j >>= 1, mask ^= mask << j)
+            for (std::size_t k = 0; k < 64; k = ((k | j) + 1) & ~j) {  // the rows with bit j clear
+                const std::uint64_t swap = ((t[k] >> j) ^ t[k | j]) & mask;
+                t[k | j] ^= swap;
+                t[k] ^= swap << j;
+            }
+    }
+
+    std::size_t words_;
+    std::vector<std::uint64_t> bits_;
 };
 
 // A bounding-volume hierarchy over the patches' boxes: median splits along the longest
@@ -275,6 +340,8 @@ OcclusionSummary analyseOcclusion(const Mesh& mesh, const RunContext* context) {
         for (const Vec3& x : vertices) { patch.lo = glm::min(patch.lo, x); patch.hi = glm::max(patch.hi, x); }
         patch.normal = polygonUnitNormal(vertices);
         patch.anchor = vertices.front();
+        for (const Vec3& u : vertices)
+            for (const Vec3& v : vertices) patch.diameter = std::max(patch.diameter, glm::length(u - v));
     }
     patches.erase(std::remove_if(patches.begin(), patches.end(), [](const Patch& p) { return p.elements == 0; }),
                   patches.end());
@@ -286,6 +353,10 @@ OcclusionSummary analyseOcclusion(const Mesh& mesh, const RunContext* context) {
     // A surface that reaches less than this across another's plane (the measured Cornell
     // box's red wall is 3.2 mm out of plane, split in two) only grazes: not a blocker.
     const double graze = 5e-3 * extent;
+    // Two polygons within this distance of each other (corner to corner) have no plane with
+    // them on both sides by more than graze (the distances differ by at most the diameter),
+    // so no third polygon can block them; the margin is far above the rounding of those distances.
+    const double no_blocker_diameter = 2.0 * graze * (1.0 - 1e-6);
 
     PatchTree tree(patches);
     // The patches, and their corners in one array, in the tree's order: the rows below walk
@@ -311,15 +382,18 @@ OcclusionSummary analyseOcclusion(const Mesh& mesh, const RunContext* context) {
     OcclusionSummary summary;
     summary.polygon_pair_blocked.assign(mesh.polygons.size(), std::vector<bool>(mesh.polygons.size(), false));
     // Each unordered pair {P, Q} is looked at once, by the row of whichever comes first in the
-    // tree's order; the answer for (Q, P) goes to Q's row through these bits (row-major by
-    // patch, one bit per patch), merged into the table at the end.
-    const std::size_t words = (count + 63) / 64;
-    std::vector<std::atomic<std::uint64_t>> backward(count * words);
+    // tree's order; the answer for (Q, P) is kept in P's row of `behind` (by position in that
+    // order) and moved to Q's row at the end, so that each task writes only its own rows.
+    BitMatrix behind(count);
     std::atomic<std::size_t> facing_pairs{0}, possibly_blocked{0}, rows_done{0};
     if (context) context->report("occlusion", 0.0);
-    // Rows in parallel, by position in the tree's order: each task writes only its own rows
-    // of the table (and, atomically, bits of `backward`).
+    // Per thread, the blocker last found by a search for each Q: the rows a thread takes come
+    // in runs of neighbours, and what blocked (P', Q) often blocks (P, Q).
+    constexpr std::uint32_t kNone = ~std::uint32_t(0);
+    tbb::enumerable_thread_specific<std::vector<std::uint32_t>> searched_blockers(
+        [&] { return std::vector<std::uint32_t>(count, kNone); });
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 8), [&](const tbb::blocked_range<std::size_t>& rows) {
+        std::vector<std::uint32_t>& last_blocker = searched_blockers.local();
         std::size_t facing = 0, blocked = 0;
         for (std::size_t r = rows.begin(); r != rows.end(); ++r) {
             if (context) context->throwIfCancelled();
@@ -328,7 +402,7 @@ OcclusionSummary analyseOcclusion(const Mesh& mesh, const RunContext* context) {
             std::vector<bool>& row = summary.polygon_pair_blocked[std::size_t(P.polygon)];
             // The blockers of the last pairs, tried first: neighbours in the tree's order are
             // neighbours in space, and any blocker gives the same answer.
-            RecentBlockers recent_forward, recent_backward;
+            RecentBlockers recent;
             // The patches after P in the tree's order; subtrees wholly behind P's plane are
             // skipped (their boxes reach less than eps / 2 in front of it, so no corner reaches
             // eps: the margin is far above the rounding of the two sums).
@@ -340,22 +414,29 @@ OcclusionSummary analyseOcclusion(const Mesh& mesh, const RunContext* context) {
                     return;
                 const std::size_t pairs = P.elements * Q.elements;
                 facing += 2 * pairs;
-                const Vec3 box_lo = glm::min(P.lo, Q.lo) + eps, box_hi = glm::max(P.hi, Q.hi) - eps;
-                // forward: R blocks some segment P -> Q (P's plane clipped first); backward: Q -> P.
-                auto tryForward = [&](std::size_t c) { return clipMeetsBox(P, Q, patches[c], box_lo, box_hi, eps); };
-                auto tryBackward = [&](std::size_t c) { return clipMeetsBox(Q, P, patches[c], box_lo, box_hi, eps); };
-                auto candidate = [&](std::size_t c) {
-                    return c != a && c != b && mayBlockEitherWay(P, Q, patches[c], box_lo, box_hi, eps, graze);
+                if (glm::distance(glm::min(P.lo, Q.lo), glm::max(P.hi, Q.hi)) <= std::sqrt(3.0) * no_blocker_diameter &&
+                    jointDiameter(P, Q) <= no_blocker_diameter)
+                    return;  // (a box's diagonal is at most sqrt(3) times the diameter of what it bounds)
+                const PairTest pair(P, Q, eps, graze);
+                // forward: R blocks some segment P -> Q; backward: Q -> P. Candidates that pass the
+                // cheap rejections get the exact test in each direction still open; `found`
+                // says whether R answered one.
+                bool forward = false, back = false;
+                auto found = [&](std::size_t c) {
+                    if (c == a || c == b || !pair.mayBlockEitherWay(patches[c])) return false;
+                    const bool now_forward = !forward && pair.blocksForward(patches[c]);
+                    const bool now_back = !back && pair.blocksBackward(patches[c]);
+                    forward |= now_forward;
+                    back |= now_back;
+                    return now_forward || now_back;
                 };
-                bool forward = recent_forward.any([&](std::size_t c) { return candidate(c) && tryForward(c); });
-                bool back = recent_backward.any([&](std::size_t c) { return candidate(c) && tryBackward(c); });
+                recent.tryEach(found, [&] { return forward && back; });
+                if ((!forward || !back) && last_blocker[b] != kNone && found(last_blocker[b])) recent.add(last_blocker[b]);
                 // Only polygons whose boxes meet the pair's box, in front of both planes, can block.
                 if (!forward || !back)
-                    tree.any(box_lo, box_hi, P.normal, P.anchor + P.normal * eps, Q.normal, Q.anchor + Q.normal * eps,
-                             eps, [&](std::uint32_t c) {
-                                 if (!candidate(c)) return false;
-                                 if (!forward && tryForward(c)) forward = true, recent_forward.add(c);
-                                 if (!back && tryBackward(c)) back = true, recent_backward.add(c);
+                    tree.any(pair.box_lo, pair.box_hi, P.normal, pair.p_plane, Q.normal, pair.q_plane, eps,
+                             [&](std::uint32_t c) {
+                                 if (found(c)) recent.add(c), last_blocker[b] = c;
                                  return forward && back;
                              });
                 if (forward) {
@@ -364,7 +445,7 @@ OcclusionSummary analyseOcclusion(const Mesh& mesh, const RunContext* context) {
                 }
                 if (back) {
                     blocked += pairs;
-                    backward[b * words + a / 64].fetch_or(std::uint64_t(1) << (a % 64), std::memory_order_relaxed);
+                    behind.set(a, b);
                 }
             });
         }
@@ -373,14 +454,12 @@ OcclusionSummary analyseOcclusion(const Mesh& mesh, const RunContext* context) {
         const std::size_t done = rows_done += rows.size();
         if (context) context->report("occlusion", 0.95 * double(done) / double(count));
     });
-    // The backward answers into their rows (each task its own rows).
+    // The answers for (Q, P) into Q's rows (each task its own rows).
+    behind.transpose();
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 64), [&](const tbb::blocked_range<std::size_t>& rows) {
         for (std::size_t b = rows.begin(); b != rows.end(); ++b) {
             std::vector<bool>& row = summary.polygon_pair_blocked[std::size_t(patches[b].polygon)];
-            for (std::size_t w = 0; w < words; ++w)
-                for (std::uint64_t bits = backward[b * words + w].load(std::memory_order_relaxed); bits != 0;
-                     bits &= bits - 1)
-                    row[std::size_t(patches[w * 64 + std::size_t(__builtin_ctzll(bits))].polygon)] = true;
+            behind.forEachInRow(b, [&](std::size_t a) { row[std::size_t(patches[a].polygon)] = true; });
         }
     });
     summary.facing_pairs = facing_pairs;

@@ -10,16 +10,20 @@
 // and by scene analysis to skip visibility where nothing can block.
 //
 // Cost: each unordered pair of polygons is checked for facing once (N^2 / 2 cheap tests,
-// whole subtrees of the hierarchy behind the row's plane skipped); for a facing pair the
-// last blockers found are tried first, then only the polygons a bounding-volume hierarchy
+// whole subtrees of the hierarchy behind the row's plane skipped). A facing pair whose corners
+// all lie within 2 * graze of each other needs no search: no plane has them on both sides by
+// more than graze. Otherwise the last blockers found are tried first (in this row, then the
+// one a search last found for the same Q), then only the polygons a bounding-volume hierarchy
 // over the polygons' boxes finds inside the pair's box and in front of both planes get the
 // exact test, for both directions of the pair in one search (the cheap rejections are the
 // same both ways; the clip is done in each direction's order), which stops once both have a
-// blocker. Patches and corners are stored in the hierarchy's order. The result is the same
-// as testing every third polygon (tests/test_occlusion.cpp): the 6,324-triangle teapot box
-// takes about 1 s of CPU, Lucy's box (33,343 polygons) about 30 s of CPU (16 s on 2 cores),
-// where testing every third polygon took minutes and most of an hour. Rows run in parallel,
-// report progress as "occlusion" and stop when the run is cancelled.
+// blocker. Each row writes only its own words (the answers for (Q, P) go to a bit matrix by
+// P's row, transposed at the end): no atomic operation per pair. Patches and corners are
+// stored in the hierarchy's order. The result is the same as testing every third polygon
+// (tests/test_occlusion.cpp): the 6,324-triangle teapot box takes about 1 s of CPU, Lucy's box
+// (33,343 polygons) 22-29 s of CPU (was 30-38 s before the atomics went, on the same shared
+// machine), where testing every third polygon took minutes and most of an hour. Rows run in
+// parallel, report progress as "occlusion" and stop when the run is cancelled.
 #pragma once
 
 #include <cstddef>
