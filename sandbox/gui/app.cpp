@@ -1226,6 +1226,16 @@ void App::applyLessonStep(std::size_t k) {
             else if (action.kind == Action::Kind::edit) edits.push_back(&action);
             else solve = &action;
         }
+        // New elements (another scene, mesher or solver) and no pick of their own: the element
+        // picked at an earlier step is not theirs (lesson 15: a leaf of the hierarchy, then a
+        // uniform mesh), so nothing stays picked.
+        const bool picks = std::any_of(step.actions.begin(), step.actions.end(),
+                                       [](const Action& action) { return action.kind == Action::Kind::pick; });
+        if (changed && !picks && (scene_changed || mesher != now.mesher || solver != now.solver)) {
+            a.picked = -1;
+            options_.pick = -1;
+            pick_applied_ = false;
+        }
         if (reset) a.pipeline->reset();
         for (const Action* edit : edits) {
             try {
