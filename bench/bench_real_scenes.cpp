@@ -27,6 +27,12 @@
 // their solve takes 0.4-1.7 s; for hierarchical, its initial links (solvers/hierarchical.cpp,
 // init: makeLink for every ordered pair of the 33,343 roots, 1.1e9 pairs, on one thread; the
 // teapot's 6,325 roots make 4e7) after the same analysis.
+// After the analysis lost its per-pair atomics (commit 3ef0170), plain `radiosity solve
+// scenes/lucy_box/lucy_box.json --solver stochastic_jacobi --threads 2`, one run each at load 5-6,
+// the previous build in the same minutes: 41.3 s wall, 32.8 s cpu (was 73.7 s, 48.0 s), the same
+// run.json effects block and elements.csv. The analysis still runs for these solvers only for
+// the effects block's visibility line, whose counts ("N of M facing element pairs may be
+// blocked") need the whole table: an early exit at the first blocked pair would change it.
 //
 // Besides the whole process, the stages of Lucy's box are timed in this process (loading,
 // meshing, the occlusion analysis of the mesh that the `effects` decision needs) so that a slow
