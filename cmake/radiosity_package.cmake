@@ -8,7 +8,9 @@
 # registries and the support functions resolve, when `radiosity --plugin` loads it, to the
 # program's one copy (the programs are linked with ENABLE_EXPORTS, sandbox/CMakeLists.txt).
 # The target radiosity::plugin carries the include folders, C++20, and the headers' own
-# dependencies (glm, Eigen, nlohmann_json, TBB).
+# dependencies (glm, Eigen, nlohmann_json, TBB), and Embree's include folder for the kernels that
+# trace rays (formfactors/embree_scene.h includes embree3/rtcore.h): its headers only, since the
+# rtc functions a plug-in calls are those of the Embree the program is linked with.
 include(CMakePackageConfigHelpers)
 
 add_library(rad_plugin INTERFACE)
@@ -18,6 +20,7 @@ target_include_directories(rad_plugin INTERFACE
   $<INSTALL_INTERFACE:include/radiosity>)
 target_compile_features(rad_plugin INTERFACE cxx_std_20)
 target_link_libraries(rad_plugin INTERFACE glm::glm Eigen3::Eigen TBB::tbb nlohmann_json::nlohmann_json)
+target_include_directories(rad_plugin INTERFACE $<TARGET_PROPERTY:embree,INTERFACE_INCLUDE_DIRECTORIES>)
 # The same floating-point and CPU options as the kernels in the tree, so that a student's kernel
 # and the reference it is compared with are compiled alike.
 target_compile_options(rad_plugin INTERFACE -fno-math-errno $<$<BOOL:${RAD_NATIVE_ARCH}>:-march=native>)

@@ -198,9 +198,10 @@ const char* kDisplayStarter = R"TPL(// @NAME@: a display kernel, the radiosity s
 //
 // Parameters: none yet. Reference: the sandbox's `gouraud` (kernels/display/gouraud.cpp).
 //
-// As written it is flat (B(x) = B_i of the element holding x). The lines you write are marked
-// TODO. Build and run (README.md):
-//   cmake --build build && radiosity --plugin build/@NAME@.so render SOLVE_OUT --display @NAME@
+// As written it is flat (B(x) = B_i of the element holding x), which passes the check; the lines
+// you write are marked TODO and must keep it passing. Build and check (README.md):
+//   cmake --build build && radiosity --plugin build/@NAME@.so check display:@NAME@
+// and see it: radiosity --plugin build/@NAME@.so render SOLVE_OUT --display @NAME@
 #include <vector>
 
 #include "core/display.h"
@@ -266,7 +267,7 @@ Check it (each property is printed as PASS or FAIL with its numbers and what it 
 
     @RADIOSITY@ --plugin @DIR@/build/@NAME@.so @RUN@
 
-The same `--plugin` works with every subcommand (`solve`, `kernels`, `info`, `study`, ...).
+The same `--plugin` works with every subcommand (`solve`, `render`, `kernels`, `info`, `study`, ...).
 )TPL";
 
 std::string replaceAll(std::string text, const std::string& key, const std::string& value) {
@@ -344,10 +345,7 @@ int runNewKernelCommand(const NewKernelOptions& options) {
     const auto installation = whereAmI();
     const std::string& package = installation.first;
     const std::string& radiosity = installation.second;
-    const std::string run = stage == "solver"   ? "check solver:" + name
-                            : stage == "mesher" ? "check mesher:" + name
-                            : stage == "display" ? "render SOLVE_OUT --display " + name
-                                                 : "check form-factors:" + name;
+    const std::string run = "check " + stage + ":" + name;  // radiosity check STAGE:NAME, every stage
     auto fill = [&](std::string text) {
         text = replaceAll(text, "@NAME@", name);
         text = replaceAll(text, "@CLASS@", className(name));

@@ -51,6 +51,10 @@ expect 0 "converged" "$RADIOSITY" --plugin "$WORK/my_jacobi/build/my_jacobi.so" 
     -Dradiosity_DIR="$WORK/prefix/lib/cmake/radiosity" >"$WORK/installed.log" 2>&1 &&
     "$CMAKE" --build "$WORK/my_jacobi/build-installed" >>"$WORK/installed.log" 2>&1 || { cat "$WORK/installed.log"; fail "build against the install"; }
 expect 0 "PASS  furnace" "$WORK/prefix/bin/radiosity" --plugin "$WORK/my_jacobi/build-installed/my_jacobi.so" check solver:my_jacobi
+# radiosity::plugin carries Embree's include folder (embree_scene.h), in the build folder and the install.
+for targets in "$BUILD/radiosityTargets.cmake" "$WORK/prefix/lib/cmake/radiosity/radiosityTargets.cmake"; do
+    grep -qF 'TARGET_PROPERTY:embree,INTERFACE_INCLUDE_DIRECTORIES' "$targets" || fail "$targets: no Embree include folder"
+done
 
 # 3. A kernel that forgets rho (B = E + F B): the furnace names it.
 expect 0 "" "$RADIOSITY" new-kernel solver forgets_rho --dir "$WORK/forgets_rho"
@@ -65,7 +69,9 @@ build "$WORK/my_mesher"
 expect 1 "FAIL  max_edge" "$RADIOSITY" --plugin "$WORK/my_mesher/build/my_mesher.so" check mesher:my_mesher
 
 # 4b. A display starter (flat, which is correct) passes the display check; one that shows 0.9 B_i fails the furnace.
-expect 0 "" "$RADIOSITY" new-kernel display my_display --dir "$WORK/my_display"
+expect 0 "check display:my_display" "$RADIOSITY" new-kernel display my_display --dir "$WORK/my_display"
+grep -q "check display:my_display" "$WORK/my_display/README.md" || fail "the display's README does not say check display:my_display"
+grep -q "check display:my_display" "$WORK/my_display/my_display.cpp" || fail "the display starter does not say check display:my_display"
 build "$WORK/my_display"
 expect 0 "PASS  furnace" "$RADIOSITY" --plugin "$WORK/my_display/build/my_display.so" check display:my_display
 sed -i 's|return (\*radiosity_)\[std::size_t(element)\];  // B(x) = B_i|return 0.9 * (*radiosity_)[std::size_t(element)];  // too dark|' \
