@@ -42,14 +42,12 @@ inline std::optional<std::filesystem::path> radiosityBeside(const char* argv0) {
     return program;
 }
 
-// `radiosity solve ARGS... --out WORK/out --force --quiet`, timed; its output goes to WORK/log.txt.
-// Past `limit_s` seconds (0: no limit) it is sent SIGTERM (`radiosity` stops within a second and
-// leaves no output folder) and reported as killed.
-inline Process runSolve(const std::filesystem::path& radiosity, std::vector<std::string> args,
-                        const std::filesystem::path& work, double limit_s = 0.0) {
-    const std::filesystem::path out = work / "out", log = work / "log.txt";
-    args.insert(args.begin(), {radiosity.string(), "solve"});
-    args.insert(args.end(), {"--out", out.string(), "--force", "--quiet"});
+// `radiosity ARGS...`, timed from outside; its output goes to `log`. Past `limit_s` seconds (0: no
+// limit) it is sent SIGTERM (`radiosity` stops within a second and leaves no output folder) and
+// reported as killed. ok: it exited with status 0.
+inline Process runRadiosity(const std::filesystem::path& radiosity, std::vector<std::string> args,
+                            const std::filesystem::path& log, double limit_s = 0.0) {
+    args.insert(args.begin(), radiosity.string());
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -95,6 +93,20 @@ inline Process runSolve(const std::filesystem::path& radiosity, std::vector<std:
                                        : "killed by signal " + std::to_string(WTERMSIG(status))) + ": " + text;
         return r;
     }
+    r.ok = true;
+    return r;
+}
+
+// `radiosity solve ARGS... --out WORK/out --force --quiet`, timed (runRadiosity), with its run.json;
+// its output goes to WORK/log.txt.
+inline Process runSolve(const std::filesystem::path& radiosity, std::vector<std::string> args,
+                        const std::filesystem::path& work, double limit_s = 0.0) {
+    const std::filesystem::path out = work / "out";
+    args.insert(args.begin(), "solve");
+    args.insert(args.end(), {"--out", out.string(), "--force", "--quiet"});
+    Process r = runRadiosity(radiosity, args, work / "log.txt", limit_s);
+    if (!r.ok) return r;
+    r.ok = false;
     try {
         std::ifstream in(out / "run.json");
         r.report = nlohmann::json::parse(in);

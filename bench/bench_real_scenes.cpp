@@ -15,7 +15,10 @@
 // the target with the time it had used. Peak memory is the child's maximum resident set
 // (wait4's ru_maxrss), also for a run that was killed.
 //
-//   bench_real_scenes [--threads N] [--limit S] [--only stochastic_jacobi|hierarchical|...]
+// First `radiosity info` on both scenes (loading and the whole scene analysis): target 20 s on
+// Lucy's box; measured 17.6 s wall (32.5 s cpu) at load 1.6, 2026-12-16.
+//
+//   bench_real_scenes [--threads N] [--limit S] [--only info|stochastic_jacobi|hierarchical|...]
 //
 // Measured 2026-12-16, --threads 2 on the shared 2-core machine (4 engineers building; cpu is the
 // load-free figure): stochastic_jacobi 78.5 s wall, 41.8 s cpu, 324 MB, worst surface 0.59%, mean
@@ -65,6 +68,7 @@ namespace {
 
 const fs::path kScenes = fs::path(RAD_SOURCE_DIR) / "scenes";
 constexpr double kTimeTarget = 120.0;  // s, on 2 cores
+constexpr double kInfoTarget = 20.0;   // s: `radiosity info` (the scene analysis) on Lucy's box
 constexpr double kMemoryTarget = 4e9;  // bytes
 
 using Run = bench::Process;
@@ -166,6 +170,24 @@ int main(int argc, char** argv) {
     };
     bool pass = true;
     try {
+        // `radiosity info`: loading and the whole scene analysis (occlusion included), teapot box as the baseline.
+        if (only.empty() || only == "info") {
+            std::printf("== radiosity info\n");
+            const fs::path work = fs::temp_directory_path() / ("bench_real_scenes_info." + std::to_string(getpid()));
+            fs::create_directories(work);
+            auto info = [&](const fs::path& scene) {  // (info has no --threads: every core)
+                return bench::runRadiosity(*radiosity, {"info", scene.string()}, work / "info.txt", limit);
+            };
+            const bench::Process base = info(teapot), run = info(lucy);
+            fs::remove_all(work);
+            std::printf("  baseline teapot_box: %.2f s wall, %.2f s cpu%s\n", base.wall, base.cpu,
+                        base.ok ? "" : (" (" + base.failure + ")").c_str());
+            const bool ok = run.ok && run.wall <= kInfoTarget;
+            std::printf("  lucy_box: %.2f s wall, %.2f s cpu (target <= %.0f s), %.1fx the teapot box's time %s%s\n",
+                        run.wall, run.cpu, kInfoTarget, base.wall > 0 ? run.wall / base.wall : NAN, ok ? "PASS" : "FAIL",
+                        run.ok ? "" : (" (" + run.failure + ")").c_str());
+            pass &= ok;
+        }
         for (const Case& c : cases) {
             if (!only.empty() && only != c.solver) continue;
             std::printf("== --solver %s%s\n", c.solver, c.args.size() > 2 ? " --mesher none" : "");

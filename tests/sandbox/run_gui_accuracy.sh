@@ -34,20 +34,7 @@ screen=(-s "-screen 0 1280x800x24")
 # sandbox's exit ("Tracer caught signal 11 ... LeakSanitizer has encountered a fatal error": the
 # leak check could not run, nothing was reported about our code). That one failure, and only
 # it, is retried once; any other failure, or a leak LSan does report, fails the test.
-# run_retrying_lsan_tracer LOG COMMAND...: runs it (output into LOG, then shown), sets status.
-run_retrying_lsan_tracer() {
-  local log=$1; shift
-  for attempt in 1 2; do
-    "$@" > "$log" 2>&1
-    status=$?
-    cat "$log"
-    if [ $status -ne 0 ] && [ $attempt -eq 1 ] && grep -q "LeakSanitizer has encountered a fatal error" "$log"; then
-      echo "LeakSanitizer's tracer crashed (not a finding); running once more"
-      continue
-    fi
-    break
-  done
-}
+. "$(dirname "$0")/lsan_retry.sh"  # run_retrying_lsan_tracer
 run_retrying_lsan_tracer "$out/shot.log" \
   xvfb-run -a "${screen[@]}" "$sandbox" "${common[@]}" --frames 3 --screenshot "$out/shot.png"
 if [ $status -ne 0 ]; then echo "radiosity-sandbox exited with $status"; exit 1; fi

@@ -15,10 +15,10 @@
 set -u
 sandbox=$1 check=$2 source=$3 out=$4
 rm -rf "$out" && mkdir -p "$out"
-xvfb-run -a -s "-screen 0 1600x900x24" "$sandbox" "$source/scenes/cornell_box/cornell_box.json" \
+. "$(dirname "$0")/lsan_retry.sh"  # run_retrying_lsan_tracer
+run_retrying_lsan_tracer "$out/sandbox.log" xvfb-run -a -s "-screen 0 1600x900x24" "$sandbox" "$source/scenes/cornell_box/cornell_box.json" \
   --mesher adaptive:max_edge=0.2,refinements=2 --form-factors hemicube:resolution=32 --solver gauss_seidel \
   --edges --frames 3 --then-scrub-to 6,-1 --screenshot "$out/shot.png" --width 1600 --height 900 --timeout 240
-status=$?
 if [ $status -ne 0 ]; then echo "radiosity-sandbox exited with $status"; exit 1; fi
 
 fail=0

@@ -13,8 +13,8 @@ while [ $# -gt 0 ] && [ "$1" != "--" ]; do sandbox_args+=("$1"); shift; done
 check_args=()
 for a in "$@"; do check_args+=("${a//@OUT@/$out}"); done
 rm -rf "$out" && mkdir -p "$out"
-xvfb-run -a -s "-screen 0 1920x1080x24" "$sandbox" "${sandbox_args[@]}" \
+. "$(dirname "$0")/lsan_retry.sh"  # run_retrying_lsan_tracer
+run_retrying_lsan_tracer "$out/sandbox.log" xvfb-run -a -s "-screen 0 1920x1080x24" "$sandbox" "${sandbox_args[@]}" \
   --screenshot "$out/shot.png" --export "$out/export" --timeout 240
-status=$?
 if [ $status -ne 0 ]; then echo "radiosity-sandbox exited with $status"; exit 1; fi
 exec "$checker" "$out/shot.png" "$out/shot.json" "${check_args[@]}"

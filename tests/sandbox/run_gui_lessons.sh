@@ -15,6 +15,7 @@
 set -u
 sandbox=$1 checker=$2 source=$3 out=$4
 rm -rf "$out" && mkdir -p "$out"
+. "$(dirname "$0")/lsan_retry.sh"  # run_retrying_lsan_tracer
 failed=0 count=0
 for folder in "$source"/lessons/[0-9][0-9]_*/; do
     folder=${folder%/}
@@ -29,9 +30,8 @@ for folder in "$source"/lessons/[0-9][0-9]_*/; do
     dir="$out/$slug"
     mkdir -p "$dir"
     start=$(date +%s.%N)
-    xvfb-run -a -s "-screen 0 1920x1080x24" "$sandbox" --lesson "$folder" --lesson-step "$steps" --lang "$lang" \
-        --frames 2 --timeout 120 --screenshot "$dir/shot.png" >"$dir/log.txt" 2>&1
-    status=$?
+    run_retrying_lsan_tracer "$dir/log.txt" xvfb-run -a -s "-screen 0 1920x1080x24" "$sandbox" --lesson "$folder" \
+        --lesson-step "$steps" --lang "$lang" --frames 2 --timeout 120 --screenshot "$dir/shot.png" >/dev/null
     seconds=$(echo "$(date +%s.%N) - $start" | bc)
     if [ $status -ne 0 ]; then
         echo "FAIL  $slug: radiosity-sandbox exited with $status"; cat "$dir/log.txt"; failed=1; continue

@@ -12,9 +12,11 @@ sandbox=$1 checker=$2 input=$3 out=$4
 common=(--mesher uniform:max_edge=0.1 --form-factors exact --solver southwell:tolerance=1e-3 --width 1280 --height 800)
 screen=(-s "-screen 0 1280x800x24")
 rm -rf "$out" && mkdir -p "$out"
+. "$(dirname "$0")/lsan_retry.sh"  # run_retrying_lsan_tracer
 
-xvfb-run -a "${screen[@]}" "$sandbox" "${common[@]}" --frames 2 --screenshot "$out/layout.png" --timeout 240 \
-  || { echo "layout run failed"; exit 1; }
+run_retrying_lsan_tracer "$out/layout.log" xvfb-run -a "${screen[@]}" "$sandbox" "${common[@]}" --frames 2 \
+  --screenshot "$out/layout.png" --timeout 240
+[ $status -eq 0 ] || { echo "layout run failed"; exit 1; }
 read -r id x y < <("$checker" "$out/layout.png" "$out/layout.json" --print-central-probe) \
   || { echo "no element in the scene view"; exit 1; }
 echo "element $id is drawn at ($x, $y)"
@@ -32,6 +34,7 @@ app=\$!
 wait \$app
 SCRIPT
 chmod +x "$out/with_mouse.sh"
-xvfb-run -a "${screen[@]}" "$out/with_mouse.sh" || { echo "the run with the mouse failed"; exit 1; }
+run_retrying_lsan_tracer "$out/mouse.log" xvfb-run -a "${screen[@]}" "$out/with_mouse.sh"
+[ $status -eq 0 ] || { echo "the run with the mouse failed"; exit 1; }
 exec "$checker" "$out/shot.png" "$out/shot.json" --expect-picked "$id" --expect-probe-moved "$id" "$x" "$y" 20 \
   --expect-view scene --expect-view form_factor_scene
