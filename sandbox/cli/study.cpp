@@ -83,8 +83,8 @@ StageChoice<Interface> checkSpec(const std::string& spec, const std::string& whe
     return chooseKernel<Interface>(spec, where);
 }
 
-template <class Interface>
-void addColumns(const StageChoice<Interface>& choice, const std::string& stage, std::vector<std::string>& columns) {
+template <class Choice>  // a StageChoice or a DisplayChoice
+void addColumns(const Choice& choice, const std::string& stage, std::vector<std::string>& columns) {
     for (const auto& entry : choice.params.values()) {
         const std::string column = stage + "." + entry.first;
         if (std::find(columns.begin(), columns.end(), column) == columns.end()) columns.push_back(column);
@@ -100,9 +100,8 @@ std::string displaySpec(const std::string& spec, const std::string& where, std::
     for (const auto& entry : display.params.values()) {
         full += (first ? ":" : ",") + entry.first + "=" + toString(entry.second);
         first = false;
-        const std::string column = "display." + entry.first;
-        if (std::find(columns.begin(), columns.end(), column) == columns.end()) columns.push_back(column);
     }
+    addColumns(display, "display", columns);
     return full;
 }
 
@@ -555,10 +554,10 @@ std::string percent(double v) {
 }
 
 // The configuration as a user would type it: the parameters not at their defaults, and those
-// the study varies (so that every row of a table names its mesh size and resolution).
-template <class Interface>
-std::string specText(const std::string& full, const std::string& stage, const std::set<std::string>& varying) {
-    const StageChoice<Interface> choice = chooseKernel<Interface>(full, "study");
+// the study varies (so that every row of a table names its mesh size and resolution). Choice:
+// a StageChoice or a DisplayChoice (an entry and its parameters).
+template <class Choice>
+std::string choiceText(const Choice& choice, const std::string& stage, const std::set<std::string>& varying) {
     std::string out = choice.entry->name;
     bool first = true;
     for (const ParamSpec& p : choice.entry->params) {
@@ -569,18 +568,12 @@ std::string specText(const std::string& full, const std::string& stage, const st
     }
     return out;
 }
-
+template <class Interface>
+std::string specText(const std::string& full, const std::string& stage, const std::set<std::string>& varying) {
+    return choiceText(chooseKernel<Interface>(full, "study"), stage, varying);
+}
 std::string displayText(const std::string& full, const std::set<std::string>& varying) {
-    const DisplayChoice choice = chooseDisplay(full, "study");
-    std::string out = choice.entry->name;
-    bool first = true;
-    for (const ParamSpec& p : choice.entry->params) {
-        const bool shown = choice.params.value(p.name) != p.default_value || varying.count("display." + p.name);
-        if (!shown) continue;
-        out += (first ? ":" : ",") + p.name + "=" + toString(choice.params.value(p.name));
-        first = false;
-    }
-    return out;
+    return choiceText(chooseDisplay(full, "study"), "display", varying);
 }
 
 std::string configurationText(const Row& row, const std::set<std::string>& varying) {
