@@ -1,6 +1,7 @@
 // The montecarlo form-factor kernel (kernels/formfactors/montecarlo.cpp): accuracy against
 // exact values within the estimators' own errors, the 1/sqrt(N) law of the hemisphere
-// estimator, the heavy tail of the point-pair estimator on a shared edge, shadows (exactly
+// estimator, the heavy tail of the point-pair estimator on a shared edge and the finite
+// variance of its control-variate form on a touching pair that may be blocked, shadows (exactly
 // 0 when fully blocked, an analytic reference when partly blocked), a closed box with a
 // floating cube (row sums, reciprocity, the energy identity through the driver),
 // bit-for-bit determinism across thread counts, and the back-face statistics.
@@ -257,6 +258,52 @@ TEST(MonteCarloFormFactors, PairsTakeTheExactFormFactorOfTouchingPairsNothingCan
     EXPECT_NEAR(exactFormFactor(mesh.polygon(0), mesh.polygon(1)), kPerpendicular, 1e-9);
 }
 
+// The floor and the wall share an edge, and a plate at y = 0.3 over x in [0.2, 0.5], z in
+// [0.3, 0.7] (facing down) stands between them: the pair MAY be blocked, so its F is
+// estimated, and the plate really blocks some point pairs (those from x >= 0.2 to y >= 0.3,
+// all at r >= 0.36 from each other: none near the shared edge).
+Scene touchingPairBehindAPlate() {
+    return sceneOf({floorSquare(), wallSquare(), test::quad({0.2, 0.3, 0.3}, {0.3, 0, 0}, {0, 0, 0.4}, 0)});
+}
+
+// The estimate of such a pair has a finite variance: its spread over seeds falls as
+// 1/sqrt(N), a ratio of 2 from N to 4N, and its mean is the hemisphere estimator's (binomial,
+// unbiased; HemisphereUnbiasedAtASharedEdge). Measured over the same 200 seeds with the
+// plain point-pair estimator (before the control variate, whose spreads were 0.00147 ->
+// 0.00068 and 0.00142 -> 0.00071): floor -> wall sd 0.0632 at N = 1024 and 0.0204 at 4096
+// (ratio 3.10), wall -> floor 0.0278 and 0.0250 (ratio 1.11): no 1/sqrt(N) law.
+TEST(MonteCarloFormFactors, PairsHaveAFiniteVarianceOnATouchingPairThatMayBeBlocked) {
+    const Mesh mesh = meshOf(touchingPairBehindAPlate());
+    ASSERT_EQ(mesh.size(), 3u);
+    const std::uint64_t rays = 400000;
+    for (const auto& [i, j] : {std::pair<std::size_t, std::size_t>{0, 1}, {1, 0}}) {
+        const double reference = formFactor("montecarlo:samples=" + std::to_string(rays), mesh, 3, i, j);
+        const double reference_error = binomialError(reference, rays);
+        const Spread coarse = overSeeds("montecarlo:strategy=pairs,samples=1024", mesh, 200, i, j);
+        const Spread fine = overSeeds("montecarlo:strategy=pairs,samples=4096", mesh, 200, i, j);
+        const double ratio = coarse.sd / fine.sd;
+        std::printf("touching pair %zu -> %zu behind a plate: hemisphere %.5f (se %.5f); pairs over 200 seeds: N=1024 "
+                    "mean %.5f sd %.5f, N=4096 mean %.5f sd %.5f, ratio %.2f (ideal 2)\n",
+                    i, j, reference, reference_error, coarse.mean, coarse.sd, fine.mean, fine.sd, ratio);
+        // The plate takes a sizeable part of the unoccluded F away.
+        EXPECT_LT(reference, kPerpendicular - 0.01);
+        // With 200 seeds a sample standard deviation is good to about 5%, the ratio to about 7%.
+        EXPECT_GT(ratio, 1.6);
+        EXPECT_LT(ratio, 2.5);
+        // And 20 times below the plain estimator's spread at N = 4096 (0.020 and 0.025).
+        EXPECT_LT(fine.sd, 0.001);
+        EXPECT_NEAR(fine.mean, reference, 4.0 * std::sqrt(fine.sd * fine.sd / 200.0 + reference_error * reference_error));
+    }
+    // The pair was estimated with shadow rays, and the plate blocked some of them.
+    auto kernel = makeKernel("montecarlo:strategy=pairs,samples=1024");
+    kernel->prepare(mesh, RunContext{});
+    rowOf(*kernel, mesh, 0);
+    const auto stats = kernel->statistics();
+    EXPECT_EQ(stats["exact_touching_pairs"].get<std::uint64_t>(), 0u);
+    EXPECT_GT(stats["shadow_rays"].get<double>(), 0.0);
+    EXPECT_GT(stats["blocked_fraction"].get<double>(), 0.01);
+}
+
 // Emitter (y = 0, up), a blocker at y = 0.5 facing down, receiver at y = 1 facing down.
 Scene shadowPlates(double lo, double hi) {
     return sceneOf({floorSquare(), test::quad({lo, 0.5, lo}, {hi - lo, 0, 0}, {0, 0, hi - lo}, 0), ceilingSquare(1)});
@@ -421,11 +468,12 @@ TEST(MonteCarloFormFactors, ClosedBoxPairsRowsAndReciprocity) {
     EXPECT_GT(stats["shadow_rays"].get<double>(), 0.0);
     EXPECT_GT(stats["blocked_fraction"].get<double>(), 0.01);
 
-    // Row sums: every row has neighbours across a shared edge, whose F has an infinite-
-    // variance estimator; a rare huge weight can throw one row sum far off. So, robustly:
-    // the median of all row sums, and the bulk (80%) of them, close to 1. (The median sits
-    // slightly BELOW 1: a right-skewed estimator is usually under its mean, and makes up
-    // for it by rare large overshoots.)
+    // Row sums: every row has neighbours across a shared edge, some of which the cube might
+    // block; their F is the exact unoccluded one minus the part found blocked (a control
+    // variate of finite variance, not the plain estimator, whose infinite variance let a rare
+    // huge weight throw a row sum far off). Measured: median of row sum - 1 -0.0003, 80%
+    // within 0.0036, worst 0.0136; with the plain estimator on touching pairs -0.0068,
+    // 0.0364 and 0.74.
     std::vector<double> deviations;
     for (int s = 0; s < seeds; ++s)
         for (std::size_t i = 0; i < size; ++i)
@@ -439,6 +487,7 @@ TEST(MonteCarloFormFactors, ClosedBoxPairsRowsAndReciprocity) {
     std::printf("pairs in the box: row sum - 1: median %.4f, 80%% within %.4f, worst %.3g\n", median, p80, absolute.back());
     EXPECT_NEAR(median, 0.0, 0.02);
     EXPECT_LT(p80, 0.05);
+    EXPECT_LT(absolute.back(), 0.05);  // no row thrown off by one weight
 
     // Reciprocity on pairs that share no point (finite variance): z-scores of
     // A_i F_ij - A_j F_ji from the means and spreads over the seeds.

@@ -3,7 +3,7 @@
 //
 //   F_ij = 1/A_i int_Ai int_Aj V(x, y) cos(theta_x) cos(theta_y) / (pi r^2) dA_y dA_x,
 //
-// both unbiased:
+// both unbiased (pairs: up to a clamp at 0, below):
 //
 // strategy=pairs (the lecture's algorithm as written). For each ordered pair (i, j), N point
 //   pairs x_k on A_i and y_k on A_j, uniform by area, and a shadow ray for V(x_k, y_k):
@@ -12,19 +12,39 @@
 //
 //   Error: standard deviation sigma_w / sqrt(N) with sigma_w^2 the variance of one weight
 //   w = A_j V cos cos / (pi r^2). For elements far apart (relative to their size) sigma_w is
-//   small. For elements that share an edge or a vertex the weight grows like 1/r^2 near it,
-//   and sigma_w is INFINITE: the estimate converges (the mean is finite) but its error does
-//   not fall like 1/sqrt(N), the sample variance never settles and rare huge weights
-//   dominate (tests/test_montecarlo.cpp shows it): in a closed unit box meshed at 0.25, 256
-//   pairs gave a row summing to 5.1 and single F_ij above 1. So touching pairs (a vertex of
-//   one on an edge or a vertex of the other) whose input polygons no third polygon can come
-//   between get their exact form factor (core/form_factor_math.h) and no rays; touching pairs
-//   that might be blocked are estimated, and keep the infinite variance. Cost: N^2 x N rays
-//   for N elements. Pairs that face away from each other give exactly 0, with no rays; pairs
-//   whose input polygons no third polygon can come between (a conservative test on the input
-//   polygons, core/occlusion.h, shared with the scene analysis; all pairs of a convex room)
-//   skip their shadow rays (V = 1), unless --effects all asks for every ray (the touching
-//   pairs keep their exact value then too). Random numbers keyed by (seed, i, j).
+//   small. For elements that touch (share an edge or a corner, or one's edge runs across the
+//   other, as a block's bottom edge across a floor element) the weight grows like 1/r^2 at
+//   the contact, and sigma_w is INFINITE: the estimate converges (the mean is finite) but its
+//   error does not fall like 1/sqrt(N), the sample variance never settles and rare huge
+//   weights dominate (tests/test_montecarlo.cpp shows it): in a closed unit box meshed at
+//   0.25, 256 pairs gave a row summing to 5.1 and single F_ij above 1. So touching pairs are
+//   not estimated this way:
+//   - whose input polygons no third polygon can come between: their exact form factor
+//     (core/form_factor_math.h), no rays;
+//   - that might be blocked: the exact UNOCCLUDED form factor as a control variate, minus
+//     the part the rays find blocked, from the same point pairs and shadow rays:
+//
+//       F_ij ~ max(0, F_ij^exact - 1/N sum_k A_j (1 - V(x_k, y_k)) cos cos / (pi r_k^2)).
+//
+//     Unbiased without the max (E[A_j (1 - V) w / A_j] = F_ij^exact - F_ij); its variance is
+//     that of A_j (1 - V) cos cos / (pi r^2), FINITE wherever the blocked point pairs keep a
+//     distance from the contact (a blocker standing between two walls, a block on a floor:
+//     next to the contact line nothing is in the way, V = 1 and the term is 0). It stays
+//     infinite only where something blocks arbitrarily close to the contact (a polygon
+//     through the shared edge, a surface hidden inside a solid it touches). Bias: the max
+//     only acts on an estimate that fell below 0, which a nearly fully blocked pair can
+//     give; it moves the estimate towards the true value (which lies in [0, F^exact]) and
+//     its mean up by at most E[max(0, -estimate)]. F^exact is good to about 1e-10.
+//     Measured on a floor and a wall behind a plate (tests/test_montecarlo.cpp, 200 seeds):
+//     the spread falls by 2.15 and 2.01 (both directions) from N = 1024 to 4096, as 1/sqrt(N)
+//     gives 2, and is 0.0007 at 4096; the plain estimator's fell by 3.10 and 1.11, to 0.020
+//     and 0.025.
+//   Cost: N^2 x N rays for N elements, plus one exact form factor per touching pair. Pairs
+//   that face away from each other give exactly 0, with no rays; pairs whose input polygons
+//   no third polygon can come between (a conservative test on the input polygons,
+//   core/occlusion.h, shared with the scene analysis; all pairs of a convex room) skip
+//   their shadow rays (V = 1), unless --effects all asks for every ray (the touching pairs
+//   keep their exact value then too). Random numbers keyed by (seed, i, j).
 //
 // strategy=hemisphere. N rays from element i: origins uniform by area on A_i, directions
 //   cosine-weighted (pdf cos(theta) / pi), so the first element hit is j with probability
@@ -49,7 +69,7 @@
 // parallel by FormFactorMatrix (TBB); computeRow sets FTZ/DAZ on its thread for its
 // duration. statistics() (run.json): rays traced, the fraction of hemisphere rays absorbed by
 // back faces, the fraction that escaped, and for pairs the shadow rays and the fraction of
-// them blocked. Counters are per kernel instance (atomics); no global state.
+// them blocked, the touching pairs taken exactly and those with the control variate. Counters are per kernel instance (atomics); no global state.
 //
 // References: M. F. Cohen and J. R. Wallace, Radiosity and Realistic Image Synthesis
 // (Academic Press 1993), chapter 4 (form-factor integration, Monte Carlo and ray casting);
@@ -61,8 +81,10 @@
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <vector>
 
 #include "core/form_factor_math.h"
+#include "core/geometry.h"
 #include "core/random.h"
 #include "core/stages.h"
 #include "core/occlusion.h"
@@ -117,7 +139,8 @@ public:
                     may_be_blocked_[p * polygon_count_ + q] = occlusion.mayBeBlocked(int(p), int(q));
             if (!context.full_computation) blocked_ = may_be_blocked_;
         }
-        for (auto* counter : {&rays_, &back_hits_, &escaped_, &shadow_rays_, &shadow_blocked_, &point_pairs_, &exact_pairs_})
+        for (auto* counter : {&rays_, &back_hits_, &escaped_, &shadow_rays_, &shadow_blocked_, &point_pairs_, &exact_pairs_,
+                             &controlled_pairs_})
             counter->store(0);
         context.throwIfCancelled();
     }
@@ -147,6 +170,7 @@ public:
             s["shadow_rays"] = shadow_rays_.load();
             s["blocked_fraction"] = shadow > 0 ? double(shadow_blocked_.load()) / shadow : 0.0;
             s["exact_touching_pairs"] = exact_pairs_.load();
+            s["controlled_touching_pairs"] = controlled_pairs_.load();
         }
         return s;
     }
@@ -230,7 +254,7 @@ private:
             packet.tnear[k] = 0.0f, packet.time[k] = 0.0f;
             packet.mask[k] = 0xFFFFFFFFu, packet.id[k] = 0, packet.flags[k] = 0;
         }
-        std::uint64_t shadow = 0, blocked_rays = 0, pairs = 0, exact = 0;
+        std::uint64_t shadow = 0, blocked_rays = 0, pairs = 0, exact = 0, controlled = 0;
         for (std::size_t j = 0; j < row.size(); ++j) {
             if ((j & 63) == 0) context.throwIfCancelled();
             if (j == i) continue;
@@ -238,15 +262,17 @@ private:
             if (!anyInFront(b.polygon, a.polygon.front(), a.normal) || !anyInFront(a.polygon, b.polygon.front(), b.normal))
                 continue;  // they face away: exactly 0
             const std::size_t polygon_pair = std::size_t(a.polygon_id) * polygon_count_ + std::size_t(b.polygon_id);
-            if (!may_be_blocked_[polygon_pair] && touching(a.polygon, b.polygon)) {
-                row[j] = exactFormFactor(a.polygon, b.polygon);  // infinite variance: not estimated
+            const bool touch = touching(a, b);
+            const double unoccluded = touch ? exactFormFactor(a.polygon, b.polygon) : 0.0;
+            if (touch && !may_be_blocked_[polygon_pair]) {
+                row[j] = unoccluded;  // nothing can block: F is the exact one, no rays
                 ++exact;
                 continue;
             }
             const bool need_rays = blocked_.empty() || blocked_[polygon_pair];
             const Vec3 shift_b = b.normal * scene_->offset() - scene_->centre();
             Rng rng(seed, i, j);
-            double sum = 0.0;
+            double visible = 0.0, hidden = 0.0;  // sum_k V_k w_k and sum_k (1 - V_k) w_k
             for (std::uint64_t done = 0; done < samples_; done += kPacket) {
                 const std::size_t count = std::size_t(std::min<std::uint64_t>(kPacket, samples_ - done));
                 // 1. The point pairs: four uniforms per pair, drawn in order (u1 u2 u3 u4 of
@@ -281,34 +307,62 @@ private:
                     rtcOccluded16(valid, scene_->handle(), &ctx, &packet);
                     shadow += traced;
                 }
-                // 3. The visible pairs' weights, summed in sample order (weight 0 for the others).
+                // 3. The weights of the visible and of the blocked pairs, summed in sample order.
                 for (std::size_t k = 0; k < count; ++k) {
                     const bool blocked = valid[k] && packet.tfar[k] < 0.0f;  // Embree sets tfar = -inf when blocked
                     blocked_rays += blocked;
-                    sum += blocked ? 0.0 : weight[k];
+                    (blocked ? hidden : visible) += weight[k];
                 }
             }
             pairs += samples_;
-            row[j] = sum * b.area / double(samples_);
+            if (touch) {
+                // F_ij ~ F_ij^exact - A_j/N sum_k (1 - V_k) w_k, kept >= 0 (the control variate).
+                row[j] = std::max(0.0, unoccluded - hidden * b.area / double(samples_));
+                ++controlled;
+            } else {
+                row[j] = visible * b.area / double(samples_);  // F_ij ~ A_j/N sum_k V_k w_k
+            }
         }
         shadow_rays_.fetch_add(shadow, std::memory_order_relaxed);
         shadow_blocked_.fetch_add(blocked_rays, std::memory_order_relaxed);
         point_pairs_.fetch_add(pairs, std::memory_order_relaxed);
         exact_pairs_.fetch_add(exact, std::memory_order_relaxed);
+        controlled_pairs_.fetch_add(controlled, std::memory_order_relaxed);
     }
 
-    // Do two elements touch: a vertex of one on an edge (or a vertex) of the other, within
-    // 1e-9 of that edge's length?
-    static bool touching(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
-        return vertexOnBoundary(a, b) || vertexOnBoundary(b, a);
+    // Do two elements touch: does an edge of one meet the other, closed, polygon (within
+    // 1e-9 of the pair's size)? A shared edge or corner, a vertex on the other's edge, and
+    // also an edge that runs across the other's face: a block's bottom edge on a floor
+    // element it stands on. Every such pair has w ~ 1/r^2 somewhere on the contact.
+    static bool touching(const ElementData& a, const ElementData& b) {
+        const double tolerance = 1e-9 * std::max(polygonDiameter(a.polygon), polygonDiameter(b.polygon));
+        return edgeMeetsPolygon(a.polygon, b, tolerance) || edgeMeetsPolygon(b.polygon, a, tolerance);
     }
-    static bool vertexOnBoundary(const std::vector<Vec3>& vertices, const std::vector<Vec3>& polygon) {
-        for (const Vec3& v : vertices)
-            for (std::size_t k = 0; k < polygon.size(); ++k) {
-                const Vec3 start = polygon[k], edge = polygon[(k + 1) % polygon.size()] - start;
-                const double t = std::clamp(glm::dot(v - start, edge) / glm::dot(edge, edge), 0.0, 1.0);
-                if (glm::length(v - (start + t * edge)) <= 1e-9 * glm::length(edge)) return true;
+    static bool edgeMeetsPolygon(const std::vector<Vec3>& edges, const ElementData& face, double tolerance) {
+        const std::vector<Vec3>& polygon = face.polygon;
+        for (std::size_t e = 0; e < edges.size(); ++e) {
+            const Vec3 p = edges[e], q = edges[(e + 1) % edges.size()];
+            // The part s in [s0, s1] of p + s (q - p) that satisfies every constraint
+            // f(s) = f(0) + s (f(1) - f(0)) >= 0: first within `tolerance` of the face's plane
+            // (both sides of it), then inside each edge's inward half-plane (Cyrus-Beck).
+            double s0 = 0.0, s1 = 1.0;
+            auto keep = [&](double f_p, double f_q) {
+                if (f_p < 0.0 && f_q < 0.0) s1 = -1.0;                      // all outside
+                else if (f_p < 0.0) s0 = std::max(s0, f_p / (f_p - f_q));  // enters here
+                else if (f_q < 0.0) s1 = std::min(s1, f_p / (f_p - f_q));  // leaves here
+            };
+            const double height_p = glm::dot(face.normal, p - polygon.front());
+            const double height_q = glm::dot(face.normal, q - polygon.front());
+            keep(tolerance - height_p, tolerance - height_q);  // height <= tolerance
+            keep(tolerance + height_p, tolerance + height_q);  // height >= -tolerance
+            for (std::size_t k = 0; k < polygon.size() && s0 <= s1; ++k) {
+                const Vec3 inward = glm::cross(face.normal, polygon[(k + 1) % polygon.size()] - polygon[k]);
+                const double length = glm::length(inward);
+                if (length <= 0.0) continue;
+                keep(glm::dot(inward, p - polygon[k]) / length + tolerance, glm::dot(inward, q - polygon[k]) / length + tolerance);
             }
+            if (s0 <= s1) return true;
+        }
         return false;
     }
 
@@ -327,7 +381,7 @@ private:
     std::vector<std::uint8_t> blocked_;         // the same where rays are skipped; empty: every pair traces
     std::size_t polygon_count_ = 0;
     mutable std::atomic<std::uint64_t> rays_{0}, back_hits_{0}, escaped_{0}, shadow_rays_{0}, shadow_blocked_{0},
-        point_pairs_{0}, exact_pairs_{0};
+        point_pairs_{0}, exact_pairs_{0}, controlled_pairs_{0};
 };
 
 }  // namespace rad
