@@ -1,9 +1,11 @@
 // The lesson format (sandbox/lessons/): its checks name the file and line, the expression
 // language of measures and claims, and a tiny lesson run end to end.
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -249,6 +251,59 @@ TEST(LessonRun, TinyLessonEndToEnd) {
     const std::string text((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
     EXPECT_NE(text.find("Tvrzení platí."), std::string::npos) << text;
     EXPECT_NE(text.find("| `B` |"), std::string::npos) << text;
+}
+
+// RunnerOptions::cancel: a step that would run for many seconds (the hemicube's rows of a fine
+// Cornell box) throws Cancelled within a second of cancel(), and a runner cancelled before it
+// starts a step does not start it.
+TEST(LessonRun, CancelStopsARunningStepWithinASecond) {
+    const std::string cornell = std::string(RAD_SOURCE_DIR) + "/scenes/cornell_box/cornell_box.json";
+    const Lesson lesson = loadLesson(writeLesson("88_cancel", R"J({
+  "title": {"en": "Long", "cs": "Dlouhá"},
+  "steps": [
+    {
+      "narration": {"en": "Solve.", "cs": "Řeš."},
+      "pipeline": {"scene": ")J" + cornell + R"J(", "mesher": "uniform:max_edge=0.02",
+                   "form_factors": "hemicube:resolution=256", "solver": "southwell:tolerance=1e-9"},
+      "actions": ["run"],
+      "measure": {"n": "elements()"}
+    }
+  ],
+  "claim": {"check": "n > 0", "en": "Elements.", "cs": "Elementy."}
+}
+)J"));
+    using Clock = std::chrono::steady_clock;
+    CancelToken token;
+    RunnerOptions options;
+    options.cancel = token;
+    LessonRunner runner(lesson, options);
+    Clock::time_point cancelled_at{};
+    std::thread canceller([&] {
+        std::this_thread::sleep_for(std::chrono::milliseconds(500));
+        cancelled_at = Clock::now();
+        token.cancel();
+    });
+    const Clock::time_point start = Clock::now();
+    bool threw = false;
+    try {
+        runner.runStep();
+    } catch (const Cancelled&) {
+        threw = true;
+    }
+    const Clock::time_point end = Clock::now();
+    canceller.join();
+    ASSERT_TRUE(threw) << "the step finished in " << std::chrono::duration<double>(end - start).count()
+                       << " s, before the cancel: make it longer";
+    const double reaction_s = std::chrono::duration<double>(end - cancelled_at).count();
+    EXPECT_LT(reaction_s, 1.0) << "the runner took " << reaction_s << " s to stop after cancel()";
+
+    CancelToken already;
+    already.cancel();
+    RunnerOptions cancelled_options;
+    cancelled_options.cancel = already;
+    LessonRunner idle(lesson, cancelled_options);
+    EXPECT_THROW(idle.runStep(), Cancelled);
+    EXPECT_EQ(idle.next(), 0u);  // the step was not started
 }
 
 TEST(LessonRun, FalseClaimDoesNotHold) {

@@ -8,12 +8,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -89,6 +91,40 @@ Picture look(const fs::path& png) {
     picture.ink = double(ink) / double(n);
     picture.colours = colours.size();
     return picture;
+}
+
+// Runs the radiosity command with ARGS (its stderr to /dev/null), sends SIGINT after `after`,
+// and waits at most a minute for it: its exit status (-1: killed, it ignored the signal) and the
+// seconds from the signal to its exit.
+struct Interrupted {
+    int status = -1;
+    double seconds = 0.0;
+};
+Interrupted interruptAfter(const std::vector<std::string>& args, std::chrono::milliseconds after) {
+    std::vector<char*> argv{const_cast<char*>(kRadiosity.c_str())};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    const pid_t child = fork();
+    if (child < 0) return {};
+    if (child == 0) {
+        std::freopen("/dev/null", "w", stderr);
+        execv(kRadiosity.c_str(), argv.data());
+        _exit(127);
+    }
+    std::this_thread::sleep_for(after);
+    kill(child, SIGINT);
+    const auto sent = std::chrono::steady_clock::now();
+    int status = 0;
+    while (waitpid(child, &status, WNOHANG) == 0) {
+        if (std::chrono::steady_clock::now() - sent > std::chrono::seconds(60)) {
+            kill(child, SIGKILL);
+            waitpid(child, &status, 0);
+            return {};
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, seconds};
 }
 
 }  // namespace
@@ -295,32 +331,28 @@ TEST_F(Study, BadStudyFilesAreOneLineErrorsWithTheirLine) {
 // cancel token), exits 130 and leaves neither the output folder nor its partial twin.
 TEST_F(Study, InterruptedSolveExits130AndLeavesNothing) {
     const fs::path out = dir_ / "interrupted";
-    const pid_t child = fork();
-    ASSERT_GE(child, 0);
-    if (child == 0) {
-        std::freopen("/dev/null", "w", stderr);
-        execl(kRadiosity.c_str(), kRadiosity.c_str(), "solve", scene_.c_str(), "--mesher", "uniform:max_edge=0.01",
-              "--form-factors", "exact", "--out", out.c_str(), "--quiet", static_cast<char*>(nullptr));
-        _exit(127);
-    }
-    std::this_thread::sleep_for(std::chrono::seconds(2));
-    kill(child, SIGINT);
-    const auto sent = std::chrono::steady_clock::now();
-    int status = 0;
-    // Wait at most a minute (a solve this size takes many minutes if the signal is ignored).
-    while (waitpid(child, &status, WNOHANG) == 0) {
-        if (std::chrono::steady_clock::now() - sent > std::chrono::seconds(60)) {
-            kill(child, SIGKILL);
-            waitpid(child, &status, 0);
-            FAIL() << "the solve did not stop within a minute of SIGINT";
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    ASSERT_TRUE(WIFEXITED(status));
-    EXPECT_EQ(WEXITSTATUS(status), 130);
+    // A solve this size takes many minutes if the signal is ignored.
+    const Interrupted run = interruptAfter({"solve", scene_, "--mesher", "uniform:max_edge=0.01", "--form-factors",
+                                            "exact", "--out", out.string(), "--quiet"},
+                                           std::chrono::seconds(2));
+    ASSERT_NE(run.status, -1) << "the solve did not stop within a minute of SIGINT";
+    EXPECT_EQ(run.status, 130);
     EXPECT_FALSE(fs::exists(out));
     for (const auto& entry : fs::directory_iterator(dir_))
         EXPECT_EQ(entry.path().filename().string().find(".interrupted.partial"), std::string::npos) << entry.path();
+}
+
+// Ctrl-C during `radiosity lesson`: the runner's cancel token (RunnerOptions::cancel) stops the
+// step being measured within about a second, exit 130, and the output folder it made is gone.
+TEST_F(Study, InterruptedLessonExits130AndLeavesNothing) {
+    const fs::path out = dir_ / "interrupted_lesson";
+    const Interrupted run = interruptAfter({"lesson", std::string(RAD_SOURCE_DIR) + "/lessons/08_form_factor_cost",
+                                            "--out", out.string()},
+                                           std::chrono::milliseconds(1500));  // of its 12 s
+    ASSERT_NE(run.status, -1) << "the lesson did not stop within a minute of SIGINT";
+    EXPECT_EQ(run.status, 130);
+    EXPECT_LT(run.seconds, 3.0) << "the lesson took " << run.seconds << " s to stop";  // the stop, then the exit (ASan: its leak check)
+    EXPECT_FALSE(fs::exists(out));
 }
 
 // The Cornell box in millimetres with the old default mesh (max_edge 0.1 units; the default now

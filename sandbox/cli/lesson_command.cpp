@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "cli/interrupt.h"
 #include "cli/progress.h"
 #include "core/errors.h"
 #include "lessons/lesson.h"
@@ -51,13 +52,19 @@ int runLessonCommand(const LessonOptions& options) {
     const lessons::Lesson lesson = lessons::loadLesson(options.lesson);
     const fs::path out = options.out.empty() ? fs::path("lesson-out") / lesson.slug : fs::path(options.out);
     std::error_code error;
+    const bool out_existed = fs::exists(out, error);
     fs::create_directories(out, error);
     if (error || !fs::is_directory(out)) throw UserError(out.string() + ": cannot create the output folder");
-    // Figures of an earlier run of the lesson would be listed by nobody: remove them.
-    for (const auto& entry : fs::directory_iterator(out)) {
-        const std::string name = entry.path().filename().string();
-        if (entry.is_regular_file() && name.rfind("step", 0) == 0 && entry.path().extension() == ".png") fs::remove(entry.path());
-    }
+    // The figures (stepK_*.png) in the folder.
+    auto removeFigures = [&out] {
+        std::error_code ignored;
+        for (const auto& entry : fs::directory_iterator(out, ignored)) {
+            const std::string name = entry.path().filename().string();
+            if (entry.is_regular_file() && name.rfind("step", 0) == 0 && entry.path().extension() == ".png")
+                fs::remove(entry.path(), ignored);
+        }
+    };
+    removeFigures();  // an earlier run's would be listed by nobody
 
     ProgressLine progress(options.quiet);
     lessons::RunnerOptions runner_options;
@@ -69,8 +76,21 @@ int runLessonCommand(const LessonOptions& options) {
         if (!options.quiet) std::fprintf(stderr, "warning: %s\n", message.c_str());
     };
     if (!options.quiet) std::fprintf(stderr, "%02d %s\n", lesson.number, lesson.title.in(language).c_str());
+    runner_options.cancel = interruptToken();  // Ctrl-C: the runner stops within about a second
     lessons::LessonRunner runner(lesson, runner_options);
-    const lessons::Outcome& outcome = runner.runAll();
+    try {
+        runner.runAll();
+    } catch (const Cancelled&) {
+        // Nothing half-written: the figures of this run go, and the folder if this run made it.
+        if (out_existed) {
+            removeFigures();
+            fs::remove(out / "report.md", error);  // an earlier run's, whose figures are gone
+        } else {
+            fs::remove_all(out, error);
+        }
+        throw;
+    }
+    const lessons::Outcome& outcome = runner.outcome();
     lessons::writeReport(out / "report.md", lesson, outcome, language, lesson.threads);
     std::fprintf(stderr, "%s: %s (%.1f s); wrote %s\n",
                  outcome.held ? (language == lessons::Language::cs ? "tvrzení platí" : "the claim held")

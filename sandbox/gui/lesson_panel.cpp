@@ -44,10 +44,19 @@ ImFont* LessonPanel::textFont() { return g_text_font; }
 
 LessonPanel::LessonPanel() = default;
 
-LessonPanel::~LessonPanel() { join(); }
+LessonPanel::~LessonPanel() { cancelAndJoin(); }
 
 void LessonPanel::join() {
     if (worker_.joinable()) worker_.join();
+}
+
+void LessonPanel::cancel() {
+    if (busy_) cancel_.cancel();
+}
+
+void LessonPanel::cancelAndJoin() {
+    cancel();
+    join();
 }
 
 const std::vector<LessonEntry>& LessonPanel::catalogue() {
@@ -70,11 +79,19 @@ const std::vector<LessonEntry>& LessonPanel::catalogue() {
 }
 
 bool LessonPanel::open(const fs::path& path) {
-    if (busy_) return false;
-    join();
-    auto lesson = std::make_unique<lessons::Lesson>(lessons::loadLesson(path));
+    auto lesson = std::make_unique<lessons::Lesson>(lessons::loadLesson(path));  // a bad file keeps the open one
+    cancelAndJoin();
     runner_.reset();
     lesson_ = std::move(lesson);
+    runner_ = makeRunner();
+    spent_ = false;
+    shown_ = 0;
+    std::lock_guard<std::mutex> lock(mutex_);
+    published_ = Published{};
+    return true;
+}
+
+std::unique_ptr<lessons::LessonRunner> LessonPanel::makeRunner() {
     lessons::RunnerOptions options;
     options.language = language_;
     options.log = [this](const std::string& line) {
@@ -89,16 +106,13 @@ bool LessonPanel::open(const fs::path& path) {
         published_.fraction = fraction;
     };
     options.warn = [](const std::string&) {};
-    runner_ = std::make_unique<lessons::LessonRunner>(*lesson_, options);
-    shown_ = 0;
-    std::lock_guard<std::mutex> lock(mutex_);
-    published_ = Published{};
-    return true;
+    cancel_ = rad::CancelToken{};
+    options.cancel = cancel_;
+    return std::make_unique<lessons::LessonRunner>(*lesson_, options);
 }
 
 bool LessonPanel::close() {
-    if (busy_) return false;
-    join();
+    cancelAndJoin();
     runner_.reset();
     lesson_.reset();
     return true;
@@ -131,6 +145,10 @@ LessonPipeline LessonPanel::pipelineAt(std::size_t step) const {
 bool LessonPanel::measureUpTo(std::size_t step) {
     if (!lesson_ || lesson_->steps.empty() || busy_) return false;
     join();
+    if (spent_) {
+        runner_ = makeRunner();
+        spent_ = false;
+    }
     const std::size_t last = std::min(step, lesson_->steps.size() - 1);
     if (runner_->next() > last) return true;  // measured already
     busy_ = true;
@@ -149,6 +167,13 @@ bool LessonPanel::measureUpTo(std::size_t step) {
                 published_.held = held;
                 published_.explanation = runner_->outcome().explanation;
             }
+        } catch (const rad::Cancelled&) {
+            // Stopped (cancel()): this runner is spent; the next measureUpTo() makes a fresh one.
+            spent_ = true;
+            std::lock_guard<std::mutex> lock(mutex_);
+            published_ = Published{};
+            published_.error = say(language_, "Stopped. \"Run this step\" measures again from the first step.",
+                                   "Zastaveno. \"Spustit tento krok\" měří znovu od prvního kroku.");
         } catch (const std::exception& e) {
             std::lock_guard<std::mutex> lock(mutex_);
             published_.error = e.what();
@@ -223,6 +248,8 @@ LessonPanel::Request LessonPanel::draw(ImVec2 pos, ImVec2 size, bool highlight_n
     if (ImGui::Button(say(lang, "Run this step", "Spustit tento krok"))) request = Request::RunStep;
     ImGui::EndDisabled();
     if (busy_) {
+        ImGui::SameLine();
+        if (ImGui::Button(say(lang, "Stop", "Zastavit"))) cancel();
         const std::string overlay = state.activity.empty() ? say(lang, "measuring...", "měří se...") : state.activity;
         ImGui::ProgressBar(state.fraction > 0 ? float(state.fraction) : float(std::fmod(0.5 * ImGui::GetTime(), 1.0)), ImVec2(-1, 0),
                            overlay.c_str());

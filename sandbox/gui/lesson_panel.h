@@ -48,7 +48,7 @@ struct LessonPipeline {
 class LessonPanel {
 public:
     LessonPanel();
-    ~LessonPanel();  // waits for the measurement of the step it is in
+    ~LessonPanel();  // cancels the measurement of the step it is in (about a second)
     LessonPanel(const LessonPanel&) = delete;
     LessonPanel& operator=(const LessonPanel&) = delete;
 
@@ -63,7 +63,7 @@ public:
     const std::vector<LessonEntry>& catalogue();
 
     // Opens a lesson (its folder or lesson.json): throws rad::UserError "FILE:LINE: what".
-    // Refused (false) while a measurement runs.
+    // A measurement that runs is cancelled first (open and close return within about a second).
     bool open(const std::filesystem::path& path);
     bool close();
     bool isOpen() const { return lesson_ != nullptr; }
@@ -76,6 +76,10 @@ public:
     // step, the claim. False while a measurement runs.
     bool measureUpTo(std::size_t step);
     bool busy() const { return busy_.load(); }
+    // Stops the measurement without waiting: the runner's cancel token (RunnerOptions::cancel)
+    // makes it throw within about a second; the steps measured so far are forgotten (a cancelled
+    // runner is spent) and "Run this step" measures again from the first step.
+    void cancel();
 
     struct Published {
         std::map<std::string, rad::lessons::Value> values;
@@ -98,6 +102,10 @@ public:
 
 private:
     void join();
+    void cancelAndJoin();
+    std::unique_ptr<rad::lessons::LessonRunner> makeRunner();  // over lesson_, with a fresh cancel token
+    rad::CancelToken cancel_;  // the current runner's (read and replaced on the UI thread only)
+    bool spent_ = false;       // the runner was cancelled (set by the worker, read after join())
     rad::lessons::Language language_ = rad::lessons::Language::en;
     bool catalogue_read_ = false;
     std::vector<LessonEntry> catalogue_;

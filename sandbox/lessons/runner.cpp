@@ -122,6 +122,7 @@ bool LessonRunner::checkClaim() {
 
 void LessonRunner::runStep() {
     if (next_ >= lesson_.steps.size()) return;
+    throwIfCancelled();
     const std::size_t k = next_++;
     const Step& step = lesson_.steps[k];
     State& st = *state_;
@@ -138,6 +139,7 @@ void LessonRunner::runStep() {
     std::vector<RunHistory> histories;
 
     for (std::size_t r = 0; r < runs.size(); ++r) {
+        throwIfCancelled();
         const json& x = runs[r];
         st.x = x.is_null() ? std::nullopt : std::optional<json>(x);
         st.display = step.display;
@@ -173,6 +175,7 @@ void LessonRunner::runStep() {
             driver_options.threads = lesson_.threads;
             driver_options.snapshot_every = 1;
             RunContext context;
+            context.cancel = options_.cancel;
             context.full_computation = effects == "all";
             context.progress = options_.progress;
             context.warn = options_.warn;
@@ -209,6 +212,7 @@ void LessonRunner::runStep() {
             st.begun = true;
         };
         for (const Action& a : step.actions) {
+            throwIfCancelled();
             const auto action_start = std::chrono::steady_clock::now();
             const bool after_edit = st.since_edit_s >= 0.0 && a.kind != Action::Kind::edit;
             if (a.kind == Action::Kind::reset) st.since_edit_s = -1.0;
@@ -449,6 +453,7 @@ double LessonRunner::measureRun(const Node& c, const std::string& where) {
             // The probes as the step's display kernel reconstructs B(x) from this solution.
             const auto display = chooseDisplay(st.display, where).create();
             RunContext context;
+            context.cancel = options_.cancel;
             context.seed = lesson_.seed;
             context.threads = lesson_.threads;
             display->prepare(mesh, snapshot->radiosity, context);
@@ -501,7 +506,9 @@ double LessonRunner::measureRun(const Node& c, const std::string& where) {
     if (exact.empty()) {
         DriverOptions options;
         options.threads = lesson_.threads;
-        Driver reference(st.scenes[driver.scene().path], options, RunContext{});
+        RunContext context;
+        context.cancel = options_.cancel;
+        Driver reference(st.scenes[driver.scene().path], options, context);
         reference.setMesher(driver.mesher());
         reference.setFormFactors(chooseKernel<FormFactorKernel>("exact", where));
         FormFactorMatrix& m = reference.formFactors();
@@ -568,6 +575,7 @@ std::vector<LessonRunner::Tile> LessonRunner::sceneTiles(const Step& step, const
             auto values = std::make_shared<std::vector<Rgb>>(radiosity);
             std::shared_ptr<Display> display = chooseDisplay(show.display, step.where).create();
             RunContext context;
+            context.cancel = options_.cancel;
             context.seed = lesson_.seed;
             context.threads = lesson_.threads;
             display->prepare(mesh, *values, context);

@@ -24,6 +24,11 @@ struct RunnerOptions {
     std::function<void(const std::string& line)> log;  // a line per run of a step
     std::function<void(const std::string& stage, double fraction)> progress;
     std::function<void(const std::string& message)> warn;
+    // Cancels the lesson: every run the runner starts takes this token, so runStep() throws
+    // rad::Cancelled within about a second of cancel() (the driver checks it between form-factor
+    // rows and solver iterations, the runner between actions and runs). A cancelled runner is
+    // spent: what it measured so far stays in outcome(); make a new one to measure again.
+    CancelToken cancel;
 };
 
 struct Figure {
@@ -52,6 +57,7 @@ public:
     std::size_t steps() const { return lesson_.steps.size(); }
     std::size_t next() const { return next_; }  // the step runStep() runs next
     // Runs the next step (steps run in order: each starts where the one before left the pipeline).
+    // Throws rad::Cancelled when RunnerOptions::cancel is cancelled, before or while it runs.
     void runStep();
     // After the last step: evaluates the claim.
     bool checkClaim();
@@ -66,6 +72,9 @@ private:
     struct Tile;
     struct RunHistory;
     double measureRun(const Node& call, const std::string& where);
+    void throwIfCancelled() const {
+        if (options_.cancel.cancelled()) throw Cancelled();
+    }
     std::vector<Tile> sceneTiles(const Step& step, const std::string& run_caption);
     void drawFigures(std::size_t k, const std::vector<std::vector<Tile>>& tiles, const std::vector<RunHistory>& histories,
                      StepOutcome& result);

@@ -185,6 +185,11 @@ add_test(NAME gui_lesson_step_chart
           ${RAD_GUI_OUT}/lesson_chart --lesson ${PROJECT_SOURCE_DIR}/lessons/13_gouraud_display
           --lesson-step 2 --frames 3 -- --expect-view scene --expect-view lesson_chart)
 set_tests_properties(gui_lesson_step_display_kernel gui_lesson_step_chart PROPERTIES LABELS gui TIMEOUT 300)
+# Closing the sandbox while a lesson's steps are measured cancels the measurement (lesson_panel.h).
+add_test(NAME gui_lesson_close_while_measuring
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/sandbox/run_gui_lesson_cancel.sh $<TARGET_FILE:radiosity-sandbox>
+          ${PROJECT_SOURCE_DIR} ${RAD_GUI_OUT}/lesson_cancel)
+set_tests_properties(gui_lesson_close_while_measuring PROPERTIES LABELS gui TIMEOUT 120)
 # A lesson that is not there, or a step it does not have, is the user's to fix (exit 2, one line).
 add_test(NAME gui_bad_lesson
   COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY $<TARGET_FILE:radiosity-sandbox> --lesson /nonexistent/lesson)

@@ -1,0 +1,103 @@
+// The sandbox application: Export (every view as a PNG, the state, the snapshots).
+#include "app.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+
+#include "app_internal.h"
+#include "io/output.h"
+
+namespace fs = std::filesystem;
+
+namespace sandbox {
+
+using namespace app_detail;
+
+void App::saveViewPng(const std::string& dir, const std::string& name) {
+    try {
+        std::error_code error;
+        fs::create_directories(dir, error);
+        Image image;
+        if (name == "scene") image = sides_[0].view->capture();
+        else if (name == "scene_b" && compare_) image = sides_[1].view->capture();
+        else if (name == "form_factors") image = ff_view_->scene().capture();
+        else if (name == "convergence") image = convergence_->capture();
+        else if (name == "form_factor_matrix") image = ff_view_->heatMap().image();
+        else if (name == "hemicube") image = ff_view_->hemicube().image();
+        if (image.width > 0) writePng((fs::path(dir) / (name + ".png")).string(), image);
+        panel_message_.clear();
+    } catch (const rad::UserError& e) {
+        panel_message_ = e.what();
+    }
+}
+
+void App::exportAll(const std::string& dir) {
+    try {
+        std::error_code error;
+        fs::create_directories(dir, error);
+        if (error) throw rad::UserError(dir + ": cannot create the export folder (" + error.message() + ")");
+        for (int k = 0; k < (compare_ ? 2 : 1); ++k) {
+            Side& side = sides_[std::size_t(k)];
+            if (!side.pipeline->mesh()) continue;
+            const fs::path out = k == 0 ? fs::path(dir) : fs::path(dir) / "compare_b";
+            fs::create_directories(out / "snapshots", error);
+            const auto history = side.pipeline->history();
+            // PNGs: the stop iterations if there are any, else up to 64 evenly spaced snapshots.
+            std::vector<bool> png(history.size(), false);
+            const auto& stops = side.pipeline->stopAt();
+            if (!stops.empty()) {
+                for (std::size_t i = 0; i < history.size(); ++i)
+                    png[i] = std::find(stops.begin(), stops.end(), history[i]->iteration) != stops.end();
+            } else {
+                const std::size_t stride = std::max<std::size_t>(1, history.size() / 64);
+                for (std::size_t i = 0; i < history.size(); i += stride) png[i] = true;
+            }
+            if (!history.empty()) png.back() = true;
+            std::vector<std::pair<double, std::string>> series;
+            const auto shown = side.shown;
+            for (std::size_t i = 0; i < history.size(); ++i) {
+                const auto& snap = history[i];
+                // Each snapshot with its own mesh (a refining mesher's run has several).
+                const std::shared_ptr<const rad::Mesh> mesh = snap->mesh ? snap->mesh : side.pipeline->mesh();
+                if (snap->radiosity.size() != mesh->size()) continue;
+                char name[64];
+                std::snprintf(name, sizeof name, "snapshots/iteration_%06ld", snap->iteration);
+                rad::writeVtp(out / (std::string(name) + ".vtp"), *mesh, *snap);
+                series.emplace_back(double(snap->iteration), std::string(name) + ".vtp");
+                if (png[i]) {
+                    side.view->setMesh(mesh, side.pipeline->status().mesh_generation);
+                    side.view->setSnapshot(snap);
+                    side.view->setCaption(side.pipeline->label() + ": " + side.pipeline->spec().solver +
+                                          "   iteration " + std::to_string(snap->iteration));
+                    writePng((out / (std::string(name) + ".png")).string(), side.view->capture());
+                }
+            }
+            const std::shared_ptr<const rad::Mesh> mesh = shownMesh(side);
+            side.view->setMesh(mesh, side.pipeline->status().mesh_generation);
+            side.view->setSnapshot(shown);
+            side.view->markDirty();
+            rad::writePvd(out / "snapshots.pvd", series);
+            const auto runs = side.pipeline->runs();
+            rad::writeConvergenceCsv(out / "convergence.csv",
+                                     runs.empty() ? std::vector<rad::ConvergenceRecord>{} : runs.back().records);
+            if (shown && shown->radiosity.size() == mesh->size()) {
+                rad::writeElementsCsv(out / "elements.csv", *mesh, shown->radiosity);
+                rad::writeVtp(out / "solution.vtp", *mesh, *shown);
+            }
+            writePng((out / (k == 0 ? "scene.png" : "scene_b.png")).string(), side.view->capture());
+        }
+        if (formFactorsShown()) saveViewPng(dir, "form_factors");
+        if (formFactorsShown() && ff_view_->heatMapReady()) saveViewPng(dir, "form_factor_matrix");
+        if (formFactorsShown() && ff_view_->hemicubeReady()) saveViewPng(dir, "hemicube");
+        if (show_convergence_) saveViewPng(dir, "convergence");
+        if (show_figure_) saveFigurePng((fs::path(dir) / "figure.png").string());
+        panel_message_.clear();
+        info_message_ = "exported to " + dir;
+    } catch (const rad::UserError& e) {
+        panel_message_ = e.what();
+        script_error_ = e.what();
+    }
+}
+
+}  // namespace sandbox
