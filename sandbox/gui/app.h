@@ -157,6 +157,7 @@ private:
     bool show_scene_ = true, show_ff_ = true, show_convergence_ = true;
     bool show_figure_ = false;
     std::unique_ptr<FigureView> figure_;
+    Rect figure_rect_{0, 0, 0, 0};  // its window, as last drawn
     std::unique_ptr<FinalGatherView> gather_;
     bool show_gather_ = false;
     // A lesson step's chart of measured series (its show.chart), drawn as the headless lesson

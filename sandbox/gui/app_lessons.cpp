@@ -162,6 +162,13 @@ void App::applyLessonStep(std::size_t k) {
             show_scene_ = show_convergence_ = true;  // a new scene: show it and its solve
             show_figure_ = false;
         }
+        // A step that shows chosen iterations of the solve (the headless lesson's tiles, e.g. the
+        // lecture's 1, 2, 24, 100): the figure layout in the scene view's place, a tile per
+        // iteration of pipeline A (of B too in compare mode), each the snapshot at that iteration.
+        if (named("scene") && show.iterations.size() > 1) {
+            figure_->setIterations(std::vector<long>(show.iterations.begin(), show.iterations.end()));
+            show_figure_ = true;
+        }
         highlighted_ = !show.point_at.empty() ? show.point_at : show.views.size() == 1 ? show.views.front() : "";
         display_.colouring = show.colouring == "unshot"         ? Colouring::Unshot
                              : show.colouring == "form_factors" ? Colouring::FormFactorRow

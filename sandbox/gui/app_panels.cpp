@@ -331,6 +331,8 @@ void App::drawFigureWindow(ImVec2 pos, ImVec2 size) {
     if (!compare_) ImGui::TextDisabled("turn compare mode on for the second row");
     else ImGui::TextDisabled("drag a tile: orbit all of them");
     figure_->draw(ImGui::GetContentRegionAvail());
+    highlightIfPointedAt("scene");  // a lesson step's chosen iterations are the scene's, tile by tile
+    figure_rect_ = {pos.x, pos.y, pos.x + size.x, pos.y + size.y};
     ImGui::End();
 }
 

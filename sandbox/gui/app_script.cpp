@@ -30,6 +30,7 @@ void App::writeState(const std::string& path) {
     if (show_scene_ && !show_figure_) views["scene"] = rectJson(sides_[0].view->rect());
     if (show_scene_ && !show_figure_ && compare_) views["scene_b"] = rectJson(sides_[1].view->rect());
     if (show_figure_) {
+        views["figure"] = rectJson(figure_rect_);
         // Every tile is a view ("figure_A_24": pipeline A at iteration 24) and is listed
         // with the iteration it shows.
         nlohmann::json tiles = nlohmann::json::array();

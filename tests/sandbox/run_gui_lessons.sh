@@ -72,6 +72,11 @@ if l["step"] != shown or l["narration"] != all_steps[shown - 1]["narration"][lan
     bad.append(f"the panel does not show step {shown} (it shows step {l['step']})")
 h = l["highlighted"]
 view = {"scene": "scene", "form_factors": "form_factor_scene", "convergence": "convergence"}.get(h)
+if h == "scene" and "figure" in state["views"]:
+    view = "figure"  # a step with chosen iterations shows the scene as the figure's tiles
+    shown_its = [t["iteration"] for t in state.get("figure", [])]
+    want_its = all_steps[shown - 1].get("show", {}).get("iterations", [])
+    if shown_its[: len(want_its)] != want_its: bad.append(f"the figure's tiles are at {shown_its}, not {want_its}")
 if view and view not in state["views"]:
     bad.append(f"the view pointed at ({h}) is not shown")
 for b in bad: print(f"FAIL  {slug}: {b}")
@@ -81,8 +86,9 @@ print(f"{'PASS' if not bad else 'FAIL'}  {slug} ({lang}): {len(walk)} of {len(al
 sys.exit(1 if bad else 0)
 PY
     # The pixels of the narration panel and of the view pointed at (the others are the other tests').
-    jq '.lesson.highlighted as $h | .views |= with_entries(select(.key == "lesson_panel" or .key == $h or
-        ($h == "form_factors" and .key == "form_factor_scene")))' "$dir/shot.json" >"$dir/panel.json"
+    jq '.lesson.highlighted as $h | (.views | has("figure")) as $fig | .views |= with_entries(select(
+        .key == "lesson_panel" or .key == $h or ($h == "form_factors" and .key == "form_factor_scene") or
+        ($h == "scene" and $fig and (.key | startswith("figure_A_")))))' "$dir/shot.json" >"$dir/panel.json"
     "$checker" "$dir/shot.png" "$dir/panel.json" --expect-view lesson_panel >"$dir/check.txt" 2>&1 ||
         { echo "FAIL  $slug: screenshot check"; cat "$dir/check.txt"; failed=1; }
 done
