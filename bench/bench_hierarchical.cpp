@@ -27,9 +27,10 @@ struct Options {
     int repeats = 3;
     int threads = 0;
     bool skip_large = false;
-    // The variation oracle (26,612 links at the accuracy BF reaches with 105,300; tests/test_hierarchical.cpp);
-    // --solver hierarchical for the lecture's BF oracle.
-    std::string solver = "hierarchical:oracle=variation,epsilon=4e-5";
+    // The variation oracle with 32 visibility rays (12,161 links, 9.87 per leaf, worst 0.88%, mean 0.456%,
+    // where BF needs 105,300 links for 1.32%, 0.472%; tests/test_hierarchical.cpp); --solver
+    // hierarchical for the lecture's BF oracle.
+    std::string solver = "hierarchical:oracle=variation,epsilon=4e-5,visibility_rays=32";
     std::string large_solver = "hierarchical:epsilon=2e-7,min_area=5e-7";
     std::string roots = "discontinuity:max_edge=1,vertex_edge=false,edge_vertex=false";
     std::string scene = std::string(RAD_SOURCE_DIR) + "/scenes/cornell_box/cornell_box.json";

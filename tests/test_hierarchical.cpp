@@ -28,6 +28,8 @@ constexpr const char* kRoots = "discontinuity:max_edge=1,vertex_edge=false,edge_
 struct HierarchicalRun {
     double worst = 0, mean = 0;
     std::size_t leaves = 0, links = 0;
+    nlohmann::json stats;  // run.json's solver_statistics
+    std::size_t elements = 0;  // of the solution's mesh
 };
 
 HierarchicalRun solveCornell(const std::string& parameters) {
@@ -37,7 +39,8 @@ HierarchicalRun solveCornell(const std::string& parameters) {
     const auto latest = driver->latest();
     const ErrorReport error = measureError(*latest->mesh, latest->radiosity, reference);
     const nlohmann::json stats = driver->solverStatistics();
-    return {error.surface_max, error.surface_mean, stats.at("leaves").get<std::size_t>(), stats.at("links").get<std::size_t>()};
+    return {error.surface_max, error.surface_mean, stats.at("leaves").get<std::size_t>(), stats.at("links").get<std::size_t>(),
+            stats, latest->mesh->size()};
 }
 
 TEST(Hierarchical, ErrorFallsAsEpsilonFalls) {
@@ -52,22 +55,49 @@ TEST(Hierarchical, ErrorFallsAsEpsilonFalls) {
     EXPECT_LT(runs.back().mean, 0.005);
 }
 
-// The variation oracle splits a link by the power it may bring wrongly (F's range over the
-// receiver, the visibility's uncertainty, the source's spread of B), not by all the power it
+// bench_hierarchical's configuration (issue 11): the variation oracle at epsilon 4e-5 with 32 visibility rays.
+constexpr const char* kVariation = "oracle=variation,epsilon=4e-5,visibility_rays=32";
+
+// The variation oracle splits a link by the power it may bring wrongly (F's quadrature error over
+// the receiver, the visibility's uncertainty, the source's spread of B), not by all the power it
 // brings: on the Cornell box it meets the same accuracy targets as BF with far fewer links.
 TEST(Hierarchical, VariationOracleMeetsTheTargetsWithFewerLinksThanBF) {
     const HierarchicalRun bf = solveCornell("epsilon=2e-5");
-    const HierarchicalRun variation = solveCornell("oracle=variation,epsilon=4e-5");
+    const HierarchicalRun variation = solveCornell(kVariation);
     std::printf("BF: %zu links, %zu leaves, worst %.2f%%, mean %.3f%%; variation: %zu links, %zu leaves, worst %.2f%%, "
                 "mean %.3f%%\n", bf.links, bf.leaves, 100 * bf.worst, 100 * bf.mean, variation.links, variation.leaves,
                 100 * variation.worst, 100 * variation.mean);
     EXPECT_LT(variation.worst, 0.02);
     EXPECT_LT(variation.mean, 0.005);
-    EXPECT_LT(variation.links, bf.links / 3);  // measured: 26,612 against 105,300
+    EXPECT_LT(variation.links, bf.links / 3);  // measured: 12,161 against 105,300
     // And its error falls as its epsilon falls.
-    const HierarchicalRun finer = solveCornell("oracle=variation,epsilon=5e-6");
+    const HierarchicalRun finer = solveCornell("oracle=variation,epsilon=5e-6,visibility_rays=32");
     EXPECT_LT(finer.mean, variation.mean);
     EXPECT_LT(finer.worst, variation.worst);
+}
+
+// Issue 11's targets on the Cornell box, links per leaf with the errors: <= 10 links per leaf
+// (links = every link stored once refinement is over, leaves = the solution's elements, as
+// run.json reports them), worst surface <= 2%, area-weighted mean <= 0.5%. Measured: 1,232
+// leaves, 12,161 links (9.87 per leaf), worst 0.88% (floor), mean 0.456%. The variation oracle
+// stores no link the rays saw wholly hidden (it carries nothing); BF keeps them (12,726 of its
+// 105,300 links) for its later passes.
+TEST(Hierarchical, CornellBoxMeetsTheLinksPerLeafTargetWithTheErrorTargets) {
+    const HierarchicalRun run = solveCornell(kVariation);
+    const double per_leaf = double(run.links) / double(run.leaves);
+    std::printf("%zu leaves, %zu links (%.2f per leaf), worst %.2f%%, mean %.3f%%\n", run.leaves, run.links, per_leaf,
+                100 * run.worst, 100 * run.mean);
+    EXPECT_EQ(run.leaves, run.elements);
+    EXPECT_DOUBLE_EQ(run.stats.at("links_per_leaf").get<double>(), per_leaf);
+    EXPECT_LE(per_leaf, 10.0);            // measured 9.87
+    EXPECT_GT(run.leaves, 1000u);         // measured 1,232: the solution is refined, not coarse
+    EXPECT_LE(run.worst, 0.02);           // measured 0.88%
+    EXPECT_LE(run.mean, 0.005);           // measured 0.456%
+    EXPECT_EQ(run.stats.at("hidden_links").get<std::size_t>(), 0u);
+    // BF at its default epsilon keeps its hidden links, and needs more than twice the links per leaf.
+    const HierarchicalRun bf = solveCornell("epsilon=2e-5");
+    EXPECT_GT(bf.stats.at("hidden_links").get<std::size_t>(), 0u);  // measured 12,726
+    EXPECT_GT(bf.stats.at("links_per_leaf").get<double>(), 20.0);   // measured 26.3
 }
 
 TEST(Hierarchical, LinksGrowLinearlyInTheLeavesAtAFixedEpsilon) {
@@ -125,6 +155,16 @@ TEST(Hierarchical, SameSeedSameBitsOnAnyThreadCount) {
     }
     EXPECT_EQ(results[0], results[1]);
     EXPECT_EQ(results[1], results[2]);
+    // The variation oracle too (its split side and its dropped hidden links are decided in order).
+    std::vector<std::vector<Rgb>> variation;
+    for (int threads : {1, 2}) {
+        DriverOptions options;
+        options.threads = threads;
+        auto driver = test::makeDriver(cornellBox(), kRoots, "exact", std::string("hierarchical:") + kVariation, options);
+        driver->solve();
+        variation.push_back(driver->latest()->radiosity);
+    }
+    EXPECT_EQ(variation[0], variation[1]);
     DriverOptions other;
     other.seed = 8;
     auto driver = test::makeDriver(cornellBox(), "none", "exact", "hierarchical:epsilon=2e-4", other);

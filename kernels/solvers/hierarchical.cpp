@@ -25,6 +25,17 @@
 //     changes). The larger of p and q is split (only nodes larger than min_area x the scene's
 //     area are), and the link is replaced by links to or from its children. Hidden links are kept
 //     (a later pass, with brighter sources, may refine them).
+//   Variation refinement (oracle=variation): a link is split while
+//     (max_c(rho_p,c B_q,c) U_pq + S_q F_pq) A_p > epsilon * Phi,  the power it may bring wrongly:
+//     U_pq the uncertainty of F as one number over p (3 |Q_n - Q_1|, the embedded estimate of the
+//     quadrature's error, Q_n the n-point mean above and Q_1 F at p's centre; plus the visibility's
+//     uncertainty, 2 min(V, 1 - V) F_unoccluded, or F_unoccluded / rays where the rays agreed), S_q
+//     max_c rho_p,c |B_child - B_q| (the source's spread, 0 while q is a leaf). Where S_q F_pq is
+//     the larger part and q has children, q is split (that resolves B_q; splitting p would only
+//     share the same error among p's children), else the larger end. A link the rays saw wholly
+//     hidden (V = 0) is not stored. On the Cornell box (bench_hierarchical, epsilon 4e-5, 32 rays):
+//     9.87 links per leaf, worst 0.88%, mean 0.456%; with U the point range of F (max - min of the
+//     n values), the larger end always split and hidden links kept: 13.9, 1.31%, 0.490% (16 rays).
 //   Gathering:  g_p = rho_p * sum_{links p <- q} F_pq B_q         (every node)
 //   Push-pull:  B_leaf = E + sum of g over the leaf and its ancestors;
 //               B_node = sum_children A_c B_c / A_node (its children's area mean).
@@ -91,7 +102,7 @@ std::vector<ParamSpec> hierarchicalParams() {
                                     "one sweep over the hierarchy: jacobi (from the last sweep's B) or gauss_seidel (root by root)"));
     specs.push_back(ParamSpec::word("oracle", "bf", {"bf", "variation"},
                                     "bf: split by the power a link brings; variation: by the power it may bring wrongly "
-                                    "(F's range over the receiver, visibility's uncertainty, the source's spread of B)"));
+                                    "(F's quadrature error over the receiver, visibility's uncertainty, the source's spread of B)"));
     specs.push_back(ParamSpec::integer("max_refinements", 12, 1, 1000,
                                        "link refinement passes (the first with B = E, then after each convergence)"));
     specs.push_back(ParamSpec::integer("seed", 0, 0, std::numeric_limits<std::int64_t>::max(),
@@ -105,9 +116,9 @@ std::vector<ParamSpec> hierarchicalParams() {
 struct Link {
     int source = 0;
     float unoccluded = 0.0f;
-    // For the variation oracle: how uncertain F is as one number for the whole receiver, the range
-    // of the point-to-area F over its quadrature points plus, where rays were traced, the
-    // visibility's uncertainty (2 min(V, 1 - V) F_unoccluded; F_unoccluded / rays when V is 0 or 1).
+    // For the variation oracle: how uncertain F is as one number for the whole receiver, the
+    // quadrature's estimated error (3 |Q_n - Q_1|) plus, where rays were traced, the visibility's
+    // uncertainty (2 min(V, 1 - V) F_unoccluded; F_unoccluded / rays when V is 0 or 1).
     float uncertainty = 0.0f;
     double form_factor = 0.0;
 };
@@ -143,6 +154,9 @@ std::vector<std::vector<Vec3>> splitPolygon(const std::vector<Vec3>& p) {
 class Hierarchical final : public Solver {
 public:
     static constexpr SolverTraits kTraits{.form_factors = FormFactorAccess::None};
+    // The variation oracle's factor on the embedded quadrature estimate |Q_n - Q_1| (measured on
+    // the Cornell box: 2 to 4 give the same errors per link; 1 refines too little near corners).
+    static constexpr double kQuadratureSafety = 3.0;
 
     explicit Hierarchical(const Params& params)
         : epsilon_(params.real("epsilon")), min_area_fraction_(params.real("min_area")),
@@ -227,7 +241,7 @@ public:
     }
 
     nlohmann::json statistics() const override {
-        std::size_t links = 0;
+        std::size_t links = 0, hidden = 0;
         std::vector<std::size_t> per_level;
         for (const Node& node : nodes_) {
             for (const Link& link : node.links) {
@@ -235,6 +249,7 @@ public:
                 const std::size_t level = std::size_t(std::max(node.level, nodes_[std::size_t(link.source)].level));
                 if (per_level.size() <= level) per_level.resize(level + 1, 0);
                 ++per_level[level];
+                hidden += link.form_factor == 0.0 ? 1 : 0;
             }
             links += node.links.size();
         }
@@ -245,6 +260,7 @@ public:
                 {"links", links},
                 {"links_per_leaf", leaves_.empty() ? 0.0 : double(links) / double(leaves_.size())},
                 {"links_per_level", per_level},
+                {"hidden_links", hidden},  // stored with F = 0 (BF only: the variation oracle drops them)
                 {"link_bytes", links * sizeof(Link)},
                 {"node_bytes", nodes_.size() * (sizeof(Node) + sizeof(ElementSampler))},
                 {"refinement_passes", passes_},
@@ -296,18 +312,22 @@ private:
         const double part_area = inside ? a.area : polygonArea(part);
         if (!(part_area > 0.0)) return {q, 0.0f, 0.0f, 0.0};
         const Vec3 centre = inside ? a.centroid : polygonCentroid(part);
-        double unoccluded = 0.0, lowest = INFINITY, highest = 0.0;
-        for (const Vec3& v : part) {
-            const double f = pointToPolygonFormFactor(0.5 * (centre + v), a.normal, b.polygon.data(), b.polygon.size(),
-                                                      b.normal, b.centroid);
-            unoccluded += f, lowest = std::min(lowest, f), highest = std::max(highest, f);
-        }
+        double unoccluded = 0.0;
+        for (const Vec3& v : part)
+            unoccluded += pointToPolygonFormFactor(0.5 * (centre + v), a.normal, b.polygon.data(), b.polygon.size(), b.normal, b.centroid);
+        // The variation oracle's quadrature error: the embedded estimate |Q_n - Q_1| (Q_n: the mean
+        // over the n points (c + v_k) / 2, Q_1: F at the centre alone), times kQuadratureSafety.
+        const double quadrature =
+            variation_oracle_ ? kQuadratureSafety * std::abs(unoccluded / double(part.size()) -
+                                                             pointToPolygonFormFactor(centre, a.normal, b.polygon.data(),
+                                                                                      b.polygon.size(), b.normal, b.centroid))
+                              : 0.0;
         const double share = part_area / a.area;  // of p, in front of q
         unoccluded *= share / double(part.size());
         if (!(unoccluded > 0.0)) return {q, 0.0f, 0.0f, 0.0};
         bool traced = false;
         const double v = visibility(p, q, traced);
-        double uncertainty = (highest - lowest) * share + (share < 1.0 ? unoccluded : 0.0);  // a clipped p: a horizon inside it
+        double uncertainty = quadrature * share + (share < 1.0 ? unoccluded : 0.0);  // a clipped p: a horizon inside it
         if (traced) uncertainty += v > 0.0 && v < 1.0 ? 2.0 * std::min(v, 1.0 - v) * unoccluded : unoccluded / visibility_rays_;
         return {q, float(unoccluded), float(uncertainty), unoccluded * v};
     }
@@ -375,12 +395,17 @@ private:
         return total > 0.0 ? open / total : 1.0;
     }
 
+    // The oracle's verdict on the link p <- q: -1 to keep it, else the node to split, by default
+    // the larger end (Hanrahan et al.; the one that can be split where only one can).
     // The BF oracle: the power the link brings to p, to be reflected, against epsilon x the emitted power.
     // The variation oracle: the power the link may bring wrongly, by treating F as one number over
-    // p (its uncertainty) and B_q as one number over q (its children's spread), against the same.
-    bool needsSplit(int p, const Link& link) const {
+    // p (its uncertainty) and B_q as one number over q (its children's spread), against the same;
+    // where the spread's part is the larger and q has children, q is split (what resolves B_q:
+    // splitting p would only share the same error out among p's children).
+    int splitChoice(int p, const Link& link) const {
         const int q = link.source;
-        if (!splittable(p) && !splittable(q)) return false;
+        if (!splittable(p) && !splittable(q)) return -1;
+        const int larger = splittable(p) && (!splittable(q) || nodes_[std::size_t(p)].area >= nodes_[std::size_t(q)].area) ? p : q;
         if (variation_oracle_) {
             const Rgb& rho = reflectance(p);
             const Rgb& b = radiosity_[std::size_t(q)];
@@ -390,15 +415,16 @@ private:
                 const Rgb d = radiosity_[std::size_t(c)] - b;
                 spread = std::max({spread, rho.r * std::abs(d.r), rho.g * std::abs(d.g), rho.b * std::abs(d.b)});
             }
-            const double wrong = (std::max({rho.r * b.r, rho.g * b.g, rho.b * b.b}) * double(link.uncertainty) +
-                                  spread * link.form_factor) * nodes_[std::size_t(p)].area;
-            return wrong > epsilon_ * power_;
+            const double by_f = std::max({rho.r * b.r, rho.g * b.g, rho.b * b.b}) * double(link.uncertainty);
+            const double by_b = spread * link.form_factor;
+            if ((by_f + by_b) * nodes_[std::size_t(p)].area <= epsilon_ * power_) return -1;  // wrong <= epsilon Phi
+            return by_b > by_f && source.children > 0 && splittable(q) ? q : larger;
         }
         // Wholly visible: F; partly or not at all (as far as the rays saw): the unoccluded F.
         const double form_factor = link.form_factor < double(link.unoccluded) * 0.999 ? double(link.unoccluded) : link.form_factor;
         const Rgb reflected = reflectance(p) * radiosity_[std::size_t(q)];
         const double brought = std::max({reflected.r, reflected.g, reflected.b}) * form_factor * nodes_[std::size_t(p)].area;
-        return brought > epsilon_ * power_;
+        return brought > epsilon_ * power_ ? larger : -1;
     }
 
     void split(int node) {
@@ -454,13 +480,14 @@ private:
             std::vector<std::pair<int, int>> children;
             for (const Candidate& c : candidates) {
                 const int p = c.receiver, q = c.link.source;
-                if (!needsSplit(p, c.link)) {
-                    nodes_[std::size_t(p)].links.push_back(c.link);
+                const int node = splitChoice(p, c.link);
+                if (node < 0) {
+                    // Kept; with the variation oracle a link the rays saw wholly hidden is not stored
+                    // (it carries nothing; BF keeps it for a later pass, which may refine it by its unoccluded F).
+                    if (!(variation_oracle_ && c.link.form_factor == 0.0)) nodes_[std::size_t(p)].links.push_back(c.link);
                     continue;
                 }
-                const bool split_receiver =
-                    splittable(p) && (!splittable(q) || nodes_[std::size_t(p)].area >= nodes_[std::size_t(q)].area);
-                const int node = split_receiver ? p : q;
+                const bool split_receiver = node == p;
                 split(node);
                 const int first = nodes_[std::size_t(node)].first_child, count = nodes_[std::size_t(node)].children;
                 for (int child = first; child < first + count; ++child)
@@ -478,7 +505,7 @@ private:
             std::vector<Link> links = std::move(nodes_[p].links);
             nodes_[p].links.clear();
             for (const Link& link : links) {
-                if (needsSplit(int(p), link)) split_now.push_back({int(p), link});
+                if (splitChoice(int(p), link) >= 0) split_now.push_back({int(p), link});
                 else nodes_[p].links.push_back(link);
             }
         }
