@@ -4,7 +4,9 @@
 
 #include "cli/interrupt.h"
 
+#include <poll.h>
 #include <signal.h>
+#include <sys/syscall.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -311,7 +313,16 @@ Outcome runProcess(const std::vector<std::string>& args, const fs::path& log, do
     Outcome outcome;
     int status = 0;
     rusage usage{};
+    // Woken the moment the child exits (poll on its pidfd), so that wall_s is the run's own time
+    // and not rounded up to a polling period; every 50 ms the interrupt and the budget are checked.
+    const int exited = int(syscall(SYS_pidfd_open, child, 0));  // glibc 2.36's <sys/pidfd.h> lacks extern "C"
     while (true) {
+        if (exited >= 0) {
+            pollfd waiting{exited, POLLIN, 0};
+            poll(&waiting, 1, 50);
+        } else {
+            std::this_thread::sleep_for(std::chrono::milliseconds(1));  // no pidfd (kernel < 5.3)
+        }
         const pid_t done = wait4(child, &status, WNOHANG, &usage);
         if (done == child) break;
         const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -325,9 +336,9 @@ Outcome runProcess(const std::vector<std::string>& args, const fs::path& log, do
             kill(child, SIGKILL);
             outcome.timed_out = true;
         }
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     outcome.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (exited >= 0) close(exited);
     outcome.cpu_s = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
                     1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
     outcome.peak_mb = double(usage.ru_maxrss) * 1024.0 / 1e6;  // ru_maxrss: kilobytes
