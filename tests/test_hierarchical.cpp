@@ -5,11 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <chrono>
 #include <cstdio>
+#include <string>
 #include <thread>
 
 #include "accuracy/error_measure.h"
 #include "accuracy/reference.h"
+#include "core/errors.h"
 #include "core/geometry.h"
 #include "scene/scene_loader.h"
 #include "scene_builders.h"
@@ -207,6 +210,49 @@ TEST(Hierarchical, InteractionsListEveryLinkAnElementGathersThrough) {
     auto plain = test::makeDriver(cornellBox(), "none", "exact", "jacobi");
     plain->solve();
     EXPECT_TRUE(plain->interactions(0).empty());
+}
+
+// Issue 14: the roots start with one link per pair of them that face each other (N^2, no
+// clustering); a mesh whose initial links exceed max_root_links is refused by the solver's init
+// before it builds anything, with one line naming the links, their memory and what to use instead.
+// (Called without the driver, which analyses occlusion first: 25 s on Lucy's box.)
+std::string refusal(const Scene& scene, const std::string& mesher, const std::string& solver) {
+    const auto mesher_choice = chooseKernel<Mesher>(mesher, "test");
+    const Mesh mesh = mesher_choice.entry->create(mesher_choice.params)->build(scene, RunContext{});
+    const auto solver_choice = chooseKernel<Solver>(solver, "test");
+    RadiositySystem system{mesh};
+    SolverState state;
+    try {
+        solver_choice.entry->create(solver_choice.params)->init(system, state);
+    } catch (const UserError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+TEST(Hierarchical, RefusesRootsWhoseInitialLinksExceedTheLimit) {
+    // 344 roots: every receiver is sampled (fewer than 2,048 roots), the prediction is the facing pairs' count.
+    const std::string line = refusal(cornellBox(), "uniform:max_edge=0.1", "hierarchical:max_root_links=1000");
+    EXPECT_NE(line.find("the mesh's 344 roots start with about "), std::string::npos) << line;
+    EXPECT_NE(line.find("max_root_links=1000"), std::string::npos) << line;
+    EXPECT_NE(line.find(" GB at 24 bytes each"), std::string::npos) << line;
+    EXPECT_NE(line.find("--solver stochastic_jacobi"), std::string::npos) << line;
+    EXPECT_EQ(line.find('\n'), std::string::npos) << "one line";
+    // Raised past the prediction, the same mesh solves.
+    EXPECT_EQ(refusal(cornellBox(), "uniform:max_edge=0.1", "hierarchical:max_root_links=100000,epsilon=1e-3"), "");
+}
+
+TEST(Hierarchical, RefusesLucysBoxWithItsInitialLinksAtOnce) {
+    // Lucy's box with its input polygons as roots: 33,343 roots, 1.1e9 pairs of which about 2e8
+    // face each other (issue 14: it ran for hours at the first block of refinement before).
+    const Scene lucy = loadScene(std::string(RAD_SOURCE_DIR) + "/scenes/lucy_box/lucy_box.json");
+    const auto start = std::chrono::steady_clock::now();
+    const std::string line = refusal(lucy, "none", "hierarchical");
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("%s (%.2f s)\n", line.c_str(), seconds);
+    EXPECT_NE(line.find("the mesh's 33343 roots start with about 2."), std::string::npos) << line;  // measured 2.05e+08
+    EXPECT_NE(line.find("max_root_links=25000000"), std::string::npos) << line;
+    EXPECT_LT(seconds, 20.0);  // measured 0.75 s (meshing included)
 }
 
 TEST(Hierarchical, CancelMidRunThrowsCancelled) {

@@ -61,20 +61,31 @@
 // reports. Links per leaf grow as 1 / epsilon (each node links to one distance shell of nodes);
 // at a fixed epsilon they grow linearly with the leaves (tests/test_hierarchical.cpp).
 //
+// Size: the roots start with one link per pair that face each other, N^2 in the roots (no
+// clustering). Before anything is built they are predicted (from a sample of receivers), and a
+// mesh whose initial links exceed max_root_links, or whose links alone exceed half the physical
+// memory, is refused with one line (exit 2): Lucy's box with --mesher none, 33,343 roots, would
+// start with about 2.05e8 links (4.9 GB; 1.1e9 pairs evaluated, hours on 2 cores); stochastic_jacobi
+// stores none. (Measured: the Cornell box's 3,409 uniform elements, 7.4e6 initial links, solve in
+// 31 s on 2 cores at load 5; the teapot box's 6,325 roots start with 3.1e6.)
+//
 // Parameters: epsilon, min_area, visibility_rays, iteration (jacobi | gauss_seidel),
-// max_refinements, seed (0: the run's), tolerance, max_iterations.
+// max_refinements, seed (0: the run's), max_root_links, tolerance, max_iterations.
 #include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <sstream>
 #include <tuple>
 
 #include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "core/driver.h"
+#include "core/errors.h"
 #include "core/form_factor_math.h"
 #include "core/geometry.h"
 #include "core/occlusion.h"
@@ -107,6 +118,10 @@ std::vector<ParamSpec> hierarchicalParams() {
                                        "link refinement passes (the first with B = E, then after each convergence)"));
     specs.push_back(ParamSpec::integer("seed", 0, 0, std::numeric_limits<std::int64_t>::max(),
                                        "seed of the visibility rays (0: the run's seed, --seed)"));
+    specs.push_back(ParamSpec::integer("max_root_links", 25'000'000, 0, std::numeric_limits<std::int64_t>::max(),
+                                       "refuse a mesh whose roots start with more links than this (one per pair of roots "
+                                       "that face each other: N^2, no clustering; 2.5e7 links are 0.6 GB, about 2 minutes on 2 cores "
+                                       "for the Cornell box's meshes)"));
     return specs;
 }
 
@@ -163,11 +178,12 @@ public:
           visibility_rays_(int(params.integer("visibility_rays"))), gauss_seidel_(params.word("iteration") == "gauss_seidel"),
           max_refinements_(int(params.integer("max_refinements"))), tolerance_(params.real("tolerance")),
           variation_oracle_(params.word("oracle") == "variation"),
-          seed_parameter_(params.integer("seed")) {}
+          seed_parameter_(params.integer("seed")), max_root_links_(params.integer("max_root_links")) {}
 
     void init(RadiositySystem& system, SolverState& state) override {
         system_ = &system;
         const Mesh& mesh = system.mesh;
+        checkInitialLinks(mesh);  // before anything is built
         seed_ = stochasticSeed(system.run(), seed_parameter_);
         rays_ = &sharedRays(system, own_rays_);
         occlusion_ = system.services ? &system.services->occlusion(system.context) : nullptr;
@@ -281,6 +297,51 @@ public:
     }
 
 private:
+    // Issue 14: the roots start with one link per pair of them that face each other (some vertex
+    // of each strictly in front of the other's plane: F = 0 otherwise), N^2 in the roots, for this
+    // solver has no clustering. Predicted from a deterministic sample of receivers (every k-th
+    // root) against all sources; a UserError (exit 2) where they exceed max_root_links or where
+    // their bytes alone exceed half the physical memory (the driver's default memory budget).
+    void checkInitialLinks(const Mesh& mesh) const {
+        const std::size_t n = mesh.size();
+        const double budget = 0.5 * physicalMemoryBytes();
+        const double every_pair = double(n) * double(n > 0 ? n - 1 : 0);
+        if (every_pair <= double(max_root_links_) && every_pair * double(sizeof(Link)) <= budget) return;
+        std::vector<std::vector<Vec3>> polygons(n);
+        for (std::size_t i = 0; i < n; ++i) polygons[i] = mesh.polygon(i);
+        // front(a, b): some vertex of a strictly in front of b's plane, dot(n_b, v - c_b) > 0.
+        auto front = [&](std::size_t a, std::size_t b) {
+            const Element& e = mesh.elements[b];
+            for (const Vec3& v : polygons[a])
+                if (glm::dot(e.normal, v - e.centroid) > 0.0) return true;
+            return false;
+        };
+        const std::size_t stride = std::max<std::size_t>(1, n / 1024);
+        const std::size_t samples = (n + stride - 1) / stride;
+        std::vector<std::size_t> facing(samples, 0);  // per sampled receiver, summed in order below
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, samples), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t k = r.begin(); k != r.end(); ++k) {
+                system_->run().throwIfCancelled();
+                const std::size_t p = k * stride;
+                for (std::size_t q = 0; q < n; ++q) facing[k] += q != p && front(p, q) && front(q, p) ? 1 : 0;
+            }
+        });
+        double sampled = 0.0;
+        for (std::size_t count : facing) sampled += double(count);
+        const double links = sampled * double(n) / double(samples);  // the sample's mean per receiver, times N
+        const double bytes = links * double(sizeof(Link));
+        if (links <= double(max_root_links_) && bytes <= budget) return;
+        std::ostringstream msg;
+        msg.precision(3);
+        msg << "hierarchical: the mesh's " << n << " roots start with about " << links << " links, one per pair of roots that face "
+            << "each other (" << bytes / 1e9 << " GB at " << sizeof(Link) << " bytes each, before any refinement), over "
+            << (links > double(max_root_links_) ? "max_root_links=" + std::to_string(max_root_links_)
+                                                : "half the physical memory (" + std::to_string(long(budget / 1e9)) + " GB)")
+            << ": this solver has no clustering, so its links grow as the square of the roots; use --solver stochastic_jacobi "
+            << "(it stores no form factors and no links), or fewer roots (fewer input polygons, a coarser mesh)";
+        throw UserError(msg.str());
+    }
+
     int roots() const { return int(system_->mesh.size()); }
     const Rgb& reflectance(int node) const { return system_->mesh.elements[std::size_t(nodes_[std::size_t(node)].root)].reflectance; }
     const Rgb& emission(int node) const { return system_->mesh.elements[std::size_t(nodes_[std::size_t(node)].root)].emission; }
@@ -669,7 +730,7 @@ private:
     int max_refinements_;
     double tolerance_;
     bool variation_oracle_;
-    std::int64_t seed_parameter_;
+    std::int64_t seed_parameter_, max_root_links_;
 
     RadiositySystem* system_ = nullptr;
     std::uint64_t seed_ = 1;
