@@ -82,7 +82,8 @@ TEST(Hierarchical, VariationOracleMeetsTheTargetsWithFewerLinksThanBF) {
 // Issue 11's targets on the Cornell box, links per leaf with the errors: <= 10 links per leaf
 // (links = every link stored once refinement is over, leaves = the solution's elements, as
 // run.json reports them), worst surface <= 2%, area-weighted mean <= 0.5%. Measured: 1,232
-// leaves, 12,161 links (9.87 per leaf), worst 0.88% (floor), mean 0.456%. The variation oracle
+// leaves, 12,161 links (9.87 per leaf), worst 0.88% (floor), mean 0.456% (with --seed 2 to 6:
+// 9.78 to 9.96 per leaf, worst <= 0.89%, mean <= 0.47%). The variation oracle
 // stores no link the rays saw wholly hidden (it carries nothing); BF keeps them (12,726 of its
 // 105,300 links) for its later passes.
 TEST(Hierarchical, CornellBoxMeetsTheLinksPerLeafTargetWithTheErrorTargets) {
