@@ -94,25 +94,24 @@ Cold coldSolve(const Scene& scene, const std::string& mesher, const std::string&
     return cold;
 }
 
-// The light's intensity slider moved: B_e -> s B_e. Shooting the difference shoots (s - 1) B_e,
-// and the system is linear, so the unshot radiosity after k incremental shots is (s - 1) times
-// that of a cold solve after k shots (plus the first solve's leftover, below its tolerance):
-// the incremental solve is done when the cold one has reached tol s / |s - 1|. It saves the
-// decades of residual that the edit did not disturb, and no more: measured here, a 5% change
-// reconverges in 1.3x fewer shots than a cold restart at tolerance 1e-6 and 2.1x at 1e-3, not
-// 5x (that would need |s - 1| ~ tol^0.8). What is 5x and more faster is the time against a
-// cold restart that builds the mesh and the form factors again; it is printed, not asserted.
-TEST(LiveEdits, EmissionChangeReconvergesFromTheCurrentSolution) {
+// The light's intensity or colour slider moved: B_e -> k B_e on the only emitting surface. B is
+// linear in B_e, channel by channel, so the driver scales the solution (B, and a shooter's dB:
+// Driver::editSurface, superposition) instead of shooting (k - 1) B_e again, which would cost
+// as many shots as the cold solve down to a residual tol k / |k - 1| (1.3x fewer shots than a
+// cold restart at tolerance 1e-6 for a 5% change, 2.1x at 1e-3). Scaled, it takes no shot, and
+// the answer is the cold solve's of the edited scene within both tolerances (issue 11's target:
+// an emission change reconverges at least 5x faster than a restart; here in iterations, the
+// times printed: 27-237x for southwell, 6-12x for jacobi).
+TEST(LiveEdits, EmissionChangeOfTheOnlyLightIsScaledWithoutAShot) {
     const Scene scene = cornellScene();
     const Rgb light = scene.surfaces[std::size_t(surfaceOf(scene, "light"))].emitted_radiosity;
-    for (const double tolerance : {1e-3, kTolerance}) {
-        for (const double s : {1.05, 1.2}) {
-            const std::string solver = "southwell:tolerance=" + test::num(tolerance);
+    for (const std::string solver : {"southwell:tolerance=1e-3", "southwell:tolerance=1e-6", "jacobi:tolerance=1e-6"}) {
+        for (const Rgb k : {Rgb(1.05), Rgb(1.2), Rgb(0.5), Rgb(1.3, 0.9, 0.4)}) {
             auto driver = test::makeDriver(scene, kMesher, kFormFactors, solver);
             ASSERT_TRUE(driver->solve().converged);
             const auto start = Clock::now();
-            EXPECT_EQ(driver->editSurface(driver->surfaceIndex("light"), s * light, std::nullopt),
-                      EditContinuation::Incremental);
+            EXPECT_EQ(driver->editSurface(driver->surfaceIndex("light"), k * light, std::nullopt),
+                      EditContinuation::Scaled);
             const Reconvergence incremental = reconverge(*driver, start);
             const std::vector<Rgb> answer = driver->latest()->radiosity;
             const double residual = driver->summary().residual;
@@ -123,30 +122,53 @@ TEST(LiveEdits, EmissionChangeReconvergesFromTheCurrentSolution) {
             const Mesh& mesh = driver->mesh();
             const double difference = relativeDifference(mesh, answer, driver->latest()->radiosity);
             const double bound = boundOf(mesh, residual, driver->summary().residual);
-            // Linearity: the cold run's shot count at residual tol s / |s - 1|.
-            long predicted = -1;
-            for (const ConvergenceRecord& r : driver->convergence())
-                if (r.residual <= tolerance * s / std::abs(s - 1.0)) {
-                    predicted = r.iteration;
-                    break;
-                }
-            // And the whole cold restart a user would wait for: a new driver, mesh and form factors included.
-            const auto fresh_start = Clock::now();
-            const Cold fresh = coldSolve(edited(scene, "light", s * light, std::nullopt), kMesher, kFormFactors, solver);
-            const double fresh_s = std::chrono::duration<double>(Clock::now() - fresh_start).count();
-            std::printf("light x%.2f, tolerance %.0e: incremental %ld shots %.4f s; cold restart %ld shots %.4f s "
-                        "(%.1fx the shots, %.1fx the time; predicted by linearity: %ld shots); a new driver with mesh "
-                        "and form factors %.3f s (%.0fx); |B_inc - B_cold| %.2e <= %.2e\n",
-                        s, tolerance, incremental.iterations, incremental.seconds, cold.iterations, cold.seconds,
-                        double(cold.iterations) / double(incremental.iterations), cold.seconds / incremental.seconds,
-                        predicted, fresh_s, fresh_s / incremental.seconds, difference, bound);
-            EXPECT_LT(incremental.iterations, cold.iterations);
-            EXPECT_NEAR(double(incremental.iterations), double(predicted), 0.1 * double(predicted));
-            EXPECT_LE(difference, bound);
+            std::printf("%s, light x(%.2f, %.2f, %.2f): scaled, %ld shots %.5f s; cold restart %ld iterations %.4f s "
+                        "(%.0fx the time); |B_scaled - B_cold| %.2e <= %.2e\n",
+                        solver.c_str(), k.r, k.g, k.b, incremental.iterations, incremental.seconds, cold.iterations,
+                        cold.seconds, cold.seconds / incremental.seconds, difference, bound);
+            // A grey k keeps the relative residual sum_i A_i sum_c |r_ic| / sum_i A_i sum_c E_ic as it was:
+            // no shot. A coloured k weighs the channels anew, and the norm may land just above the
+            // tolerance: a few shots (measured: 48 of southwell's 1,588 at 1e-3, 1 of jacobi's 22).
+            if (k.r == k.g && k.g == k.b) EXPECT_EQ(incremental.iterations, 0) << solver;
+            EXPECT_LE(5 * incremental.iterations, cold.iterations) << solver;  // at least 5x fewer
+            EXPECT_GT(cold.iterations, 5) << solver;
+            EXPECT_LE(difference, bound) << solver;
+            // And against a new driver on the edited scene (its own mesh and form factors).
+            const Cold fresh = coldSolve(edited(scene, "light", k * light, std::nullopt), kMesher, kFormFactors, solver);
             EXPECT_LE(relativeDifference(mesh, answer, fresh.driver->latest()->radiosity),
-                      boundOf(mesh, residual, fresh.summary.residual));
+                      boundOf(mesh, residual, fresh.summary.residual))
+                << solver;
         }
     }
+}
+
+// With a second emitter (the floor made to glow) nothing scales: the difference E' - E is shot
+// (shooting) or the gather starts again from the current B (gathering), and the answer is the
+// cold solve's of the edited scene within both tolerances; a channel of the light that goes
+// from 0 to light cannot be a scale either.
+TEST(LiveEdits, EmissionChangeWithTwoEmittersIsShotAsTheDifference) {
+    const Scene scene = cornellScene();
+    for (const std::string solver : {"southwell:tolerance=1e-6", "gauss_seidel:tolerance=1e-6"}) {
+        auto driver = test::makeDriver(scene, kMesher, kFormFactors, solver);
+        ASSERT_TRUE(driver->solve().converged);
+        const Rgb glow(0.6, 0.5, 0.4);
+        const EditContinuation how = driver->editSurface(driver->surfaceIndex("floor"), glow, std::nullopt);
+        EXPECT_EQ(how, solver.rfind("southwell", 0) == 0 ? EditContinuation::Incremental : EditContinuation::WarmStart);
+        const Reconvergence incremental = reconverge(*driver, Clock::now());
+        EXPECT_GT(incremental.iterations, 0) << solver;
+        const Cold cold = coldSolve(edited(scene, "floor", glow, std::nullopt), kMesher, kFormFactors, solver);
+        EXPECT_LE(relativeDifference(driver->mesh(), driver->latest()->radiosity, cold.driver->latest()->radiosity),
+                  boundOf(driver->mesh(), driver->summary().residual, cold.summary.residual))
+            << solver;
+        // Now the light is not the only emitter: its change is shot too.
+        EXPECT_NE(driver->editSurface(driver->surfaceIndex("light"), Rgb(20.0), std::nullopt), EditContinuation::Scaled);
+    }
+    Scene red = cornellScene();
+    red.surfaces[std::size_t(surfaceOf(red, "light"))].emitted_radiosity = Rgb(10.0, 0.0, 0.0);
+    auto driver = test::makeDriver(red, kMesher, kFormFactors, "southwell:tolerance=1e-6");
+    ASSERT_TRUE(driver->solve().converged);
+    EXPECT_EQ(driver->editSurface(driver->surfaceIndex("light"), Rgb(10.0, 5.0, 0.0), std::nullopt),
+              EditContinuation::Incremental);  // green from 0: no k_g
 }
 
 TEST(LiveEdits, ReflectanceChangeEqualsAColdSolveOfTheEditedScene) {

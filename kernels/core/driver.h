@@ -103,6 +103,7 @@ enum class EditContinuation {
     Incremental,  // a shooting solver goes on, its unshot radiosity changed by the edit (traits.incremental)
     WarmStart,    // a gathering solver starts again from the current B (traits.warm_start)
     Restarted,    // the solve began again from B = E (any other solver, or nothing left to iterate)
+    Scaled,       // the only emitting surface's emission changed: B (and dB) scaled by E' / E, nothing to shoot
 };
 const char* continuationName(EditContinuation how);
 

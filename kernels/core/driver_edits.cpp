@@ -17,6 +17,15 @@
 //   gathering (traits.warm_start: jacobi, gauss_seidel): init() again from the current B.
 //   any other (direct, stochastic, hierarchical): a cold restart from B = E (beginSolve()).
 //
+// Superposition first, for either continuation: B = (I - rho F)^-1 E is linear in E, channel by
+// channel. When the edit changes the emission of the only surface that emits, and no channel of
+// it goes from 0 to light, E' = k E with k_c = E'_c / E_c, so B' = k B exactly, and the shooters'
+// dB' = k dB and S' = k S keep r' = k r: the solution is scaled and its relative residual stays
+// where it was (EditContinuation::Scaled, no shot). This is relighting by superposition (J.
+// Dorsey, F. Sillion, D. Greenberg, "Design and simulation of opera lighting and projection
+// effects", SIGGRAPH 1991) for one light; with several emitters, or a reflectance change, the
+// difference is shot.
+//
 // A move recomputes only the form factors it touches: the moved elements' own rows F_j*, and in
 // every other computed row k the moved column by reciprocity, F_kj = F_jk A_j / A_k. The rays
 // and the occlusion analysis are rebuilt for the new geometry. Assumed: the moved surface
@@ -58,6 +67,7 @@ const char* continuationName(EditContinuation how) {
     case EditContinuation::Incremental: return "incremental";
     case EditContinuation::WarmStart: return "warm start";
     case EditContinuation::Restarted: return "restarted";
+    case EditContinuation::Scaled: return "scaled";
     }
     return "?";
 }
@@ -130,8 +140,28 @@ EditContinuation Driver::editSurface(int surface, std::optional<Rgb> emission, s
             e.reflectance = edited.reflectance;
         }
     }
+    // Superposition (above): k_c = E'_c / E_c on the only emitting surface.
+    std::optional<Rgb> scale;
+    if (begun && emission && !reflectance && (incremental || solver_.entry->traits.warm_start) &&
+        state_.radiosity.size() == n) {
+        const Rgb before = scene_->surfaces[std::size_t(surface)].emitted_radiosity;
+        bool sole = true;
+        for (std::size_t i = 0; i < n && sole; ++i)
+            if (mesh_->elements[i].surface != surface && mesh_->elements[i].emission != Rgb(0.0)) sole = false;
+        auto ratio = [](double now, double was) { return was > 0.0 ? now / was : now == 0.0 ? 1.0 : -1.0; };
+        const Rgb k(ratio(emission->r, before.r), ratio(emission->g, before.g), ratio(emission->b, before.b));
+        if (sole && before != Rgb(0.0) && k.r >= 0.0 && k.g >= 0.0 && k.b >= 0.0) scale = k;
+    }
     replaceSceneAndMesh(std::move(scene), std::move(mesh));
-    return continueAfterEdit(begun, change, std::move(edit), start);
+    if (scale) {
+        for (Rgb& b : state_.radiosity) b = b * *scale;  // B' = k B
+        for (Rgb& d : state_.unshot) d = d * *scale;     // dB' = k dB, so S' = k S
+        if (incremental) change.assign(n, Rgb(0.0));    // r' - r is already in dB' - dB
+    }
+    const EditContinuation how = continueAfterEdit(begun, change, std::move(edit), start);
+    if (scale && (how == EditContinuation::Incremental || how == EditContinuation::WarmStart))
+        edits_.back().how = EditContinuation::Scaled;
+    return edits_.back().how;
 }
 
 EditContinuation Driver::moveSurface(int surface, const Vec3& offset) {
