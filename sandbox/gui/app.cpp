@@ -50,7 +50,13 @@ App::App(Options options) : options_(std::move(options)) {
                          pick(options_.solver, scene_->pipeline.solver, kDefaultSolver)};
     sides_[0].pipeline = std::make_unique<Pipeline>("A", scene_, a);
     sides_[0].pipeline->setStopAt(options_.stop_at);
-    if (options_.compare) {
+    if (options_.compare_with_reference) {
+        // Pipeline B: A with its plug-in's kernels replaced by the reference (compare_reference.h).
+        sides_[0].reference = referenceKernels(a, options_.compare_reference, *scene_, "--compare-reference");
+        sides_[1].pipeline = std::make_unique<Pipeline>("B", scene_, withReference(a, sides_[0].reference));
+        sides_[1].pipeline->setStopAt(options_.stop_at);
+        compare_ = true;
+    } else if (options_.compare) {
         const PipelineSpec b{options_.compare_mesher.empty() ? a.mesher : options_.compare_mesher,
                              options_.compare_form_factors.empty() ? a.form_factors : options_.compare_form_factors,
                              options_.compare_solver.empty() ? a.solver : options_.compare_solver};
@@ -99,7 +105,7 @@ App::App(Options options) : options_(std::move(options)) {
     if (!colouring_known)
         throw rad::UserError("--colouring " + options_.colouring +
                              ": unknown (or a preset's views.colouring); valid: radiosity, residual, unshot, emission, "
-                             "reflectance, form-factor, error, error estimate");
+                             "reflectance, form-factor, error, error estimate, difference");
     if (options_.exposure) display_.exposure = *options_.exposure;
     scene_files_ = sceneFiles();
     if (options_.pick >= 0) sides_[0].picked = sides_[1].picked = options_.pick;
@@ -373,8 +379,10 @@ void App::poll() {
         last_reference_check_ = now;
         if (reference_.changedOnDisk()) loadReference();
     }
+    updateDifference();
     for (int k = 0; k < (compare_ ? 2 : 1); ++k) {
         Side& side = sides_[std::size_t(k)];
+        side.view->setDifference(difference_.available ? difference_.per_element : std::vector<double>{});
         // The mesh of the snapshot shown (a refining mesher's run has several; scrubbed back,
         // the older, coarser one), else the newest (nothing solved yet).
         side.view->setMesh(shownMesh(side), side.pipeline->status().mesh_generation);
@@ -441,7 +449,8 @@ void App::poll() {
     if (show_convergence_) {
         convergence_->setShowError(show_error_ && reference_.usable());
         const long version = a.pipeline->runsVersion() + (compare_ ? sides_[1].pipeline->runsVersion() * 1000003 : 0) +
-                             a.accuracy.version() * 7919 + (compare_ ? sides_[1].accuracy.version() * 104729 : 0);
+                             a.accuracy.version() * 7919 + (compare_ ? sides_[1].accuracy.version() * 104729 : 0) +
+                             long(difference_series_.size()) * 31 + (compare_ ? 17 : 0);
         const bool running = a.pipeline->status().running || (compare_ && sides_[1].pipeline->status().running);
         if (version != a.runs_version && (!running || now - last_chart_update_ > std::chrono::milliseconds(250))) {
             a.runs_version = version;
@@ -462,6 +471,7 @@ void App::poll() {
                                                                          : sides_[1].accuracy.noiseLevel();
             convergence_->setRuns(runs);
             convergence_->setErrors(std::move(errors), noise);
+            convergence_->setDifference(compare_ ? difference_series_ : std::vector<DifferencePoint>{});
             convergence_->setMarker(current_a, a.shown ? a.shown->iteration : -1);
         } else if (!running) {
             const std::size_t runs_a = a.pipeline->runs().size();
@@ -526,6 +536,7 @@ void App::openScene(const std::string& path, bool run) {
             side.exposure_set = false;
             side.history.clear();
             side.shown.reset();
+            side.reference = {};  // the form factors' default depends on the scene
             if (run) side.pipeline->run();
         }
         if (ff_view_) ff_view_->scene().forgetMesh();
@@ -536,6 +547,63 @@ void App::openScene(const std::string& path, bool run) {
         glfwSetWindowTitle(window_, ("radiosity sandbox - " + scene_->name).c_str());
     } catch (const rad::UserError& e) {
         panel_message_ = e.what();
+    }
+}
+
+void App::compareWithReference(std::size_t from) {
+    Side& side = sides_[from];
+    Side& other = sides_[1 - from];
+    try {
+        const PipelineSpec reference = withReference(side.pipeline->spec(), side.reference);
+        if (!other.pipeline) {
+            other.pipeline = std::make_unique<Pipeline>("B", scene_, reference);
+        } else {
+            const PipelineSpec now = other.pipeline->spec();
+            if (now.mesher != reference.mesher) other.pipeline->setMesher(reference.mesher);
+            if (now.form_factors != reference.form_factors) other.pipeline->setFormFactors(reference.form_factors);
+            if (now.solver != reference.solver) other.pipeline->setSolver(reference.solver);
+        }
+        other.pipeline->setStopAt(side.pipeline->stopAt());
+        const PipelineSpec s = other.pipeline->spec();
+        other.mesher.load(s.mesher);
+        other.form_factors.load(s.form_factors);
+        other.solver.load(s.solver);
+        other.picked = side.picked;
+        other.message.clear();
+        side.message.clear();
+        compare_ = true;
+        other.pipeline->run();
+        sides_[0].runs_version = -1;
+    } catch (const rad::UserError& e) {
+        side.message = e.what();
+    }
+}
+
+void App::updateDifference() {
+    if (!compare_ || !sides_[1].pipeline) {
+        difference_ = Difference{};
+        difference_of_ = {nullptr, nullptr};
+        difference_series_.clear();
+        series_of_ = {nullptr, nullptr};
+        return;
+    }
+    const Side& a = sides_[0];
+    const Side& b = sides_[1];
+    const std::string mesher_a = a.pipeline->spec().mesher, mesher_b = b.pipeline->spec().mesher;
+    // The shown solutions, per element: again when either shown snapshot changed.
+    if (a.shown.get() != difference_of_[0] || b.shown.get() != difference_of_[1]) {
+        difference_of_ = {a.shown.get(), b.shown.get()};
+        difference_ = differenceOf({a.shown.get(), shownMesh(a).get(), mesher_a}, {b.shown.get(), shownMesh(b).get(), mesher_b});
+    }
+    // The series over the current solves: again when either history changed.
+    const std::array<const rad::Snapshot*, 2> newest{a.history.empty() ? nullptr : a.history.back().get(),
+                                                     b.history.empty() ? nullptr : b.history.back().get()};
+    const std::array<std::size_t, 2> sizes{a.history.size(), b.history.size()};
+    if (newest != series_of_ || sizes != series_sizes_) {
+        series_of_ = newest;
+        series_sizes_ = sizes;
+        difference_series_ = differenceSeries(a.history, b.history, mesher_a, mesher_b, isDirectSolver(a.pipeline->spec().solver),
+                                              isDirectSolver(b.pipeline->spec().solver));
     }
 }
 

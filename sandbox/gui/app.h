@@ -15,6 +15,13 @@
 // (accuracy.h) the convergence view also shows the true error of every snapshot, the
 // status the error of the one shown, and the scene view can be coloured by it.
 //
+// Comparing with the reference (compare_reference.h): where a pipeline runs a plug-in's kernel,
+// its panel offers "Compare with the reference": compare mode, the other pipeline being the same
+// but the plug-in's kernel replaced by an in-tree one of its stage (chosen in a combo). In compare
+// mode the scene views can be coloured by the difference |B_A - B_B| per element, the picked
+// element shows both B and their difference, and the convergence chart the largest difference
+// per iteration, relative to max B of the elements that do not emit.
+//
 // The figure layout (--figure, a preset's "views": {"figure": true}, or the Display
 // panel) puts the lecture's figure (figure_view.h) where the scene views are: pipeline A
 // above pipeline B, each at the stop iterations, a tile each, drawn from the snapshot
@@ -39,6 +46,7 @@
 #include <vector>
 
 #include "accuracy.h"
+#include "compare_reference.h"
 #include "convergence_view.h"
 #include "edit_panel.h"
 #include "figure_view.h"
@@ -92,6 +100,9 @@ private:
         bool accuracy_done = true;      // every snapshot of `history` measured
         std::chrono::steady_clock::time_point last_report{};  // the shown snapshot's error measured
         LinksPanel links;               // the picked element's links (links_panel.h)
+        // "Compare with the reference": the in-tree kernel chosen for each plug-in stage (empty:
+        // not a plug-in's stage, or not chosen yet; then the stage's default).
+        std::array<std::string, kStages> reference;
     };
 
     bool openWindow();
@@ -121,6 +132,12 @@ private:
     void lessonWalk();                       // --lesson-step: one frame of the walk
     void highlightIfPointedAt(const char* view);
     void setCompare(bool on);
+    // Compare mode, the other pipeline being side `from`'s with its plug-in kernels replaced by
+    // the references chosen (Side::reference).
+    void compareWithReference(std::size_t from);
+    void drawReferenceCompare(Side& side);
+    // The difference between the two pipelines' shown solutions, and its series over the solves.
+    void updateDifference();
     void pollPlugins();  // --plugin-dir: load new plug-ins, reload changed ones (plugin_watch.h)
     void pickElement(long id);
     // The mesh of the snapshot a side shows, else its pipeline's newest (before a solve).
@@ -192,6 +209,13 @@ private:
         std::vector<std::string> measured;  // the names measured when it was shown
     };
     std::vector<WalkRecord> walk_;
+
+    // The difference between the pipelines (compare mode; compare_reference.h).
+    Difference difference_;
+    std::array<const rad::Snapshot*, 2> difference_of_{nullptr, nullptr};
+    std::vector<DifferencePoint> difference_series_;
+    std::array<const rad::Snapshot*, 2> series_of_{nullptr, nullptr};  // the histories' newest snapshots
+    std::array<std::size_t, 2> series_sizes_{0, 0};
 
     std::unique_ptr<PluginWatch> plugin_watch_;  // --plugin-dir
     bool reload_wait_said_ = false;

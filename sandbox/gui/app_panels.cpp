@@ -101,6 +101,7 @@ void App::drawPipelineControls(Side& side) {
         side.message = e.what();
     }
     if (!side.message.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", side.message.c_str());
+    drawReferenceCompare(side);
 
     if (status.running) {
         if (ImGui::Button("Pause")) p.pause();
@@ -177,6 +178,33 @@ void App::drawPipelineControls(Side& side) {
     ImGui::PopID();
 }
 
+void App::drawReferenceCompare(Side& side) {
+    // A plug-in's kernel in this pipeline: a reference kernel of its stage to compare it with.
+    const std::array<bool, kStages> plugins = pluginStages(side.pipeline->spec());
+    if (std::none_of(plugins.begin(), plugins.end(), [](bool p) { return p; })) return;
+    for (int s = 0; s < kStages; ++s) {
+        std::string& chosen = side.reference[std::size_t(s)];
+        if (!plugins[std::size_t(s)]) {
+            chosen.clear();
+            continue;
+        }
+        if (chosen.empty()) chosen = defaultReference(s, *scene_);
+        const std::string label = std::string("reference ") + kStageTitles[s];
+        ImGui::SetNextItemWidth(ImGui::GetFontSize() * 9);
+        if (ImGui::BeginCombo(label.c_str(), kernelName(chosen).c_str())) {
+            for (const std::string& name : inTreeKernels(s))
+                if (ImGui::Selectable(name.c_str(), name == kernelName(chosen))) chosen = name;
+            ImGui::EndCombo();
+        }
+    }
+    const std::size_t index = &side == &sides_[0] ? 0 : 1;
+    if (ImGui::Button("Compare with the reference")) compareWithReference(index);
+    helpMarker(std::string("Compare mode: pipeline ") + (index == 0 ? "B" : "A") +
+               " becomes this one with the plug-in's kernel replaced by the reference chosen above (in-tree kernels "
+               "only). Colour by 'difference to the other pipeline' to see |B_A - B_B| per element (the largest of "
+               "the three channels); the convergence chart draws its maximum, relative to max B of the elements that do not emit, per iteration.");
+}
+
 void App::drawPipelinePanel(ImVec2 pos, ImVec2 size) {
     beginFixedWindow("Pipeline", pos, size);
     // Scene picker.
@@ -208,6 +236,15 @@ void App::drawPipelinePanel(ImVec2 pos, ImVec2 size) {
         int colouring = int(display_.colouring);
         if (ImGui::Combo("colour by", &colouring, kColouringNames, int(std::size(kColouringNames))))
             display_.colouring = Colouring(colouring);
+        if (display_.colouring == Colouring::Difference) {
+            ImGui::PushTextWrapPos(0);
+            if (!compare_) ImGui::TextDisabled("(turn compare mode on: the difference is to pipeline B)");
+            else if (!difference_.available) ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "%s", difference_.message.c_str());
+            else
+                ImGui::Text("|B_A - B_B| (max over RGB): max %.3g (%.3g of the non-emitters' max B, element %ld), mean %.3g",
+                            difference_.max, difference_.relativeMax(), difference_.max_element, difference_.mean);
+            ImGui::PopTextWrapPos();
+        }
         if (display_.colouring == Colouring::ErrorEstimate && !sides_[0].estimate_available)
             ImGui::TextDisabled("(the mesher '%s' has no error estimate)",
                                 solverTitle(sides_[0].pipeline->spec().mesher).c_str());
@@ -308,10 +345,28 @@ void App::drawSceneWindow(Side& side, int index, ImVec2 pos, ImVec2 size) {
         const rad::Rgb b = side.shown && side.shown->radiosity.size() == mesh.size()
                                ? side.shown->radiosity[std::size_t(side.picked)]
                                : e.emission;
-        ImGui::Text("element %ld (%s): B = (%.4g, %.4g, %.4g)", side.picked,
-                    mesh.surfaces[std::size_t(e.surface)].name.c_str(), b.r, b.g, b.b);
+        const char* surface = mesh.surfaces[std::size_t(e.surface)].name.c_str();
+        // Compare mode on the same mesh: both pipelines' B of the element and their difference.
+        const Side& a = sides_[0];
+        const Side& o = sides_[1];
+        const std::size_t i = std::size_t(side.picked);
+        if (compare_ && difference_.available && i < difference_.per_element.size() && a.shown && o.shown &&
+            i < a.shown->radiosity.size() && i < o.shown->radiosity.size()) {
+            const rad::Rgb ba = a.shown->radiosity[i], bb = o.shown->radiosity[i];
+            ImGui::Text("element %ld (%s): |B_A - B_B| = %.3g (max over RGB)", side.picked, surface,
+                        difference_.per_element[i]);
+            ImGui::Text("B_A = (%.4g, %.4g, %.4g)   B_B = (%.4g, %.4g, %.4g)", ba.r, ba.g, ba.b, bb.r, bb.g, bb.b);
+        } else {
+            ImGui::Text("element %ld (%s): B = (%.4g, %.4g, %.4g)", side.picked, surface, b.r, b.g, b.b);
+        }
     } else {
         ImGui::TextDisabled("drag: orbit, wheel: zoom, click: pick an element");
+    }
+    if (display_.colouring == Colouring::Difference && !difference_.available) {
+        ImGui::PushTextWrapPos(0);
+        ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "no difference shown: %s",
+                           compare_ ? difference_.message.c_str() : "compare mode is off");
+        ImGui::PopTextWrapPos();
     }
     const ImVec2 avail = ImGui::GetContentRegionAvail();
     if (side.view->show(avail)) {

@@ -132,6 +132,31 @@ void App::writeState(const std::string& path) {
         pipelines.push_back(p);
     }
     state["pipelines"] = pipelines;
+    if (compare_) {
+        // The difference between the two shown solutions (compare_reference.h), and its series.
+        nlohmann::json d = {{"available", difference_.available},
+                            {"message", difference_.message},
+                            {"per_element", "max over RGB of |B_A - B_B|"},
+                            {"iteration_a", difference_.iteration_a},
+                            {"iteration_b", difference_.iteration_b}};
+        if (difference_.available) {
+            d.update({{"max", difference_.max},
+                      {"mean", difference_.mean},
+                      {"max_b", difference_.max_b},  // over the elements that do not emit
+                      {"max_b_all", difference_.max_b_all},
+                      {"max_relative_to_max_b_all", difference_.max_b_all > 0 ? difference_.max / difference_.max_b_all : 0.0},
+                      {"max_relative", difference_.relativeMax()},
+                      {"mean_relative", difference_.relativeMean()},
+                      {"max_element", difference_.max_element}});
+            const long picked = sides_[0].picked;
+            if (picked >= 0 && std::size_t(picked) < difference_.per_element.size())
+                d["picked"] = difference_.per_element[std::size_t(picked)];
+        }
+        nlohmann::json series = nlohmann::json::array();
+        for (const DifferencePoint& p : difference_series_) series.push_back({p.iteration, p.relative});
+        d["series"] = series;  // [iteration, max |B_A - B_B| / max B of the non-emitters]
+        state["difference"] = d;
+    }
     if (plugin_watch_) state["plugin_watch"] = plugin_watch_->state();
     state["reference"] = {{"path", reference_.path.string()},
                           {"usable", reference_.usable()},
@@ -142,6 +167,7 @@ void App::writeState(const std::string& path) {
         const std::size_t run = runs_a ? runs_a - 1 : 0;
         const auto residual = chartColour(run), error = errorColour(run);
         state["convergence_chart"] = {{"true_error_shown", show_error_ && reference_.usable()},
+                                      {"difference_points", convergence_->differencePointsDrawn()},
                                       {"error_curves", convergence_->errorCurvesDrawn()},
                                       {"noise_level", std::isfinite(sides_[0].accuracy.noiseLevel())
                                                           ? nlohmann::json(sides_[0].accuracy.noiseLevel())

@@ -104,6 +104,17 @@ void ConvergenceView::setErrors(std::vector<std::vector<ErrorPoint>> per_run, do
     markDirty();
 }
 
+void ConvergenceView::setDifference(std::vector<DifferencePoint> points) {
+    const bool same = points.size() == difference_.size() &&
+                      std::equal(points.begin(), points.end(), difference_.begin(), [](const auto& x, const auto& y) {
+                          return x.iteration == y.iteration && x.relative == y.relative;
+                      });
+    if (same) return;
+    difference_ = std::move(points);
+    plots_dirty_ = true;
+    markDirty();
+}
+
 void ConvergenceView::setShowError(bool show) {
     if (show == show_error_) return;
     show_error_ = show;
@@ -238,6 +249,30 @@ void ConvergenceView::rebuild() {
             if (it != points.begin()) --it;
             addMarker(against_time_ ? it->time_s : double(it->iteration), it->surface_max, "shown error");
         }
+    }
+    // Compare mode: the largest difference between the two pipelines, per matched iteration.
+    difference_drawn_ = 0;
+    if (!difference_.empty()) {
+        auto table = vtkSmartPointer<vtkTable>::New();
+        auto x = column(against_time_ ? "time" : "iteration");
+        auto y = column("|B_A - B_B|, max over elements / max B of non-emitters");
+        for (const DifferencePoint& p : difference_) {
+            if (!(p.relative > 0)) continue;  // no difference (both B = E at iteration 0): off a log axis
+            x->InsertNextValue(against_time_ ? p.time_s : double(p.iteration));
+            y->InsertNextValue(p.relative);
+        }
+        table->AddColumn(x);
+        table->AddColumn(y);
+        track(y);
+        // One point (two direct solvers): a dot; else a line.
+        const vtkIdType drawn = x->GetNumberOfTuples();
+        if (drawn > 0) {
+            vtkPlot* plot = chart_->AddPlot(drawn < 2 ? vtkChart::POINTS : vtkChart::LINE);
+            plot->SetInputData(table, 0, 1);
+            plot->SetColor(150, 30, 170, 255);
+            plot->SetWidth(drawn < 2 ? 10.0f : 3.5f);
+        }
+        difference_drawn_ = std::size_t(drawn);
     }
     // Each refinement of the mesh (Mesher::refine) as a vertical line at its iteration, in the
     // run's colour, over the height of the curves: the residual jumps there (new rows, a new

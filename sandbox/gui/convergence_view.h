@@ -9,6 +9,10 @@
 // dashed), one point per snapshot; and a dotted grey line at twice the reference's noise,
 // below which an error cannot be told from zero. The residual falls on; the error stops at
 // the floor of the discretisation.
+//
+// In compare mode, the difference between the two pipelines (compare_reference.h): the largest
+// |B_A - B_B| over elements relative to max B of the non-emitters, at each pair of matched
+// snapshots (purple, thick); a pair without any difference (both B = E) has no point on the log axis.
 #pragma once
 
 #include <array>
@@ -18,6 +22,7 @@
 #include <vtkSmartPointer.h>
 
 #include "accuracy.h"
+#include "compare_reference.h"
 #include "pipeline.h"
 #include "vtk_view.h"
 
@@ -46,6 +51,9 @@ public:
     // The error curves, one per run of setRuns() (empty: none for that run), and twice the
     // reference's noise (NaN: no line).
     void setErrors(std::vector<std::vector<ErrorPoint>> per_run, double noise_level);
+    // The difference series of compare mode (empty: none drawn).
+    void setDifference(std::vector<DifferencePoint> points);
+    std::size_t differencePointsDrawn() const { return difference_drawn_; }
     void setShowError(bool show);
     bool showError() const { return show_error_; }
     // The error curves drawn in the last render (for the state JSON).
@@ -65,6 +73,8 @@ private:
     std::vector<std::vector<ErrorPoint>> errors_;
     double noise_level_ = std::numeric_limits<double>::quiet_NaN();
     std::size_t error_curves_drawn_ = 0;
+    std::vector<DifferencePoint> difference_;
+    std::size_t difference_drawn_ = 0;
     std::size_t marker_run_ = 0;
     long marker_iteration_ = -1;
     bool against_time_ = false, show_unshot_ = true, show_error_ = true, plots_dirty_ = true;

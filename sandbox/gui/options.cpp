@@ -47,6 +47,13 @@ int parseCommandLine(int argc, char** argv, Options& o) {
     app.add_option("--compare-mesher", o.compare_mesher, "mesher of the second pipeline");
     app.add_option("--compare-form-factors", o.compare_form_factors, "form factors of the second pipeline");
     app.add_option("--compare-solver", o.compare_solver, "solver of the second pipeline");
+    auto* reference =
+        app.add_option("--compare-reference", o.compare_reference,
+                       "compare mode with pipeline B = pipeline A with its plug-in's kernel replaced by an in-tree "
+                       "kernel of the same stage: this SPEC, or without one the stage's default (solver direct, "
+                       "mesher uniform, form factors exact if nothing can block, else hemicube); colour by "
+                       "'difference' to see |B_A - B_B| per element")
+            ->expected(0, 1);
     app.add_option("--stop-at", o.stop_at, "iterations to stop at (the run ends at the last)")->delimiter(',');
     app.add_option("--pick", o.pick, "pick this element at start");
     app.add_option("--switch-solver", o.switch_solver, "scripted: after the first solve, switch to this solver");
@@ -81,7 +88,7 @@ int parseCommandLine(int argc, char** argv, Options& o) {
                    "scripted: after the solve, wait until this many plug-ins of --plugin-dir were reloaded and solved again");
     app.add_option("--colouring,--colour", o.colouring,
                    "colour the scene view by: radiosity, residual, unshot, emission, reflectance, form-factor, error, "
-                   "error estimate (the mesher's)");
+                   "error estimate (the mesher's), difference (to the other pipeline)");
     app.add_option("--reference", o.reference,
                    "the scene's reference (default: reference.json in the scene's folder, or STEM.reference.json)");
     auto* show = app.add_flag("--show-error", o.show_error,
@@ -93,6 +100,8 @@ int parseCommandLine(int argc, char** argv, Options& o) {
     app.add_option("--lesson-step", o.lesson_step, "walk the lesson's steps 1..K: show, apply and measure each")
         ->check(CLI::NonNegativeNumber);
     app.add_option("--lang", o.lang, "language of the lessons: en or cs")->check(CLI::IsMember({"en", "cs"}));
+    for (const char* other : {"--compare", "--compare-mesher", "--compare-form-factors", "--compare-solver"})
+        reference->excludes(app.get_option(other));
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -101,6 +110,7 @@ int parseCommandLine(int argc, char** argv, Options& o) {
         std::cerr << "radiosity-sandbox: " << e.what() << " (see radiosity-sandbox --help)\n";
         return 2;
     }
+    o.compare_with_reference = reference->count() > 0;
     if (!positional.empty()) {
         if (!o.scene.empty() && o.scene != positional) {
             std::cerr << "radiosity-sandbox: two scenes given (" << positional << ", " << o.scene << ")\n";

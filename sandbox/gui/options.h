@@ -3,6 +3,7 @@
 //   radiosity-sandbox [SCENE] [--scene FILE] [--preset FILE]
 //                     [--mesher SPEC] [--form-factors SPEC] [--solver SPEC]
 //                     [--compare] [--compare-mesher/--compare-form-factors/--compare-solver SPEC]
+//                     [--compare-reference [SPEC]]
 //                     [--stop-at N,N,...] [--pick ID] [--switch-solver SPEC] [--switch-form-factors SPEC]
 //                     [--then-edit SURFACE:emission=r,g,b|reflectance=r,g,b|move=x,y,z ...]
 //                     [--frames N] [--scrub-to N] [--then-scrub-to N,N,...] [--screenshot FILE] [--export DIR] [--timeout S]
@@ -15,6 +16,13 @@
 // start, and reloaded when its file changes (the pipelines that use its kernels are cancelled and
 // go on with the new code). In scripted mode --wait-for-reload N waits, after the first solve, for
 // N reloads and the solves after them (it says so on stderr once: "waiting for N plug-in reloads").
+//
+// --compare-reference [SPEC] compares a plug-in's kernel with the reference (compare_reference.h):
+// compare mode, pipeline B being pipeline A with every plug-in kernel replaced by an in-tree kernel
+// of its stage: SPEC for the stage whose registry has its name, the stage's default for the others
+// (solver direct, mesher uniform, form factors exact if nothing can block, else hemicube). Pipeline
+// A must run a plug-in's kernel (bad input otherwise). --colouring difference then colours both
+// scene views by |B_A - B_B|, and the state JSON has the difference ("difference": max, mean).
 //
 // --lesson opens a lesson's narration panel (lesson_panel.h) at its first step; --lesson-step K
 // walks it: steps 1 to K in turn, each shown, applied to pipeline A and measured, waiting for
@@ -68,6 +76,8 @@ struct Options {
     std::string mesher, form_factors, solver;
     bool compare = false;
     std::string compare_mesher, compare_form_factors, compare_solver;
+    bool compare_with_reference = false;  // --compare-reference [SPEC] (SPEC in compare_reference, may be empty)
+    std::string compare_reference;
     std::vector<long> stop_at;
     long pick = -1;
     std::string switch_solver, switch_form_factors;

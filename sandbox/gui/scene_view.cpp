@@ -290,13 +290,21 @@ void SceneView::setElementErrors(std::vector<double> errors) {
     }
 }
 
-void SceneView::setErrorEstimate(std::vector<double> estimate) {
-    if (estimate == error_estimate_) return;
-    error_estimate_ = std::move(estimate);
-    if (settings_.colouring == Colouring::ErrorEstimate) {
+void SceneView::replaceValues(std::vector<double>& into, std::vector<double> values, Colouring colouring) {
+    if (values == into) return;  // same content: no re-render
+    into = std::move(values);
+    if (settings_.colouring == colouring) {
         colours_dirty_ = true;
         markDirty();
     }
+}
+
+void SceneView::setErrorEstimate(std::vector<double> estimate) {
+    replaceValues(error_estimate_, std::move(estimate), Colouring::ErrorEstimate);
+}
+
+void SceneView::setDifference(std::vector<double> difference) {
+    replaceValues(difference_, std::move(difference), Colouring::Difference);
 }
 
 void SceneView::setPicked(long element) {
@@ -348,7 +356,7 @@ void SceneView::prepareRender() {
 // One scalar per element for the scalar colourings (empty: not available).
 static std::vector<double> elementScalars(const rad::Mesh& mesh, const rad::Snapshot* snapshot, Colouring colouring,
                                           const std::vector<double>& row, const std::vector<double>& errors,
-                                          const std::vector<double>& estimate) {
+                                          const std::vector<double>& estimate, const std::vector<double>& difference) {
     std::vector<double> out;
     auto channels = [](const rad::Rgb& v) { return std::fabs(v.r) + std::fabs(v.g) + std::fabs(v.b); };
     switch (colouring) {
@@ -375,6 +383,9 @@ static std::vector<double> elementScalars(const rad::Mesh& mesh, const rad::Snap
         break;
     case Colouring::ErrorEstimate:
         if (estimate.size() == mesh.size()) out = estimate;
+        break;
+    case Colouring::Difference:
+        if (difference.size() == mesh.size()) out = difference;
         break;
     case Colouring::Radiosity:
         break;
@@ -431,7 +442,7 @@ void SceneView::recolour() {
 
     const bool error = settings_.colouring == Colouring::Error;
     std::vector<double> values =
-        elementScalars(mesh, snap, settings_.colouring, row_, element_errors_, error_estimate_);
+        elementScalars(mesh, snap, settings_.colouring, row_, element_errors_, error_estimate_, difference_);
     const bool any = std::any_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); });
     if (!any) {  // not available (this solver, no reference): plain grey, no bar
         mapper_->ScalarVisibilityOff();
@@ -486,7 +497,7 @@ void SceneView::recolour() {
     mapper_->UseLookupTableScalarRangeOn();
     mapper_->ScalarVisibilityOn();
     // A short title: it is centred over a narrow bar at the view's edge.
-    static const char* const kShortNames[] = {"B", "|r|", "|dB|", "E", "rho", "F_ij", "error %", "e_i"};
+    static const char* const kShortNames[] = {"B", "|r|", "|dB|", "E", "rho", "F_ij", "error %", "e_i", "|B_A-B_B|"};
     bar_->SetTitle(kShortNames[int(settings_.colouring)]);
     bar_->SetLabelFormat(error ? "%.3g" : "%.1e");
     // The grey of the elements without a probe, named beside its swatch below the bar (the

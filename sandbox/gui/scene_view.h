@@ -34,11 +34,13 @@ namespace sandbox {
 // relative error of the reference's probes inside the element, in percent; elements that hold
 // no probe are drawn grey. ErrorEstimate: the mesher's own estimate of each element's
 // discretisation error (rad::Mesher::errorEstimate, e.g. adaptive's), what its refinement splits
-// by; grey with a mesher that has none.
-enum class Colouring { Radiosity, Residual, Unshot, Emission, Reflectance, FormFactorRow, Error, ErrorEstimate };
+// by; grey with a mesher that has none. Difference: in compare mode, |B_A - B_B| per element, the
+// largest of the three channels (compare_reference.h); grey where the two meshes differ.
+enum class Colouring { Radiosity, Residual, Unshot, Emission, Reflectance, FormFactorRow, Error, ErrorEstimate, Difference };
 inline constexpr const char* kColouringNames[] = {"radiosity (RGB)", "residual |r|",         "unshot |dB|",
                                                   "emission",        "reflectance",          "form-factor row F_i*",
-                                                  "error vs reference", "error estimate (mesher)"};
+                                                  "error vs reference", "error estimate (mesher)",
+                                                  "difference to the other pipeline |B_A - B_B|"};
 enum class ToneMap { Clamp, Reinhard };
 
 struct DisplaySettings {
@@ -85,6 +87,8 @@ public:
     void setElementErrors(std::vector<double> errors);
     // Values for Colouring::ErrorEstimate, one per element of the shown mesh (empty: none).
     void setErrorEstimate(std::vector<double> estimate);
+    // Values for Colouring::Difference, one per element of the shown mesh (empty: not available).
+    void setDifference(std::vector<double> difference);
     void setPicked(long element);
     long picked() const { return picked_; }
     // The links element `picked` of `mesh` gathers through, drawn over the scene (links_view.h);
@@ -121,6 +125,8 @@ protected:
 
 private:
     void recolour();
+    // A scalar colouring's values replaced: recoloured when they changed and it is shown.
+    void replaceValues(std::vector<double>& into, std::vector<double> values, Colouring colouring);
     void attachScalars(vtkDataArray* scalars);
     void rebuildHighlight();
     void rebuildBoundaries();
@@ -135,6 +141,7 @@ private:
     std::string row_title_;
     std::vector<double> element_errors_;
     std::vector<double> error_estimate_;
+    std::vector<double> difference_;
     long picked_ = -1;
     bool colours_dirty_ = true;
     float font_scale_ = 0;

@@ -224,3 +224,23 @@ add_test(NAME gui_bad_plugin_dir
 set_tests_properties(gui_bad_plugin_dir PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent/plugins: --plugin-dir names no folder")
 set_tests_properties(gui_hierarchical_links gui_toy_method_no_F gui_plugin_reload gui_bad_plugin_dir
   PROPERTIES LABELS gui TIMEOUT 300)
+
+# A student's solver compared with the reference (issue 15; compare_reference.h): the Jacobi
+# exercise built with lines that forget rho, and with its reference lines, each loaded as a plug-in
+# and run beside `direct` (--compare-reference) on the Cornell box at max_edge 0.2, the scene views
+# coloured by |B_A - B_B|; the difference is large for the wrong kernel (> 0.1 of max B) and tiny
+# for the right one (< 1e-3), in the state JSON and in the chart's series; the views are rendered.
+add_test(NAME gui_plugin_compare_reference
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/sandbox/run_gui_compare_reference.sh $<TARGET_FILE:radiosity-sandbox>
+          $<TARGET_FILE:sandbox-screenshot-check> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+          ${RAD_GUI_OUT}/plugin_compare_reference ${CMAKE_COMMAND})
+# --compare-reference without a plug-in's kernel in pipeline A is the user's to fix: exit 2, one line.
+add_test(NAME gui_compare_reference_without_plugin
+  COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY $<TARGET_FILE:radiosity-sandbox> --solver jacobi --compare-reference)
+add_test(NAME gui_compare_reference_without_plugin_status
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/sandbox/expect_status.sh 2 ${CMAKE_COMMAND} -E env --unset=DISPLAY
+          $<TARGET_FILE:radiosity-sandbox> --solver jacobi --compare-reference)
+set_tests_properties(gui_compare_reference_without_plugin PROPERTIES
+  PASS_REGULAR_EXPRESSION "--compare-reference: pipeline A runs no plug-in's kernel")
+set_tests_properties(gui_plugin_compare_reference gui_compare_reference_without_plugin
+  gui_compare_reference_without_plugin_status PROPERTIES LABELS gui TIMEOUT 300)
