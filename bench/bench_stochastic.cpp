@@ -12,8 +12,11 @@
 //    path-traced reference (run.json's error block). Targets (issue 11): worst <= 3%, mean
 //    <= 0.5%, in <= 0.5 s. The mesh is max_edge 0.025: at 0.05 the mesh's own error (constant
 //    elements, the converged Galerkin solution) is 0.69% mean, above the target whatever the rays.
+// 3. 50,000 elements (uniform:max_edge=0.0075: 51,522), the whole process once: no form factor
+//    is stored, so memory grows as N. Target (issue 11): within 60 s and 2 GB. Its errors are
+//    printed.
 //
-//   bench_stochastic [--threads N] [--rays R] [--repeats K] [--max-edge H] [--solver SPEC]
+//   bench_stochastic [--threads N] [--rays R] [--repeats K] [--max-edge H] [--solver SPEC] [--skip-50k]
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -54,6 +57,7 @@ struct Options {
     double max_edge = 0.025;
     std::string solver = "stochastic_jacobi:tolerance=0.04";  // 50,000 rays an iteration, to an error estimate of 0.04
     std::string scene = std::string(RAD_SOURCE_DIR) + "/scenes/cornell_box/cornell_box.json";
+    bool skip_large = false;
 };
 
 double seconds(std::chrono::steady_clock::time_point start) {
@@ -136,6 +140,10 @@ int main(int argc, char** argv) {
     Options o;
     for (int k = 1; k < argc; ++k) {
         const std::string a = argv[k];
+        if (a == "--skip-50k") {
+            o.skip_large = true;
+            continue;
+        }
         if (k + 1 >= argc) {
             std::fprintf(stderr, "bench_stochastic: %s needs a value\n", a.c_str());
             return 2;
@@ -216,6 +224,29 @@ int main(int argc, char** argv) {
         std::printf("peer: rpkCpp stochastic Jacobi (hierarchical), 100 rays/unit: 0.18 s, worst 8.8%%, mean 0.91%%; "
                     "random walk, 4k elements: 9.3 s, worst 2.1%%, mean 0.25%%\n");
         pass &= ok;
+
+        // 3. 50k elements, once.
+        if (!o.skip_large) {
+            Options large = o;
+            large.max_edge = 0.0075;
+            fs::create_directories(work);
+            const Process run = runSolve(radiosity, large, work);
+            fs::remove_all(work);
+            if (!run.ok) {
+                std::fprintf(stderr, "bench_stochastic: the 50k-element run failed: %s\n", run.failure.c_str());
+                return 1;
+            }
+            const long elements = run.report.value("elements", 0L);
+            const double bytes = std::max(run.peak, run.report.value("peak_memory_bytes", 0.0));  // from outside, and its own
+            const nlohmann::json& le = run.report.value("error", nlohmann::json::object());
+            const bool large_ok = elements >= 50000 && run.wall <= 60.0 && bytes <= 2e9;
+            std::printf("50k elements: --mesher uniform:max_edge=%g --solver %s: %ld elements, %.1f s whole process "
+                        "(target <= 60 s), peak %.0f MB (target <= 2 GB), worst surface %.2f%%, mean %.3f%% %s\n",
+                        large.max_edge, o.solver.c_str(), elements, run.wall, bytes / 1e6,
+                        100 * le.value("surface_max", NAN), 100 * le.value("surface_mean", NAN),
+                        large_ok ? "PASS" : "FAIL");
+            pass &= large_ok;
+        }
     } catch (const std::exception& ex) {
         std::fprintf(stderr, "bench_stochastic: %s\n", ex.what());
         return 1;

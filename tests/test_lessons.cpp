@@ -180,6 +180,28 @@ TEST(LessonFormat, BadMeasuresAndSpecsAreRefused) {
     refused("96_bad_spec", "jacobi:tolerance=1e-8", "jacobi:tolerence=1e-8", ":8: steps[0].pipeline.solver");
     refused("97_bad_action", "[\"run\"]", "[\"solve\"]", ":9: steps[0].actions[0]: unknown action \"solve\"");
     refused("98_no_czech", "\"en\": \"Solve.\", \"cs\": \"Řeš.\"", "\"en\": \"Solve.\"", "needs \"cs\"");
+    refused("87_bad_repeats", "\"label\": \"jacobi\",", "\"label\": \"jacobi\", \"repeats\": 0,",
+            ":6: steps[0].repeats: must be an integer in [1, 20]");
+}
+
+// "repeats": K makes each run K times from a fresh pipeline, each measure the least of its K
+// values: the furnace's B and iterations are the same every time, and the log shows K runs.
+TEST(LessonRun, RepeatsMakeEachRunAgainAndKeepTheLeast) {
+    std::string text = furnaceLesson("abs(B / 2 - 1) < 1e-6");
+    text.replace(text.find("\"label\": \"jacobi\","), 18, "\"label\": \"jacobi\", \"repeats\": 3,");
+    const Lesson lesson = loadLesson(writeLesson("86_repeats", text));
+    ASSERT_EQ(lesson.steps.at(0).repeats, 3);
+    std::vector<std::string> lines;
+    RunnerOptions options;
+    options.log = [&](const std::string& line) { lines.push_back(line); };
+    LessonRunner runner(lesson, options);
+    const Outcome& outcome = runner.runAll();
+    EXPECT_TRUE(outcome.held) << outcome.explanation;
+    ASSERT_EQ(lines.size(), 3u);
+    EXPECT_NE(lines[2].find("repeat 3/3"), std::string::npos) << lines[2];
+    const Lesson single = loadLesson(writeLesson("85_once", furnaceLesson("B > 0")));
+    LessonRunner once(single, RunnerOptions{});  // (the runner keeps a reference to its lesson)
+    EXPECT_EQ(outcome.values.at("it").numbers.at(0), once.runAll().values.at("it").numbers.at(0));
 }
 
 // A step's "display" and show.display name display kernels (core/display.h), checked against

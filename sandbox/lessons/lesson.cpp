@@ -540,7 +540,8 @@ Lesson loadLesson(const fs::path& path) {
     for (std::size_t k = 0; k < root["steps"].size(); ++k) {
         const std::string p = "/steps/" + std::to_string(k), l = "steps[" + std::to_string(k) + "]";
         const json& s = root["steps"][k];
-        r.keys(s, p, l, {"narration", "label", "pipeline", "series", "actions", "display", "show", "measure", "derive"});
+        r.keys(s, p, l,
+               {"narration", "label", "pipeline", "series", "actions", "display", "show", "measure", "derive", "repeats"});
         Step step;
         step.where = r.where(p, l);
         if (!s.contains("narration")) r.fail(p, l, "needs \"narration\": {\"en\": ..., \"cs\": ...}");
@@ -549,6 +550,11 @@ Lesson loadLesson(const fs::path& path) {
             if (!s["label"].is_string() || s["label"].get<std::string>().empty()) r.fail(p + "/label", l + ".label", "must be a non-empty string");
             step.label = s["label"].get<std::string>();
             if (!labels.insert(step.label).second) r.fail(p + "/label", l + ".label", "label '" + step.label + "' is used twice");
+        }
+        if (s.contains("repeats")) {
+            if (!s["repeats"].is_number_integer() || s["repeats"].get<int>() < 1 || s["repeats"].get<int>() > 20)
+                r.fail(p + "/repeats", l + ".repeats", "must be an integer in [1, 20] (the runs made that many times)");
+            step.repeats = s["repeats"].get<int>();
         }
         if (s.contains("series")) {
             if (!s["series"].is_array() || s["series"].empty())

@@ -105,6 +105,10 @@ struct Step {
     // A display kernel's SPEC (core/display.h): error(probes) and error(probes_max) of this
     // step measure the B(x) it reconstructs (empty: Gouraud, the error measure's own).
     std::string display;
+    // Each run made this many times, each from a fresh pipeline (a new driver: the mesh, the form
+    // factors and the solve again), every measure the least of its values: the deterministic ones
+    // are equal, and a time is the one least disturbed by other work on the machine.
+    int repeats = 1;
     std::string where;
 };
 

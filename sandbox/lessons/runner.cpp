@@ -138,8 +138,13 @@ void LessonRunner::runStep() {
     std::vector<std::vector<Tile>> tiles;
     std::vector<RunHistory> histories;
 
-    for (std::size_t r = 0; r < runs.size(); ++r) {
+    for (std::size_t made = 0; made < runs.size() * std::size_t(step.repeats); ++made) {
         throwIfCancelled();
+        // Run r, its repeat-th making; a repeat starts from a fresh pipeline (a new driver).
+        const std::size_t r = made / std::size_t(step.repeats);
+        const int repeat = int(made % std::size_t(step.repeats));
+        const bool last_repeat = repeat + 1 == step.repeats;
+        if (repeat > 0) st.driver.reset();
         const json& x = runs[r];
         st.x = x.is_null() ? std::nullopt : std::optional<json>(x);
         st.display = step.display;
@@ -151,6 +156,7 @@ void LessonRunner::runStep() {
                                std::to_string(lesson_.steps.size());
             if (!run_caption.empty()) line += " (" + run_caption + ")";
             if (runs.size() > 1) line += ", run " + std::to_string(r + 1) + "/" + std::to_string(runs.size());
+            if (step.repeats > 1) line += ", repeat " + std::to_string(repeat + 1) + "/" + std::to_string(step.repeats);
             options_.log(line);
         }
 
@@ -278,10 +284,13 @@ void LessonRunner::runStep() {
             auto call = [&](const Node& c) -> Value { return Value::number(measureRun(c, m.where)); };
             const double value = m.expression.number(lookup, call);
             this_run[m.name] = value;
-            series_values[m.name].push_back(value);
+            std::vector<double>& values = series_values[m.name];
+            if (repeat == 0) values.push_back(value);
+            else values.back() = std::min(values.back(), value);  // the least over the repeats
         }
 
-        // 4. What the step shows of this run.
+        // 4. What the step shows of this run (its last making).
+        if (!last_repeat) continue;
         if (st.begun) histories.push_back({run_caption.empty() ? "run" : run_caption, driver.convergence()});
         if (draw && show_scene) tiles.push_back(sceneTiles(step, run_caption));
     }
