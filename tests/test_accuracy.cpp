@@ -1,5 +1,6 @@
 // The error measure (accuracy/error_measure.h): exact on constructed references, the
-// smooth reconstruction reproduces linear fields, probes land in the element that holds them,
+// smooth reconstruction reproduces linear fields, probes land in the element that holds them
+// (and holders found once give the same report),
 // and every registered solver's error on the furnace is zero against its analytic reference.
 #include <gtest/gtest.h>
 
@@ -62,6 +63,27 @@ TEST(ErrorMeasure, IsZeroForTheExactSolutionAndTheRelativeErrorOtherwise) {
     EXPECT_NEAR(one.surface_max, 0.3, 1e-12);
     EXPECT_EQ(one.worst_surface, "floor");
     EXPECT_NEAR(one.surface_mean, 0.05, 1e-12);
+}
+
+// The probes' holders found once (locateProbes, what the sandbox keeps per mesh) give the
+// same report as the measure that finds them itself, number for number.
+TEST(ErrorMeasure, GivenProbeHoldersGiveTheSameReport) {
+    const Scene scene = test::boxRoom(0.5, 1.0, 1.0);
+    const Mesh mesh = meshOf(scene, "uniform:max_edge=0.3");
+    const Reference reference = analyticBox(scene, Rgb(2.0), 16);
+    const std::vector<long> holders = locateProbes(mesh, reference);
+    ASSERT_EQ(holders.size(), reference.probes.size());
+    for (std::size_t k = 0; k < holders.size(); ++k)
+        EXPECT_EQ(holders[k], locateProbe(mesh, reference.probes[k].surface, reference.probes[k].position)) << k;
+    std::vector<Rgb> b(mesh.size());
+    for (std::size_t i = 0; i < mesh.size(); ++i) b[i] = Rgb(1.5 + 0.1 * double(i % 7), 2.0, 2.5 - 0.05 * double(i % 5));
+    const ErrorReport found = measureError(mesh, b, reference), given = measureError(mesh, b, reference, holders);
+    EXPECT_EQ(found.toJson(), given.toJson());
+    EXPECT_EQ(found.element_probe_error.size(), given.element_probe_error.size());
+    for (std::size_t i = 0; i < found.element_probe_error.size(); ++i)
+        EXPECT_TRUE(found.element_probe_error[i] == given.element_probe_error[i] ||
+                    (std::isnan(found.element_probe_error[i]) && std::isnan(given.element_probe_error[i])));
+    EXPECT_THROW(measureError(mesh, b, reference, std::vector<long>(holders.size() - 1, 0)), UserError);
 }
 
 TEST(ErrorMeasure, NoiseAndLeftOutChannels) {

@@ -104,12 +104,15 @@ Rgb interpolateInElement(const Mesh& mesh, long element, const std::vector<Rgb>&
 
 namespace {
 
-// The measure, with the smooth reconstruction at probe k (held by element `holder`) given by `smooth`.
+// The measure, with probe k held by element holders[k] (locateProbes) and the smooth
+// reconstruction there given by `smooth_at`.
 using SmoothAt = std::function<Rgb(std::size_t probe, long holder)>;
 
 ErrorReport measureErrorWith(const Mesh& mesh, const std::vector<Rgb>& radiosity, const Reference& reference,
-                             const SmoothAt& smooth_at) {
+                             const std::vector<long>& holders, const SmoothAt& smooth_at) {
     if (radiosity.size() != mesh.size()) throw UserError("error measure: the solution does not match the mesh");
+    if (holders.size() != reference.probes.size())
+        throw UserError("error measure: the probe holders are not those of this reference");
     if (reference.surfaces.size() != mesh.surfaces.size())
         throw UserError("reference for scene '" + reference.scene_name + "' has " +
                         std::to_string(reference.surfaces.size()) + " surfaces, the scene " +
@@ -200,12 +203,11 @@ ErrorReport measureErrorWith(const Mesh& mesh, const std::vector<Rgb>& radiosity
         const ReferenceProbe& p = reference.probes[k];
         const std::size_t s = std::size_t(p.surface);
         const double level = reference_sum[s] / double(probes_on[s]);  // mean_{q in S} sum_c R_c(q)
-        const auto& candidates = elements_of[s];
-        if (!(level > floor) || candidates.empty()) {
+        if (!(level > floor) || holders[k] < 0) {  // holders[k] < 0: the surface has no elements
             ++report.probes_left_out;
             continue;
         }
-        const std::size_t holder = std::size_t(holderOf(mesh, candidates, p.position));
+        const std::size_t holder = std::size_t(holders[k]);
         const Rgb flat = radiosity[holder];
         const Rgb smooth = smooth_at(k, long(holder));
         const double flat_error = channelSum(glm::abs(flat - p.radiosity));  // sum_c |B_c(p) - R_c(p)|
@@ -242,10 +244,27 @@ ErrorReport measureErrorWith(const Mesh& mesh, const std::vector<Rgb>& radiosity
 
 }  // namespace
 
+std::vector<long> locateProbes(const Mesh& mesh, const Reference& reference) {
+    std::vector<std::vector<std::size_t>> elements_of(mesh.surfaces.size());
+    for (std::size_t i = 0; i < mesh.size(); ++i) elements_of[std::size_t(mesh.elements[i].surface)].push_back(i);
+    std::vector<long> holders(reference.probes.size(), -1);
+    tbb::parallel_for(std::size_t(0), reference.probes.size(), [&](std::size_t k) {
+        const ReferenceProbe& p = reference.probes[k];
+        if (p.surface < 0 || std::size_t(p.surface) >= elements_of.size()) return;  // measureErrorWith says so
+        holders[k] = holderOf(mesh, elements_of[std::size_t(p.surface)], p.position);
+    });
+    return holders;
+}
+
 ErrorReport measureError(const Mesh& mesh, const std::vector<Rgb>& radiosity, const Reference& reference) {
+    return measureError(mesh, radiosity, reference, locateProbes(mesh, reference));
+}
+
+ErrorReport measureError(const Mesh& mesh, const std::vector<Rgb>& radiosity, const Reference& reference,
+                         const std::vector<long>& holders) {
     if (radiosity.size() != mesh.size()) throw UserError("error measure: the solution does not match the mesh");
     const std::vector<Rgb> at_vertices = vertexAveraged(mesh, radiosity);
-    return measureErrorWith(mesh, radiosity, reference, [&](std::size_t probe, long holder) {
+    return measureErrorWith(mesh, radiosity, reference, holders, [&](std::size_t probe, long holder) {
         return interpolateInElement(mesh, holder, at_vertices, reference.probes[probe].position);
     });
 }
@@ -255,16 +274,12 @@ ErrorReport measureError(const Mesh& mesh, const std::vector<Rgb>& radiosity, co
     if (radiosity.size() != mesh.size()) throw UserError("error measure: the solution does not match the mesh");
     // The display at every probe first, in parallel (final gathering traces rays there), each
     // probe keyed by its index so the values do not depend on the threads.
-    std::vector<std::vector<std::size_t>> elements_of(mesh.surfaces.size());
-    for (std::size_t i = 0; i < mesh.size(); ++i) elements_of[std::size_t(mesh.elements[i].surface)].push_back(i);
+    const std::vector<long> holders = locateProbes(mesh, reference);
     std::vector<Rgb> shown(reference.probes.size(), Rgb(0.0));
     tbb::parallel_for(std::size_t(0), reference.probes.size(), [&](std::size_t k) {
-        const ReferenceProbe& p = reference.probes[k];
-        if (p.surface < 0 || std::size_t(p.surface) >= elements_of.size()) return;  // measureErrorWith says so
-        const long holder = holderOf(mesh, elements_of[std::size_t(p.surface)], p.position);
-        if (holder >= 0) shown[k] = display.radiosityAt(holder, p.position, k);
+        if (holders[k] >= 0) shown[k] = display.radiosityAt(holders[k], reference.probes[k].position, k);
     });
-    return measureErrorWith(mesh, radiosity, reference, [&](std::size_t probe, long) { return shown[probe]; });
+    return measureErrorWith(mesh, radiosity, reference, holders, [&](std::size_t probe, long) { return shown[probe]; });
 }
 
 namespace {

@@ -73,6 +73,16 @@ struct ErrorReport {
 
 // Throws UserError when the reference does not fit the mesh (other surfaces).
 ErrorReport measureError(const Mesh& mesh, const std::vector<Rgb>& radiosity, const Reference& reference);
+// Where the reference's probes lie on the mesh: per probe, locateProbe of its surface and
+// position (-1: the surface has no elements, or the reference names none of the mesh's). It
+// depends on the mesh and the reference alone, and it is most of a measure's cost on a large
+// mesh (a scan of the surface's elements per probe: 35-50 ms of CPU on Lucy's box's 33,747
+// elements, by perf of the sandbox, where the rest takes a few); a caller that measures many solutions on one
+// mesh (the sandbox, every snapshot) computes it once and passes it to the overload below.
+std::vector<long> locateProbes(const Mesh& mesh, const Reference& reference);
+// The same measure with the probes' holders given (locateProbes of this mesh and reference).
+ErrorReport measureError(const Mesh& mesh, const std::vector<Rgb>& radiosity, const Reference& reference,
+                         const std::vector<long>& holders);
 // The same, with the probes' "smooth" values (probe_smooth_*, SurfaceError::probe_l1,
 // element_probe_error) shown by a display kernel (core/display.h, prepared on this mesh and B)
 // instead of Gouraud: display.radiosityAt(holder, probe position, probe index). The surface

@@ -2,6 +2,7 @@
 #include "accuracy.h"
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -53,8 +54,44 @@ bool SceneReference::changedOnDisk() const {
     return exists && fs::last_write_time(path, error) != modified;
 }
 
+namespace {
+
+// A 64-bit hash of what rad::locateProbes reads of a mesh: each element's surface, normal,
+// centroid and vertex ids, and the points (FNV-1a's multiply and xor, a 64-bit word at a time).
+std::uint64_t geometryHash(const rad::Mesh& mesh) {
+    std::uint64_t h = 0xcbf29ce484222325ull;
+    auto mix = [&h](std::uint64_t word) { h = (h ^ word) * 0x100000001b3ull; };
+    auto mixVector = [&mix](const rad::Vec3& v) {
+        for (int c = 0; c < 3; ++c) mix(std::bit_cast<std::uint64_t>(double(v[c])));
+    };
+    mix(mesh.size());
+    for (const rad::Element& e : mesh.elements) {
+        mix(std::uint64_t(e.surface));
+        mixVector(e.normal);
+        mixVector(e.centroid);
+        mix(e.vertex_ids.size());
+        for (const auto id : e.vertex_ids) mix(std::uint64_t(id));
+    }
+    mix(mesh.points.size());
+    for (const rad::Vec3& p : mesh.points) mixVector(p);
+    return h;
+}
+
+}  // namespace
+
+const std::vector<long>& ErrorTracker::holdersOf(const rad::Mesh& mesh) {
+    const std::uint64_t geometry = geometryHash(mesh);
+    for (const Holders& h : holders_)
+        if (h.geometry == geometry) return h.element;
+    constexpr std::size_t kKept = 4;
+    if (holders_.size() >= kKept) holders_.erase(holders_.begin());  // the oldest
+    holders_.push_back({geometry, rad::locateProbes(mesh, *reference_)});
+    return holders_.back().element;
+}
+
 void ErrorTracker::setReference(std::shared_ptr<const rad::Reference> reference) {
     reference_ = std::move(reference);
+    holders_.clear();
     curves_.clear();
     message_.clear();
     failed_mesh_ = nullptr;
@@ -68,7 +105,7 @@ void ErrorTracker::setReference(std::shared_ptr<const rad::Reference> reference)
 bool ErrorTracker::measure(const rad::Mesh& mesh, const rad::Snapshot& snapshot, rad::ErrorReport& out) {
     if (!reference_ || &mesh == failed_mesh_ || snapshot.radiosity.size() != mesh.size()) return false;
     try {
-        out = rad::measureError(mesh, snapshot.radiosity, *reference_);
+        out = rad::measureError(mesh, snapshot.radiosity, *reference_, holdersOf(mesh));
     } catch (const rad::UserError& e) {
         // The reference does not fit this mesh (other surfaces): say so once, do not retry it.
         message_ = std::string("no true error: ") + e.what();

@@ -12,9 +12,14 @@
 // of the scene is not used, and says so). ErrorTracker measures, on the UI thread and a few
 // milliseconds a frame, every snapshot a pipeline keeps: the points of its error curves, one
 // curve per solve; and the error of the snapshot shown (the status line, the scene view's
-// per-element colouring).
+// per-element colouring). The probes' holders (rad::locateProbes, most of a measure's cost on
+// a large mesh: 35-50 ms of CPU a measure on Lucy's box, up to five a second while solving,
+// two thirds of the UI thread's time there) are found once per mesh and kept: keyed by a hash
+// of the mesh geometry they depend on, so a new mesh at the address of a freed one is not
+// taken for it.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -82,6 +87,14 @@ public:
 
 private:
     bool measure(const rad::Mesh& mesh, const rad::Snapshot& snapshot, rad::ErrorReport& out);
+    // rad::locateProbes of `mesh` and the reference, from the cache when the mesh is the same.
+    const std::vector<long>& holdersOf(const rad::Mesh& mesh);
+
+    struct Holders {
+        std::uint64_t geometry = 0;  // geometryHash of the mesh they were found on
+        std::vector<long> element;   // per probe
+    };
+    std::vector<Holders> holders_;  // the last few meshes measured (pipeline A's, a refining run's)
 
     std::shared_ptr<const rad::Reference> reference_;
     std::map<long, std::vector<ErrorPoint>> curves_;

@@ -83,8 +83,13 @@ bool VtkView::show(ImVec2 size, bool orbit_enabled) {
     if (cam && cam->GetMTime() != rendered_camera_mtime_) dirty_ = true;
     if (dirty_) renderNow();
 
+    // The image is opaque (background alpha 1): drawn without blending, which would read
+    // every pixel under it back first (on llvmpipe, CPU work on a third of the window a frame).
+    ImDrawList* draw = ImGui::GetWindowDrawList();
+    draw->AddCallback([](const ImDrawList*, const ImDrawCmd*) { glDisable(GL_BLEND); }, nullptr);
     ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(fbo_.texture())), ImVec2(float(w), float(h)),
                  ImVec2(0, 1), ImVec2(1, 0));
+    draw->AddCallback(ImDrawCallback_ResetRenderState, nullptr);  // ImGui's own state again (blending on)
     const ImVec2 lo = ImGui::GetItemRectMin(), hi = ImGui::GetItemRectMax();
     const ImVec2 scale = ImGui::GetIO().DisplayFramebufferScale;
     rect_ = {lo.x * scale.x, lo.y * scale.y, hi.x * scale.x, hi.y * scale.y};
