@@ -33,21 +33,23 @@ struct Process {
     nlohmann::json report;               // its run.json
 };
 
-// The `radiosity` program beside this benchmark's own executable (both are built into bin/).
-inline std::optional<std::filesystem::path> radiosityBeside(const char* argv0) {
+// A program built beside this benchmark's own executable (all are built into bin/):
+// `radiosity`, `radiosity-sandbox`.
+inline std::optional<std::filesystem::path> programBeside(const char* argv0, const char* name) {
     std::error_code error;
     const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
-    std::filesystem::path program = (error ? std::filesystem::path(argv0) : self).parent_path() / "radiosity";
+    std::filesystem::path program = (error ? std::filesystem::path(argv0) : self).parent_path() / name;
     if (access(program.c_str(), X_OK) != 0) return std::nullopt;
     return program;
 }
+inline std::optional<std::filesystem::path> radiosityBeside(const char* argv0) { return programBeside(argv0, "radiosity"); }
 
-// `radiosity ARGS...`, timed from outside; its output goes to `log`. Past `limit_s` seconds (0: no
+// `PROGRAM ARGS...`, timed from outside; its output goes to `log`. Past `limit_s` seconds (0: no
 // limit) it is sent SIGTERM (`radiosity` stops within a second and leaves no output folder) and
 // reported as killed. ok: it exited with status 0.
-inline Process runRadiosity(const std::filesystem::path& radiosity, std::vector<std::string> args,
-                            const std::filesystem::path& log, double limit_s = 0.0) {
-    args.insert(args.begin(), radiosity.string());
+inline Process runProgram(const std::filesystem::path& program, std::vector<std::string> args,
+                          const std::filesystem::path& log, double limit_s = 0.0) {
+    args.insert(args.begin(), program.string());
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -95,6 +97,12 @@ inline Process runRadiosity(const std::filesystem::path& radiosity, std::vector<
     }
     r.ok = true;
     return r;
+}
+
+// `radiosity ARGS...` (runProgram).
+inline Process runRadiosity(const std::filesystem::path& radiosity, std::vector<std::string> args,
+                            const std::filesystem::path& log, double limit_s = 0.0) {
+    return runProgram(radiosity, std::move(args), log, limit_s);
 }
 
 // `radiosity solve ARGS... --out WORK/out --force --quiet`, timed (runRadiosity), with its run.json;

@@ -18,7 +18,7 @@
 // First `radiosity info` on both scenes (loading and the whole scene analysis): target 20 s on
 // Lucy's box; measured 17.6 s wall (32.5 s cpu) at load 1.6, 2026-12-16.
 //
-//   bench_real_scenes [--threads N] [--limit S] [--only info|stochastic_jacobi|hierarchical|...]
+//   bench_real_scenes [--threads N] [--limit S] [--only info|stochastic_jacobi|hierarchical|...|fps]
 //
 // Measured 2026-12-16, --threads 2 on the shared 2-core machine (4 engineers building; cpu is the
 // load-free figure): stochastic_jacobi 78.5 s wall, 41.8 s cpu, 324 MB, worst surface 0.59%, mean
@@ -37,6 +37,19 @@
 // the effects block's visibility line, whose counts ("N of M facing element pairs may be
 // blocked") need the whole table: an early exit at the first blocked pair would change it.
 //
+// Last, the sandbox on Lucy's box (issue 14: "stays above 20 fps while solving on llvmpipe"):
+// radiosity-sandbox --benchmark-fps under `xvfb-run -a -s "-screen 0 1600x1000x24"` (Mesa's
+// llvmpipe), --mesher uniform:max_edge=0.2 (the scene's own; the benchmark's default mesher is
+// the Cornell box's), --solver stochastic_jacobi:tolerance=0,max_iterations=3000 (no dense F;
+// its default tolerance stops it after 45 iterations, under a second on a free machine and
+// 20 frames measured: unbounded, the solve outlasts the 300 frames). Target: 20 fps while
+// solving; the idle fps of the same run (its first 60 frames, before the pipeline starts) is
+// the baseline, printed with the ratio (the sandbox's own verdict, exit 1 below 30 fps, is
+// its target for the Cornell box and is not used here). Skipped when radiosity-sandbox is not
+// built beside this program or xvfb-run is not on PATH.
+// Measured 2026-12-16 on the shared 2-core machine (load 5-8): 19.3 fps while solving (idle
+// 51.7, ratio 0.37) and 24.7 (idle 34.4, ratio 0.72).
+//
 // Besides the whole process, the stages of Lucy's box are timed in this process (loading,
 // meshing, the occlusion analysis of the mesh that the `effects` decision needs) so that a slow
 // run says where its time goes.
@@ -44,6 +57,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -51,6 +65,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -70,6 +85,7 @@ const fs::path kScenes = fs::path(RAD_SOURCE_DIR) / "scenes";
 constexpr double kTimeTarget = 120.0;  // s, on 2 cores
 constexpr double kInfoTarget = 20.0;   // s: `radiosity info` (the scene analysis) on Lucy's box
 constexpr double kMemoryTarget = 4e9;  // bytes
+constexpr double kFpsTarget = 20.0;    // the sandbox's frames per second while solving Lucy's box
 
 using Run = bench::Process;
 
@@ -128,6 +144,57 @@ void timeStages(const fs::path& scene_file, const std::string& mesher, int threa
                 "occlusion analysis of the mesh %.2f s (%zu facing pairs, %zu possibly blocked)\n",
                 scene_file.filename().c_str(), mesher.c_str(), load_s, scene->polygons.size(), scene->warnings.size(),
                 mesh_s, n, occlusion_s, occlusion.facing_pairs, occlusion.possibly_blocked);
+}
+
+// The first `name` on PATH that can be run, or nothing.
+std::optional<fs::path> onPath(const char* name) {
+    const char* path = std::getenv("PATH");
+    std::string folders = path ? path : "";
+    for (std::size_t start = 0; start <= folders.size();) {
+        const std::size_t end = std::min(folders.find(':', start), folders.size());
+        const fs::path candidate = fs::path(folders.substr(start, end - start)) / name;
+        if (end > start && access(candidate.c_str(), X_OK) == 0) return candidate;
+        start = end + 1;
+    }
+    return std::nullopt;
+}
+
+// The sandbox's frame rate on Lucy's box while stochastic Jacobi runs (see the top of this
+// file); true when at or above the target, or skipped.
+bool sandboxFrameRate(const char* argv0, const fs::path& lucy, double limit) {
+    const auto sandbox = bench::programBeside(argv0, "radiosity-sandbox");
+    const auto xvfb = onPath("xvfb-run");
+    if (!sandbox || !xvfb) {
+        std::printf("  skipped: %s not found\n", sandbox ? "xvfb-run (on PATH)" : "radiosity-sandbox (beside this program)");
+        return true;
+    }
+    const fs::path log = fs::temp_directory_path() / ("bench_real_scenes_fps." + std::to_string(getpid()) + ".txt");
+    const bench::Process run = bench::runProgram(
+        *xvfb,
+        {"-a", "-s", "-screen 0 1600x1000x24", sandbox->string(), "--scene", lucy.string(), "--mesher",
+         "uniform:max_edge=0.2", "--solver", "stochastic_jacobi:tolerance=0,max_iterations=3000", "--benchmark-fps",
+         "--frames", "300"},
+        log, limit);
+    // Its one line (whatever its exit status: 1 is its own 30 fps target missed), and the details.
+    std::ifstream said(log);
+    std::string line, verdict, details;
+    while (std::getline(said, line)) {
+        if (line.rfind("fps while solving:", 0) == 0) verdict = line;
+        if (line.rfind("benchmark-fps:", 0) == 0) details = line;
+    }
+    fs::remove(log);
+    double fps = 0, idle = 0, ratio = 0;
+    if (std::sscanf(verdict.c_str(), "fps while solving: %lf (target %*f), idle: %lf, ratio to idle: %lf", &fps, &idle,
+                    &ratio) != 3) {
+        std::printf("  lucy_box: FAILED after %.1f s, no frame rate line: %s\n", run.wall,
+                    run.failure.empty() ? "(no output)" : run.failure.c_str());
+        return false;
+    }
+    const bool ok = fps >= kFpsTarget;
+    std::printf("  lucy_box: %.1f fps while solving (target >= %.0f), idle %.1f fps in the same run, ratio %.2f; %.1f s "
+                "whole run %s\n  (%s)\n",
+                fps, kFpsTarget, idle, ratio, run.wall, ok ? "PASS" : "FAIL", details.c_str());
+    return ok;
 }
 
 struct Case {
@@ -203,6 +270,10 @@ int main(int argc, char** argv) {
                         ok ? "PASS" : "FAIL");
             if (!ok || run.wall > 0.5 * kTimeTarget) timeStages(lucy, c.mesher_for_stages, threads);
             pass &= ok;
+        }
+        if (only.empty() || only == "fps") {
+            std::printf("== radiosity-sandbox --benchmark-fps\n");
+            pass &= sandboxFrameRate(argv[0], lucy, std::max(limit, 600.0));  // loading and the analysis: 2-4 min
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_real_scenes: %s\n", e.what());
