@@ -39,13 +39,11 @@
 //
 // Last, the sandbox on Lucy's box (issue 14: "stays above 20 fps while solving on llvmpipe"):
 // radiosity-sandbox --benchmark-fps under `xvfb-run -a -s "-screen 0 1600x1000x24"` (Mesa's
-// llvmpipe), --mesher uniform:max_edge=0.2 (the scene's own; the benchmark's default mesher is
-// the Cornell box's), --solver stochastic_jacobi:tolerance=0,max_iterations=3000 (no dense F;
+// llvmpipe), --mesher uniform:max_edge=0.2 (the scene's own), --benchmark-target 20, --solver stochastic_jacobi:tolerance=0,max_iterations=3000 (no dense F;
 // its default tolerance stops it after 45 iterations, under a second on a free machine and
 // 20 frames measured: unbounded, the solve outlasts the 300 frames). Target: 20 fps while
 // solving; the idle fps of the same run (its first 60 frames, before the pipeline starts) is
-// the baseline, printed with the ratio (the sandbox's own verdict, exit 1 below 30 fps, is
-// its target for the Cornell box and is not used here). Skipped when radiosity-sandbox is not
+// the baseline, printed with the ratio. Skipped when radiosity-sandbox is not
 // built beside this program or xvfb-run is not on PATH.
 // Measured 2026-12-16 on the shared 2-core machine (load 5-8): 19.3 fps while solving (idle
 // 51.7, ratio 0.37) and 24.7 (idle 34.4, ratio 0.72).
@@ -173,9 +171,9 @@ bool sandboxFrameRate(const char* argv0, const fs::path& lucy, double limit) {
         *xvfb,
         {"-a", "-s", "-screen 0 1600x1000x24", sandbox->string(), "--scene", lucy.string(), "--mesher",
          "uniform:max_edge=0.2", "--solver", "stochastic_jacobi:tolerance=0,max_iterations=3000", "--benchmark-fps",
-         "--frames", "300"},
+         "--benchmark-target", "20", "--frames", "300"},
         log, limit);
-    // Its one line (whatever its exit status: 1 is its own 30 fps target missed), and the details.
+    // Its one line (whatever its exit status: 1 is the target missed), and the details.
     std::ifstream said(log);
     std::string line, verdict, details;
     while (std::getline(said, line)) {

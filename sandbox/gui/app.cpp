@@ -35,11 +35,13 @@ App::App(Options options) : options_(std::move(options)) {
     // The watched plug-ins first: --solver may name one of their kernels.
     if (!options_.plugin_dir.empty()) plugin_watch_ = std::make_unique<PluginWatch>(options_.plugin_dir);
     if (options_.benchmark_fps) {
-        // ~4000 elements of the Cornell box; shooting, so rows are computed as they are shot.
-        if (options_.scene.empty()) options_.scene = defaultScenePath();
-        if (options_.mesher.empty()) options_.mesher = "uniform:max_edge=0.0275";  // 4021 elements
+        // Without a scene: ~4000 elements of the Cornell box; shooting, so rows are computed as they
+        // are shot. A scene of the user's keeps its own kernels (its file's, else the defaults).
+        const bool cornell = options_.scene.empty();
+        if (cornell) options_.scene = defaultScenePath();
+        if (cornell && options_.mesher.empty()) options_.mesher = "uniform:max_edge=0.0275";  // 4021 elements
         if (options_.solver.empty()) options_.solver = "southwell:tolerance=0";
-        if (options_.form_factors.empty()) options_.form_factors = "exact";  // as measured since session 1
+        if (cornell && options_.form_factors.empty()) options_.form_factors = "exact";  // as measured since session 1
         if (options_.frames < 0) options_.frames = 300;
     }
     if (options_.scene.empty()) options_.scene = defaultScenePath();
@@ -340,7 +342,11 @@ void App::pollPlugins() {
 void App::poll() {
     pollPlugins();
     const auto now = Clock::now();
-    const bool live_due = now - last_live_update_ > std::chrono::duration<double>(1.0 / live_updates_per_second_);
+    // At most live_updates_per_second_, and fewer where a redraw of the scene view is slow (Lucy's
+    // box: 13-65 ms): redraws take at most a quarter of the time, so the frame rate holds.
+    const double render_s = sides_[0].view ? sides_[0].view->lastRenderSeconds() : 0.0;
+    const double live_rate = std::clamp(0.25 / std::max(render_s, 1e-4), 2.0, live_updates_per_second_);
+    const bool live_due = now - last_live_update_ > std::chrono::duration<double>(1.0 / live_rate);
     if (live_due) last_live_update_ = now;
     for (int k = 0; k < 2; ++k) {
         Side& side = sides_[std::size_t(k)];

@@ -96,6 +96,8 @@ private:
         std::shared_ptr<const rad::Snapshot> estimate_of;
         bool estimate_available = false;
         long history_solve = -1;        // which solve `history` belongs to (-1: unknown)
+        std::pair<std::size_t, const rad::Snapshot*> history_bytes_of{0, nullptr};  // the history measured
+        double history_bytes = 0;       // rad::historyBytes of it
         ErrorTracker accuracy;          // the true error of its snapshots
         bool accuracy_done = true;      // every snapshot of `history` measured
         std::chrono::steady_clock::time_point last_report{};  // the shown snapshot's error measured

@@ -155,7 +155,13 @@ void App::drawPipelineControls(Side& side) {
         ImGui::Text("F rows %zu/%zu (%s)   peak memory %s", f->rowsComputed(), f->size(),
                     megabytes(double(f->rowsComputed()) * double(f->size()) * 8).c_str(),
                     megabytes(rad::peakMemoryBytes()).c_str());
-    ImGui::Text("snapshot history %zu (%s)", side.history.size(), megabytes(rad::historyBytes(side.history)).c_str());
+    // Its bytes walk every snapshot's mesh: measured again only when the history changed.
+    const rad::Snapshot* newest = side.history.empty() ? nullptr : side.history.back().get();
+    if (side.history_bytes_of != std::make_pair(side.history.size(), newest)) {
+        side.history_bytes_of = {side.history.size(), newest};
+        side.history_bytes = rad::historyBytes(side.history);
+    }
+    ImGui::Text("snapshot history %zu (%s)", side.history.size(), megabytes(side.history_bytes).c_str());
     if (!status.effects.empty() && ImGui::TreeNodeEx("effects simulated", ImGuiTreeNodeFlags_DefaultOpen)) {
         // The scene analysis: each effect, whether it is simulated, and why.
         for (const auto& [name, decision] : status.effects) {

@@ -281,17 +281,19 @@ bool App::scriptStep() {
             const PipelineStatus end = sides_[0].pipeline->status();
             int w = 0, h = 0;
             glfwGetFramebufferSize(window_, &w, &h);
-            bench_failed_ = fps < 30;
+            bench_failed_ = fps < options_.benchmark_target_fps;
             // The one line (stdout), then what it was measured on (stderr).
-            std::printf("fps while solving: %.1f (target 30), idle: %.1f, ratio to idle: %.2f\n", fps,
+            std::printf("fps while solving: %.1f (target %.0f), idle: %.1f, ratio to idle: %.2f\n", fps,
+                        options_.benchmark_target_fps,
                         bench_baseline_fps_, ratio);
             std::fflush(stdout);
             std::fprintf(stderr,
                          "benchmark-fps: %s; %zu elements, window %dx%d, %zu frames in %.2f s (median frame %.1f ms) "
                          "while the solver ran %ld iterations%s; re-renders while solving: scene view %ld (last %.1f "
                          "ms), form-factor view %ld, convergence view %ld (views render only when their content "
-                         "changes: snapshots at most %.0f/s, the chart at most 4/s)\n",
-                         bench_failed_ ? "FAIL (below 30 fps)" : "pass", end.elements, w, h, bench_frame_s_.size(),
+                         "changes: snapshots at most %.0f/s, fewer while a redraw takes over a quarter of their period; the "
+                         "chart at most 4/s)\n",
+                         bench_failed_ ? "FAIL (below the target)" : "pass", end.elements, w, h, bench_frame_s_.size(),
                          seconds, 1000 * median, end.iteration - bench_start_iteration_,
                          end.running ? "" : " (it finished during the measurement)",
                          sides_[0].view->renders() - bench_renders_start_, 1000 * sides_[0].view->lastRenderSeconds(),

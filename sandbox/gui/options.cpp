@@ -77,7 +77,11 @@ int parseCommandLine(int argc, char** argv, Options& o) {
     app.add_flag("--figure", o.figure,
                  "the lecture's figure: pipeline A above pipeline B at the --stop-at iterations (2 x 4 tiles)");
     app.add_flag("--benchmark-fps", o.benchmark_fps,
-                 "scripted: UI frame rate on the Cornell box at ~4000 elements while a solver runs");
+                 "scripted: UI frame rate while a solver runs (without --scene: the Cornell box at ~4000 "
+                 "elements, exact form factors, Southwell)");
+    app.add_option("--benchmark-target", o.benchmark_target_fps,
+                   "--benchmark-fps: the frame rate to reach while solving (exit 1 below it)")
+        ->check(CLI::Range(1.0, 1000.0));
     app.add_flag("--no-run", o.no_run, "do not start solving at start");
     app.add_flag("--final-gather", o.final_gather,
                  "show the final-gathered image of the shown solution (in the form-factor view's place)");

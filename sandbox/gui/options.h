@@ -7,7 +7,7 @@
 //                     [--stop-at N,N,...] [--pick ID] [--switch-solver SPEC] [--switch-form-factors SPEC]
 //                     [--then-edit SURFACE:emission=r,g,b|reflectance=r,g,b|move=x,y,z ...]
 //                     [--frames N] [--scrub-to N] [--then-scrub-to N,N,...] [--screenshot FILE] [--export DIR] [--timeout S]
-//                     [--width W] [--height H] [--font-scale F] [--figure] [--benchmark-fps] [--no-run] [--edges] [--final-gather]
+//                     [--width W] [--height H] [--font-scale F] [--figure] [--benchmark-fps [--benchmark-target FPS]] [--no-run] [--edges] [--final-gather]
 //                     [--colouring WORD] [--reference FILE] [--show-error | --no-error] [--study DIR]
 //                     [--lesson lessons/NN_slug] [--lesson-step K] [--lang en|cs]
 //                     [--plugin FILE.so] [--plugin-dir DIR] [--wait-for-reload N]
@@ -90,6 +90,7 @@ struct Options {
     int width = 1600, height = 900;
     double font_scale = 1.0;
     bool benchmark_fps = false;
+    double benchmark_target_fps = 30;  // --benchmark-target: below it the benchmark exits 1
     bool no_run = false;
     bool final_gather = false;  // --final-gather: the final-gather view in the form-factor view's place
     std::string plugin_dir;     // --plugin-dir DIR: a watched folder of plug-ins (plugin_watch.h)
