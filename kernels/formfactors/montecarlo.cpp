@@ -123,8 +123,11 @@ public:
         elements_.reserve(n);
         for (std::size_t i = 0; i < n; ++i) {
             const Element& e = mesh.elements[i];
-            elements_.push_back({ElementSampler(mesh.polygon(i)), Frame(e.normal), mesh.polygon(i), e.normal,
-                                 e.area, e.polygon});
+            const std::vector<Vec3> polygon = mesh.polygon(i);
+            Vec3 lower = polygon.front(), upper = polygon.front();
+            for (const Vec3& v : polygon) lower = glm::min(lower, v), upper = glm::max(upper, v);
+            elements_.push_back({ElementSampler(polygon), Frame(e.normal), polygon, e.normal, e.area, e.polygon, lower,
+                                 upper, polygonDiameter(polygon)});
         }
         polygon_count_ = mesh.polygons.size();
         blocked_.clear();
@@ -185,6 +188,8 @@ private:
         Vec3 normal;
         double area;
         int polygon_id;
+        Vec3 lower, upper;  // the polygon's bounding box
+        double diameter;    // polygonDiameter(polygon)
     };
 
     // ---- hemisphere: one row from N cosine-weighted rays, traced in packets of 16 ---------
@@ -335,7 +340,10 @@ private:
     // also an edge that runs across the other's face: a block's bottom edge on a floor
     // element it stands on. Every such pair has w ~ 1/r^2 somewhere on the contact.
     static bool touching(const ElementData& a, const ElementData& b) {
-        const double tolerance = 1e-9 * std::max(polygonDiameter(a.polygon), polygonDiameter(b.polygon));
+        const double tolerance = 1e-9 * std::max(a.diameter, b.diameter);
+        // Bounding boxes apart by more than the tolerance: no contact (most pairs, at once).
+        for (int c = 0; c < 3; ++c)
+            if (a.lower[c] > b.upper[c] + tolerance || b.lower[c] > a.upper[c] + tolerance) return false;
         return edgeMeetsPolygon(a.polygon, b, tolerance) || edgeMeetsPolygon(b.polygon, a, tolerance);
     }
     static bool edgeMeetsPolygon(const std::vector<Vec3>& edges, const ElementData& face, double tolerance) {
