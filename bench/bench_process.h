@@ -99,20 +99,14 @@ inline Process runProgram(const std::filesystem::path& program, std::vector<std:
     return r;
 }
 
-// `radiosity ARGS...` (runProgram).
-inline Process runRadiosity(const std::filesystem::path& radiosity, std::vector<std::string> args,
-                            const std::filesystem::path& log, double limit_s = 0.0) {
-    return runProgram(radiosity, std::move(args), log, limit_s);
-}
-
-// `radiosity solve ARGS... --out WORK/out --force --quiet`, timed (runRadiosity), with its run.json;
+// `radiosity solve ARGS... --out WORK/out --force --quiet`, timed (runProgram), with its run.json;
 // its output goes to WORK/log.txt.
 inline Process runSolve(const std::filesystem::path& radiosity, std::vector<std::string> args,
                         const std::filesystem::path& work, double limit_s = 0.0) {
     const std::filesystem::path out = work / "out";
     args.insert(args.begin(), "solve");
     args.insert(args.end(), {"--out", out.string(), "--force", "--quiet"});
-    Process r = runRadiosity(radiosity, args, work / "log.txt", limit_s);
+    Process r = runProgram(radiosity, args, work / "log.txt", limit_s);
     if (!r.ok) return r;
     r.ok = false;
     try {

@@ -241,7 +241,7 @@ int main(int argc, char** argv) {
             const fs::path work = fs::temp_directory_path() / ("bench_real_scenes_info." + std::to_string(getpid()));
             fs::create_directories(work);
             auto info = [&](const fs::path& scene) {  // (info has no --threads: every core)
-                return bench::runRadiosity(*radiosity, {"info", scene.string()}, work / "info.txt", limit);
+                return bench::runProgram(*radiosity, {"info", scene.string()}, work / "info.txt", limit);
             };
             const bench::Process base = info(teapot), run = info(lucy);
             fs::remove_all(work);

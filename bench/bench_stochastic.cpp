@@ -191,13 +191,12 @@ int main(int argc, char** argv) {
         pass &= ratio >= 0.7;
 
         // 2. The whole process.
-        std::error_code error;
-        const fs::path self = fs::read_symlink("/proc/self/exe", error);
-        const fs::path radiosity = (error ? fs::path(argv[0]) : self).parent_path() / "radiosity";
-        if (access(radiosity.c_str(), X_OK) != 0) {
-            std::fprintf(stderr, "bench_stochastic: %s: not found (build the `radiosity` target too)\n", radiosity.c_str());
+        const auto found = bench::radiosityBeside(argv[0]);
+        if (!found) {
+            std::fprintf(stderr, "bench_stochastic: radiosity: not found beside this program (build the `radiosity` target too)\n");
             return 1;
         }
+        const fs::path radiosity = *found;
         const fs::path work = fs::temp_directory_path() / ("bench_stochastic." + std::to_string(getpid()));
         fs::create_directories(work);
         std::vector<Process> runs;

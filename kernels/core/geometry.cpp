@@ -46,6 +46,12 @@ double polygonDiameter(const std::vector<Vec3>& p) {
     return d;
 }
 
+bool anyVertexInFront(const std::vector<Vec3>& polygon, const Vec3& point, const Vec3& normal) {
+    for (const Vec3& v : polygon)
+        if (glm::dot(normal, v - point) > 0.0) return true;
+    return false;
+}
+
 double nonPlanarity(const std::vector<Vec3>& p) {
     if (p.size() <= 3) return 0.0;
     const Vec3 n = polygonUnitNormal(p);

@@ -20,6 +20,10 @@ double nonPlanarity(const std::vector<Vec3>& polygon);
 // True if every turn of the planar polygon goes the same way as its normal.
 bool isConvex(const std::vector<Vec3>& polygon);
 double polygonDiameter(const std::vector<Vec3>& polygon);
+// True if some vertex of the polygon lies strictly in front of the plane through `point` with
+// `normal`: dot(normal, v - point) > 0. Two one-sided polygons can exchange light (F > 0) only
+// if each has a vertex in front of the other's plane.
+bool anyVertexInFront(const std::vector<Vec3>& polygon, const Vec3& point, const Vec3& normal);
 
 // Sutherland-Hodgman: the part of a convex polygon with dot(n, x - p) >= 0.
 std::vector<Vec3> clipToHalfSpace(const std::vector<Vec3>& polygon, const Vec3& plane_point,

@@ -9,6 +9,7 @@
 // It ignores occlusion: in a scene with occluders the driver warns how many pairs may be
 // blocked. No parameters.
 #include "core/form_factor_math.h"
+#include "core/geometry.h"
 #include "core/stages.h"
 
 namespace rad {
@@ -32,8 +33,8 @@ public:
         for (std::size_t j = 0; j < polygons_.size(); ++j) {
             if (j == i) continue;  // a planar element does not see itself
             // Cheap rejection: j wholly behind i's plane, or i wholly behind j's plane.
-            if (!anyInFront(polygons_[j], centroids_[i], normals_[i]) ||
-                !anyInFront(polygons_[i], centroids_[j], normals_[j]))
+            if (!anyVertexInFront(polygons_[j], centroids_[i], normals_[i]) ||
+                !anyVertexInFront(polygons_[i], centroids_[j], normals_[j]))
                 continue;
             row[j] = exactFormFactor(polygons_[i], polygons_[j]);
         }
@@ -42,12 +43,6 @@ public:
     bool accountsForOcclusion() const override { return false; }
 
 private:
-    static bool anyInFront(const std::vector<Vec3>& polygon, const Vec3& point, const Vec3& normal) {
-        for (const Vec3& v : polygon)
-            if (glm::dot(normal, v - point) > 0.0) return true;
-        return false;
-    }
-
     std::vector<std::vector<Vec3>> polygons_;
     std::vector<Vec3> normals_, centroids_;
 };

@@ -264,7 +264,8 @@ private:
             if ((j & 63) == 0) context.throwIfCancelled();
             if (j == i) continue;
             const ElementData& b = elements_[j];
-            if (!anyInFront(b.polygon, a.polygon.front(), a.normal) || !anyInFront(a.polygon, b.polygon.front(), b.normal))
+            if (!anyVertexInFront(b.polygon, a.polygon.front(), a.normal) ||
+                !anyVertexInFront(a.polygon, b.polygon.front(), b.normal))
                 continue;  // they face away: exactly 0
             const std::size_t polygon_pair = std::size_t(a.polygon_id) * polygon_count_ + std::size_t(b.polygon_id);
             const bool touch = touching(a, b);
@@ -371,12 +372,6 @@ private:
             }
             if (s0 <= s1) return true;
         }
-        return false;
-    }
-
-    static bool anyInFront(const std::vector<Vec3>& polygon, const Vec3& point, const Vec3& normal) {
-        for (const Vec3& v : polygon)
-            if (glm::dot(normal, v - point) > 0.0) return true;
         return false;
     }
 

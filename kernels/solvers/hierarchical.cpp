@@ -309,12 +309,9 @@ private:
         if (every_pair <= double(max_root_links_) && every_pair * double(sizeof(Link)) <= budget) return;
         std::vector<std::vector<Vec3>> polygons(n);
         for (std::size_t i = 0; i < n; ++i) polygons[i] = mesh.polygon(i);
-        // front(a, b): some vertex of a strictly in front of b's plane, dot(n_b, v - c_b) > 0.
+        // front(a, b): some vertex of a strictly in front of b's plane.
         auto front = [&](std::size_t a, std::size_t b) {
-            const Element& e = mesh.elements[b];
-            for (const Vec3& v : polygons[a])
-                if (glm::dot(e.normal, v - e.centroid) > 0.0) return true;
-            return false;
+            return anyVertexInFront(polygons[a], mesh.elements[b].centroid, mesh.elements[b].normal);
         };
         const std::size_t stride = std::max<std::size_t>(1, n / 1024);
         const std::size_t samples = (n + stride - 1) / stride;

@@ -590,7 +590,7 @@ void App::updateDifference() {
         difference_ = Difference{};
         difference_of_ = {nullptr, nullptr};
         difference_series_.clear();
-        series_of_ = {nullptr, nullptr};
+        series_of_ = {};
         return;
     }
     const Side& a = sides_[0];
@@ -602,12 +602,9 @@ void App::updateDifference() {
         difference_ = differenceOf({a.shown.get(), shownMesh(a).get(), mesher_a}, {b.shown.get(), shownMesh(b).get(), mesher_b});
     }
     // The series over the current solves: again when either history changed.
-    const std::array<const rad::Snapshot*, 2> newest{a.history.empty() ? nullptr : a.history.back().get(),
-                                                     b.history.empty() ? nullptr : b.history.back().get()};
-    const std::array<std::size_t, 2> sizes{a.history.size(), b.history.size()};
-    if (newest != series_of_ || sizes != series_sizes_) {
-        series_of_ = newest;
-        series_sizes_ = sizes;
+    const std::array<HistoryKey, 2> histories{historyKey(a.history), historyKey(b.history)};
+    if (histories != series_of_) {
+        series_of_ = histories;
         difference_series_ = differenceSeries(a.history, b.history, mesher_a, mesher_b, isDirectSolver(a.pipeline->spec().solver),
                                               isDirectSolver(b.pipeline->spec().solver));
     }

@@ -74,13 +74,19 @@ public:
     int run();
 
 private:
+    using History = std::vector<std::shared_ptr<const rad::Snapshot>>;
+    // What tells that a snapshot history changed, for what is computed from it: its length and
+    // its newest snapshot.
+    using HistoryKey = std::pair<std::size_t, const rad::Snapshot*>;
+    static HistoryKey historyKey(const History& h) { return {h.size(), h.empty() ? nullptr : h.back().get()}; }
+
     struct Side {
         std::unique_ptr<Pipeline> pipeline;
         std::unique_ptr<SceneView> view;
         KernelEditor<rad::Mesher> mesher;
         KernelEditor<rad::FormFactorKernel> form_factors;
         KernelEditor<rad::Solver> solver;
-        std::vector<std::shared_ptr<const rad::Snapshot>> history;
+        History history;
         std::shared_ptr<const rad::Snapshot> shown;
         int scrub = -1;        // index into history (unlinked B, or A)
         long picked = -1;
@@ -96,7 +102,7 @@ private:
         std::shared_ptr<const rad::Snapshot> estimate_of;
         bool estimate_available = false;
         long history_solve = -1;        // which solve `history` belongs to (-1: unknown)
-        std::pair<std::size_t, const rad::Snapshot*> history_bytes_of{0, nullptr};  // the history measured
+        HistoryKey history_bytes_of{0, nullptr};  // the history measured
         double history_bytes = 0;       // rad::historyBytes of it
         ErrorTracker accuracy;          // the true error of its snapshots
         bool accuracy_done = true;      // every snapshot of `history` measured
@@ -216,8 +222,7 @@ private:
     Difference difference_;
     std::array<const rad::Snapshot*, 2> difference_of_{nullptr, nullptr};
     std::vector<DifferencePoint> difference_series_;
-    std::array<const rad::Snapshot*, 2> series_of_{nullptr, nullptr};  // the histories' newest snapshots
-    std::array<std::size_t, 2> series_sizes_{0, 0};
+    std::array<HistoryKey, 2> series_of_{};  // the histories it was computed from
 
     std::unique_ptr<PluginWatch> plugin_watch_;  // --plugin-dir
     bool reload_wait_said_ = false;

@@ -156,9 +156,8 @@ void App::drawPipelineControls(Side& side) {
                     megabytes(double(f->rowsComputed()) * double(f->size()) * 8).c_str(),
                     megabytes(rad::peakMemoryBytes()).c_str());
     // Its bytes walk every snapshot's mesh: measured again only when the history changed.
-    const rad::Snapshot* newest = side.history.empty() ? nullptr : side.history.back().get();
-    if (side.history_bytes_of != std::make_pair(side.history.size(), newest)) {
-        side.history_bytes_of = {side.history.size(), newest};
+    if (side.history_bytes_of != historyKey(side.history)) {
+        side.history_bytes_of = historyKey(side.history);
         side.history_bytes = rad::historyBytes(side.history);
     }
     ImGui::Text("snapshot history %zu (%s)", side.history.size(), megabytes(side.history_bytes).c_str());
