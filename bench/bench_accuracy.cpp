@@ -7,6 +7,12 @@
 // probe: direct light by shadow rays, the coarse solution gathered by hemisphere rays), and
 // their time at the probes is in their whole-process time, as the tracer's is in its.
 //
+// Both are timed as whole processes, as a user waits for them: radiosity's runs as the study
+// times them (start-up, scene, reading the reference, writing the outputs included), the
+// tracer as `radiosity reference` (start-up, scene, writing its file included; its paths' part
+// measured in this process and scaled to the target, see tracerProcessTime). The in-process
+// tracer time, which leaves its fixed 25 ms or so out, is printed beside it.
+//
 // Targets (issue 10): the best radiosity configuration reaches 3% mean probe error at least 5x
 // faster than the path tracer, and 3% worst per-surface error in under 1 s.
 //
@@ -14,15 +20,18 @@
 #include <sys/resource.h>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "accuracy/error_measure.h"
+#include "bench_process.h"
 #include "accuracy/path_tracer.h"
 #include "io/output.h"
 #include "scene/scene_loader.h"
@@ -104,8 +113,12 @@ int main(int argc, char** argv) {
             return 2;
         }
     }
-    const fs::path self = fs::read_symlink("/proc/self/exe");
-    const fs::path radiosity = self.parent_path() / "radiosity";
+    const auto found = bench::radiosityBeside(argv[0]);
+    if (!found) {
+        std::fprintf(stderr, "bench_accuracy: no radiosity program beside this benchmark\n");
+        return 2;
+    }
+    const fs::path radiosity = *found;
     const std::string command = radiosity.string() + " study " + study + " --out " + out + (reuse ? "" : " --fresh");
     std::printf("running the study: %s\n", command.c_str());
     std::fflush(stdout);
@@ -150,6 +163,43 @@ int main(int argc, char** argv) {
         }
         return std::nan("");
     };
+    // The tracer timed as radiosity's runs are: a whole process, `radiosity reference`, which
+    // pays start-up (Embree and TBB loaded), scene loading, its Embree scene and writing its file
+    // whatever its paths, as `radiosity solve` pays start-up, reading the reference and writing
+    // its outputs. That fixed part is the whole process at the smallest budget (one path per
+    // probe, 16 per surface; the median of 5, timed from outside as the study times its runs);
+    // the paths' part is the in-process time above less the in-process time at that budget,
+    // scaled by the same law:
+    //     T(target) = P_smallest + (t_k - t_smallest) (e_k / target)^2.
+    const fs::path work = fs::temp_directory_path() / ("bench_accuracy." + std::to_string(getpid()));
+    fs::create_directories(work);
+    std::vector<double> smallest_process;
+    for (int k = 0; k < 5; ++k) {
+        const bench::Process run = bench::runProgram(
+            radiosity, {"reference", scene.path, "--out", (work / "reference.json").string(), "--force", "--quiet",
+                        "--seed", "7", "--paths-per-probe", "1", "--min-paths", "16", "--max-paths", "16"},
+            work / "log.txt");
+        if (!run.ok) {
+            std::fprintf(stderr, "bench_accuracy: radiosity reference failed: %s\n", run.failure.c_str());
+            return 1;
+        }
+        smallest_process.push_back(run.wall);
+    }
+    fs::remove_all(work);
+    std::sort(smallest_process.begin(), smallest_process.end());
+    const double process_fixed = smallest_process[smallest_process.size() / 2];
+    double inprocess_fixed = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 3; ++k) inprocess_fixed = std::min(inprocess_fixed, traceAt(scene, truth, 1, 16).seconds);
+    std::printf("\n`radiosity reference` as a whole process at 1 path per probe, 16 per surface: %.3f s (median of 5); "
+                "in process %.3f s\n", process_fixed, inprocess_fixed);
+    auto tracerProcessTime = [&](double target, bool probes) {
+        for (const TracerPoint& p : probes ? probe_runs : surface_runs) {
+            const double error = probes ? p.probe_l1 : p.surface_max;
+            if (error <= target)
+                return process_fixed + std::max(0.0, p.seconds - inprocess_fixed) * (error / target) * (error / target);
+        }
+        return std::nan("");
+    };
 
     std::map<std::string, bool> methods;
     for (const Row& row : rows) methods[row.at("method")] = true;
@@ -183,15 +233,25 @@ int main(int argc, char** argv) {
         }
         std::printf("\n");
     }
-    std::printf("%-50s", "path tracer (same probes, scaled)");
+    std::printf("%-50s", "path tracer, in process (same probes, scaled)");
     for (const Target& t : targets) {
         const double s = tracerTime(t.value, !std::strcmp(t.column, "probe_l1"));
         if (std::isnan(s)) std::printf(" %17s", "not reached");
-        else std::printf(" %15.2f s", s);
+        else std::printf(" %15.3f s", s);
+    }
+    std::printf("\n%-50s", "path tracer, whole process (radiosity reference)");
+    for (const Target& t : targets) {
+        const double s = tracerProcessTime(t.value, !std::strcmp(t.column, "probe_l1"));
+        if (std::isnan(s)) std::printf(" %17s", "not reached");
+        else std::printf(" %15.3f s", s);
     }
     std::printf("\n\n");
-    const double tracer_probe_3 = tracerTime(0.03, true);
+    // The target compares like with like: radiosity's whole process against the tracer's.
+    const double tracer_probe_3 = tracerProcessTime(0.03, true);
     const double ratio = tracer_probe_3 / best_probe_3;
+    std::printf("3%% mean probe error against the tracer in process (start-up, scene and output not counted for it, "
+                "counted for radiosity): %.3f s / %.3f s = %.1fx\n",
+                tracerTime(0.03, true), best_probe_3, tracerTime(0.03, true) / best_probe_3);
     // The same in CPU seconds (every thread; radiosity's whole process, from the study's rows),
     // which a loaded machine disturbs less than the wall clock.
     double best_probe_3_cpu = std::nan("");
@@ -203,7 +263,7 @@ int main(int argc, char** argv) {
                 tracer_probe_3_cpu, tracer_probe_3_cpu / best_probe_3_cpu);
     const bool probe_ok = ratio >= 5.0;
     const bool surface_ok = best_surface_3 < 1.0;
-    std::printf("3%% mean probe error: radiosity %.2f s, path tracer %.2f s: %.1fx faster (target >= 5x): %s\n",
+    std::printf("3%% mean probe error, whole processes: radiosity %.3f s, path tracer %.3f s: %.1fx faster (target >= 5x): %s\n",
                 best_probe_3, tracer_probe_3, ratio, probe_ok ? "PASS" : "FAIL");
     std::printf("3%% worst surface error: radiosity %.2f s (target < 1 s): %s\n", best_surface_3,
                 surface_ok ? "PASS" : "FAIL");

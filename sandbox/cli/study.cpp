@@ -4,7 +4,9 @@
 
 #include "cli/interrupt.h"
 
+#include <fcntl.h>
 #include <poll.h>
+#include <spawn.h>
 #include <signal.h>
 #include <sys/syscall.h>
 #include <sys/resource.h>
@@ -15,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -300,16 +303,24 @@ Outcome runProcess(const std::vector<std::string>& args, const fs::path& log, do
     std::vector<char*> argv;
     for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
+    // posix_spawn, not fork: glibc starts the child with vfork semantics, so the study's own
+    // address space is not copied first (a fork of this process took part of each run's wall
+    // time: some milliseconds of a 40 ms run). The child gets its own process group (so a stop
+    // kills what it started) and the log as stdout and stderr.
+    posix_spawn_file_actions_t files;
+    posix_spawn_file_actions_init(&files);
+    posix_spawn_file_actions_addopen(&files, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&files, STDOUT_FILENO, STDERR_FILENO);
+    posix_spawnattr_t attributes;
+    posix_spawnattr_init(&attributes);
+    posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP);
+    posix_spawnattr_setpgroup(&attributes, 0);
+    pid_t child = -1;
     const auto start = std::chrono::steady_clock::now();
-    const pid_t child = fork();
-    if (child < 0) throw UserError("radiosity study: cannot start a process (fork failed)");
-    if (child == 0) {
-        setpgid(0, 0);
-        std::FILE* out = std::freopen(log.c_str(), "w", stdout);
-        if (out) dup2(fileno(stdout), STDERR_FILENO);
-        execv(argv[0], argv.data());
-        _exit(127);
-    }
+    const int spawned = posix_spawn(&child, argv[0], &files, &attributes, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&files);
+    posix_spawnattr_destroy(&attributes);
+    if (spawned != 0) throw UserError("radiosity study: cannot start " + args[0] + " (" + std::strerror(spawned) + ")");
     Outcome outcome;
     int status = 0;
     rusage usage{};
