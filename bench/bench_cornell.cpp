@@ -194,13 +194,12 @@ int main(int argc, char** argv) {
                              "one that is not negative\n");
         return 2;
     }
-    std::error_code error;
-    const fs::path self = fs::read_symlink("/proc/self/exe", error);
-    const fs::path radiosity = (error ? fs::path(argv[0]) : self).parent_path() / "radiosity";
-    if (access(radiosity.c_str(), X_OK) != 0) {
-        std::fprintf(stderr, "bench_cornell: %s: not found (build the `radiosity` target too)\n", radiosity.c_str());
+    const auto found = bench::radiosityBeside(argv[0]);
+    if (!found) {
+        std::fprintf(stderr, "bench_cornell: no radiosity beside this benchmark (build the `radiosity` target too)\n");
         return 1;
     }
+    const fs::path radiosity = *found;
     Scene scene;
     try {
         scene = loadScene(g_scene);
@@ -284,6 +283,7 @@ int main(int argc, char** argv) {
             std::printf("%-46s   statistics: %s\n", "", j["form_factor_statistics"].dump().c_str());
         std::fflush(stdout);
     }
+    std::error_code error;
     fs::remove_all(work, error);
 
     std::printf("\npeer: rpkCpp (RenderPark's C++ port), same scene, measured on this machine "

@@ -35,6 +35,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "bench_process.h"
 #include "core/driver.h"
 #include "core/random.h"
 #include "formfactors/embree_scene.h"
@@ -212,12 +213,12 @@ double seconds(const std::chrono::steady_clock::time_point& start) {
 
 int main(int argc, char** argv) {
     const Options options = parse(argc, argv);
-    const fs::path self = fs::read_symlink("/proc/self/exe");
-    const fs::path radiosity = self.parent_path() / "radiosity";
-    if (!fs::exists(radiosity)) {
-        std::fprintf(stderr, "bench_render: %s not found (build the `radiosity` target)\n", radiosity.c_str());
+    const auto found = bench::radiosityBeside(argv[0]);
+    if (!found) {
+        std::fprintf(stderr, "bench_render: no radiosity beside this benchmark (build the `radiosity` target)\n");
         return 2;
     }
+    const fs::path radiosity = *found;
     const fs::path work = fs::temp_directory_path() / ("bench_render_" + std::to_string(::getpid()));
     fs::create_directories(work);
     const std::string threads = options.threads > 0 ? " --threads " + std::to_string(options.threads) : "";
