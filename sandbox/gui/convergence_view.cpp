@@ -6,6 +6,7 @@
 #include <limits>
 
 #include <vtkAxis.h>
+#include <vtkBrush.h>
 #include <vtkChartLegend.h>
 #include <vtkChartXY.h>
 #include <vtkContextScene.h>
@@ -51,6 +52,8 @@ ConvergenceView::ConvergenceView() {
     // parameters only, to keep it small).
     chart_->GetLegend()->SetHorizontalAlignment(vtkChartLegend::RIGHT);
     chart_->GetLegend()->SetVerticalAlignment(vtkChartLegend::TOP);
+    // See-through: a curve that runs on under the legend (a small chart, a long run) still shows.
+    chart_->GetLegend()->GetBrush()->SetOpacityF(0.7);
     chart_->GetAxis(vtkAxis::LEFT)->SetTitle("residual, unshot power");
     chart_->GetAxis(vtkAxis::LEFT)->SetLogScale(true);
     chart_->GetAxis(vtkAxis::BOTTOM)->SetTitle("iteration");
@@ -330,6 +333,16 @@ void ConvergenceView::rebuild() {
     // The error curves flatten out at the top right, where the legend would go: it moves to the
     // bottom left then, where falling curves never are.
     const bool errors = error_curves_drawn_ > 0;
+    // No more decades than the axis can label without its labels overlapping (one a decade): a
+    // curve that falls further, as a direct solver's residual of 1e-16 does, leaves through the
+    // bottom of the plot instead of squeezing every other curve into its top.
+    const double plot_h = std::max(60.0, double(height()) - 5.0 * 14.0 * std::max(font_scale_, 0.5f));
+    const double most_decades = plot_h / (1.9 * 13.0 * std::max(font_scale_, 0.5f));
+    const auto keepDecades = [&](double decades) {
+        if (y_hi > 0 && std::isfinite(y_hi)) y_lo = std::max(y_lo, y_hi / std::pow(10.0, std::max(1.0, decades)));
+    };
+    if (!errors) keepDecades(most_decades - 0.5);
+    double axis_lo = y_lo;
     chart_->GetLegend()->SetHorizontalAlignment(errors ? vtkChartLegend::LEFT : vtkChartLegend::RIGHT);
     chart_->GetLegend()->SetVerticalAlignment(errors ? vtkChartLegend::BOTTOM : vtkChartLegend::TOP);
     chart_->GetAxis(vtkAxis::LEFT)->SetTitle(errors ? "relative residual, true error" : "residual, unshot power");
@@ -340,13 +353,14 @@ void ConvergenceView::rebuild() {
         int entries = 0;
         for (vtkIdType p = 0; p < chart_->GetNumberOfPlots(); ++p) entries += chart_->GetPlot(p)->GetLegendVisibility();
         const double label = chart_->GetLegend()->GetLabelSize();
-        const double plot_h = std::max(60.0, double(height()) - 5.0 * 14.0 * std::max(font_scale_, 0.5f));
         const double share = std::min(0.45, (entries * 1.3 * label + 16.0) / plot_h + 0.04);
-        // Not so many decades that the axis labels (one per decade) would overlap.
-        const double most_decades = plot_h / (1.9 * 13.0 * std::max(font_scale_, 0.5f));
+        keepDecades((most_decades - 0.5) * (1.0 - share));  // the curves above the legend's room
+        axis_lo = y_lo;
         if (y_lo > 0 && y_hi > y_lo && std::isfinite(x_lo)) {
             const double decades = std::log10(y_hi / y_lo);
+            // Not so many decades that the axis labels (one per decade) would overlap.
             const double extend = std::min(decades * share / (1.0 - share), std::max(0.0, most_decades - decades));
+            axis_lo = y_lo / std::pow(10.0, extend);
             auto table = vtkSmartPointer<vtkTable>::New();
             auto x = column("room x");
             x->InsertNextValue(x_lo);
@@ -359,6 +373,13 @@ void ConvergenceView::rebuild() {
             room->SetColor(255, 255, 255, 0);
             room->SetLegendVisibility(false);
         }
+    }
+    vtkAxis* left = chart_->GetAxis(vtkAxis::LEFT);
+    if (y_hi > 0 && std::isfinite(y_hi) && axis_lo > 0 && axis_lo < y_hi) {
+        left->SetBehavior(vtkAxis::FIXED);
+        left->SetUnscaledRange(axis_lo, y_hi * 1.5);
+    } else {
+        left->SetBehavior(vtkAxis::AUTO);
     }
     chart_->RecalculateBounds();
 }
