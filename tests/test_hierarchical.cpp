@@ -4,6 +4,7 @@
 // the same seed gives the same bits on any thread count, and a run can be cancelled.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <chrono>
 #include <cstdio>
@@ -216,7 +217,8 @@ TEST(Hierarchical, InteractionsListEveryLinkAnElementGathersThrough) {
 // Issue 14: the roots start with one link per pair of them that face each other (N^2, no
 // clustering); a mesh whose initial links exceed max_root_links is refused by the solver's init
 // before it builds anything, with one line naming the links, their memory and what to use instead.
-// (Called without the driver, which analyses occlusion first: 25 s on Lucy's box.)
+// (Called here without the driver; through the driver the same check comes before the scene's
+// occlusion analysis: TheDriverRefusesLucysBoxBeforeAnalysingItsOcclusion.)
 std::string refusal(const Scene& scene, const std::string& mesher, const std::string& solver) {
     const auto mesher_choice = chooseKernel<Mesher>(mesher, "test");
     const Mesh mesh = mesher_choice.entry->create(mesher_choice.params)->build(scene, RunContext{});
@@ -254,6 +256,29 @@ TEST(Hierarchical, RefusesLucysBoxWithItsInitialLinksAtOnce) {
     EXPECT_NE(line.find("the mesh's 33343 roots start with about 2."), std::string::npos) << line;  // measured 2.05e+08
     EXPECT_NE(line.find("max_root_links=25000000"), std::string::npos) << line;
     EXPECT_LT(seconds, 20.0);  // measured 0.75 s (meshing included)
+}
+
+// Through the driver the refusal comes before the scene's occlusion analysis (the driver asks
+// the solver, Solver::checkFits, first): Lucy's box was analysed for 25 s before it was refused.
+TEST(Hierarchical, TheDriverRefusesLucysBoxBeforeAnalysingItsOcclusion) {
+    const Scene lucy = loadScene(std::string(RAD_SOURCE_DIR) + "/scenes/lucy_box/lucy_box.json");
+    std::vector<std::string> stages;
+    RunContext context;
+    context.progress = [&](const std::string& stage, double) {
+        if (stages.empty() || stages.back() != stage) stages.push_back(stage);
+    };
+    Driver driver(std::make_shared<Scene>(lucy), DriverOptions{}, context);
+    driver.setMesher(chooseKernel<Mesher>("none", "test"));
+    driver.setFormFactors(chooseKernel<FormFactorKernel>("hemicube", "test"));
+    driver.setSolver(chooseKernel<Solver>("hierarchical", "test"));
+    std::string line;
+    try {
+        driver.solve();
+    } catch (const UserError& e) {
+        line = e.what();
+    }
+    EXPECT_NE(line.find("the mesh's 33343 roots start with about 2."), std::string::npos) << line;
+    EXPECT_EQ(std::find(stages.begin(), stages.end(), "occlusion"), stages.end()) << "the occlusion analysis ran first";
 }
 
 TEST(Hierarchical, CancelMidRunThrowsCancelled) {

@@ -351,6 +351,8 @@ void Driver::beginSolve() {
     summary_ = {};
     summary_.tolerance = limits.tolerance;
     summary_.max_iterations = limits.max_iterations;
+    // A mesh the method cannot hold is refused before the scene analysis (its occlusion pass).
+    arena_->execute([&] { solver_instance_->checkFits(m, context_); });
     // Nothing emits, or nothing reflects: B = E is the solution, no form factor needed.
     const Effects& needed = effects();
     const bool trivial = !needed.emitters.simulated || !needed.interreflection.simulated;

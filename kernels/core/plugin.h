@@ -24,7 +24,7 @@ namespace rad {
 // breaks a compiled plug-in: a virtual function added or removed, a member of Mesh, Element,
 // SolverState or RadiositySystem added or moved, a support function's signature changed.
 // 2: SolverState::mesh and Solver::statistics() (hierarchical solvers, 2026-12-16).
-inline constexpr int kPluginAbi = 2;
+inline constexpr int kPluginAbi = 3;  // 3: Solver::checkFits
 
 // What a loaded plug-in added.
 struct LoadedPlugin {

@@ -218,6 +218,10 @@ public:
     // After a live edit (traits.incremental): the driver changed the system and added the
     // residual's change to state.unshot and state.radiosity; update residual_norm and the rest.
     virtual void resume(RadiositySystem& system, SolverState& state) { (void)system, (void)state; }
+    // Before anything is computed for `mesh` (the driver calls it ahead of the scene's occlusion
+    // analysis, minutes on a large scene): throw UserError, in one line naming what to use
+    // instead, for a mesh this method cannot hold. The default holds any mesh.
+    virtual void checkFits(const Mesh& mesh, const RunContext& context) const { (void)mesh, (void)context; }
 };
 
 // The driver's loop limits, read from a solver's parameters (tolerance, max_iterations: see

@@ -183,7 +183,8 @@ public:
     void init(RadiositySystem& system, SolverState& state) override {
         system_ = &system;
         const Mesh& mesh = system.mesh;
-        checkInitialLinks(mesh);  // before anything is built
+        if (fits_checked_ != &mesh || fits_checked_size_ != mesh.size())
+            checkInitialLinks(mesh, system.run());  // before anything is built
         seed_ = stochasticSeed(system.run(), seed_parameter_);
         rays_ = &sharedRays(system, own_rays_);
         occlusion_ = system.services ? &system.services->occlusion(system.context) : nullptr;
@@ -302,7 +303,12 @@ private:
     // solver has no clustering. Predicted from a deterministic sample of receivers (every k-th
     // root) against all sources; a UserError (exit 2) where they exceed max_root_links or where
     // their bytes alone exceed half the physical memory (the driver's default memory budget).
-    void checkInitialLinks(const Mesh& mesh) const {
+    void checkFits(const Mesh& mesh, const RunContext& context) const override {
+        checkInitialLinks(mesh, context);
+        fits_checked_ = &mesh, fits_checked_size_ = mesh.size();  // init() need not check it again
+    }
+
+    void checkInitialLinks(const Mesh& mesh, const RunContext& context) const {
         const std::size_t n = mesh.size();
         const double budget = 0.5 * physicalMemoryBytes();
         const double every_pair = double(n) * double(n > 0 ? n - 1 : 0);
@@ -318,7 +324,7 @@ private:
         std::vector<std::size_t> facing(samples, 0);  // per sampled receiver, summed in order below
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, samples), [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t k = r.begin(); k != r.end(); ++k) {
-                system_->run().throwIfCancelled();
+                context.throwIfCancelled();
                 const std::size_t p = k * stride;
                 for (std::size_t q = 0; q < n; ++q) facing[k] += q != p && front(p, q) && front(q, p) ? 1 : 0;
             }
@@ -728,6 +734,8 @@ private:
     double tolerance_;
     bool variation_oracle_;
     std::int64_t seed_parameter_, max_root_links_;
+    mutable const Mesh* fits_checked_ = nullptr;  // the mesh checkFits() passed (the driver's, before init)
+    mutable std::size_t fits_checked_size_ = 0;
 
     RadiositySystem* system_ = nullptr;
     std::uint64_t seed_ = 1;
