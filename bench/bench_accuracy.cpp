@@ -19,20 +19,21 @@
 //   bench_accuracy [--study FILE] [--out DIR] [--reuse]     (--reuse: keep the runs of an earlier study)
 #include <sys/resource.h>
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <limits>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "accuracy/error_measure.h"
-#include "bench_process.h"
 #include "accuracy/path_tracer.h"
+#include "bench_process.h"
 #include "io/output.h"
 #include "scene/scene_loader.h"
 
@@ -156,12 +157,17 @@ int main(int argc, char** argv) {
     // target, by the tracer's own law (error ~ 1 / sqrt(paths), time ~ paths):
     //     t(target) = t_k (e_k / target)^2  <=  t_k.
     // That is the tracer's best case, so the ratio below does not flatter radiosity.
-    auto tracerTime = [&](double target, bool probes, bool cpu = false) {
+    // The first budget that reached `target`, and the law's factor (e_k / target)^2 down to it.
+    auto firstReaching = [&](double target, bool probes) -> std::pair<const TracerPoint*, double> {
         for (const TracerPoint& p : probes ? probe_runs : surface_runs) {
             const double error = probes ? p.probe_l1 : p.surface_max;
-            if (error <= target) return (cpu ? p.cpu_seconds : p.seconds) * (error / target) * (error / target);
+            if (error <= target) return {&p, (error / target) * (error / target)};
         }
-        return std::nan("");
+        return {nullptr, 0.0};
+    };
+    auto tracerTime = [&](double target, bool probes, bool cpu = false) {
+        const auto [p, scale] = firstReaching(target, probes);
+        return p ? (cpu ? p->cpu_seconds : p->seconds) * scale : std::nan("");
     };
     // The tracer timed as radiosity's runs are: a whole process, `radiosity reference`, which
     // pays start-up (Embree and TBB loaded), scene loading, its Embree scene and writing its file
@@ -193,12 +199,8 @@ int main(int argc, char** argv) {
     std::printf("\n`radiosity reference` as a whole process at 1 path per probe, 16 per surface: %.3f s (median of 5); "
                 "in process %.3f s\n", process_fixed, inprocess_fixed);
     auto tracerProcessTime = [&](double target, bool probes) {
-        for (const TracerPoint& p : probes ? probe_runs : surface_runs) {
-            const double error = probes ? p.probe_l1 : p.surface_max;
-            if (error <= target)
-                return process_fixed + std::max(0.0, p.seconds - inprocess_fixed) * (error / target) * (error / target);
-        }
-        return std::nan("");
+        const auto [p, scale] = firstReaching(target, probes);
+        return p ? process_fixed + std::max(0.0, p->seconds - inprocess_fixed) * scale : std::nan("");
     };
 
     std::map<std::string, bool> methods;

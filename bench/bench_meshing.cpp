@@ -57,6 +57,13 @@ struct Setup {
     int threads = 0;
 };
 
+// `MESHER:max_edge=E` and any further `,key=value` of `extra`.
+StageChoice<Mesher> mesherAt(const std::string& mesher, double max_edge, const std::string& extra = "") {
+    char spec[160];
+    std::snprintf(spec, sizeof spec, "%s:max_edge=%.6g%s", mesher.c_str(), max_edge, extra.c_str());
+    return chooseKernel<Mesher>(spec, "bench");
+}
+
 Step run(const Setup& setup, const std::string& mesher, double max_edge, const std::string& extra = "") {
     const auto& scene = setup.scene;
     const Reference& reference = *setup.reference;
@@ -65,9 +72,7 @@ Step run(const Setup& setup, const std::string& mesher, double max_edge, const s
     options.threads = threads;
     const auto start = std::chrono::steady_clock::now();
     Driver driver(scene, options, RunContext{});
-    char spec[128];
-    std::snprintf(spec, sizeof spec, "%s:max_edge=%.6g%s", mesher.c_str(), max_edge, extra.c_str());
-    driver.setMesher(chooseKernel<Mesher>(spec, "bench"));
+    driver.setMesher(mesherAt(mesher, max_edge, extra));
     driver.setFormFactors(chooseKernel<FormFactorKernel>(setup.form_factors, "bench"));
     driver.setSolver(chooseKernel<Solver>(setup.solver, "bench"));
     driver.solve();
@@ -84,9 +89,7 @@ Step run(const Setup& setup, const std::string& mesher, double max_edge, const s
 }
 
 double predicted(const Scene& scene, const std::string& mesher, double max_edge) {
-    char spec[128];
-    std::snprintf(spec, sizeof spec, "%s:max_edge=%.6g", mesher.c_str(), max_edge);
-    const auto c = chooseKernel<Mesher>(spec, "bench");
+    const auto c = mesherAt(mesher, max_edge);
     return c.entry->create(c.params)->predictElements(scene);
 }
 

@@ -3,6 +3,8 @@
 // run.json. Header-only: each bench_*.cpp is its own program.
 #pragma once
 
+#include <fcntl.h>
+#include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -13,6 +15,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -56,14 +59,17 @@ inline Process runProgram(const std::filesystem::path& program, std::vector<std:
     Process r;
     std::fflush(stdout);
     std::fflush(stderr);
+    // posix_spawn, as `radiosity study` starts its runs: a fork would first copy this benchmark's
+    // own address space (its traced scenes, its threads), and that time would be the child's.
+    posix_spawn_file_actions_t files;
+    posix_spawn_file_actions_init(&files);
+    posix_spawn_file_actions_addopen(&files, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&files, STDOUT_FILENO, STDERR_FILENO);
+    pid_t pid = -1;
     const auto start = std::chrono::steady_clock::now();
-    const pid_t pid = fork();
-    if (pid < 0) return r.failure = "fork failed", r;
-    if (pid == 0) {
-        if (std::freopen(log.c_str(), "w", stdout)) dup2(STDOUT_FILENO, STDERR_FILENO);
-        execv(argv[0], argv.data());
-        std::_Exit(127);
-    }
+    const int spawned = posix_spawn(&pid, argv[0], &files, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&files);
+    if (spawned != 0) return r.failure = "cannot start " + args[0] + " (" + std::strerror(spawned) + ")", r;
     int status = 0;
     rusage usage{};
     auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
