@@ -294,7 +294,7 @@ TEST_F(ReferenceFile, BadFilesNameTheFile) {
     EXPECT_NE(readError(unknown_surface).find("nowhere"), std::string::npos);
 
     json = sample().toJson();
-    json["schema_version"] = 2;
+    json["schema_version"] = 3;
     const fs::path future = dir_ / "future.json";
     writeText(future, json.dump());
     EXPECT_NE(readError(future).find("schema_version"), std::string::npos);

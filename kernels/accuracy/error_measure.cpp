@@ -10,6 +10,7 @@
 #include <tbb/parallel_for.h>
 
 #include "core/display.h"
+#include "core/faces.h"
 #include "core/errors.h"
 #include "io/output.h"
 
@@ -104,6 +105,77 @@ Rgb interpolateInElement(const Mesh& mesh, long element, const std::vector<Rgb>&
 
 namespace {
 
+struct RegionReference {
+    std::string name;
+    Rgb mean, standard_error;
+};
+
+// Area-mean errors over regions (surfaces or faces) and their worst and mean.
+struct RegionErrors {
+    std::vector<SurfaceError> regions;
+    double max = 0.0, mean = 0.0;  // max_R e_R and sum_R A_R e_R / sum_R A_R
+    std::string worst;             // the R of max
+    Rgb max_per_channel{0.0}, mean_per_channel{0.0};
+    double noise_max = 0.0, noise_mean = 0.0;
+    std::size_t channels_left_out = 0;
+};
+
+// Region r's solution B_r = sum_{i in r} A_i B_i / sum_{i in r} A_i (region_of[i] = r) against
+// its reference R_r: e_rc = |B_rc - R_rc| / R_rc, e_r = max_c e_rc; channels with R_rc at or
+// below `floor` (or regions without elements) are left out.
+RegionErrors regionErrors(const Mesh& mesh, const std::vector<Rgb>& radiosity, const std::vector<int>& region_of,
+                          const std::vector<RegionReference>& references, double floor) {
+    const std::size_t count = references.size();
+    std::vector<Rgb> weighted(count, Rgb(0.0));
+    std::vector<double> area(count, 0.0);
+    for (std::size_t i = 0; i < mesh.size(); ++i) {
+        weighted[std::size_t(region_of[i])] += mesh.elements[i].area * radiosity[i];
+        area[std::size_t(region_of[i])] += mesh.elements[i].area;
+    }
+    RegionErrors out;
+    double area_total = 0.0, noise_area_sum = 0.0, mean_area_sum = 0.0;
+    Rgb mean_sum(0.0), channel_area(0.0);
+    for (std::size_t r = 0; r < count; ++r) {
+        const RegionReference& ref = references[r];
+        SurfaceError e;
+        e.name = ref.name;
+        e.area = area[r];
+        e.reference = ref.mean;
+        e.solution = area[r] > 0.0 ? weighted[r] / area[r] : Rgb(0.0);
+        e.worst_channel = kNaN;
+        for (int c = 0; c < 3; ++c) {
+            if (!(ref.mean[c] > floor) || area[r] <= 0.0) {
+                e.relative_error[c] = kNaN;
+                ++out.channels_left_out;
+                continue;
+            }
+            e.relative_error[c] = std::abs(e.solution[c] - ref.mean[c]) / ref.mean[c];  // e_rc
+            e.reference_noise = std::max(e.reference_noise, ref.standard_error[c] / ref.mean[c]);
+            e.worst_channel =
+                std::isnan(e.worst_channel) ? e.relative_error[c] : std::max(e.worst_channel, e.relative_error[c]);
+            out.max_per_channel[c] = std::max(out.max_per_channel[c], e.relative_error[c]);
+            mean_sum[c] += area[r] * e.relative_error[c];
+            channel_area[c] += area[r];
+        }
+        if (!std::isnan(e.worst_channel)) {
+            if (e.worst_channel >= out.max) {
+                out.max = e.worst_channel;
+                out.worst = e.name;
+            }
+            out.mean += area[r] * e.worst_channel;
+            mean_area_sum += area[r];
+            out.noise_max = std::max(out.noise_max, e.reference_noise);
+            noise_area_sum += area[r] * e.reference_noise;
+            area_total += area[r];
+        }
+        out.regions.push_back(e);
+    }
+    if (mean_area_sum > 0.0) out.mean /= mean_area_sum;
+    if (area_total > 0.0) out.noise_mean = noise_area_sum / area_total;
+    for (int c = 0; c < 3; ++c) out.mean_per_channel[c] = channel_area[c] > 0.0 ? mean_sum[c] / channel_area[c] : kNaN;
+    return out;
+}
+
 // The measure, with probe k held by element holders[k] (locateProbes) and the smooth
 // reconstruction there given by `smooth_at`.
 using SmoothAt = std::function<Rgb(std::size_t probe, long holder)>;
@@ -130,58 +202,44 @@ ErrorReport measureErrorWith(const Mesh& mesh, const std::vector<Rgb>& radiosity
     const double floor = kLeftOutBelow * largest;
 
     ErrorReport report;
-    // Area means of the solution: B_S = sum_{i in S} A_i B_i / sum_{i in S} A_i.
-    std::vector<Rgb> weighted(mesh.surfaces.size(), Rgb(0.0));
+    // Area means per surface: B_S = sum_{i in S} A_i B_i / sum_{i in S} A_i, and e_S against R_S.
+    std::vector<int> surface_of(mesh.size());
+    for (std::size_t i = 0; i < mesh.size(); ++i) surface_of[i] = mesh.elements[i].surface;
+    std::vector<RegionReference> surface_references;
+    for (const ReferenceSurface& r : reference.surfaces) surface_references.push_back({r.name, r.mean, r.standard_error});
+    const RegionErrors by_surface = regionErrors(mesh, radiosity, surface_of, surface_references, floor);
+    report.surfaces = by_surface.regions;
+    report.surface_max = by_surface.max;
+    report.worst_surface = by_surface.worst;
+    report.surface_mean = by_surface.mean;
+    report.surface_max_per_channel = by_surface.max_per_channel;
+    report.surface_mean_per_channel = by_surface.mean_per_channel;
+    report.noise_surface_max = by_surface.noise_max;
+    report.noise_surface_mean = by_surface.noise_mean;
+    report.channels_left_out = by_surface.channels_left_out;
     std::vector<double> area(mesh.surfaces.size(), 0.0);
-    for (std::size_t i = 0; i < mesh.size(); ++i) {
-        const Element& e = mesh.elements[i];
-        weighted[std::size_t(e.surface)] += e.area * radiosity[i];
-        area[std::size_t(e.surface)] += e.area;
-    }
-    double area_total = 0.0, noise_area_sum = 0.0;
-    Rgb mean_sum(0.0), channel_area(0.0);
-    double mean_area_sum = 0.0;
-    report.surface_max = 0.0;
-    for (std::size_t s = 0; s < mesh.surfaces.size(); ++s) {
-        const ReferenceSurface& ref = reference.surfaces[s];
-        SurfaceError out;
-        out.name = ref.name;
-        out.area = area[s];
-        out.reference = ref.mean;
-        out.solution = area[s] > 0.0 ? weighted[s] / area[s] : Rgb(0.0);
-        out.worst_channel = kNaN;
-        for (int c = 0; c < 3; ++c) {
-            if (!(ref.mean[c] > floor) || area[s] <= 0.0) {
-                out.relative_error[c] = kNaN;
-                ++report.channels_left_out;
-                continue;
-            }
-            // e_Sc = |B_Sc - R_Sc| / R_Sc
-            out.relative_error[c] = std::abs(out.solution[c] - ref.mean[c]) / ref.mean[c];
-            out.reference_noise = std::max(out.reference_noise, ref.standard_error[c] / ref.mean[c]);
-            out.worst_channel = std::isnan(out.worst_channel) ? out.relative_error[c]
-                                                              : std::max(out.worst_channel, out.relative_error[c]);
-            report.surface_max_per_channel[c] = std::max(report.surface_max_per_channel[c], out.relative_error[c]);
-            mean_sum[c] += area[s] * out.relative_error[c];
-            channel_area[c] += area[s];
+    for (std::size_t s = 0; s < area.size(); ++s) area[s] = by_surface.regions[s].area;
+
+    // The same per face (core/faces.h), where the reference has the mesh's faces.
+    if (!reference.faces.empty()) {
+        const SurfaceFaces faces = findFaces(mesh.surfaces, mesh.polygons);
+        bool same_faces = faces.faces.size() == reference.faces.size();
+        for (std::size_t f = 0; same_faces && f < faces.faces.size(); ++f)
+            same_faces = faces.faces[f].name == reference.faces[f].name;
+        if (same_faces) {
+            std::vector<int> face_of(mesh.size());
+            for (std::size_t i = 0; i < mesh.size(); ++i)
+                face_of[i] = faces.face_of_polygon[std::size_t(mesh.elements[i].polygon)];
+            std::vector<RegionReference> face_references;
+            for (const ReferenceFace& r : reference.faces) face_references.push_back({r.name, r.mean, r.standard_error});
+            const RegionErrors by_face = regionErrors(mesh, radiosity, face_of, face_references, floor);
+            report.faces = by_face.regions;
+            report.face_max = by_face.max;
+            report.worst_face = by_face.worst;
+            report.face_mean = by_face.mean;
+            report.noise_face_max = by_face.noise_max;
         }
-        if (!std::isnan(out.worst_channel)) {
-            if (out.worst_channel >= report.surface_max) {
-                report.surface_max = out.worst_channel;
-                report.worst_surface = out.name;
-            }
-            report.surface_mean += area[s] * out.worst_channel;
-            mean_area_sum += area[s];
-            report.noise_surface_max = std::max(report.noise_surface_max, out.reference_noise);
-            noise_area_sum += area[s] * out.reference_noise;
-            area_total += area[s];
-        }
-        report.surfaces.push_back(out);
     }
-    if (mean_area_sum > 0.0) report.surface_mean /= mean_area_sum;
-    if (area_total > 0.0) report.noise_surface_mean = noise_area_sum / area_total;
-    for (int c = 0; c < 3; ++c)
-        report.surface_mean_per_channel[c] = channel_area[c] > 0.0 ? mean_sum[c] / channel_area[c] : kNaN;
 
     // Probes, flat and smooth: per surface sums of |B(p) - R(p)| and of R(p) over its probes.
     std::vector<std::vector<std::size_t>> elements_of(mesh.surfaces.size());
@@ -294,6 +352,10 @@ nlohmann::json ErrorReport::toJson() const {
     out["surface_mean"] = surface_mean;
     out["surface_max_per_channel"] = rgbOrNull(surface_max_per_channel);
     out["surface_mean_per_channel"] = rgbOrNull(surface_mean_per_channel);
+    out["faces_measured"] = facesMeasured();
+    out["face_max"] = numberOrNull(face_max);
+    out["worst_face"] = worst_face;
+    out["face_mean"] = numberOrNull(face_mean);
     out["probe_flat_l1"] = probe_flat_l1;
     out["probe_flat_linf"] = probe_flat_linf;
     out["probe_smooth_l1"] = probe_smooth_l1;
@@ -318,6 +380,16 @@ nlohmann::json ErrorReport::toJson() const {
                             {"probe_l1", s.probe_l1 >= 0 ? nlohmann::json(s.probe_l1) : nlohmann::json(nullptr)},
                             {"probe_flat_l1", s.probe_flat_l1 >= 0 ? nlohmann::json(s.probe_flat_l1) : nlohmann::json(nullptr)}});
     out["surfaces"] = surfaces;
+    nlohmann::json face_list = nlohmann::json::array();
+    for (const SurfaceError& f : faces)
+        face_list.push_back({{"name", f.name},
+                             {"area", f.area},
+                             {"solution", rgbOrNull(f.solution)},
+                             {"reference", rgbOrNull(f.reference)},
+                             {"relative_error", rgbOrNull(f.relative_error)},
+                             {"worst_channel", numberOrNull(f.worst_channel)},
+                             {"reference_noise", f.reference_noise}});
+    out["faces"] = face_list;
     return out;
 }
 
@@ -327,9 +399,12 @@ std::string ErrorReport::summaryLine() const {
         std::snprintf(text, sizeof text, at_noise ? "%.2g%% (at the reference's noise)" : "%.3g%%", 100.0 * v);
         return std::string(text);
     };
-    char line[400];
-    std::snprintf(line, sizeof line, "error: worst surface %s %s, area-weighted mean %s; probes mean %s, max %.3g%%",
-                  worst_surface.c_str(), percent(surface_max, surfaceMaxAtNoise()).c_str(),
+    std::string faces_part;
+    if (facesMeasured())
+        faces_part = "worst face " + worst_face + " " + percent(face_max, face_max <= 2.0 * noise_face_max) + ", ";
+    char line[600];
+    std::snprintf(line, sizeof line, "error: %sworst surface %s %s, area-weighted mean %s; probes mean %s, max %.3g%%",
+                  faces_part.c_str(), worst_surface.c_str(), percent(surface_max, surfaceMaxAtNoise()).c_str(),
                   percent(surface_mean, surface_mean <= 2.0 * noise_surface_mean).c_str(),
                   percent(probe_smooth_l1, probeL1AtNoise()).c_str(), 100.0 * probe_smooth_linf);
     return line;

@@ -8,6 +8,11 @@
 // A surface's error is its worst channel, e_S = max_c e_Sc. Reported: the worst surface
 // (max_S e_S) and the area-weighted mean (sum_S A_S e_S / sum_S A_S), and both per channel.
 //
+// Face error. The same per face (core/faces.h: a block's five sides), where the reference has
+// the faces of the mesh's surfaces: the worst face (max_F e_F, named) and the area-weighted
+// mean. A surface's mean can hide a face that is far off; "worst" in the reports is the worst
+// face where it is measured.
+//
 // Probe error. At each probe point p (stratified over every surface), the solution as the
 // display reconstructs it: flat (the value of the element holding p) or smooth (the values
 // averaged at the element's vertices, Gouraud display, interpolated inside the element with
@@ -26,6 +31,7 @@
 // value have no meaningful relative error and are left out (their count is reported).
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -54,6 +60,17 @@ struct ErrorReport {
     double surface_max = 0.0;       // max_S e_S
     std::string worst_surface;      // the S of surface_max
     double surface_mean = 0.0;      // sum_S A_S e_S / sum_S A_S
+    // Per face (empty, NaN: the reference has no faces, or not these: computed before faces, or
+    // for another version of the scene).
+    std::vector<SurfaceError> faces;
+    double face_max = std::numeric_limits<double>::quiet_NaN();   // max_F e_F
+    std::string worst_face;                                        // the F of face_max
+    double face_mean = std::numeric_limits<double>::quiet_NaN();  // sum_F A_F e_F / sum_F A_F
+    double noise_face_max = 0.0;
+    bool facesMeasured() const { return !faces.empty(); }
+    // The worst face where faces are measured, else the worst surface; and its name.
+    double worstError() const { return facesMeasured() ? face_max : surface_max; }
+    const std::string& worstName() const { return facesMeasured() ? worst_face : worst_surface; }
     Rgb surface_max_per_channel{0.0}, surface_mean_per_channel{0.0};
     double probe_flat_l1 = 0.0, probe_flat_linf = 0.0;
     double probe_smooth_l1 = 0.0, probe_smooth_linf = 0.0;

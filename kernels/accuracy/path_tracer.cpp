@@ -40,7 +40,10 @@
 // All three channels travel together (RGB throughput). Unbiased, apart from the truncation.
 //
 // ---- What computeReference estimates --------------------------------------------------------
-// Area means B_S = (1/A_S) integral_S B(x) dA: points uniform over the surface's area (a polygon
+// Area means B_S = (1/A_S) integral_S B(x) dA of every surface, and B_F of every face of a
+//   surface of several faces (core/faces.h), each a region of its own (regions 0..S-1 are the
+//   surfaces, S.. the faces; a surface of one face gives its face its own values, no paths):
+//   points uniform over the region's area (a polygon
 //   by area, then a point uniform in it), one path estimate of B(x) each; their mean and its
 //   standard error (sample standard deviation / sqrt(n), per channel). The points are
 //   stratified: each chunk of 1024 paths is a jittered 32 x 32 grid over (u1, u2), u1 choosing
@@ -55,7 +58,7 @@
 //
 // ---- Determinism ----------------------------------------------------------------------------
 // Same seed, same bits, whatever options.threads: the work is cut into chunks of 1024 paths
-// (the last chunk of a probe may be shorter); chunk c of surface s draws from Rng(seed, s, c),
+// (the last chunk of a probe may be shorter); chunk c of region s draws from Rng(seed, s, c),
 // chunk c of probe p from Rng(seed, 2^40 + p, c), the probe points of surface s from
 // Rng(seed, 2^41 + s). Each chunk keeps its own mean and sum of squared deviations; they are
 // combined in chunk order (Chan, Golub & LeVeque 1979) after the parallel loop. Which surfaces
@@ -84,6 +87,7 @@
 #include <tbb/task_arena.h>
 
 #include "core/driver.h"
+#include "core/faces.h"
 #include "core/random.h"
 #include "core/stages.h"
 #include "formfactors/embree_scene.h"
@@ -172,8 +176,11 @@ struct TracedPolygon {
     double emitter_density;  // p_E on this polygon: P_j / A_j (0: it does not emit)
 };
 
-// A surface's polygons and the cumulative distribution of their areas.
+// A region's polygons (a surface, or one face of a surface) and the cumulative distribution of
+// their areas.
 struct SurfaceArea {
+    std::size_t surface = 0;  // the scene's surface it lies on
+    int face = -1;            // its face in faces() (-1: the region is a whole surface)
     std::vector<std::size_t> polygons;
     std::vector<double> cdf;  // cumulative area fraction, last = 1
     double area = 0.0;
@@ -214,11 +221,27 @@ public:
             const double probability = p.area * channelSum(p.emission) / total_power;  // P_j
             p.emitter_density = probability / p.area;                                 // p_E = P_j / A_j
         }
+        // Regions: the surfaces, then the faces of each surface of several faces.
+        faces_ = findFaces(mesh.surfaces, mesh.polygons);
         surfaces_.resize(mesh.surfaces.size());
+        for (std::size_t s = 0; s < surfaces_.size(); ++s) surfaces_[s].surface = s;
+        std::vector<std::size_t> faces_on(mesh.surfaces.size(), 0);
+        for (const Face& f : faces_.faces) ++faces_on[std::size_t(f.surface)];
+        std::vector<long> region_of_face(faces_.faces.size(), -1);
+        for (std::size_t f = 0; f < faces_.faces.size(); ++f) {
+            if (faces_on[std::size_t(faces_.faces[f].surface)] < 2) continue;
+            region_of_face[f] = long(surfaces_.size());
+            surfaces_.push_back({std::size_t(faces_.faces[f].surface), int(f), {}, {}, 0.0});
+        }
         for (std::size_t id = 0; id < polygons_.size(); ++id) {
-            SurfaceArea& s = surfaces_[std::size_t(polygons_[id].surface)];
-            s.polygons.push_back(id);
-            s.cdf.push_back(s.area += polygons_[id].area);
+            auto add = [&](SurfaceArea& s) {
+                s.polygons.push_back(id);
+                s.cdf.push_back(s.area += polygons_[id].area);
+            };
+            add(surfaces_[std::size_t(polygons_[id].surface)]);
+            const long face_region =
+                region_of_face[std::size_t(faces_.face_of_polygon[std::size_t(mesh.elements[id].polygon)])];
+            if (face_region >= 0) add(surfaces_[std::size_t(face_region)]);
         }
         for (SurfaceArea& s : surfaces_) {
             for (double& c : s.cdf) c /= s.area;
@@ -226,7 +249,8 @@ public:
         }
     }
 
-    const std::vector<SurfaceArea>& surfaces() const { return surfaces_; }
+    const std::vector<SurfaceArea>& surfaces() const { return surfaces_; }  // the regions: surfaces, then faces
+    const SurfaceFaces& faces() const { return faces_; }
     const TracedPolygon& polygon(std::size_t id) const { return polygons_[id]; }
     long bounceCap() const { return bounce_cap_; }
 
@@ -355,6 +379,7 @@ private:
     std::vector<std::size_t> emitters_;  // polygons with power > 0
     std::vector<double> emitter_cdf_;    // cumulative power fraction, last = 1
     std::vector<SurfaceArea> surfaces_;
+    SurfaceFaces faces_;
 };
 
 // One unit of parallel work: `paths` paths of one surface's area mean (probe < 0) or of one probe.
@@ -418,6 +443,7 @@ Reference computeReference(const Scene& scene, const PathTracerOptions& options,
     const Mesh mesh = one_per_polygon.entry->create(one_per_polygon.params)->build(scene, context);
     const PathTracer tracer(mesh, context);
     const std::size_t surface_count = scene.surfaces.size();
+    const std::size_t region_count = tracer.surfaces().size();  // surfaces, then faces
 
     tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
     const std::size_t batch_size = std::size_t(8 * std::max(1, arena.max_concurrency()));
@@ -447,11 +473,12 @@ Reference computeReference(const Scene& scene, const PathTracerOptions& options,
     long paths_total = 0;
 
     // ---- 1. Area means, in rounds --------------------------------------------------------
-    std::vector<RunningMean> means(surface_count);
-    std::vector<long> chunks_done(surface_count, 0);
-    std::vector<bool> traced(surface_count, false);  // needs paths: area > 0 and rho != 0
-    for (std::size_t s = 0; s < surface_count; ++s)
-        traced[s] = tracer.surfaces()[s].area > 0.0 && maxChannel(scene.surfaces[s].reflectance) > 0.0;
+    std::vector<RunningMean> means(region_count);
+    std::vector<long> chunks_done(region_count, 0);
+    std::vector<bool> traced(region_count, false);  // needs paths: area > 0 and rho != 0
+    for (std::size_t r = 0; r < region_count; ++r)
+        traced[r] = tracer.surfaces()[r].area > 0.0 &&
+                    maxChannel(scene.surfaces[tracer.surfaces()[r].surface].reflectance) > 0.0;
     const long min_chunks = chunksFor(options.min_paths_per_surface);
     const long max_chunks = std::max(min_chunks, options.max_paths_per_surface / kChunkPaths);
     int max_rounds = 1;
@@ -460,7 +487,8 @@ Reference computeReference(const Scene& scene, const PathTracerOptions& options,
 
     auto areaMean = [&](std::size_t s) -> Rgb {
         if (traced[s]) return means[s].mean;
-        return tracer.surfaces()[s].area > 0.0 ? scene.surfaces[s].emitted_radiosity : Rgb(0.0);  // B = E
+        return tracer.surfaces()[s].area > 0.0 ? scene.surfaces[tracer.surfaces()[s].surface].emitted_radiosity
+                                               : Rgb(0.0);  // B = E
     };
     auto needsMorePaths = [&](std::size_t s, double scene_max) {
         if (!traced[s] || chunks_done[s] >= max_chunks) return false;
@@ -474,10 +502,10 @@ Reference computeReference(const Scene& scene, const PathTracerOptions& options,
 
     for (int round = 0;; ++round) {
         double scene_max = 0.0;
-        for (std::size_t s = 0; s < surface_count; ++s) scene_max = std::max(scene_max, maxChannel(areaMean(s)));
+        for (std::size_t s = 0; s < region_count; ++s) scene_max = std::max(scene_max, maxChannel(areaMean(s)));
         std::vector<Chunk> chunks;
         std::vector<std::size_t> growing;
-        for (std::size_t s = 0; s < surface_count; ++s) {
+        for (std::size_t s = 0; s < region_count; ++s) {
             if (!needsMorePaths(s, scene_max)) continue;
             const long target = chunks_done[s] == 0 ? min_chunks : std::min(max_chunks, 2 * chunks_done[s]);
             for (long c = chunks_done[s]; c < target; ++c) chunks.push_back({s, -1, std::uint64_t(c), kChunkPaths});
@@ -506,6 +534,21 @@ Reference computeReference(const Scene& scene, const PathTracerOptions& options,
         out.standard_error = traced[s] ? means[s].standardError() : Rgb(0.0);
         out.paths = traced[s] ? means[s].count : 0;
         reference.surfaces.push_back(out);
+    }
+    std::vector<long> region_of_face(tracer.faces().faces.size(), -1);
+    for (std::size_t r = surface_count; r < region_count; ++r)
+        region_of_face[std::size_t(tracer.surfaces()[r].face)] = long(r);
+    for (std::size_t f = 0; f < tracer.faces().faces.size(); ++f) {
+        const Face& face = tracer.faces().faces[f];
+        const ReferenceSurface& whole = reference.surfaces[std::size_t(face.surface)];
+        ReferenceFace out{face.name, face.surface, whole.area, whole.mean, whole.standard_error, 0};
+        if (const long r = region_of_face[f]; r >= 0) {  // a face of its own: its own paths
+            out.area = tracer.surfaces()[std::size_t(r)].area;
+            out.mean = areaMean(std::size_t(r));
+            out.standard_error = traced[std::size_t(r)] ? means[std::size_t(r)].standardError() : Rgb(0.0);
+            out.paths = traced[std::size_t(r)] ? means[std::size_t(r)].count : 0;
+        }
+        reference.faces.push_back(out);
     }
     context.report("reference", area_share);
 
@@ -554,6 +597,10 @@ Reference computeReference(const Scene& scene, const PathTracerOptions& options,
         for (int c = 0; c < 3; ++c)
             if (!std::isfinite(s.mean[c]) || !std::isfinite(s.standard_error[c]))
                 throw NumericalError("reference: surface " + s.name + ": non-finite radiosity");
+    for (const ReferenceFace& f : reference.faces)
+        for (int c = 0; c < 3; ++c)
+            if (!std::isfinite(f.mean[c]) || !std::isfinite(f.standard_error[c]))
+                throw NumericalError("reference: face " + f.name + ": non-finite radiosity");
     for (const ReferenceProbe& p : reference.probes)
         for (int c = 0; c < 3; ++c)
             if (!std::isfinite(p.radiosity[c]) || !std::isfinite(p.standard_error[c]))

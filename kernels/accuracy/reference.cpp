@@ -1,12 +1,15 @@
 // The reference file `reference.json` (accuracy/reference.h): its JSON layout, reading and
 // writing it, and the hash that ties it to one version of its scene.
 //
-// Layout (schema_version 1; every key required, numbers finite):
-//   { "schema_version": 1,
+// Layout (schema_version 2; every key required, numbers finite; a file of schema 1, written
+// before faces, reads with no faces):
+//   { "schema_version": 2,
 //     "scene": NAME, "scene_hash": 16 HEX DIGITS, "method": TEXT,
 //     "provenance": { ... how it was computed: method, estimator, seed, threads, paths, time },
 //     "surfaces": [ { "name": NAME, "area": A_S, "mean": [r, g, b],
 //                     "standard_error": [r, g, b], "paths": N }, ... ],     -- the scene's order
+//     "faces":    [ { "name": NAME, "surface": NAME, "area": A_F, "mean": [r, g, b],
+//                     "standard_error": [r, g, b], "paths": N }, ... ],     -- findFaces' order
 //     "probes":   [ { "surface": NAME, "position": [x, y, z], "normal": [x, y, z],
 //                     "radiosity": [r, g, b], "standard_error": [r, g, b], "paths": N }, ... ] }
 // A probe names its surface, so the file reads as it stands; reading turns the name back
@@ -30,7 +33,8 @@ namespace rad {
 
 namespace {
 
-constexpr int kSchemaVersion = 1;
+constexpr int kSchemaVersion = 2;
+constexpr int kSchemaBeforeFaces = 1;
 
 nlohmann::json triple(const Vec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); }
 
@@ -152,6 +156,17 @@ nlohmann::json Reference::toJson() const {
                                 {"standard_error", triple(s.standard_error)},
                                 {"paths", s.paths}});
     out["surfaces"] = std::move(surface_list);
+    nlohmann::json face_list = nlohmann::json::array();
+    for (const ReferenceFace& f : faces) {
+        const bool named = f.surface >= 0 && std::size_t(f.surface) < surfaces.size();
+        face_list.push_back({{"name", f.name},
+                             {"surface", named ? surfaces[std::size_t(f.surface)].name : std::string()},
+                             {"area", f.area},
+                             {"mean", triple(f.mean)},
+                             {"standard_error", triple(f.standard_error)},
+                             {"paths", f.paths}});
+    }
+    out["faces"] = std::move(face_list);
     nlohmann::json probe_list = nlohmann::json::array();
     for (const ReferenceProbe& p : probes) {
         const bool named = p.surface >= 0 && std::size_t(p.surface) < surfaces.size();
@@ -169,8 +184,11 @@ nlohmann::json Reference::toJson() const {
 Reference Reference::fromJson(const nlohmann::json& json, const std::string& where) {
     if (!json.is_object()) throw UserError(where + ": expected a JSON object");
     const nlohmann::json& version = member(json, "schema_version", where, "");
-    if (!version.is_number_integer() || version.get<long long>() != kSchemaVersion)
-        fail(where, "schema_version", "expected " + std::to_string(kSchemaVersion));
+    if (!version.is_number_integer() ||
+        (version.get<long long>() != kSchemaVersion && version.get<long long>() != kSchemaBeforeFaces))
+        fail(where, "schema_version",
+             "expected " + std::to_string(kSchemaVersion) + " (or " + std::to_string(kSchemaBeforeFaces) + ")");
+    const bool has_faces = version.get<long long>() >= kSchemaVersion;
 
     Reference out;
     out.scene_name = readText(json, "scene", where, "");
@@ -194,6 +212,26 @@ Reference Reference::fromJson(const nlohmann::json& json, const std::string& whe
         if (!surface_index.emplace(s.name, int(k)).second)
             fail(where, key + ".name", "surface \"" + s.name + "\" appears twice");
         out.surfaces.push_back(std::move(s));
+    }
+
+    if (has_faces) {
+        const nlohmann::json& face_list = readArray(json, "faces", where);
+        for (std::size_t k = 0; k < face_list.size(); ++k) {
+            const std::string key = "faces[" + std::to_string(k) + "]";
+            const nlohmann::json& entry = face_list[k];
+            if (!entry.is_object()) fail(where, key, "expected an object");
+            ReferenceFace f;
+            f.name = readText(entry, "name", where, key);
+            const std::string surface = readText(entry, "surface", where, key);
+            const auto found = surface_index.find(surface);
+            if (found == surface_index.end()) fail(where, key + ".surface", "no surface named \"" + surface + "\"");
+            f.surface = found->second;
+            f.area = readNumber(entry, "area", where, key);
+            f.mean = readTriple(entry, "mean", where, key);
+            f.standard_error = readTriple(entry, "standard_error", where, key);
+            f.paths = readCount(entry, "paths", where, key);
+            out.faces.push_back(std::move(f));
+        }
     }
 
     const nlohmann::json& probe_list = readArray(json, "probes", where);

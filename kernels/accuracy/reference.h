@@ -4,7 +4,9 @@
 // shares nothing with the radiosity pipeline (accuracy/path_tracer.h: diffuse path tracing
 // on Embree), or known in closed form (the furnace). It holds
 //   - each surface's area-mean radiosity B_S = (1 / A_S) integral_S B(x) dA (RGB, W/m^2)
-//     with its standard error, and
+//     with its standard error,
+//   - the same per face (core/faces.h: a block's five sides; a surface of one face has its
+//     surface's values), and
 //   - the radiosity B(p) at a fixed set of probe points on each surface, each with its
 //     standard error;
 // and where it came from (method, paths, seed, threads, time, the scene file's hash).
@@ -30,6 +32,17 @@ struct ReferenceSurface {
     long paths = 0;         // paths that estimated `mean` (0: analytic)
 };
 
+// A face's area mean (core/faces.h). Its name is findFaces' name, so that a reference
+// computed for another partition of the surfaces is detected.
+struct ReferenceFace {
+    std::string name;
+    int surface = 0;        // index into Reference::surfaces
+    double area = 0.0;
+    Rgb mean{0.0};
+    Rgb standard_error{0.0};
+    long paths = 0;         // paths of its own (0: analytic, or the face is its whole surface)
+};
+
 struct ReferenceProbe {
     int surface = 0;        // index into Reference::surfaces (= the scene's surface index)
     Vec3 position{0.0};     // on the surface, scene units
@@ -44,6 +57,7 @@ struct Reference {
     std::string scene_hash;  // hashScene() of the scene file(s) it was computed for
     std::string method;      // "path tracing (next-event estimation, Russian roulette)" or "analytic"
     std::vector<ReferenceSurface> surfaces;
+    std::vector<ReferenceFace> faces;  // empty in a file of schema 1 (before faces): no face errors
     std::vector<ReferenceProbe> probes;
     nlohmann::json provenance = nlohmann::json::object();  // method, paths, seed, threads, time_s, ...
 

@@ -245,13 +245,24 @@ Study readStudy(const StudyOptions& options) {
 
 // ---- CSV -----------------------------------------------------------------------------------
 
-std::vector<Row> readCsv(const fs::path& file) { return readCsvRows(file); }
+// A study.csv written before faces has no "worst" columns: its worst surface stands in.
+std::vector<Row> readCsv(const fs::path& file) {
+    std::vector<Row> rows = readCsvRows(file);
+    for (Row& row : rows)
+        if (!row.count("worst") && row.count("surface_max")) {
+            row["worst"] = row["surface_max"];
+            row["worst_name"] = row.count("worst_surface") ? row["worst_surface"] : "";
+            row["noise_worst"] = row.count("noise_surface_max") ? row["noise_surface_max"] : "";
+        }
+    return rows;
+}
 
 const std::vector<std::string> kLeadingColumns{"block", "status", "method", "mesher", "form_factors", "solver", "seed",
                                                 "display", "scene", "scene_hash"};
 const std::vector<std::string> kResultColumns{
     "elements", "wall_s", "cpu_s", "peak_memory_mb", "mesh_s", "form_factors_s", "solve_s", "display_s", "output_s",
     "form_factor_rows", "iterations", "converged", "residual", "tolerance",
+    "worst", "worst_name", "face_max", "worst_face", "face_mean", "noise_worst",
     "surface_max", "worst_surface", "surface_mean", "probe_l1", "probe_linf", "probe_flat_l1", "probe_flat_linf",
     "noise_surface_max", "noise_probe_l1", "message"};
 
@@ -425,6 +436,17 @@ Row runConfiguration(const Study& study, const Configuration& c, const fs::path&
             row["tolerance"] = text(run.at("tolerance").get<double>());
             if (run.contains("error")) {
                 const auto& e = run["error"];
+                // "worst": the worst face where the reference has faces, else the worst surface.
+                const bool faces = e.value("faces_measured", false);
+                row["worst"] = text(e.at(faces ? "face_max" : "surface_max").get<double>());
+                row["worst_name"] = e.at(faces ? "worst_face" : "worst_surface").get<std::string>();
+                if (faces) {
+                    row["face_max"] = text(e.at("face_max").get<double>());
+                    row["worst_face"] = e.at("worst_face").get<std::string>();
+                    row["face_mean"] = text(e.at("face_mean").get<double>());
+                }
+                row["noise_worst"] = text(faces ? e.at("reference_noise").value("face_max", 0.0)
+                                                : e.at("reference_noise").at("surface_max").get<double>());
                 row["surface_max"] = text(e.at("surface_max").get<double>());
                 row["worst_surface"] = e.at("worst_surface").get<std::string>();
                 row["surface_mean"] = text(e.at("surface_mean").get<double>());
@@ -542,19 +564,27 @@ void paretoChart(const fs::path& file, const std::vector<Row>& rows, const std::
     fig::writeChartPng(file, chart);
 }
 
+// What the "worst" column measures: the worst face when every measured row has faces.
+std::string worstLabel(const std::vector<Row>& rows) {
+    bool faces = false, surfaces = false;
+    for (const Row& row : rows)
+        if (usable(row, "worst")) (row.count("face_max") && !row.at("face_max").empty() ? faces : surfaces) = true;
+    return faces && !surfaces ? "worst face error" : "worst surface error";
+}
+
 void elementsChart(const fs::path& file, const std::vector<Row>& rows, const std::string& scene) {
     fig::Chart chart;
     chart.title = "Error against mesh size: " + scene;
     chart.x_label = "elements";
-    chart.y_label = "worst surface error (%)";
+    chart.y_label = worstLabel(rows) + " (%)";
     chart.log_x = chart.log_y = true;
     const std::vector<std::string> methods = methodsOf(rows);
     for (std::size_t m = 0; m < methods.size(); ++m) {
         // For each mesh size, the best run of the method (its most accurate setting).
         std::map<double, double> best;
         for (const Row& row : rows)
-            if (row.at("method") == methods[m] && usable(row, "surface_max")) {
-                const double n = number(row, "elements"), e = 100.0 * number(row, "surface_max");
+            if (row.at("method") == methods[m] && usable(row, "worst")) {
+                const double n = number(row, "elements"), e = 100.0 * number(row, "worst");
                 if (!best.count(n) || e < best[n]) best[n] = e;
             }
         fig::Series series;
@@ -564,7 +594,7 @@ void elementsChart(const fs::path& file, const std::vector<Row>& rows, const std
         for (const auto& [n, e] : best) series.x.push_back(n), series.y.push_back(e);
         chart.series.push_back(series);
     }
-    const double noise = noiseOf(rows, "noise_surface_max");
+    const double noise = noiseOf(rows, "noise_worst");
     if (noise > 0) chart.guides.push_back({200.0 * noise, "2x reference noise"});
     fig::writeChartPng(file, chart);
 }
@@ -635,17 +665,19 @@ void writeReport(const fs::path& file, const Study& study, const std::vector<Row
     md << ok << " runs measured, " << failed << " failed or stopped (their rows in `study.csv` say why). "
        << "Each run is a separate `radiosity solve` process, timed from outside (wall clock, whole process: "
           "meshing, form factors, solve, writing the outputs). Errors are against the scene's reference "
-          "(`reference.json`): the worst surface error is the largest relative error of a surface's mean "
-          "radiosity over all surfaces and channels; the probe error is the area-weighted mean relative error at "
+          "(`reference.json`): the worst face error is the largest relative error of a face's mean radiosity "
+          "over all faces and channels (a face: a surface's connected set of coplanar polygons, so a block has "
+          "five; a reference made before faces gives the worst surface instead), and names the face; the probe error is the area-weighted mean relative error at "
           "the reference's probe points, the solution read through Gouraud display (or through the display "
           "kernel a run's `display` column names, e.g. final gathering, whose time is in the run's).\n\n";
-    const double noise_surface = noiseOf(rows, "noise_surface_max"), noise_probe = noiseOf(rows, "noise_probe_l1");
-    md << "The reference's own noise: " << percent(noise_surface) << " per surface (worst), " << percent(noise_probe)
+    const double noise_surface = noiseOf(rows, "noise_worst"), noise_probe = noiseOf(rows, "noise_probe_l1");
+    md << "The reference's own noise: " << percent(noise_surface) << " per face (worst), " << percent(noise_probe)
        << " per probe (mean); errors below twice these cannot be told from zero.\n\n";
-    md << "![Pareto front, worst surface error](pareto.png)\n\n![Pareto front, mean probe error](pareto_probes.png)\n\n"
+    const std::string worst_label = worstLabel(rows);
+    md << "![Pareto front, " << worst_label << "](pareto.png)\n\n![Pareto front, mean probe error](pareto_probes.png)\n\n"
        << "![Error against elements](error_vs_elements.png)\n\n";
     for (const auto& [column, label, noise] :
-         {std::tuple{std::string("surface_max"), std::string("worst surface error"), noise_surface},
+         {std::tuple{std::string("worst"), worst_label, noise_surface},
           std::tuple{std::string("probe_l1"), std::string("mean probe error"), noise_probe}}) {
         md << "## Fastest configuration for each target (" << label << ")\n\n"
            << "| target | fastest run | time (s) | " << label << " | elements | peak memory (MB) |\n"
@@ -683,7 +715,7 @@ void writeReport(const fs::path& file, const Study& study, const std::vector<Row
 
 void writeOutputs(const fs::path& folder, const Study& study, const std::vector<Row>& rows) {
     const std::string scene = fs::path(study.scene).stem().string();
-    paretoChart(folder / "pareto.png", rows, "surface_max", "worst surface error", "noise_surface_max", scene,
+    paretoChart(folder / "pareto.png", rows, "worst", worstLabel(rows), "noise_worst", scene,
                 study.targets);
     paretoChart(folder / "pareto_probes.png", rows, "probe_l1", "mean probe error", "noise_probe_l1", scene,
                 study.targets);
@@ -778,9 +810,9 @@ int runStudy(const StudyOptions& options, const char* self) {
                 ++failed;
                 if (!options.quiet) std::printf("    %s: %s\n", row["status"].c_str(), row["message"].c_str());
             } else if (!options.quiet) {
-                std::printf("    %s elements, %s s, worst surface %s, probes %s\n", row["elements"].c_str(),
-                            row["wall_s"].c_str(),
-                            row["surface_max"].empty() ? "-" : percent(number(row, "surface_max")).c_str(),
+                std::printf("    %s elements, %s s, worst %s %s (%s), probes %s\n", row["elements"].c_str(),
+                            row["wall_s"].c_str(), row["face_max"].empty() ? "surface" : "face",
+                            row["worst"].empty() ? "-" : percent(number(row, "worst")).c_str(), row["worst_name"].c_str(),
                             row["probe_l1"].empty() ? "-" : percent(number(row, "probe_l1")).c_str());
             }
             rows.push_back(row);

@@ -139,7 +139,8 @@ bool ErrorTracker::update(const rad::Mesh* mesh, long solve,
             if (&of != mesh) continue;  // that older mesh does not fit: the others may
             return true;
         }
-        curve.insert(at, {snapshot->iteration, snapshot->time_s, report.surface_max, report.probe_smooth_l1});
+        curve.insert(at, {snapshot->iteration, snapshot->time_s, report.worstError(), report.facesMeasured(),
+                          report.probe_smooth_l1});
         ++version_;
         if (snapshot == history.back()) {
             // Kept for reportFor(): the newest snapshot is the one a following view shows.
@@ -170,7 +171,9 @@ std::string errorLine(const rad::ErrorReport& r, const char* separator) {
         std::snprintf(text, sizeof text, v < 0.0995 ? "%.2g%%" : "%.3g%%", 100.0 * v);
         return std::string(text);
     };
-    return "worst surface " + percent(r.surface_max) + " (" + r.worst_surface + ")" + separator + "mean " +
+    const std::string faces =
+        r.facesMeasured() ? "worst face " + percent(r.face_max) + " (" + r.worst_face + ")" + separator : "";
+    return faces + "worst surface " + percent(r.surface_max) + " (" + r.worst_surface + ")" + separator + "mean " +
            percent(r.surface_mean) +
            ", probes " + percent(r.probe_smooth_l1) + "; reference noise " + percent(r.noise_surface_max) +
            (r.surfaceMaxAtNoise() ? " (at the noise)" : "");

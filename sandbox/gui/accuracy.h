@@ -52,7 +52,8 @@ struct SceneReference {
 struct ErrorPoint {
     long iteration = 0;
     double time_s = 0;       // since the solve began
-    double surface_max = 0;  // worst surface error, relative (0.03: 3%)
+    double worst = 0;        // worst face error where measured (ErrorReport::worstError), relative (0.03: 3%)
+    bool faces = false;      // `worst` is over faces (else over surfaces)
     double probe_l1 = 0;     // mean probe error (smooth display), relative
 };
 

@@ -48,7 +48,8 @@ void App::drawAccuracyLine(Side& side) {
         ImGui::PushTextWrapPos(ImGui::GetFontSize() * 30.0f);
         ImGui::TextUnformatted(("The error of the shown iteration against the scene's reference (" +
                                 reference_.path.string() +
-                                "): the worst relative error of a surface's mean radiosity, the area-weighted mean of "
+                                "): the worst relative error of a face's mean radiosity (a surface's connected set of coplanar "
+                                "polygons: a block has five) and of a surface's, the area-weighted mean of "
                                 "them, and the mean relative error at the reference's probe points (smooth display). "
                                 "Below twice the reference's own noise an error cannot be told from zero. " +
                                 reference_.status)

@@ -114,7 +114,9 @@ void App::writeState(const std::string& path) {
         if (const rad::ErrorReport* r = side.accuracy.reportFor(shown_mesh.get(), side.shown)) {
             std::size_t with_probe = 0;
             for (double e : r->element_probe_error) with_probe += std::isfinite(e);
-            accuracy.update({{"surface_max", r->surface_max},
+            accuracy.update({{"face_max", r->facesMeasured() ? nlohmann::json(r->face_max) : nlohmann::json(nullptr)},
+                             {"worst_face", r->worst_face},
+                             {"surface_max", r->surface_max},
                              {"worst_surface", r->worst_surface},
                              {"surface_mean", r->surface_mean},
                              {"probe_smooth_l1", r->probe_smooth_l1},

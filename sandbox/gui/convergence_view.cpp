@@ -217,12 +217,12 @@ void ConvergenceView::rebuild() {
         auto table = vtkSmartPointer<vtkTable>::New();
         auto x = column(against_time_ ? "time" : "iteration");
         // Named once in the legend (the last run with errors): the colour says whose they are.
-        auto worst = column("error, worst surface");
+        auto worst = column(points.back().faces ? "error, worst face" : "error, worst surface");
         auto probes = column("error, mean probe");
         for (const ErrorPoint& p : points) {
             const double at = against_time_ ? p.time_s : double(p.iteration);
             x->InsertNextValue(at);
-            worst->InsertNextValue(positive(p.surface_max));
+            worst->InsertNextValue(positive(p.worst));
             probes->InsertNextValue(positive(p.probe_l1));
             x_lo = std::min(x_lo, at);
             x_hi = std::max(x_hi, at);
@@ -250,7 +250,7 @@ void ConvergenceView::rebuild() {
             auto it = std::upper_bound(points.begin(), points.end(), marker_iteration_,
                                        [](long i, const ErrorPoint& p) { return i < p.iteration; });
             if (it != points.begin()) --it;
-            addMarker(against_time_ ? it->time_s : double(it->iteration), it->surface_max, "shown error");
+            addMarker(against_time_ ? it->time_s : double(it->iteration), it->worst, "shown error");
         }
     }
     // Compare mode: the largest difference between the two pipelines, per matched iteration.
