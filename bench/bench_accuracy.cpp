@@ -1,6 +1,6 @@
 // bench_accuracy: the lecture's trade-off in one number. On the Cornell box, for each method
 // of the shipped study (studies/cornell_box.json), the time of the whole `radiosity solve` to
-// reach 10%, 3% and 1% worst per-surface error and 3% and 1% mean probe error, each beside the
+// reach 10%, 3% and 1% worst per-face error (a block's five sides apart) and 3% and 1% mean probe error, each beside the
 // time the reference path tracer needs for the same error, measured in the same run on the
 // same probes and surfaces. Radiosity pays once for every point of the scene; the path tracer
 // pays per point. The study's final-gathering runs pay per point too (one more bounce at each
@@ -14,7 +14,7 @@
 // tracer time, which leaves its fixed 25 ms or so out, is printed beside it.
 //
 // Targets (issue 10): the best radiosity configuration reaches 3% mean probe error at least 5x
-// faster than the path tracer, and 3% worst per-surface error in under 1 s.
+// faster than the path tracer, and 3% worst per-face error in under 1 s.
 //
 //   bench_accuracy [--study FILE] [--out DIR] [--reuse]     (--reuse: keep the runs of an earlier study)
 #include <sys/resource.h>
@@ -53,7 +53,7 @@ double number(const Row& row, const std::string& column) {
 // The path tracer's own error, in the study's measures, against the shipped reference: its
 // estimates at the same probes (same seed, same positions) and of the same surface means.
 struct TracerPoint {
-    double seconds, cpu_seconds, surface_max, probe_l1;
+    double seconds, cpu_seconds, worst, probe_l1;  // worst: over faces where the reference has them
 };
 
 double cpuSeconds() {  // this process, every thread
@@ -77,13 +77,16 @@ TracerPoint traceAt(const Scene& scene, const Reference& truth, long paths_per_p
     const Reference traced = computeReference(scene, options, RunContext{});
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const double cpu_seconds = cpuSeconds() - cpu_start;
-    // Its errors: surface means and probes against the shipped reference.
-    double surface_max = 0.0;
-    for (std::size_t s = 0; s < truth.surfaces.size(); ++s)
-        for (int c = 0; c < 3; ++c)
-            if (truth.surfaces[s].mean[c] > 0.0)
-                surface_max = std::max(surface_max, std::abs(traced.surfaces[s].mean[c] - truth.surfaces[s].mean[c]) /
-                                                        truth.surfaces[s].mean[c]);
+    // Its errors: face (else surface) means and probes against the shipped reference.
+    double worst = 0.0;
+    auto worstOf = [&](const auto& truths, const auto& estimates) {
+        for (std::size_t s = 0; s < truths.size() && s < estimates.size(); ++s)
+            for (int c = 0; c < 3; ++c)
+                if (truths[s].mean[c] > 0.0)
+                    worst = std::max(worst, std::abs(estimates[s].mean[c] - truths[s].mean[c]) / truths[s].mean[c]);
+    };
+    if (!truth.faces.empty()) worstOf(truth.faces, traced.faces);
+    else worstOf(truth.surfaces, traced.surfaces);
     double weighted = 0.0, weights = 0.0;
     std::vector<int> per_surface(truth.surfaces.size(), 0);
     for (const ReferenceProbe& p : truth.probes) ++per_surface[std::size_t(p.surface)];
@@ -96,7 +99,7 @@ TracerPoint traceAt(const Scene& scene, const Reference& truth, long paths_per_p
                          std::abs(p.radiosity.b - t.radiosity.b)) / sum;
         weights += w;
     }
-    return {seconds, cpu_seconds, surface_max, weights > 0 ? weighted / weights : 0.0};
+    return {seconds, cpu_seconds, worst, weights > 0 ? weighted / weights : 0.0};
 }
 
 }  // namespace
@@ -134,7 +137,7 @@ int main(int argc, char** argv) {
     // The path tracer at growing budgets, timed separately for the probes (few surface paths) and for
     // the surface means (one path per probe), until it is below every target or at 2^20 paths.
     std::printf("\nreference path tracer (seed 7) against the shipped reference:\n");
-    std::printf("%-10s %12s %10s %9s %14s %12s\n", "part", "paths", "time (s)", "CPU (s)", "worst surface", "probe mean");
+    std::printf("%-10s %12s %10s %9s %14s %12s\n", "part", "paths", "time (s)", "CPU (s)", "worst face", "probe mean");
     std::vector<TracerPoint> probe_runs, surface_runs;
     for (long paths = 16; paths <= (1L << 20); paths *= 4) {
         const TracerPoint p = traceAt(scene, truth, paths, 16);
@@ -148,9 +151,9 @@ int main(int argc, char** argv) {
         const TracerPoint p = traceAt(scene, truth, 1, paths);
         surface_runs.push_back(p);
         std::printf("%-10s %12ld %10.3f %9.3f %13.2f%% %12s\n", "surfaces", paths, p.seconds, p.cpu_seconds,
-                    100 * p.surface_max, "-");
+                    100 * p.worst, "-");
         std::fflush(stdout);
-        if (p.surface_max < 0.01 || p.seconds > 60) break;
+        if (p.worst < 0.01 || p.seconds > 60) break;
     }
     // The time the tracer needs for an error. Its budgets grow 4x at a time, so the first budget
     // that reached the error may have paid up to 4x too much: its time is scaled down to the
@@ -160,7 +163,7 @@ int main(int argc, char** argv) {
     // The first budget that reached `target`, and the law's factor (e_k / target)^2 down to it.
     auto firstReaching = [&](double target, bool probes) -> std::pair<const TracerPoint*, double> {
         for (const TracerPoint& p : probes ? probe_runs : surface_runs) {
-            const double error = probes ? p.probe_l1 : p.surface_max;
+            const double error = probes ? p.probe_l1 : p.worst;
             if (error <= target) return {&p, (error / target) * (error / target)};
         }
         return {nullptr, 0.0};
@@ -210,8 +213,9 @@ int main(int argc, char** argv) {
         const char* label;
         double value;
     };
-    const Target targets[] = {{"surface_max", "worst surface", 0.10}, {"surface_max", "worst surface", 0.03},
-                              {"surface_max", "worst surface", 0.01}, {"probe_l1", "probe mean", 0.03},
+    // "worst": the study's worst face (worst surface for a reference without faces).
+    const Target targets[] = {{"worst", "worst face", 0.10}, {"worst", "worst face", 0.03},
+                              {"worst", "worst face", 0.01}, {"probe_l1", "probe mean", 0.03},
                               {"probe_l1", "probe mean", 0.01}};
     std::printf("\ntime of the whole radiosity solve to reach each error (fastest run of the study), beside the path "
                 "tracer's:\n");
@@ -231,7 +235,7 @@ int main(int argc, char** argv) {
             else std::printf(" %15.2f s", best);
             if (std::isnan(best)) continue;
             if (t.value == 0.03 && !std::strcmp(t.column, "probe_l1") && !(best >= best_probe_3)) best_probe_3 = best;
-            if (t.value == 0.03 && !std::strcmp(t.column, "surface_max") && !(best >= best_surface_3)) best_surface_3 = best;
+            if (t.value == 0.03 && !std::strcmp(t.column, "worst") && !(best >= best_surface_3)) best_surface_3 = best;
         }
         std::printf("\n");
     }
@@ -267,7 +271,7 @@ int main(int argc, char** argv) {
     const bool surface_ok = best_surface_3 < 1.0;
     std::printf("3%% mean probe error, whole processes: radiosity %.3f s, path tracer %.3f s: %.1fx faster (target >= 5x): %s\n",
                 best_probe_3, tracer_probe_3, ratio, probe_ok ? "PASS" : "FAIL");
-    std::printf("3%% worst surface error: radiosity %.2f s (target < 1 s): %s\n", best_surface_3,
+    std::printf("3%% worst face error: radiosity %.2f s (target < 1 s): %s\n", best_surface_3,
                 surface_ok ? "PASS" : "FAIL");
     return probe_ok && surface_ok ? 0 : 1;
 }

@@ -18,6 +18,7 @@ for s in teapot_box lucy_box; do
 done
 # The hard cases: smaller budgets (the furnaces' values are analytic, the tracer only checks closure).
 for f in scenes/hard/*.json; do
+  case $f in *.reference.json) continue ;; esac  # the references themselves
   case $(basename "$f") in
     furnace_rho_09*) args="--paths-per-probe 256 --min-paths 4096 --max-paths 4096" ;;
     *) args="--paths-per-probe 16384 --target-error 0.003 --max-paths 4194304" ;;
