@@ -221,8 +221,19 @@ ErrorReport measureErrorWith(const Mesh& mesh, const std::vector<Rgb>& radiosity
     for (std::size_t s = 0; s < area.size(); ++s) area[s] = by_surface.regions[s].area;
 
     // The same per face (core/faces.h), where the reference has the mesh's faces.
+    // A reference whose faces are its surfaces, one each and in order (no surface has several
+    // faces: Lucy's box, whose statue is one curved face), needs no findFaces over the polygons.
+    bool one_face_per_surface = reference.faces.size() == reference.surfaces.size();
+    for (std::size_t f = 0; one_face_per_surface && f < reference.faces.size(); ++f)
+        one_face_per_surface = reference.faces[f].surface == int(f) && reference.faces[f].name == reference.surfaces[f].name;
     if (!reference.faces.empty()) {
-        const SurfaceFaces faces = findFaces(mesh.surfaces, mesh.polygons);
+        SurfaceFaces faces;
+        if (one_face_per_surface) {
+            for (const ReferenceFace& r : reference.faces) faces.faces.push_back({r.name, r.surface, r.area, Vec3(0.0), {}});
+            for (const InputPolygon& p : mesh.polygons) faces.face_of_polygon.push_back(p.surface);
+        } else {
+            faces = findFaces(mesh.surfaces, mesh.polygons);
+        }
         bool same_faces = faces.faces.size() == reference.faces.size();
         for (std::size_t f = 0; same_faces && f < faces.faces.size(); ++f)
             same_faces = faces.faces[f].name == reference.faces[f].name;

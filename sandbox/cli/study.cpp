@@ -291,13 +291,20 @@ std::string text(double v) {
     return buffer;
 }
 
-// "hemicube + southwell", "montecarlo pairs + gauss_seidel": the series a run belongs to.
+// "uniform + hemicube + southwell", "discontinuity + montecarlo pairs + gauss_seidel",
+// "uniform + stochastic_jacobi" (a solver that stores no F names no form-factor kernel): the
+// series a run belongs to, named by every kernel its runs used.
 std::string methodOf(const Configuration& c) {
+    const auto mesher = chooseKernel<Mesher>(c.mesher, "study");
     const auto ff = chooseKernel<FormFactorKernel>(c.form_factors, "study");
     const auto solver = chooseKernel<Solver>(c.solver, "study");
-    std::string name = ff.entry->name;
-    if (ff.params.values().count("strategy")) name += " " + ff.params.word("strategy");
-    name += " + " + solver.entry->name;
+    std::string name = mesher.entry->name + " + ";
+    if (solver.entry->traits.form_factors != FormFactorAccess::None) {
+        name += ff.entry->name;
+        if (ff.params.values().count("strategy")) name += " " + ff.params.word("strategy");
+        name += " + ";
+    }
+    name += solver.entry->name;
     if (!c.display.empty()) name += " + " + chooseDisplay(c.display, "study").entry->name;
     return name;
 }
@@ -629,8 +636,10 @@ std::string displayText(const std::string& full, const std::set<std::string>& va
 }
 
 std::string configurationText(const Row& row, const std::set<std::string>& varying) {
+    const bool own_form_factors =  // a solver that stores no F: the form-factor kernel is not used
+        chooseKernel<Solver>(row.at("solver"), "study").entry->traits.form_factors == FormFactorAccess::None;
     return "`" + specText<Mesher>(row.at("mesher"), "mesher", varying) + "` `" +
-           specText<FormFactorKernel>(row.at("form_factors"), "form_factors", varying) + "` `" +
+           (own_form_factors ? "" : specText<FormFactorKernel>(row.at("form_factors"), "form_factors", varying) + "` `") +
            specText<Solver>(row.at("solver"), "solver", varying) + "`" +
            (row.count("display") && !row.at("display").empty() ? " `" + displayText(row.at("display"), varying) + "`" : "") +
            (row.at("seed") != "1" ? " seed " + row.at("seed") : "");

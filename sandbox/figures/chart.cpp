@@ -8,7 +8,7 @@
 // every 2nd, 3rd... decade when there are many); when the range holds less than two decades,
 // 1-2-5 mantissas (or 1..9, or linear 1-2-5 steps on a very narrow range). On a linear axis,
 // 1-2-5 steps. The tick count starts from the axis length and drops until the labels stand
-// apart. The legend goes in the plot corner that hides the fewest points.
+// apart. The legend goes in a plot corner where it hides no point, else beside the plot.
 #include "figures/chart.h"
 
 #include <algorithm>
@@ -231,7 +231,8 @@ struct Frame {
 
 double snap(double p) { return std::floor(p) + 0.5; }  // to a pixel centre (crisp 1-pixel lines)
 
-Frame frameChart(const Chart& chart) {
+// legend_room: pixels kept free at the right of the image for a legend outside the plot.
+Frame frameChart(const Chart& chart, double legend_room = 0) {
     if (chart.width < 160 || chart.height < 120)
         throw std::invalid_argument("chart size " + std::to_string(chart.width) + " x " + std::to_string(chart.height) +
                                     " is below 160 x 120 pixels");
@@ -278,10 +279,10 @@ Frame frameChart(const Chart& chart) {
         if (t.major)
             widest = std::max(widest, textWidth(t.label, kTickSize));
     const double left = 16 + (chart.y_label.empty() ? 0 : lineHeight(f.y_label_size) + 14) + widest + 8 + kTickLength;
-    double right = 28;
+    double right = 28 + legend_room;
     for (const Chart::Guide& g : chart.guides)
         if (usable(g.y, L.log_y))
-            right = std::max(right, 10 + textWidth(g.label, kGuideSize) + 16);
+            right = std::max(right, 10 + textWidth(g.label, kGuideSize) + 16 + legend_room);
     L.plot_left = snap(left);
 
     // The x ticks, then room for the last label to end inside the image.
@@ -420,21 +421,29 @@ void drawSeries(Canvas& canvas, const Chart& chart, const ChartLayout& L) {
     canvas.resetClip();
 }
 
-// The legend: in the corner of the plot that hides the fewest points (top right first).
-void drawLegend(Canvas& canvas, const Chart& chart, const ChartLayout& L) {
+// The legend's rows: the series with a label.
+struct Legend {
     std::vector<std::size_t> entries;
+    double row = 0, pad = 10, sample = 40, w = 0, h = 0;
+};
+
+Legend legendOf(const Chart& chart) {
+    Legend g;
     double widest = 0;
     for (std::size_t k = 0; k < chart.series.size(); ++k)
         if (!chart.series[k].label.empty()) {
-            entries.push_back(k);
+            g.entries.push_back(k);
             widest = std::max(widest, textWidth(chart.series[k].label, kLegendSize));
         }
-    if (entries.empty())
-        return;
-    const double row = std::round(lineHeight(kLegendSize) + 8), pad = 10, sample = 40, inset = 12;
-    const double w = std::round(pad + sample + 10 + widest + pad + 4), h = std::round(2 * pad + row * entries.size());
+    g.row = std::round(lineHeight(kLegendSize) + 8);
+    g.w = std::round(g.pad + g.sample + 10 + widest + g.pad + 4);
+    g.h = std::round(2 * g.pad + g.row * g.entries.size());
+    return g;
+}
 
-    // What each corner would hide: markers count 4, every 4 pixels of line 1.
+// The corner of the plot whose legend box hides the fewest points (top right first), and what it
+// hides there: markers count 4, every 4 pixels of line 1 (0: it hides nothing).
+std::pair<Rect, double> legendCorner(const Chart& chart, const ChartLayout& L, const Legend& g) {
     std::vector<Point> markers, line_samples;
     for (const Series& s : chart.series)
         for (const std::vector<Point>& run : seriesRuns(s, L)) {
@@ -448,13 +457,14 @@ void drawLegend(Canvas& canvas, const Chart& chart, const ChartLayout& L) {
                                                 run[i - 1].y + (run[i].y - run[i - 1].y) * t / length});
                 }
         }
-    const double x_left = L.plot_left + inset, x_right = L.plot_right - inset - w;
-    const double y_top = L.plot_top + inset, y_bottom = L.plot_bottom - inset - h;
+    const double inset = 12;
+    const double x_left = L.plot_left + inset, x_right = L.plot_right - inset - g.w;
+    const double y_top = L.plot_top + inset, y_bottom = L.plot_bottom - inset - g.h;
     const Point corners[] = {{x_right, y_top}, {x_left, y_top}, {x_right, y_bottom}, {x_left, y_bottom}};
     Rect box;
     double best = std::numeric_limits<double>::infinity();
     for (const Point& c : corners) {
-        const Rect candidate{c.x, c.y, c.x + w, c.y + h};
+        const Rect candidate{c.x, c.y, c.x + g.w, c.y + g.h};
         const Rect grown{candidate.x0 - 6, candidate.y0 - 6, candidate.x1 + 6, candidate.y1 + 6};
         double hidden = 0;
         for (const Point& p : markers)
@@ -464,18 +474,21 @@ void drawLegend(Canvas& canvas, const Chart& chart, const ChartLayout& L) {
         if (hidden < best)
             best = hidden, box = candidate;
     }
-    box = {std::round(box.x0), std::round(box.y0), std::round(box.x1), std::round(box.y1)};
+    return {box, best};
+}
 
+void drawLegend(Canvas& canvas, const Chart& chart, const Legend& g, Rect box) {
+    box = {std::round(box.x0), std::round(box.y0), std::round(box.x1), std::round(box.y1)};
     canvas.fillRect(box, kWhite, 0.88);
     canvas.strokeRect(box, {190, 190, 190}, 1.0);
-    for (std::size_t i = 0; i < entries.size(); ++i) {
-        const Series& s = chart.series[entries[i]];
-        const double y = box.y0 + pad + row * (i + 0.5);
-        const double x0 = box.x0 + pad, x1 = x0 + sample;
+    for (std::size_t i = 0; i < g.entries.size(); ++i) {
+        const Series& s = chart.series[g.entries[i]];
+        const double y = box.y0 + g.pad + g.row * (i + 0.5);
+        const double x0 = box.x0 + g.pad, x1 = x0 + g.sample;
         if (s.line)
             canvas.drawLine({x0, y}, {x1, y}, seriesStroke(s));
         if (s.markers)
-            canvas.drawMarker(markerOf(s, entries[i]), {(x0 + x1) / 2, y}, kMarkerSize, s.colour, kWhite, 1.25);
+            canvas.drawMarker(markerOf(s, g.entries[i]), {(x0 + x1) / 2, y}, kMarkerSize, s.colour, kWhite, 1.25);
         canvas.drawText(s.label, {x1 + 10, y}, {kLegendSize, kText, Align::left, VAlign::middle});
     }
 }
@@ -532,10 +545,32 @@ double ChartLayout::toPixelY(double y) const {
     return Axis{y_min, y_max, log_y, plot_bottom, plot_top}.toPixel(y);
 }
 
-ChartLayout layoutChart(const Chart& chart) { return frameChart(chart).layout; }
+// The frame, with room at the right for the legend when every corner of the plot would hide a
+// point under it (so that the legend covers no point); `box` is where the legend goes.
+Frame frameWithLegend(const Chart& chart, const Legend& g, Rect& box) {
+    Frame f = frameChart(chart);
+    if (g.entries.empty())
+        return f;
+    const auto [corner, hidden] = legendCorner(chart, f.layout, g);
+    box = corner;
+    if (hidden <= 0 || chart.width < 2 * g.w + 200)  // no room beside a narrow chart: the best corner
+        return f;
+    f = frameChart(chart, g.w + 16);
+    const double x0 = chart.width - g.w - 12;
+    box = {x0, f.layout.plot_top, x0 + g.w, f.layout.plot_top + g.h};
+    return f;
+}
+
+ChartLayout layoutChart(const Chart& chart) {
+    Rect box;
+    return frameWithLegend(chart, legendOf(chart), box).layout;
+}
 
 Image renderChart(const Chart& chart) {
-    const Frame f = frameChart(chart);
+    const Legend legend = legendOf(chart);
+    Rect legend_box;
+    const Frame f = frameWithLegend(chart, legend, legend_box);
+
     Canvas canvas(chart.width, chart.height);
     drawAxes(canvas, chart, f);
     drawGuides(canvas, chart, f);
@@ -545,7 +580,8 @@ Image renderChart(const Chart& chart) {
     if (!L.has_data)
         canvas.drawText("no data", {(L.plot_left + L.plot_right) / 2, (L.plot_top + L.plot_bottom) / 2},
                         {kLabelSize, kNoData, Align::centre, VAlign::middle});
-    drawLegend(canvas, chart, L);
+    if (!legend.entries.empty())
+        drawLegend(canvas, chart, legend, legend_box);
     return {canvas.width(), canvas.height(), canvas.rgb8()};
 }
 
