@@ -18,6 +18,8 @@ target_include_directories(radiosity PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # the program's copy: export its symbols (-rdynamic). Installed for students' kernels.
 set_target_properties(radiosity PROPERTIES ENABLE_EXPORTS ON)
 install(TARGETS radiosity RUNTIME DESTINATION bin)
+# The exercises, for `radiosity new-kernel --exercise NAME` to copy out of an install (cli/new_kernel.h).
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/lessons/exercises DESTINATION share/radiosity)
 
 # The windowed sandbox `radiosity-sandbox`: one GLFW window, Dear ImGui panels, VTK views
 # rendered into framebuffer objects (see gui/app.h). Only this target includes VTK or ImGui.

@@ -70,8 +70,9 @@ void expectConformance(const conformance::CheckReport& report, std::size_t prope
         if (known)
             EXPECT_EQ(p.outcome, conformance::Outcome::Fail)
                 << report.stage << ":" << name << " now passes '" << p.name << "': remove it from kKnownFailures";
-        else
-            EXPECT_NE(p.outcome, conformance::Outcome::Fail) << conformance::formatReport(report);
+        else  // passed, or does not apply: never failed, not run, or inconclusive
+            EXPECT_TRUE(p.outcome == conformance::Outcome::Pass || p.outcome == conformance::Outcome::Skip)
+                << p.name << "\n" << conformance::formatReport(report);
     }
 }
 
@@ -120,6 +121,27 @@ TEST_P(ConformanceEveryDisplay, PassesEveryProperty) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Registered, ConformanceEveryDisplay, ::testing::ValuesIn(registry<Display>().names()), name);
+
+// A property not run or inconclusive is counted apart in the summary, and the kernel does not pass.
+TEST(Conformance, NotRunAndInconclusiveAreCountedApartAndDoNotPass) {
+    conformance::CheckReport report;
+    report.stage = "solver";
+    report.spec = "x";
+    for (const char* name : {"a", "b", "c", "d", "e"}) report.properties.push_back({name, conformance::Outcome::Pass, "", "m"});
+    report.note(0, "1 <= 2");
+    report.skip(1, "does not apply");
+    EXPECT_TRUE(report.passed());
+    report.inconclusive(2, "2 vs 6.67, allowed +- 8.25");
+    EXPECT_FALSE(report.passed());
+    report.notRunUnjudged("not judged: the solve threw");  // d and e: nothing was recorded for them
+    report.fail(4, "3 > 2");                               // a failure outranks not run
+    EXPECT_EQ(report.properties[3].outcome, conformance::Outcome::NotRun);
+    EXPECT_EQ(report.properties[4].outcome, conformance::Outcome::Fail);
+    const std::string text = conformance::formatReport(report);
+    EXPECT_NE(text.find("INCONCLUSIVE  c: inconclusive: the residual is too large to tell: 2 vs 6.67"), std::string::npos) << text;
+    EXPECT_NE(text.find("NOT RUN  d: not judged: the solve threw"), std::string::npos) << text;
+    EXPECT_NE(text.find("solver:x: 1 passed, 1 failed, 1 inconclusive, 1 not run, 1 skipped"), std::string::npos) << text;
+}
 
 TEST(Conformance, BadSpecsAreUserErrors) {
     EXPECT_THROW(conformance::checkSolver("no_such_solver"), UserError);

@@ -165,7 +165,7 @@ public:
         } catch (const std::exception& e) {
             fail(kNaN, std::string("the display threw: ") + e.what());
             for (int p = 0; p < kCount; ++p)
-                if (p != kNaN && report_.properties[std::size_t(p)].numbers.empty()) skip(Property(p), "not judged: the display threw");
+                if (p != kNaN && report_.properties[std::size_t(p)].numbers.empty()) report_.notRun(std::size_t(p), "not judged: the display threw");
         }
         return report_;
     }

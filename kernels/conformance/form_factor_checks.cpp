@@ -140,7 +140,7 @@ public:
         const bool ok = compute(closedBox(), 0.25, spec_, 1, 0, box) && compute(parallelSquares(false), 0.2, spec_, 1, 0, parallel) &&
                         compute(perpendicularSquares(), 0.2, spec_, 1, 0, perpendicular) &&
                         compute(parallelSquares(true), 0.2, spec_, 1, 0, blocked);
-        if (!ok) return report_;
+        if (!ok) return unjudged();
         for (const Matrix* m : {&box, &parallel, &perpendicular, &blocked}) validRows(*m);
         const double exact_parallel = opposedRectangles(1, 1, 1), exact_perpendicular = perpendicularRectangles(1, 1, 1);
         Matrix other_seed;
@@ -156,7 +156,7 @@ public:
             Seeds p, q, b;
             if (!seeds(parallelSquares(false), 0.2, spec_, p) || !seeds(perpendicularSquares(), 0.2, spec_, q) ||
                 !seeds(closedBox(), 0.25, spec_, b))
-                return report_;
+                return unjudged();
             rowSums(meanRows(b), "each row's mean over 8 seeds, ");
             statisticalReciprocity(b, "check_box");
             statisticalReciprocity(q, "perpendicular squares");
@@ -166,10 +166,15 @@ public:
         blocker(blocked);
         deterministic(parallel);
         statistics();
-        return report_;
+        return unjudged();
     }
 
 private:
+    // What a computation that threw (told under valid rows) left unjudged is NOT RUN, never PASS.
+    CheckReport unjudged() {
+        report_.notRunUnjudged("not judged: computing the rows it needs threw (see valid rows)");
+        return report_;
+    }
     void fail(Property p, const std::string& numbers) {
         PropertyResult& r = report_.properties[std::size_t(p)];
         if (r.outcome == Outcome::Fail) return;

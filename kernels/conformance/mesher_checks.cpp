@@ -137,6 +137,10 @@ public:
         } else {
             skip(kMaxEdge, "the mesher has no max_edge parameter");
         }
+        if (counts.empty()) {  // no build returned: nothing was judged
+            report_.notRunUnjudged("not judged: no build() returned a mesh (see valid elements)");
+            return report_;
+        }
         for (PropertyResult& p : report_.properties)
             if (p.outcome == Outcome::Pass && p.numbers.empty()) p.numbers = "held on every element";
         return report_;

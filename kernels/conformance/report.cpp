@@ -25,6 +25,28 @@ void CheckReport::skip(std::size_t index, const std::string& why) {
     properties.at(index).numbers = why;
 }
 
+void CheckReport::notRun(std::size_t index, const std::string& why) {
+    PropertyResult& r = properties.at(index);
+    if (r.outcome == Outcome::Fail || r.outcome == Outcome::NotRun) return;
+    r.outcome = Outcome::NotRun;
+    r.numbers = why;
+}
+
+void CheckReport::inconclusive(std::size_t index, const std::string& numbers) {
+    PropertyResult& r = properties.at(index);
+    if (r.outcome == Outcome::Fail || r.outcome == Outcome::NotRun || r.outcome == Outcome::Inconclusive) return;
+    r.outcome = Outcome::Inconclusive;
+    r.numbers = std::string(kInconclusive) + ": " + numbers;
+}
+
+void CheckReport::notRunUnjudged(const std::string& why) {
+    for (PropertyResult& p : properties)
+        if (p.outcome == Outcome::Pass && p.numbers.empty()) {
+            p.outcome = Outcome::NotRun;
+            p.numbers = why;
+        }
+}
+
 std::string format(const char* text, ...) {
     char buffer[512];
     va_list args;
@@ -36,14 +58,17 @@ std::string format(const char* text, ...) {
 
 std::string formatReport(const CheckReport& report) {
     std::ostringstream out;
-    int passed = 0, failed = 0, skipped = 0;
+    const char* tags[] = {"PASS", "FAIL", "SKIP", "NOT RUN", "INCONCLUSIVE"};  // by Outcome
+    int count[5] = {};
     for (const PropertyResult& p : report.properties) {
-        const char* tag = p.outcome == Outcome::Pass ? "PASS" : p.outcome == Outcome::Fail ? "FAIL" : "SKIP";
-        (p.outcome == Outcome::Pass ? passed : p.outcome == Outcome::Fail ? failed : skipped)++;
-        out << tag << "  " << p.name << ": " << p.numbers << "\n      " << p.meaning << "\n";
+        ++count[int(p.outcome)];
+        out << tags[int(p.outcome)] << "  " << p.name << ": " << p.numbers << "\n      " << p.meaning << "\n";
     }
-    out << report.stage << ":" << report.spec << ": " << passed << " passed, " << failed << " failed";
-    if (skipped) out << ", " << skipped << " skipped";
+    out << report.stage << ":" << report.spec << ": " << count[int(Outcome::Pass)] << " passed, "
+        << count[int(Outcome::Fail)] << " failed";
+    if (count[int(Outcome::Inconclusive)]) out << ", " << count[int(Outcome::Inconclusive)] << " inconclusive";
+    if (count[int(Outcome::NotRun)]) out << ", " << count[int(Outcome::NotRun)] << " not run";
+    if (count[int(Outcome::Skip)]) out << ", " << count[int(Outcome::Skip)] << " skipped";
     out << "\n";
     return out.str();
 }

@@ -11,6 +11,8 @@
 #include <numbers>
 #include <sstream>
 
+#include <Eigen/Dense>
+
 #include "core/driver.h"
 
 namespace rad::conformance {
@@ -126,13 +128,14 @@ struct Run {
 const char* kMeaning[] = {
     // furnace
     "In a closed box where every surface emits E and reflects rho, B = E + rho B on every element, so B = E / (1 - rho); "
-    "a kernel that forgets rho (B = E + F B), drops E, or gathers from the wrong row fails it.",
+    "a kernel that forgets rho (B = E + F B) or drops E fails it, and one that stops on a small change of B at rho 0.97.",
     // cube room
     "The unit cube with an emitting floor has a closed-form solution from the exact form factors of opposite and "
-    "adjacent squares; a kernel that mixes up F_ij and F_ji or writes B into the wrong element gets walls or ceiling wrong.",
+    "adjacent squares; a kernel that writes B into the wrong element, or mixes up the channels, gets walls or ceiling wrong.",
     // agrees with direct
     "A solution whose residual is r lies within |r| / (1 - rho_max) of the exact one (the direct solver's LU); a kernel "
-    "that uses one channel's rho for all three, or whose B is not the B its residual belongs to, breaks the bound.",
+    "that uses one channel's rho for all three, or whose B is not the B its residual belongs to, breaks the bound, and one "
+    "that gathers F_ji instead of F_ij (the room's elements differ in area, so F is not symmetric) solves another system.",
     // energy identity
     "In a closed room with one reflectance every watt emitted is reflected with probability rho, so sum A B = "
     "sum A E / (1 - rho); losing power (a skipped row, a missing area weight) or making it (gathering twice) breaks it.",
@@ -182,7 +185,10 @@ public:
         deterministic();
         converges();
         PropertyResult& nan = result(kNoNan);
-        if (nan_failures_.empty()) {
+        if (nan_failures_.empty() && completed_ == 0) {
+            nan.outcome = Outcome::NotRun;
+            nan.numbers = "no solve of the kernel completed: " + first_throw_;
+        } else if (nan_failures_.empty()) {
             nan.numbers = format("every B of the %d runs finite and >= 0 (smallest %.3g)", runs_, smallest_b_);
         } else {
             nan.outcome = Outcome::Fail;
@@ -209,7 +215,7 @@ private:
     }
     void pass(Property p, const std::string& numbers) {
         PropertyResult& r = result(p);
-        if (r.outcome == Outcome::Fail) return;
+        if (r.outcome != Outcome::Pass) return;
         if (!r.numbers.empty()) r.numbers += "; ";
         r.numbers += numbers;
     }
@@ -218,6 +224,8 @@ private:
         r.outcome = Outcome::Skip;
         r.numbers = why;
     }
+    void notRun(Property p, const std::string& why) { report_.notRun(std::size_t(p), why); }
+    void inconclusive(Property p, const std::string& numbers) { report_.inconclusive(std::size_t(p), numbers); }
     void progress(const std::string& what, double fraction) const {
         if (options_.progress) options_.progress(what, fraction);
     }
@@ -258,11 +266,14 @@ private:
         } catch (const NumericalError& e) {
             run.failure = e.what();
             if (run.failure.find("finite") != std::string::npos) nan_failures_.push_back(run.failure);
+            if (under_check && first_throw_.empty()) first_throw_ = run.failure;
             return run;
         } catch (const std::exception& e) {
             run.failure = std::string("the solve threw: ") + e.what();
+            if (under_check && first_throw_.empty()) first_throw_ = run.failure;
             return run;
         }
+        if (under_check) ++completed_;
         if (!run.last) {
             run.failure = "the solve published no snapshot";
             return run;
@@ -349,6 +360,7 @@ private:
 
     void noteConvergence(const Run& run, const std::string& where) {
         if (stochastic_ || entry_->traits.direct) return;
+        ++judged_convergence_;
         worst_iterations_ = std::max(worst_iterations_, run.summary.iterations);
         if (!run.summary.converged)
             fail(kConverges, format("%s: not converged after %ld iterations (cap %ld), residual %.3g > tolerance %.3g",
@@ -361,10 +373,13 @@ private:
         const double allowed = stochastic_ ? 0.0 : 1e-6;
         // rho with 1 / (1 - rho) not an integer: a kernel that forgets rho steps B = E + F B
         // through E, 2E, 3E, ..., and would stop exactly on an integer E / (1 - rho) (its residual
-        // E + rho F B - B is zero there) and pass by luck.
-        for (double rho : {0.6, 0.85}) {
+        // E + rho F B - B is zero there) and pass by luck. rho 0.97 (B = 33.3, about 600 Jacobi
+        // sweeps), on the 6 faces only: close to 1, where a kernel that stops on a small change
+        // of B (rather than on its residual) stops far from the solution.
+        for (double rho : {0.6, 0.85, 0.97}) {
             const Scene scene = closedBox(rho, Rgb(1.0), Rgb(1.0));
             for (const char* mesher : {"none", "uniform:max_edge=0.5"}) {
+                if (rho == 0.97 && std::string(mesher) != "none") continue;
                 const std::size_t n = std::string(mesher) == "none" ? 6 : 24;
                 // |B - B*| <= |r| / (1 - rho): a tolerance of 1e-6 (1 - rho) / 2 gives 1e-6 / 2.
                 const double tolerance = 0.5e-6 * (1.0 - rho);
@@ -384,7 +399,7 @@ private:
                                        c.worst_relative, allowed, extra));
                 else if (rho == 0.85 && std::string(mesher) != "none")
                     pass(kFurnace, format("%s = %.9g, expected E / (1 - rho) = %.9g (rho 0.85, %zu elements); worst relative "
-                                       "error %.3g here, every one of the 4 runs within %.3g%s",
+                                       "error %.3g here, every one of the 5 runs (rho 0.6, 0.85, 0.97) within %.3g%s",
                                        run.ownMesh() ? "the floor's mean B" : "B of element 0",
                                        run.ownMesh() ? surfaceMeans(run.mesh(), run.b())[0].r : run.b()[0].r,
                                        1.0 / (1.0 - rho), run.mesh().size(), c.worst_relative, allowed, extra));
@@ -431,14 +446,40 @@ private:
         }
     }
 
-    // The uneven coloured room of the agreement and residual properties.
+    // The uneven coloured room of the agreement and residual properties: 2 x 1 x 1.1, meshed at
+    // 0.5 into 52 elements of unequal areas (0.183 on the floor, ceiling and the x walls, 0.25 on
+    // the z walls), so that F is not symmetric (A_i F_ij = A_j F_ji) and a gather of F_ji instead
+    // of F_ij converges to another solution; one wall black (rho = 0), where a kernel that divides
+    // by rho makes NaN.
     static Scene unevenRoom() {
-        Scene scene = closedBox(0.5, Rgb(0.0), Rgb(0.0), Vec3(2.0, 1.0, 1.5));
+        Scene scene = closedBox(0.5, Rgb(0.0), Rgb(0.0), Vec3(2.0, 1.0, 1.1));
         scene.name = "uneven_room";
         scene.surfaces[1].emitted_radiosity = Rgb(3.0, 2.0, 1.0);
         scene.surfaces[2].reflectance = Rgb(0.8, 0.1, 0.1);
         scene.surfaces[3].reflectance = Rgb(0.1, 0.7, 0.1);
+        scene.surfaces[4].reflectance = Rgb(0.0);
         return scene;
+    }
+
+    // The solution of B = E + rho G B by LU, with G = F or its transpose: the direct reference
+    // computed here, and what a kernel gathering column i (F_ji) instead of row i converges to.
+    static std::vector<Rgb> solveDense(const Mesh& mesh, const std::vector<std::vector<double>>& F, bool transposed) {
+        const auto n = Eigen::Index(mesh.size());
+        std::vector<Rgb> b(mesh.size());
+        for (int c = 0; c < 3; ++c) {
+            Eigen::MatrixXd A(n, n);
+            Eigen::VectorXd e(n);
+            for (Eigen::Index i = 0; i < n; ++i) {
+                const Element& el = mesh.elements[std::size_t(i)];
+                e[i] = el.emission[c];
+                for (Eigen::Index j = 0; j < n; ++j)
+                    A(i, j) = (i == j ? 1.0 : 0.0) -
+                              el.reflectance[c] * (transposed ? F[std::size_t(j)][std::size_t(i)] : F[std::size_t(i)][std::size_t(j)]);
+            }
+            const Eigen::VectorXd x = A.partialPivLu().solve(e);  // (I - rho G) B = E
+            for (Eigen::Index i = 0; i < n; ++i) b[std::size_t(i)][c] = x[i];
+        }
+        return b;
     }
 
     // r = E + rho G B - B with G = F (gathering) or G_ij = A_j F_ji / A_i (shooting: the shooter's rows).
@@ -477,7 +518,7 @@ private:
         Run run = solve(scene, mesher, specFor(tolerance, capFor(n, tolerance, rho_max)), 0, 1);  // every snapshot
         if (!run.ok()) {
             fail(kDirect, run.failure);
-            skip(kResidual, "the solve failed: " + run.failure);
+            notRun(kResidual, "the solve of the uneven room threw: " + run.failure);
             return;
         }
         noteConvergence(run, "uneven room");
@@ -490,6 +531,10 @@ private:
             if (c.worst_excess > 1.0)
                 fail(kDirect, format("%s (relative %.3g, allowed %.3g: per-surface means, the solver has its own elements)",
                                   c.where.c_str(), c.worst_relative, bound));
+            else if (bound >= 1.0)
+                inconclusive(kDirect, format("worst relative difference %.3g, allowed %.3g: a bound of 100%% or more of the "
+                                          "direct solution (per-surface means, the solver has its own elements)",
+                                          c.worst_relative, bound));
             else
                 pass(kDirect, format("per-surface means (the solver has its own elements): worst relative difference %.3g, "
                                   "allowed |r| / (1 - rho_max) + 1%% = %.3g", c.worst_relative, bound));
@@ -515,9 +560,26 @@ private:
         // exact kernel's reciprocity (1e-6 relative) moves the solution by up to rho 1e-6 / (1 - rho).
         const double reciprocity = entry_->traits.shoots ? 1e-6 * rho_max / (1.0 - rho_max) : 0.0;
         const double bound = r / (1.0 - rho_max) * 1.01 + reciprocity;
-        if (error > bound)
+        // What a run converged to the check's tolerance must meet, and the direct solution's own size:
+        // a bound as large as the solution allows anything from 0 to twice it, and tells nothing.
+        const double converged_bound = tolerance / (1.0 - rho_max) * 1.01 + reciprocity;
+        const double size = relativeL1(mesh, expected);
+        // The solution of the transposed system, B = E + rho F^T B (the elements' areas differ, so F^T != F).
+        const std::vector<Rgb> transposed = solveDense(mesh, F, true);
+        for (std::size_t i = 0; i < n; ++i) difference[i] = run.b()[i] - transposed[i];
+        const double transposed_error = relativeL1(mesh, difference);
+        if (error > converged_bound && transposed_error < 0.1 * error)
+            fail(kDirect, format("|B - B_direct| = %.3g, but |B - B_T| = %.3g, B_T the solution of B = E + rho F^T B: the "
+                              "kernel gathers F_ji (column i of F) where B_i needs F_ij (row i: F.row(i)[j]); the two "
+                              "differ when the elements' areas do (A_i F_ij = A_j F_ji; %zu elements)",
+                              error, transposed_error, n));
+        else if (error > bound)
             fail(kDirect, format("|B - B_direct| = %.3g > |r| / (1 - rho_max) = %.3g (r = %.3g recomputed, rho_max %.2g, %zu elements)",
                               error, bound, r, rho_max, n));
+        else if (bound >= size)
+            inconclusive(kDirect, format("|B - B_direct| = %.3g <= |r| / (1 - rho_max) = %.3g, but |B_direct| = %.3g "
+                                      "(r = %.3g recomputed; a run converged to the tolerance %.3g is held to %.3g)",
+                                      error, bound, size, r, tolerance, converged_bound));
         else
             pass(kDirect, format("|B - B_direct| = %.3g <= |r| / (1 - rho_max) = %.3g (r = %.3g recomputed, %zu elements)", error,
                               bound, r, n));
@@ -563,6 +625,7 @@ private:
         std::vector<Rgb> emission;
         for (const Element& e : mesh.elements) emission.push_back(e.emission);
         double worst = 0.0, worst_allowed = 0.0, worst_got = 0.0, worst_expected = 0.0;
+        double widest_relative = 0.0;  // the widest allowance, relative to the value it bounds
         const double emitted_all = totalPower(mesh, emission, 0) + totalPower(mesh, emission, 1) + totalPower(mesh, emission, 2);
         for (int c = 0; c < 3; ++c) {
             const double emitted = totalPower(mesh, emission, c);
@@ -582,10 +645,13 @@ private:
                 worst = std::abs(got - expected) / allowed;
                 worst_allowed = allowed, worst_got = got, worst_expected = expected;
             }
+            widest_relative = std::max(widest_relative, allowed / expected);
         }
         const std::string numbers = format("sum A B = %.9g, sum A E / (1 - rho) = %.9g (worst channel; allowed +- %.3g, %zu elements)",
                                         worst_got, worst_expected, worst_allowed, mesh.size());
         if (worst > 1.0) fail(kEnergy, numbers);
+        else if (widest_relative >= 1.0)
+            inconclusive(kEnergy, numbers + format("; a channel's allowance is %.3g times its sum A E / (1 - rho)", widest_relative));
         else pass(kEnergy, numbers);
     }
 
@@ -619,6 +685,7 @@ private:
     void converges() {
         if (stochastic_) skip(kConverges, "a stochastic solver stops on its own noise estimate; its standard errors are judged");
         else if (entry_->traits.direct) pass(kConverges, "a direct solver: one step");
+        else if (judged_convergence_ == 0) notRun(kConverges, "no solve of the kernel completed: " + first_throw_);
         else pass(kConverges, format("every run reached its tolerance; the slowest took %ld iterations", worst_iterations_));
     }
 
@@ -629,6 +696,9 @@ private:
     CheckReport report_;
     std::vector<std::string> nan_failures_;
     int runs_ = 0;
+    int completed_ = 0;            // solves of the kernel under check that returned
+    int judged_convergence_ = 0;   // of them, the ones whose convergence was judged
+    std::string first_throw_;      // what the first solve of the kernel that threw said
     double smallest_b_ = INFINITY;
     long worst_iterations_ = 0;
     std::string first_failure_[kCount];

@@ -4,9 +4,11 @@
 // `radiosity check solver:NAME` prints them; tests/test_conformance.cpp runs them over every
 // registered solver, so a kernel in the tree and a student's plug-in meet the same bar.
 //
-//   furnace        closed box, every surface E and rho: B = E / (1 - rho) everywhere
+//   furnace        closed box, every surface E and rho (0.6, 0.85, 0.97): B = E / (1 - rho) everywhere
 //   cube room      unit cube, floor emits 1: the closed-form solution (Howell's catalogue F)
-//   agrees with direct   |B - B_direct| <= |r| / (1 - rho_max), r recomputed by the check
+//   agrees with direct   |B - B_direct| <= |r| / (1 - rho_max), r recomputed by the check, on a
+//                  room of unequal element areas and a black wall (rho = 0); a B that is the
+//                  solution of B = E + rho F^T B (a gather of F_ji) fails, naming the transpose
 //   energy identity      closed room, uniform rho: sum A B = sum A E / (1 - rho)
 //   residual truthful    the residual the solver reports = E + rho F B - B recomputed from its B
 //   converges      reaches the tolerance within 4 N ln(tol) / ln(rho) iterations
@@ -17,6 +19,10 @@
 // errors: each value within 5 standard errors plus the bias of the power left unshot. Solvers
 // whose solution lives on elements of their own (SolverState::mesh) are compared by the
 // area-weighted mean of each surface.
+//
+// A property that could not be judged (every solve it needs threw) is NOT RUN; one whose bound,
+// scaled by a large residual, is as wide as the value it bounds is INCONCLUSIVE ("the residual is
+// too large to tell"); neither passes.
 #pragma once
 
 #include <cstdint>

@@ -56,12 +56,7 @@ for targets in "$BUILD/radiosityTargets.cmake" "$WORK/prefix/lib/cmake/radiosity
     grep -qF 'TARGET_PROPERTY:embree,INTERFACE_INCLUDE_DIRECTORIES' "$targets" || fail "$targets: no Embree include folder"
 done
 
-# 3. A kernel that forgets rho (B = E + F B): the furnace names it.
-expect 0 "" "$RADIOSITY" new-kernel solver forgets_rho --dir "$WORK/forgets_rho"
-sed -i 's|state.radiosity\[i\] = previous\[i\];  // TODO.*|for (std::size_t j = 0; j < n; ++j) gathered += row[j] * previous[j];\n            state.radiosity[i] = system.emission(i) + gathered;  // rho forgotten|' \
-    "$WORK/forgets_rho/forgets_rho.cpp"
-build "$WORK/forgets_rho"
-expect 1 "FAIL  furnace" "$RADIOSITY" --plugin "$WORK/forgets_rho/build/forgets_rho.so" check solver:forgets_rho
+# 3. Kernels with students' mistakes (forgetting rho, ...): wrong_kernels.sh.
 
 # 4. A mesher starter builds and the check fails it at max_edge (one element per polygon).
 expect 0 "check mesher:my_mesher" "$RADIOSITY" new-kernel mesher my_mesher --dir "$WORK/my_mesher"

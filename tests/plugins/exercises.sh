@@ -25,7 +25,10 @@ for dir in "$EXERCISES"/*/; do
         *) fail "$name: no grading for the stage '$stage'" ;;
     esac
     kernel=exercise_$name
-    cp -r "$dir" "$WORK/$name"
+    # Copied out of the tree as a student does (new-kernel --exercise), without its reference lines.
+    "$RADIOSITY" new-kernel --exercise "$name" --dir "$WORK/$name" >/dev/null || fail "$name: new-kernel --exercise"
+    [ -f "$WORK/$name/sheet.md" ] && [ -f "$WORK/$name/README.md" ] || fail "$name: new-kernel --exercise copied no sheet.md or README.md"
+    [ ! -e "$WORK/$name/reference_lines.txt" ] || fail "$name: new-kernel --exercise copied the reference lines"
     src="$WORK/$name/$kernel.cpp"
     grep -q ">>> your lines" "$src" || fail "$name: no '>>> your lines' marker"
     "$CMAKE" -S "$WORK/$name" -B "$WORK/$name/build" "${GENERATOR[@]}" "${LAUNCHER[@]}" -Dradiosity_DIR="$BUILD" \
@@ -37,10 +40,7 @@ for dir in "$EXERCISES"/*/; do
     grep -q "$because" <<<"$out" || { echo "$out"; fail "$name: the failure does not say what usually breaks $property"; }
     echo "ok: $name starter fails $property ($stage)"
     # The reference lines replace what lies between the markers.
-    awk -v lines="$dir/reference_lines.txt" '
-        /\/\/ >>> your lines/ { print; while ((getline l < lines) > 0) print l; skip = 1; next }
-        /\/\/ <<< your lines/ { skip = 0 }
-        !skip { print }' "$dir/$kernel.cpp" >"$src"
+    awk -v files="$dir/reference_lines.txt" -f "$(dirname "$0")/fill_lines.awk" "$dir/$kernel.cpp" >"$src"
     "$CMAKE" --build "$WORK/$name/build" >"$WORK/$name.build.log" 2>&1 || { cat "$WORK/$name.build.log"; fail "$name: the solution does not build"; }
     out=$("$RADIOSITY" --plugin "$WORK/$name/build/$kernel.so" check --quiet $stage:$kernel 2>&1); status=$?
     [ $status = 0 ] || { echo "$out"; fail "$name: check of the reference lines exited $status, expected 0"; }
