@@ -248,7 +248,10 @@ int App::run() {
             if (side.pipeline) side.pipeline->run();
     last_frame_time_ = Clock::now();
     while (!glfwWindowShouldClose(window_)) {
-        glfwPollEvents();
+        // Waiting for a plug-in's rebuild (--wait-for-reload): two frames a second, asleep in
+        // between (the watch looks at the folder once a second), so that the compiler has the cores.
+        if (waiting_for_reload_) glfwWaitEventsTimeout(0.5);
+        else glfwPollEvents();
         ImGui_ImplOpenGL3_NewFrame();
         ImGui_ImplGlfw_NewFrame();
         ImGui::GetIO().FontGlobalScale = font_scale_;
@@ -314,7 +317,9 @@ void App::pollPlugins() {
                 stages[k][2] = stages[k][2] || (stage == rad::Solver::kStage && nameOf(spec.solver) == name);
             }
             uses[k] = stages[k][0] || stages[k][1] || stages[k][2];
-            if (uses[k]) resume[k] = sides_[k].pipeline->cancelForReload();
+            if (!uses[k]) continue;
+            resume[k] = sides_[k].pipeline->cancelForReload();
+            sides_[k].charted_from = sides_[k].pipeline->runs().size();  // the worker is stopped: no run comes in between
         }
         try {
             plugin_watch_->reload(change.file);
@@ -455,6 +460,7 @@ void App::poll() {
     if (show_convergence_) {
         convergence_->setShowError(show_error_ && reference_.usable());
         const long version = a.pipeline->runsVersion() + (compare_ ? sides_[1].pipeline->runsVersion() * 1000003 : 0) +
+                             long(a.charted_from) * 65537 + (compare_ ? long(sides_[1].charted_from) * 257 : 0) +
                              a.accuracy.version() * 7919 + (compare_ ? sides_[1].accuracy.version() * 104729 : 0) +
                              long(difference_series_.size()) * 31 + (compare_ ? 17 : 0);
         const bool running = a.pipeline->status().running || (compare_ && sides_[1].pipeline->status().running);
@@ -475,13 +481,20 @@ void App::poll() {
             }
             const double noise = std::isfinite(a.accuracy.noiseLevel()) ? a.accuracy.noiseLevel()
                                                                          : sides_[1].accuracy.noiseLevel();
+            // The runs before a plug-in's reload are left out: B's first, then A's (indices shift).
+            const std::size_t hide_a = std::min(a.charted_from, runs_a);
+            const std::size_t hide_b = compare_ ? std::min(sides_[1].charted_from, runs.size() - runs_a) : 0;
+            runs.erase(runs.begin() + long(runs_a), runs.begin() + long(runs_a + hide_b));
+            errors.erase(errors.begin() + long(runs_a), errors.begin() + long(runs_a + hide_b));
+            runs.erase(runs.begin(), runs.begin() + long(hide_a));
+            errors.erase(errors.begin(), errors.begin() + long(hide_a));
             convergence_->setRuns(runs);
             convergence_->setErrors(std::move(errors), noise);
             convergence_->setDifference(compare_ ? difference_series_ : std::vector<DifferencePoint>{});
-            convergence_->setMarker(current_a, a.shown ? a.shown->iteration : -1);
+            convergence_->setMarker(current_a >= hide_a ? current_a - hide_a : 0, a.shown ? a.shown->iteration : -1);
         } else if (!running) {
-            const std::size_t runs_a = a.pipeline->runs().size();
-            convergence_->setMarker(runs_a ? runs_a - 1 : 0, a.shown ? a.shown->iteration : -1);
+            const std::size_t runs_a = a.pipeline->runs().size(), hide_a = std::min(a.charted_from, runs_a);
+            convergence_->setMarker(runs_a > hide_a ? runs_a - hide_a - 1 : 0, a.shown ? a.shown->iteration : -1);
         }
     }
 }

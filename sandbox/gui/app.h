@@ -94,6 +94,9 @@ private:
         float rate = 0;        // iterations per second (0: unlimited)
         std::string message;   // last error of a kernel change
         long runs_version = -1;
+        // The runs of its pipeline before the last reload of a plug-in it uses: not charted, so the
+        // new code's run replaces the old one's curve (and the axes fit it).
+        std::size_t charted_from = 0;
         bool exposure_set = false;
         long row_element = -2, row_generation = -1;  // the F_ij row the view has
         // The mesher's error estimate of the shown snapshot (Colouring::ErrorEstimate).
@@ -226,6 +229,7 @@ private:
 
     std::unique_ptr<PluginWatch> plugin_watch_;  // --plugin-dir
     bool reload_wait_said_ = false;
+    bool waiting_for_reload_ = false;  // --wait-for-reload, this frame: the loop sleeps on events
 
     // Scripted mode.
     enum class Phase { Solving, Settling, Finishing, Done };

@@ -163,12 +163,14 @@ void App::writeState(const std::string& path) {
                           {"status", reference_.status}};
     {
         // The chart's colours of pipeline A's current run (its residual, its error curves).
+        // Its index among the charted runs (those before a plug-in's reload are not charted).
         const std::size_t runs_a = sides_[0].pipeline->runs().size();
-        const std::size_t run = runs_a ? runs_a - 1 : 0;
+        const std::size_t run = runs_a ? runs_a - 1 - std::min(sides_[0].charted_from, runs_a - 1) : 0;
         const auto residual = chartColour(run), error = errorColour(run);
         state["convergence_chart"] = {{"true_error_shown", show_error_ && reference_.usable()},
                                       {"difference_points", convergence_->differencePointsDrawn()},
                                       {"error_curves", convergence_->errorCurvesDrawn()},
+                                      {"runs_charted", convergence_->runsShown()},
                                       {"noise_level", std::isfinite(sides_[0].accuracy.noiseLevel())
                                                           ? nlohmann::json(sides_[0].accuracy.noiseLevel())
                                                           : nlohmann::json()},
@@ -235,6 +237,7 @@ void App::writeState(const std::string& path) {
 }
 
 bool App::scriptStep() {
+    waiting_for_reload_ = false;  // until the Solving phase finds it still waiting
     const double elapsed = std::chrono::duration<double>(Clock::now() - start_time_).count();
     if (elapsed > options_.timeout_s) {
         script_error_ = "timed out after " + std::to_string(int(options_.timeout_s)) + " s (--timeout)";
@@ -341,6 +344,7 @@ bool App::scriptStep() {
         }
         if (plugin_watch_ && plugin_watch_->reloads() < options_.wait_for_reload) {
             // --wait-for-reload: the test changes a plug-in's file now; its reload restarts the solve.
+            waiting_for_reload_ = true;  // the frame loop sleeps meanwhile (App::run)
             if (!reload_wait_said_)
                 std::fprintf(stderr, "radiosity-sandbox: waiting for %ld plug-in reloads in %s\n",
                              options_.wait_for_reload, plugin_watch_->folder().c_str());

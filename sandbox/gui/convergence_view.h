@@ -42,6 +42,7 @@ public:
     ~ConvergenceView() override;
     // Replace the runs shown (rebuilds the plots).
     void setRuns(const std::vector<RunRecord>& runs);
+    std::size_t runsShown() const { return runs_.size(); }
     // The shown iteration of run `run` (a marker); -1: none.
     void setMarker(std::size_t run, long iteration);
     void setAgainstTime(bool time);

@@ -70,6 +70,8 @@ reload)
     [ "$(field '.pipelines[0].converged')" = true ] || fail "version 2 did not converge"
     [ "$(field '.pipelines[0].mesh_generation')" = 1 ] || fail "the mesh was rebuilt (only the solver changed)"
     [ "$(field '.plugin_watch.reloads')" = 1 ] || fail "plugin_watch.reloads is not 1"
+    # The chart shows the run after the last reload only (3 solves: version 1, again after the refused clash, version 2).
+    [ "$(field '.convergence_chart.runs_charted')" = 1 ] || fail "the chart shows $(field '.convergence_chart.runs_charted') runs, not the one after the reload"
     [ "$(field '.plugin_watch.files[0].version')" = 2 ] || fail "the watched file is not at version 2"
     echo "reload: version 1 solved, a clashing version refused, version 2 reloaded and solved on the same mesh ($(field '.pipelines[0].iteration') sweeps)"
     ;;
