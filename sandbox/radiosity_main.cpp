@@ -10,6 +10,7 @@
 //   radiosity kernels
 //   radiosity info SCENE [--mesher SPEC]
 //   radiosity new-kernel STAGE NAME [--dir DIR]   (a starter for a student's kernel: cli/new_kernel.h)
+//   radiosity new-kernel --exercise NAME [--dir DIR]   (an exercise copied out of the tree: cli/new_kernel.h)
 //   radiosity check STAGE:NAME[:params]           (its conformance properties: cli/check_command.h)
 //   --plugin FILE.so on any subcommand loads a kernel plug-in first (core/plugin.h)
 //

@@ -504,7 +504,10 @@ void SceneView::recolour() {
     // bar moves left to leave that name room in the view).
     bar_->SetDrawNanAnnotation(error);
     bar_->SetNanAnnotation("no probe");
-    bar_->SetPosition(error ? 0.8 : 0.9, 0.16);
+    // The difference's title (|B_A-B_B|) is wider than the bar and centred over it: the bar moves
+    // left so that it is not clipped at the view's edge (a compare-mode view is narrow).
+    const bool difference = settings_.colouring == Colouring::Difference;
+    bar_->SetPosition(error ? 0.8 : difference ? 0.85 : 0.9, 0.16);
     bar_->SetVisibility(bar_allowed_);
     poly_->Modified();
 }
