@@ -258,17 +258,26 @@ private:
         else note(kRowSums, numbers);
     }
 
+    // Nothing to compare when no two surfaces exchange anything (every row 0): not judged, not PASS.
+    void nothingExchanged(const char* scene) {
+        report_.notRun(std::size_t(kReciprocity),
+                       format("%s: no two surfaces exchange anything (every A_S F_ST = 0): nothing to compare", scene));
+    }
+
     void reciprocity(const Matrix& m, const char* scene) {
         double worst = 0.0;
         std::string where;
+        int compared = 0;
         for (std::size_t s = 0; s < m.total.size(); ++s)
             for (std::size_t t = 0; t < s; ++t) {
                 const double a = m.total[s][t], b = m.total[t][s];
                 const double scale = std::max(a, b);
                 if (scale <= 0.0) continue;
+                ++compared;
                 const double rel = std::abs(a - b) / scale;
                 if (rel > worst) worst = rel, where = format("A_S F_ST = %.6g, A_T F_TS = %.6g (surfaces %zu, %zu)", a, b, s, t);
             }
+        if (compared == 0) return nothingExchanged(scene);
         const std::string numbers = format("%s: worst relative difference %.3g, allowed 0.02; %s", scene, worst, where.c_str());
         if (worst > 0.02) fail(kReciprocity, numbers);
         else note(kReciprocity, format("%s: worst relative difference %.3g (allowed 0.02)", scene, worst));
@@ -352,12 +361,14 @@ private:
         const std::size_t surfaces = s.runs[0].total.size();
         double worst = -1.0;
         std::string where;
+        int compared = 0;
         for (std::size_t a = 0; a < surfaces; ++a)
             for (std::size_t b = 0; b < a; ++b) {
                 const auto [diff, sd] = s.stats([&](const Matrix& m) { return m.total[a][b] - m.total[b][a]; });
                 const auto [side, side_sd] = s.stats([&](const Matrix& m) { return std::max(m.total[a][b], m.total[b][a]); });
                 (void)side_sd;
                 if (side <= 0.0) continue;
+                ++compared;
                 const double allowed = 4.0 * sd / std::sqrt(8.0) + 0.02 * side;
                 if (std::abs(diff) / allowed > worst) {
                     worst = std::abs(diff) / allowed;
@@ -365,6 +376,7 @@ private:
                                 "+ 2%% = %.3g", a, b, diff, allowed);
                 }
             }
+        if (compared == 0) return nothingExchanged(scene);
         if (worst > 1.0) fail(kReciprocity, format("%s: %s", scene, where.c_str()));
         else note(kReciprocity, format("%s: worst %s", scene, where.c_str()));
     }

@@ -54,7 +54,7 @@ check() {
     echo "ok: check $spec -> $status${*:+, says $*}"
 }
 
-check form-factors:as_is_form_factors 1 "FAIL  row sums:"
+check form-factors:as_is_form_factors 1 "FAIL  row sums:" "NOT RUN  reciprocity: check_box: no two surfaces exchange anything"
 for s in solver mesher form_factors display; do
     stage=${s//_/-}
     check $stage:filled_$s 0 "!FAIL" "!NOT RUN" "!INCONCLUSIVE"
