@@ -147,7 +147,8 @@ TEST_F(Study, SolveMeasuresItsErrorAndWritesNoHeavyOutputsUnlessAsked) {
     const Result r = run("solve " + scene_ + " --mesher uniform:max_edge=0.1 --form-factors hemicube:resolution=64 "
                          "--solver southwell:tolerance=1e-4 --out " + out.string() + " --force");
     ASSERT_EQ(r.status, 0) << r.output;
-    EXPECT_NE(r.output.find("error: worst surface"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("error: worst face "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(", worst surface "), std::string::npos) << r.output;
     std::ifstream in(out / "run.json");
     const nlohmann::json runjson = nlohmann::json::parse(in);
     ASSERT_TRUE(runjson.contains("error"));
@@ -217,7 +218,7 @@ TEST_F(Study, SolveReadsTheProbesThroughADisplayKernelAndTimesIt) {
     std::set<std::string> samples;
     for (const auto& row : rows) {
         EXPECT_EQ(row.at("status"), "ok") << row.at("message");
-        EXPECT_EQ(row.at("method"), "hemicube + southwell + final_gather");
+        EXPECT_EQ(row.at("method"), "uniform + hemicube + southwell + final_gather");
         EXPECT_EQ(row.at("display").rfind("final_gather:", 0), 0u) << row.at("display");
         EXPECT_GT(std::stod(row.at("display_s")), 0.0);
         samples.insert(row.at("display.samples"));
@@ -255,16 +256,20 @@ TEST_F(Study, ASmallGridWritesEveryColumnFiguresAndResumes) {
         EXPECT_EQ(row.at("status"), "ok") << row.at("message");
         for (const char* column : {"mesher.max_edge", "form_factors.resolution", "form_factors.samples",
                                    "solver.tolerance", "elements", "wall_s", "cpu_s", "peak_memory_mb", "iterations",
-                                   "residual", "surface_max", "surface_mean", "probe_l1", "probe_linf"})
+                                   "residual", "worst", "worst_name", "face_max", "worst_face", "surface_max",
+                                   "surface_mean", "probe_l1", "probe_linf"})
             EXPECT_TRUE(row.count(column)) << column;
         EXPECT_FALSE(row.at("surface_max").empty());
+        EXPECT_FALSE(row.at("worst").empty());  // the worst face: the test's reference has faces
+        EXPECT_EQ(row.at("worst"), row.at("face_max"));
+        EXPECT_GE(std::stod(row.at("face_max")), std::stod(row.at("surface_max")) - 1e-12);
         EXPECT_GT(std::stod(row.at("peak_memory_mb")), 1.0);
         EXPECT_GT(std::stod(row.at("wall_s")), 0.0);
     }
     // The two seeds of a Monte Carlo configuration give different errors.
     std::set<std::string> monte_carlo_errors;
     for (const auto& row : rows)
-        if (row.at("method").rfind("montecarlo", 0) == 0 && row.at("mesher.max_edge") == "0.2")
+        if (row.at("method").rfind("uniform + montecarlo", 0) == 0 && row.at("mesher.max_edge") == "0.2")
             monte_carlo_errors.insert(row.at("surface_max"));
     EXPECT_EQ(monte_carlo_errors.size(), 2u);
     for (const char* figure : {"pareto.png", "pareto_probes.png", "error_vs_elements.png"}) {

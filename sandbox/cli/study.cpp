@@ -568,6 +568,8 @@ void paretoChart(const fs::path& file, const std::vector<Row>& rows, const std::
     for (double t : targets) chart.guides.push_back({100.0 * t, text(100.0 * t) + "%"});
     const double noise = noiseOf(rows, noise_column);
     if (noise > 0) chart.guides.push_back({200.0 * noise, "2x reference noise"});
+    // Room below the plot for a legend of many series (every method of a study: three to a row).
+    chart.height += 28 * static_cast<int>((chart.series.size() + 2) / 3);
     fig::writeChartPng(file, chart);
 }
 
@@ -603,6 +605,8 @@ void elementsChart(const fs::path& file, const std::vector<Row>& rows, const std
     }
     const double noise = noiseOf(rows, "noise_worst");
     if (noise > 0) chart.guides.push_back({200.0 * noise, "2x reference noise"});
+    // Room below the plot for a legend of many series (every method of a study: three to a row).
+    chart.height += 28 * static_cast<int>((chart.series.size() + 2) / 3);
     fig::writeChartPng(file, chart);
 }
 

@@ -8,7 +8,7 @@
 // every 2nd, 3rd... decade when there are many); when the range holds less than two decades,
 // 1-2-5 mantissas (or 1..9, or linear 1-2-5 steps on a very narrow range). On a linear axis,
 // 1-2-5 steps. The tick count starts from the axis length and drops until the labels stand
-// apart. The legend goes in a plot corner where it hides no point, else beside the plot.
+// apart. The legend goes in a plot corner where it hides no point, else beside or below the plot.
 #include "figures/chart.h"
 
 #include <algorithm>
@@ -231,8 +231,9 @@ struct Frame {
 
 double snap(double p) { return std::floor(p) + 0.5; }  // to a pixel centre (crisp 1-pixel lines)
 
-// legend_room: pixels kept free at the right of the image for a legend outside the plot.
-Frame frameChart(const Chart& chart, double legend_room = 0) {
+// legend_room, legend_below: pixels kept free at the right of the image, or at its bottom, for
+// a legend outside the plot.
+Frame frameChart(const Chart& chart, double legend_room = 0, double legend_below = 0) {
     if (chart.width < 160 || chart.height < 120)
         throw std::invalid_argument("chart size " + std::to_string(chart.width) + " x " + std::to_string(chart.height) +
                                     " is below 160 x 120 pixels");
@@ -267,7 +268,8 @@ Frame frameChart(const Chart& chart, double legend_room = 0) {
     f.title_y = 16;
     const double top = chart.title.empty() ? 24 : f.title_y + lineHeight(f.title_size) + 22;
     const double tick_labels = kTickLength + 6 + lineHeight(kTickSize);
-    const double bottom = tick_labels + (chart.x_label.empty() ? 16 : 12 + lineHeight(f.x_label_size) + 14);
+    const double bottom =
+        tick_labels + (chart.x_label.empty() ? 16 : 12 + lineHeight(f.x_label_size) + 14) + legend_below;
     L.plot_top = snap(top);
     L.plot_bottom = snap(H - bottom);
     f.y = {L.y_min, L.y_max, L.log_y, L.plot_bottom, L.plot_top};
@@ -425,6 +427,8 @@ void drawSeries(Canvas& canvas, const Chart& chart, const ChartLayout& L) {
 struct Legend {
     std::vector<std::size_t> entries;
     double row = 0, pad = 10, sample = 40, w = 0, h = 0;
+    int columns = 1;       // entries row by row, `columns` to a row
+    double column_w = 0;   // one column's width
 };
 
 Legend legendOf(const Chart& chart) {
@@ -436,7 +440,7 @@ Legend legendOf(const Chart& chart) {
             widest = std::max(widest, textWidth(chart.series[k].label, kLegendSize));
         }
     g.row = std::round(lineHeight(kLegendSize) + 8);
-    g.w = std::round(g.pad + g.sample + 10 + widest + g.pad + 4);
+    g.column_w = g.w = std::round(g.pad + g.sample + 10 + widest + g.pad + 4);
     g.h = std::round(2 * g.pad + g.row * g.entries.size());
     return g;
 }
@@ -483,8 +487,9 @@ void drawLegend(Canvas& canvas, const Chart& chart, const Legend& g, Rect box) {
     canvas.strokeRect(box, {190, 190, 190}, 1.0);
     for (std::size_t i = 0; i < g.entries.size(); ++i) {
         const Series& s = chart.series[g.entries[i]];
-        const double y = box.y0 + g.pad + g.row * (i + 0.5);
-        const double x0 = box.x0 + g.pad, x1 = x0 + g.sample;
+        const std::size_t column = i % std::size_t(g.columns), line = i / std::size_t(g.columns);
+        const double y = box.y0 + g.pad + g.row * (line + 0.5);
+        const double x0 = box.x0 + g.pad + g.column_w * column, x1 = x0 + g.sample;
         if (s.line)
             canvas.drawLine({x0, y}, {x1, y}, seriesStroke(s));
         if (s.markers)
@@ -545,29 +550,45 @@ double ChartLayout::toPixelY(double y) const {
     return Axis{y_min, y_max, log_y, plot_bottom, plot_top}.toPixel(y);
 }
 
-// The frame, with room at the right for the legend when every corner of the plot would hide a
-// point under it (so that the legend covers no point); `box` is where the legend goes.
-Frame frameWithLegend(const Chart& chart, const Legend& g, Rect& box) {
+// The frame, with room for the legend outside the plot when every corner of the plot would hide
+// a point under it (so that the legend covers no point): at the right when the plot keeps half
+// the width and the legend fits the plot's height, else below the plot in as many columns as the
+// width holds (its rows taken from the plot's height). `g` gets its columns, `box` its place.
+Frame frameWithLegend(const Chart& chart, Legend& g, Rect& box) {
     Frame f = frameChart(chart);
     if (g.entries.empty())
         return f;
     const auto [corner, hidden] = legendCorner(chart, f.layout, g);
     box = corner;
-    if (hidden <= 0 || chart.width < 2 * g.w + 200)  // no room beside a narrow chart: the best corner
+    if (hidden <= 0)
         return f;
-    f = frameChart(chart, g.w + 16);
-    const double x0 = chart.width - g.w - 12;
-    box = {x0, f.layout.plot_top, x0 + g.w, f.layout.plot_top + g.h};
+    const double plot_h = f.layout.plot_bottom - f.layout.plot_top;
+    if (chart.width >= 2 * g.w + 200 && g.h <= plot_h) {
+        f = frameChart(chart, g.w + 16);
+        const double x0 = chart.width - g.w - 12;
+        box = {x0, f.layout.plot_top, x0 + g.w, f.layout.plot_top + g.h};
+        return f;
+    }
+    g.columns = std::max(1, static_cast<int>((chart.width - 24) / g.column_w));
+    const std::size_t lines = (g.entries.size() + std::size_t(g.columns) - 1) / std::size_t(g.columns);
+    g.w = std::round(g.column_w * std::min<std::size_t>(std::size_t(g.columns), g.entries.size()) + g.pad);
+    g.h = std::round(2 * g.pad + g.row * lines);
+    if (g.h > 0.6 * chart.height)  // it would leave no plot: the best corner after all
+        return g.columns = 1, g.w = g.column_w, g.h = std::round(2 * g.pad + g.row * g.entries.size()), f;
+    f = frameChart(chart, 0, g.h + 12);
+    const double x0 = std::round((chart.width - g.w) / 2);
+    box = {x0, chart.height - g.h - 8, x0 + g.w, chart.height - 8.0};
     return f;
 }
 
 ChartLayout layoutChart(const Chart& chart) {
     Rect box;
-    return frameWithLegend(chart, legendOf(chart), box).layout;
+    Legend legend = legendOf(chart);
+    return frameWithLegend(chart, legend, box).layout;
 }
 
 Image renderChart(const Chart& chart) {
-    const Legend legend = legendOf(chart);
+    Legend legend = legendOf(chart);
     Rect legend_box;
     const Frame f = frameWithLegend(chart, legend, legend_box);
 
