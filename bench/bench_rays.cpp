@@ -253,7 +253,7 @@ bool anyInFront(const std::vector<Vec3>& polygon, const Vec3& point, const Vec3&
 // The kernel's shadow rays for the rows it computes (montecarlo.cpp, pairsRow).
 RayRows pairRays(const Mesh& mesh, const EmbreeScene& scene, std::uint64_t seed, std::uint64_t samples,
                  const std::vector<std::size_t>& rows) {
-    const OcclusionSummary occlusion = analyseOcclusion(mesh);
+    const OcclusionAnalysis occlusion(mesh);  // the rows these rows read, as the kernel does
     std::vector<ElementSampler> samplers;
     std::vector<std::vector<Vec3>> polygons;
     for (std::size_t i = 0; i < mesh.size(); ++i) {

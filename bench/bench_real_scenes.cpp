@@ -18,7 +18,7 @@
 // First `radiosity info` on both scenes (loading and the whole scene analysis): target 20 s on
 // Lucy's box; measured 17.6 s wall (32.5 s cpu) at load 1.6, 2026-12-16.
 //
-//   bench_real_scenes [--threads N] [--limit S] [--only info|stochastic_jacobi|hierarchical|...|fps]
+//   bench_real_scenes [--threads N] [--limit S] [--only info|stochastic_jacobi|hierarchical|...|memory|fps]
 //
 // Measured 2026-12-16, --threads 2 on the shared 2-core machine (4 engineers building; cpu is the
 // load-free figure): stochastic_jacobi 78.5 s wall, 41.8 s cpu, 324 MB, worst surface 0.59%, mean
@@ -51,6 +51,18 @@
 // Besides the whole process, the stages of Lucy's box are timed in this process (loading,
 // meshing, the occlusion analysis of the mesh that the `effects` decision needs) so that a slow
 // run says where its time goes.
+//
+// Issue 28 (simulate only what a scene calls for, at the cost of what it calls for): the scene
+// analysis (run.json's times_s.analysis: the effects decisions, whose visibility question now
+// stops at the first blocked pair) must not be the larger part of a solve. Targets, whole
+// processes: Lucy's box with stochastic_jacobi, analysis <= 10% of the solve's time and the whole
+// `radiosity solve` <= 2 s; `radiosity info` on Lucy's box <= 2 s; the teapot box's analysis <=
+// 0.2 s; and (--only memory) a generated box with a UV sphere of 100,500 triangles (about 100k,
+// --mesher none), the analysis' memory <= 100 MB: the peak resident size during the scene-level
+// analysis above the resident size before it, in this process (an upper bound: the Embree scene
+// it casts its rays in is counted too), beside `radiosity info`'s whole-process peak. Before
+// (the N x N table for every solver): 1.26 GB for the table alone at 100,506 polygons.
+// Measured 2026-12-24 on the shared 2-core machine (load 6-10): see docs/ and the commit.
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -58,6 +70,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -81,7 +94,8 @@ namespace {
 
 const fs::path kScenes = fs::path(RAD_SOURCE_DIR) / "scenes";
 constexpr double kTimeTarget = 120.0;  // s, on 2 cores
-constexpr double kInfoTarget = 20.0;   // s: `radiosity info` (the scene analysis) on Lucy's box
+constexpr double kInfoTarget = 2.0;    // s: `radiosity info` (the scene analysis) on Lucy's box (issue 28)
+constexpr double kAnalysisMemoryTarget = 100e6;  // bytes: the scene-level analysis of ~100k triangles (issue 28)
 constexpr double kMemoryTarget = 4e9;  // bytes
 constexpr double kFpsTarget = 20.0;    // the sandbox's frames per second while solving Lucy's box
 
@@ -136,12 +150,13 @@ void timeStages(const fs::path& scene_file, const std::string& mesher, int threa
     const std::size_t n = driver.mesh().size();
     const double mesh_s = seconds(mesh_start);
     const auto occlusion_start = std::chrono::steady_clock::now();
-    const OcclusionSummary& occlusion = driver.occlusion();
+    const SceneOcclusion& occlusion = driver.sceneOcclusion();
     const double occlusion_s = seconds(occlusion_start);
     std::printf("  stages of %s, --mesher %s: load %.2f s (%zu polygons, %zu warnings), mesh %.2f s (%zu elements), "
-                "occlusion analysis of the mesh %.2f s (%zu facing pairs, %zu possibly blocked)\n",
+                "scene-level occlusion analysis %.3f s (%s, %zu rays%s)\n",
                 scene_file.filename().c_str(), mesher.c_str(), load_s, scene->polygons.size(), scene->warnings.size(),
-                mesh_s, n, occlusion_s, occlusion.facing_pairs, occlusion.possibly_blocked);
+                mesh_s, n, occlusion_s, occlusion.possibly_blocked ? "possibly blocked" : "nothing blocks",
+                occlusion.rays, occlusion.found_by_ray ? ", found by a ray" : "");
 }
 
 // The first `name` on PATH that can be run, or nothing.
@@ -199,7 +214,109 @@ struct Case {
     const char* solver;
     std::vector<std::string> args;  // beyond --solver
     const char* mesher_for_stages;   // the mesher the run uses (for the in-process stage timers)
+    // Issue 28's targets for this case (0: none): the whole process on Lucy's box, the analysis
+    // as a share of the solve there, the teapot box's analysis.
+    double whole_s = 0, analysis_share = 0, teapot_analysis_s = 0;
 };
+
+// Issue 28's figures of one case (see the top of this file); true when its targets hold.
+bool analysisTargets(const Case& c, const Run& teapot, const Run& lucy) {
+    if (c.whole_s <= 0) return true;
+    auto time = [](const Run& r, const char* key) { return r.ok ? r.report["times_s"].value(key, NAN) : NAN; };
+    const double analysis = time(lucy, "analysis"), solve = time(lucy, "solve"), teapot_analysis = time(teapot, "analysis");
+    const double share = analysis / solve;
+    const bool whole_ok = lucy.ok && lucy.wall <= c.whole_s, share_ok = share <= c.analysis_share,
+               teapot_ok = teapot_analysis <= c.teapot_analysis_s;
+    std::printf("  issue 28: lucy_box analysis %.3f s = %.1f%% of its solve's %.2f s (target <= %.0f%%) %s; whole "
+                "process %.2f s (target <= %.0f s) %s; teapot_box analysis %.3f s (target <= %.1f s) %s\n",
+                analysis, 100 * share, solve, 100 * c.analysis_share, share_ok ? "PASS" : "FAIL", lucy.wall, c.whole_s,
+                whole_ok ? "PASS" : "FAIL", teapot_analysis, c.teapot_analysis_s, teapot_ok ? "PASS" : "FAIL");
+    return whole_ok && share_ok && teapot_ok;
+}
+
+// A closed box [-1, 1]^3 (inward walls, rho 0.5, a 0.6 x 0.6 light under the ceiling) around a
+// UV sphere of radius 0.5 (outward, `slices` x `stacks`: 2 slices (stacks - 1) triangles), as
+// OBJ + MTL + scene file in `folder`; returns the scene file. The sphere blocks floor to ceiling.
+fs::path writeSphereBox(const fs::path& folder, int slices, int stacks) {
+    fs::create_directories(folder);
+    std::ofstream mtl(folder / "sphere_box.mtl");
+    mtl << "newmtl white\nKd 0.5 0.5 0.5\n";
+    std::ofstream obj(folder / "sphere_box.obj");
+    obj << "mtllib sphere_box.mtl\nusemtl white\n";
+    long vertices = 0;
+    auto quad = [&](Vec3 o, Vec3 u, Vec3 v) {  // counter-clockwise about u x v (its front)
+        for (const Vec3& p : {o, o + u, o + u + v, o + v}) obj << "v " << p.x << ' ' << p.y << ' ' << p.z << '\n';
+        obj << "f " << vertices + 1 << ' ' << vertices + 2 << ' ' << vertices + 3 << ' ' << vertices + 4 << '\n';
+        vertices += 4;
+    };
+    quad({-1, -1, -1}, {0, 0, 2}, {2, 0, 0});  // floor, +y
+    quad({-1, 1, -1}, {2, 0, 0}, {0, 0, 2});   // ceiling, -y
+    quad({-1, -1, -1}, {0, 2, 0}, {0, 0, 2});  // x = -1, +x
+    quad({1, -1, -1}, {0, 0, 2}, {0, 2, 0});   // x = 1, -x
+    quad({-1, -1, -1}, {2, 0, 0}, {0, 2, 0});  // z = -1, +z
+    quad({-1, -1, 1}, {0, 2, 0}, {2, 0, 0});   // z = 1, -z
+    // The sphere: the poles, then rings 1 .. stacks - 1 of `slices` points each (polar angle pi i / stacks).
+    const long first = vertices + 1;
+    obj << "v 0 0.5 0\nv 0 -0.5 0\n";
+    for (int i = 1; i < stacks; ++i)
+        for (int j = 0; j < slices; ++j) {
+            const double theta = M_PI * i / stacks, phi = 2 * M_PI * j / slices;
+            obj << "v " << 0.5 * std::sin(theta) * std::cos(phi) << ' ' << 0.5 * std::cos(theta) << ' '
+                << 0.5 * std::sin(theta) * std::sin(phi) << '\n';
+        }
+    auto at = [&](int i, int j) { return first + 2 + long(i - 1) * slices + (j % slices); };  // ring i >= 1
+    for (int j = 0; j < slices; ++j) {  // outward: (i, j), (i, j + 1), (i + 1, j + 1), (i + 1, j)
+        obj << "f " << first << ' ' << at(1, j + 1) << ' ' << at(1, j) << '\n';
+        obj << "f " << at(stacks - 1, j) << ' ' << at(stacks - 1, j + 1) << ' ' << first + 1 << '\n';
+        for (int i = 1; i + 1 < stacks; ++i) {
+            obj << "f " << at(i, j) << ' ' << at(i, j + 1) << ' ' << at(i + 1, j + 1) << '\n';
+            obj << "f " << at(i, j) << ' ' << at(i + 1, j + 1) << ' ' << at(i + 1, j) << '\n';
+        }
+    }
+    const fs::path scene = folder / "sphere_box.json";
+    std::ofstream json(scene);
+    json << R"({"description": "bench_real_scenes: a box around a UV sphere", "obj": "sphere_box.obj",
+  "surfaces": [{"name": "light", "reflectance": 0, "emitted_radiosity": 1,
+                "polygons": [[[-0.3, 0.98, -0.3], [0.3, 0.98, -0.3], [0.3, 0.98, 0.3], [-0.3, 0.98, 0.3]]]}],
+  "pipeline": {"mesher": {"kernel": "none"}}}
+)";
+    return scene;
+}
+
+double residentBytes() {  // VmRSS now
+    std::ifstream status("/proc/self/status");
+    std::string line;
+    while (std::getline(status, line))
+        if (line.rfind("VmRSS:", 0) == 0) return std::atof(line.c_str() + 6) * 1024.0;
+    return 0.0;
+}
+
+// The 100k-triangle scene's analysis memory, in this process and as `radiosity info`'s peak.
+bool analysisMemory(const fs::path& radiosity, double limit) {
+    const fs::path folder = fs::temp_directory_path() / ("bench_real_scenes_sphere." + std::to_string(getpid()));
+    const fs::path file = writeSphereBox(folder, 250, 202);
+    auto scene = std::make_shared<Scene>(loadScene(file.string()));
+    Driver driver(scene, DriverOptions{}, RunContext{});
+    driver.setMesher(chooseKernel<Mesher>("none", "bench"));
+    const std::size_t n = driver.mesh().size();
+    const double before = residentBytes();
+    const auto start = std::chrono::steady_clock::now();
+    const SceneOcclusion& answer = driver.sceneOcclusion();
+    const double analysis_s = seconds(start);
+    const double grown = peakMemoryBytes() - before, own = driver.occlusion().bytes();
+    const bench::Process info = bench::runProgram(radiosity, {"info", file.string()}, folder / "info.txt", limit);
+    fs::remove_all(folder);
+    const bool ok = grown <= kAnalysisMemoryTarget && answer.possibly_blocked && info.ok;
+    std::printf("  sphere_box, %zu polygons (--mesher none): scene-level analysis %.3f s (%s%s), %.1f MB above the "
+                "resident size before it (target <= %.0f MB; the analysis' own %.1f MB, the rest the rays' Embree "
+                "scene) %s; the N x N table would be %.0f MB\n  `radiosity info` on it: %.2f s wall, %.2f s cpu, peak "
+                "%.0f MB%s\n",
+                n, analysis_s, answer.possibly_blocked ? "possibly blocked" : "nothing blocks",
+                answer.found_by_ray ? ", found by a ray" : "", grown / 1e6, kAnalysisMemoryTarget / 1e6, own / 1e6,
+                ok ? "PASS" : "FAIL", double(n) * double(n) / 8 / 1e6, info.wall, info.cpu, info.peak / 1e6,
+                info.ok ? "" : (" (" + info.failure + ")").c_str());
+    return ok;
+}
 
 }  // namespace
 
@@ -229,7 +346,7 @@ int main(int argc, char** argv) {
     }
     const fs::path lucy = kScenes / "lucy_box" / "lucy_box.json", teapot = kScenes / "teapot_box" / "teapot_box.json";
     const std::vector<Case> cases = {
-        {"stochastic_jacobi", {"--solver", "stochastic_jacobi"}, "uniform:max_edge=0.2"},
+        {"stochastic_jacobi", {"--solver", "stochastic_jacobi"}, "uniform:max_edge=0.2", 2.0, 0.10, 0.2},
         {"stochastic_shooting", {"--solver", "stochastic_shooting"}, "uniform:max_edge=0.2"},
         {"hierarchical", {"--solver", "hierarchical", "--mesher", "none"}, "none"},
     };
@@ -268,6 +385,11 @@ int main(int argc, char** argv) {
                         ok ? "PASS" : "FAIL");
             if (!ok || run.wall > 0.5 * kTimeTarget) timeStages(lucy, c.mesher_for_stages, threads);
             pass &= ok;
+            pass &= analysisTargets(c, base, run);
+        }
+        if (only.empty() || only == "memory") {
+            std::printf("== the scene analysis' memory on ~100k triangles\n");
+            pass &= analysisMemory(*radiosity, limit);
         }
         if (only.empty() || only == "fps") {
             std::printf("== radiosity-sandbox --benchmark-fps\n");

@@ -260,6 +260,7 @@ int solve(const SolveOptions& options) {
     const double output_s = std::chrono::duration<double>(now - output_start).count();
     const double wall_s = std::chrono::duration<double>(now - wall_start).count();
     run["times_s"] = {{"mesh", driver.times().mesh_s},
+                      {"analysis", driver.times().analysis_s},
                       {"form_factors", driver.times().form_factors_s},
                       {"solve", driver.times().solve_s},
                       {"display", display_s},

@@ -150,6 +150,31 @@ TEST(Effects, NoEmitterGivesZeroAtOnceWithAWarning) {
     expectSameRadiosity(driver, *full, 0.0);
 }
 
+// What a kernel asks of the occlusion analysis is a trait of its registry entry, and the driver
+// makes no more: after a solve in a room with a blocker, the pair table has rows only when the
+// form-factor kernel or the solver says OcclusionUse::Pairs (every registered kernel).
+TEST(Effects, OnlyAKernelThatAsksForPairsGetsRowsOfThePairTable) {
+    const Scene scene = roomWithBlocker();
+    auto rowsAfter = [&](const std::string& ff, const std::string& solver) {
+        auto driver = run(scene, "none", ff, solver, false);
+        EXPECT_TRUE(driver->effects().visibility.simulated) << ff << " " << solver;
+        return driver->occlusion().rowsComputed();
+    };
+    for (const auto& [name, entry] : registry<FormFactorKernel>().entries()) {
+        SCOPED_TRACE(name);
+        const std::string spec = name == "montecarlo" ? "montecarlo:strategy=pairs,samples=64" : name;
+        const std::size_t rows = rowsAfter(spec, "jacobi");  // jacobi itself reads no pairs
+        if (entry.traits.occlusion == OcclusionUse::Pairs) EXPECT_GT(rows, 0u);
+        else EXPECT_EQ(rows, 0u);
+    }
+    for (const auto& [name, entry] : registry<Solver>().entries()) {
+        SCOPED_TRACE(name);
+        const std::size_t rows = rowsAfter("exact", name);  // exact reads none: the scene-level answer only
+        if (entry.traits.occlusion == OcclusionUse::Pairs) EXPECT_GT(rows, 0u);
+        else EXPECT_EQ(rows, 0u);
+    }
+}
+
 TEST(Effects, JsonHasEveryDecisionWithAReason) {
     auto driver = run(test::boxRoom(0.5, 1.0, 0.0), "none", "exact", "direct", false);
     const auto json = driver->effects().toJson();

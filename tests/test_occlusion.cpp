@@ -1,6 +1,7 @@
 // The conservative occlusion analysis: convex rooms have no possibly blocked pairs, the
 // Cornell box's blocks and the shadow plates' blocker make some; the tree-pruned analysis
-// gives exactly what testing every third polygon gives, on every shipped scene.
+// gives exactly what testing every third polygon gives, on every shipped scene, and so do
+// its rows made on demand and its scene-level answer (with and without rays).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,6 +13,7 @@
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/occlusion.h"
+#include "formfactors/embree_scene.h"
 #include "scene/scene_loader.h"
 #include "scene_builders.h"
 
@@ -191,28 +193,106 @@ TEST(Occlusion, SameAsTestingEveryPolygonOnEveryShippedScene) {
                     EXPECT_EQ(fast.polygon_pair_blocked[std::size_t(p)], slow.polygon_pair_blocked[std::size_t(p)])
                         << "row " << p;
             }
+            // The rows made on demand: the same entries (every row of a small scene, else the sample).
+            const OcclusionAnalysis lazy(mesh);
+            std::vector<int> lazy_rows = rows;
+            if (rows.empty())
+                for (std::size_t p = 0; p < n; ++p) lazy_rows.push_back(int(p));
+            for (int p : lazy_rows) {
+                std::vector<bool> row(n);
+                for (std::size_t q = 0; q < n; ++q) row[q] = lazy.mayBeBlocked(p, int(q));
+                EXPECT_EQ(row, fast.polygon_pair_blocked[std::size_t(p)]) << "row " << p;
+                const bool any = std::find(row.begin(), row.end(), true) != row.end();
+                EXPECT_EQ(lazy.anyBlockedFrom(p), any) << "row " << p;
+            }
+            EXPECT_LE(lazy.rowsComputed(), lazy_rows.size());
+            // The scene-level answer, by rows alone and with rays first: the table's.
+            const EmbreeScene rays(mesh);
+            for (const EmbreeScene* with : {static_cast<const EmbreeScene*>(nullptr), &rays}) {
+                const OcclusionAnalysis scene_level(mesh);
+                const SceneOcclusion answer = scene_level.sceneLevel(nullptr, with);
+                EXPECT_EQ(answer.possibly_blocked, fast.possibly_blocked > 0) << (with ? "rays" : "rows");
+                EXPECT_EQ(scene_level.rowsComputed(), 0u);  // no row of the table is kept for it
+                if (answer.possibly_blocked) {
+                    // The pair it found is one the table says may be blocked (one way or the other).
+                    ASSERT_GE(answer.polygon_a, 0);
+                    EXPECT_TRUE(fast.mayBeBlocked(answer.polygon_a, answer.polygon_b) ||
+                                fast.mayBeBlocked(answer.polygon_b, answer.polygon_a));
+                    EXPECT_NE(answer.blocker, answer.polygon_a);
+                    EXPECT_NE(answer.blocker, answer.polygon_b);
+                } else {
+                    EXPECT_TRUE(answer.complete);
+                    EXPECT_EQ(answer.facing_pairs, fast.facing_pairs);
+                }
+            }
         }
     }
 }
 
-TEST(Occlusion, ReportsProgressAndCanBeCancelled) {
-    auto driver = test::makeDriver(shipped("cornell_box"), "none", "exact", "southwell");
+// A context that records its progress reports: all named "occlusion"? the furthest fraction.
+struct ProgressProbe {
     RunContext context;
     std::mutex lock;  // reports come from the worker threads
     double last = -1.0;
     bool named = true;
-    context.progress = [&](const std::string& stage, double fraction) {
-        const std::lock_guard<std::mutex> hold(lock);
-        named &= stage == "occlusion";
-        last = std::max(last, fraction);
-    };
-    const OcclusionSummary with = analyseOcclusion(driver->mesh(), &context);
-    EXPECT_TRUE(named);
-    EXPECT_EQ(last, 1.0);
+    ProgressProbe() {
+        context.progress = [this](const std::string& stage, double fraction) {
+            const std::lock_guard<std::mutex> hold(lock);
+            named &= stage == "occlusion";
+            last = std::max(last, fraction);
+        };
+    }
+};
+
+TEST(Occlusion, ReportsProgressAndCanBeCancelled) {
+    auto driver = test::makeDriver(shipped("cornell_box"), "none", "exact", "southwell");
+    ProgressProbe probe;
+    const OcclusionSummary with = analyseOcclusion(driver->mesh(), &probe.context);
+    EXPECT_TRUE(probe.named);
+    EXPECT_EQ(probe.last, 1.0);
     EXPECT_EQ(with.polygon_pair_blocked, analyseOcclusion(driver->mesh()).polygon_pair_blocked);
     RunContext cancelled;
     cancelled.cancel.cancel();
     EXPECT_THROW(analyseOcclusion(driver->mesh(), &cancelled), Cancelled);
+}
+
+TEST(Occlusion, TheSceneLevelAnswerReportsProgressCanBeCancelledAndKeepsNothingThen) {
+    // A convex room: nothing blocks, so every pair is looked at (the slowest case).
+    auto driver = test::makeDriver(test::boxRoom(0.5, 1.0, 0.0), "uniform:max_edge=0.25", "exact", "southwell");
+    const OcclusionAnalysis analysis(driver->mesh());
+    RunContext cancelled;
+    cancelled.cancel.cancel();
+    EXPECT_THROW(analysis.sceneLevel(&cancelled), Cancelled);
+    ProgressProbe probe;
+    const SceneOcclusion& answer = analysis.sceneLevel(&probe.context);  // computed now: the cancelled call kept nothing
+    EXPECT_TRUE(probe.named);
+    EXPECT_EQ(probe.last, 1.0);
+    EXPECT_FALSE(answer.possibly_blocked);
+    EXPECT_TRUE(answer.complete);
+    EXPECT_EQ(answer.facing_pairs, analyseOcclusion(driver->mesh()).facing_pairs);
+    EXPECT_EQ(&analysis.sceneLevel(), &answer);  // kept
+}
+
+TEST(Occlusion, TheSceneLevelAnswerHoldsNoTableAndRowsCostOneBitAPair) {
+    // The teapot box (6,324 triangles): the scene-level answer needs no N x N table, and a row
+    // made on demand costs N bits.
+    const Scene teapot = loadScene(std::string(RAD_SOURCE_DIR) + "/scenes/teapot_box/teapot_box.json");
+    auto driver = test::makeDriver(teapot, "none", "exact", "southwell");
+    const Mesh& mesh = driver->mesh();
+    const std::size_t n = mesh.polygons.size();
+    const OcclusionAnalysis analysis(mesh);
+    const EmbreeScene rays(mesh);
+    EXPECT_TRUE(analysis.sceneLevel(nullptr, &rays).possibly_blocked);
+    const double setup = analysis.bytes();
+    EXPECT_LT(setup, 1000.0 * double(n));  // a few hundred bytes a polygon (the table: n / 8 bytes a polygon)
+    EXPECT_EQ(analysis.rowsComputed(), 0u);
+    (void)analysis.mayBeBlocked(0, 1);
+    (void)analysis.mayBeBlocked(0, 2);  // the same row
+    EXPECT_EQ(analysis.rowsComputed(), 1u);
+    // The row's bits, and this thread's memo of the last blockers (4 bytes a polygon) if it had none.
+    const double row = double((n + 63) / 64 * 8);
+    EXPECT_GE(analysis.bytes() - setup, row);
+    EXPECT_LE(analysis.bytes() - setup, row + 4.0 * double(n));
 }
 
 }  // namespace

@@ -23,7 +23,7 @@ private:
     std::shared_ptr<std::atomic<bool>> flag_ = std::make_shared<std::atomic<bool>>(false);
 };
 
-struct OcclusionSummary;  // core/occlusion.h
+class OcclusionAnalysis;  // core/occlusion.h
 class SceneServices;      // core/services.h
 
 struct RunContext {
@@ -37,9 +37,10 @@ struct RunContext {
     // --effects all: compute everything, skip nothing the scene analysis would allow
     // (core/effects.h). Kernels that skip provably unneeded work check it.
     bool full_computation = false;
-    // The mesh's conservative occlusion analysis when the caller (the driver) has it already,
-    // valid during FormFactorKernel::prepare(); null: a kernel that needs it computes it.
-    const OcclusionSummary* occlusion = nullptr;
+    // The mesh's conservative occlusion analysis (its pair table, rows made as they are read),
+    // handed by the driver to a form-factor kernel whose traits say OcclusionUse::Pairs, valid
+    // while the mesh is; null: a kernel that needs it sets up its own.
+    const OcclusionAnalysis* occlusion = nullptr;
     // The mesh's shared services (rays, occlusion) when the caller (the driver) has them, valid
     // during FormFactorKernel::prepare() and the solve; null: a kernel builds what it needs itself.
     SceneServices* services = nullptr;

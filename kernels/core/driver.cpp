@@ -137,13 +137,19 @@ const Mesh& Driver::mesh() {
         services_ = std::make_unique<SceneServices>(*mesh_);
         context_.report("mesh", 1.0);
         times_.mesh_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        times_.analysis_s = 0.0;  // the analyses of this mesh and of its refinements to come
     }
     return *mesh_;
 }
 
-const OcclusionSummary& Driver::occlusion() {
+const SceneOcclusion& Driver::sceneOcclusion() {
     mesh();
-    return *arena_->execute([&] { return &services_->occlusion(&context_); });
+    return *arena_->execute([&] { return &services_->sceneOcclusion(&context_); });
+}
+
+const OcclusionAnalysis& Driver::occlusion() {
+    mesh();
+    return services_->occlusion();
 }
 
 SceneServices& Driver::services() {
@@ -152,7 +158,12 @@ SceneServices& Driver::services() {
 }
 
 const Effects& Driver::effects() {
-    if (!effects_) effects_ = analyseEffects(mesh(), occlusion(), context_.full_computation);
+    if (!effects_) {
+        const Mesh& m = mesh();
+        const auto start = std::chrono::steady_clock::now();
+        effects_ = analyseEffects(m, sceneOcclusion(), context_.full_computation);
+        times_.analysis_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
     return *effects_;
 }
 
@@ -244,22 +255,19 @@ FormFactorMatrix& Driver::formFactors() {
         ff_kernel_ = std::shared_ptr<FormFactorKernel>(form_factors_.entry->create(form_factors_.params));
         const auto start = std::chrono::steady_clock::now();
         RunContext prepare_context = context_;
-        prepare_context.occlusion = &occlusion();  // computed once, shared with the scene analysis
+        // The pair table only for a kernel that reads it (its rows are made as they are read).
+        if (form_factors_.entry->traits.occlusion == OcclusionUse::Pairs) prepare_context.occlusion = &occlusion();
         prepare_context.services = services_.get();
         arena_->execute([&] { ff_kernel_->prepare(m, prepare_context); });
         ff_matrix_ = std::make_unique<FormFactorMatrix>(ff_kernel_, m, context_);
         times_.form_factors_s = (refining_ ? times_.form_factors_s : 0.0) +
                                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         all_rows_ = false;
-        if (!ff_kernel_->accountsForOcclusion()) {
-            const OcclusionSummary& blocked = occlusion();
-            if (blocked.possibly_blocked > 0)
-                context_.warning("form factors '" + form_factors_.entry->name + "' ignore occlusion, and " +
-                                 std::to_string(blocked.possibly_blocked) + " of " +
-                                 std::to_string(blocked.facing_pairs) +
-                                 " facing element pairs may be blocked in this scene; use a kernel that "
-                                 "traces visibility (montecarlo or hemicube) for correct shadows");
-        }
+        // The scene-level answer (OcclusionUse::SceneLevel): does anything block at all?
+        if (!ff_kernel_->accountsForOcclusion() && sceneOcclusion().possibly_blocked)
+            context_.warning("form factors '" + form_factors_.entry->name +
+                             "' ignore occlusion, and a third surface may come between facing elements in this "
+                             "scene; use a kernel that traces visibility (montecarlo or hemicube) for correct shadows");
     }
     return *ff_matrix_;
 }
@@ -288,8 +296,10 @@ void Driver::buildSystem(bool trivial) {
         all_rows_ = true;
     }
     ff_seconds_before_solve_ = f ? f->secondsComputing() : 0.0;
+    // The pair table only for a solver that reads it (OcclusionUse::Pairs).
+    const OcclusionAnalysis* pairs = traits.occlusion == OcclusionUse::Pairs ? &occlusion() : nullptr;
     system_ = std::make_unique<RadiositySystem>(
-        RadiositySystem{m, f, context_.full_computation, !effects().color.simulated, &context_, services_.get()});
+        RadiositySystem{m, f, context_.full_computation, !effects().color.simulated, &context_, services_.get(), pairs});
 }
 
 bool Driver::refineMesh() {

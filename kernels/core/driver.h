@@ -79,6 +79,7 @@ struct DriverOptions {
 
 struct StageTimes {
     double mesh_s = 0, form_factors_s = 0, solve_s = 0;
+    double analysis_s = 0;  // the scene analysis (effects(): its occlusion answer included), refinements' added
 };
 
 // One refinement of the mesh during a run (Mesher::refine).
@@ -140,7 +141,10 @@ public:
     SceneServices& services();
     // What the scene needs simulated, and why (core/effects.h); cached with the mesh.
     const Effects& effects();
-    const OcclusionSummary& occlusion();
+    // Is anything possibly blocked? (Stops at the first blocked pair; progress "occlusion".)
+    const SceneOcclusion& sceneOcclusion();
+    // The occlusion analysis, its pair table made row by row as it is read (core/occlusion.h).
+    const OcclusionAnalysis& occlusion();
     FormFactorMatrix& formFactors();
     // The matrix if the run made one (null for a method that stores no F, or before the solve).
     FormFactorMatrix* builtFormFactors() const { return ff_matrix_.get(); }

@@ -12,19 +12,19 @@ nlohmann::json Effects::toJson() const {
     return out;
 }
 
-Effects analyseEffects(const Mesh& mesh, const OcclusionSummary& occlusion, bool force_all) {
+Effects analyseEffects(const Mesh& mesh, const SceneOcclusion& occlusion, bool force_all) {
     Effects effects;
     effects.forced = force_all;
     const std::string forced = force_all ? " (simulated anyway: --effects all)" : "";
 
-    if (occlusion.possibly_blocked == 0) {
+    // (No pair is named: which blocked pair is found first depends on the threads' timing.)
+    if (!occlusion.possibly_blocked) {
         effects.visibility = {force_all, "no surface can come between two others (" +
                                              std::to_string(occlusion.facing_pairs) +
                                              " facing pairs, none possibly blocked): no visibility tests" + forced};
     } else {
-        effects.visibility = {true, std::to_string(occlusion.possibly_blocked) + " of " +
-                                        std::to_string(occlusion.facing_pairs) +
-                                        " facing element pairs may be blocked by a third surface"};
+        effects.visibility = {true, "a third surface may come between facing elements (the analysis stops at the "
+                                    "first such pair)"};
     }
 
     bool grey = true, reflects = false, emits = false;

@@ -28,8 +28,9 @@ struct Effects {
     nlohmann::json toJson() const;
 };
 
-// The decisions for a mesh; `occlusion` is analyseOcclusion(mesh). With force_all every
+// The decisions for a mesh; `occlusion` is its scene-level occlusion answer
+// (OcclusionAnalysis::sceneLevel, which stops at the first blocked pair). With force_all every
 // effect is simulated (the reasons still say what the analysis found).
-Effects analyseEffects(const Mesh& mesh, const OcclusionSummary& occlusion, bool force_all);
+Effects analyseEffects(const Mesh& mesh, const SceneOcclusion& occlusion, bool force_all);
 
 }  // namespace rad

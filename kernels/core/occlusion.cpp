@@ -1,7 +1,9 @@
 #include "core/occlusion.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
+#include <mutex>
 #include <cmath>
 #include <numeric>
 
@@ -11,6 +13,7 @@
 
 #include "core/context.h"
 #include "core/geometry.h"
+#include "formfactors/embree_scene.h"
 
 namespace rad {
 namespace {
@@ -221,26 +224,28 @@ public:
         std::uint32_t end = 0;               // any node: it holds order_[.., end), from its first leaf's first
     };
 
-    // Calls visit(k) for the positions k > after in order(), ascending, of every patch that
+    // Calls visit(k) for the positions k >= first in order(), ascending, of every patch that
     // may reach in front of the plane (normal n, through p) by more than `threshold`: the
-    // subtrees whose boxes reach less are skipped whole.
+    // subtrees whose boxes reach less are skipped whole. Stops when visit returns true.
     template <class Visit>
-    void forEachAfter(std::size_t after, const Vec3& n, const Vec3& p, double threshold, Visit&& visit) const {
+    void forEachFrom(std::size_t first, const Vec3& n, const Vec3& p, double threshold, Visit&& visit) const {
         if (nodes_.empty()) return;
         std::uint32_t stack[64];
         int top = 0;
         stack[top++] = 0;
         while (top > 0) {
             const Node& node = nodes_[stack[--top]];
-            if (node.end <= after + 1 || reach(node, n, p) < threshold) continue;
+            if (node.end <= first || reach(node, n, p) < threshold) continue;
             if (node.count > 0) {
-                for (std::size_t k = std::max<std::size_t>(node.first, after + 1); k < node.end; ++k) visit(k);
+                for (std::size_t k = std::max<std::size_t>(node.first, first); k < node.end; ++k)
+                    if (visit(k)) return;
             } else {
                 stack[top++] = node.right;  // the left child (lower positions) first
                 stack[top++] = node.left;
             }
         }
     }
+    std::size_t nodeBytes() const { return nodes_.capacity() * sizeof(Node) + order_.capacity() * sizeof(std::uint32_t); }
 
     // The patches in the tree's leaf order: neighbours in space are neighbours here.
     const std::vector<std::uint32_t>& order() const { return order_; }
@@ -326,17 +331,77 @@ private:
     std::vector<Node> nodes_;
 };
 
+// SplitMix64: the candidate pairs of the ray phase, the same on every run.
+std::uint64_t mix(std::uint64_t x) {
+    x += 0x9E3779B97F4A7C15ull;
+    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+    return x ^ (x >> 31);
+}
+
+constexpr std::uint32_t kNone = ~std::uint32_t(0);
+
 }  // namespace
 
-OcclusionSummary analyseOcclusion(const Mesh& mesh, const RunContext* context) {
+// The patches in the tree's order (position k is patch k) and what every question shares.
+struct OcclusionAnalysis::Impl {
+    const Mesh& mesh;
+    std::vector<Patch> patches;
+    std::vector<Vec3> corners;  // every patch's corners, in the patches' order
+    std::unique_ptr<PatchTree> tree;
+    std::vector<int> position;  // input polygon -> its patch, -1 for a polygon without elements
+    double eps = 0.0, graze = 0.0, no_blocker_diameter = 0.0;
+    // The rows made on demand (mayBeBlocked), by position, one bit per position.
+    std::size_t words = 0;
+    std::unique_ptr<std::once_flag[]> row_once;
+    std::vector<std::vector<std::uint64_t>> rows;
+    std::atomic<std::size_t> rows_made{0};
+    std::once_flag scene_once;
+    SceneOcclusion scene;  // sceneLevel()'s answer, once made
+    // Per thread, the blocker last found by a search for each Q: the rows a thread takes come
+    // in runs of neighbours, and what blocked (P', Q) often blocks (P, Q).
+    mutable tbb::enumerable_thread_specific<std::vector<std::uint32_t>> last_blockers;
+
+    enum class Want { Forward, Both, Either };
+    struct Answer {
+        bool facing = false, forward = false, back = false;
+        std::size_t pairs = 0;         // element pairs one direction stands for
+        std::uint32_t blocker = kNone;  // the last blocker found
+    };
+
+    explicit Impl(const Mesh& m);
+    // The pair (a, b) by positions: do they face, and does some third patch block it forward
+    // (a segment from a to b), backward, as `want` asks?
+    Answer test(std::size_t a, std::size_t b, Want want, RecentBlockers& recent, std::vector<std::uint32_t>& last) const;
+    // Does patch c block the pair (a, b) one way or the other, by the test above?
+    bool confirms(std::size_t a, std::size_t b, std::size_t c) const;
+    const std::vector<std::uint64_t>& row(std::size_t a);
+    // sceneLevel(): rays first (when given), then the rows until one pair is blocked.
+    SceneOcclusion firstBlocked(const RunContext* context, const EmbreeScene* rays);
+    bool facing(const Patch& P, const Patch& Q) const {
+        return someInFront(Q.points, P.normal, P.anchor, eps) && someInFront(P.points, Q.normal, Q.anchor, eps);
+    }
+    // A facing pair whose corners all lie within no_blocker_diameter of each other: no plane has
+    // them on both sides by more than graze, so no third polygon can block them.
+    bool tooCloseToBlock(const Patch& P, const Patch& Q) const {
+        // (a box's diagonal is at most sqrt(3) times the diameter of what it bounds)
+        return glm::distance(glm::min(P.lo, Q.lo), glm::max(P.hi, Q.hi)) <= std::sqrt(3.0) * no_blocker_diameter &&
+               jointDiameter(P, Q) <= no_blocker_diameter;
+    }
+    std::vector<std::uint32_t>& lastBlockers() const { return last_blockers.local(); }
+};
+
+OcclusionAnalysis::Impl::Impl(const Mesh& m)
+    : mesh(m), last_blockers([this] { return std::vector<std::uint32_t>(patches.size(), kNone); }) {
     // One patch per input polygon that kept at least one element.
-    std::vector<Patch> patches(mesh.polygons.size());
+    patches.resize(mesh.polygons.size());
     for (const Element& e : mesh.elements) ++patches[std::size_t(e.polygon)].elements;
     for (std::size_t p = 0; p < patches.size(); ++p) {
         Patch& patch = patches[p];
         const std::vector<Vec3>& vertices = mesh.polygons[p].vertices;
         patch.polygon = int(p);
         patch.points = {vertices.data(), vertices.size()};
+        if (patch.elements == 0) continue;
         for (const Vec3& x : vertices) { patch.lo = glm::min(patch.lo, x); patch.hi = glm::max(patch.hi, x); }
         patch.normal = polygonUnitNormal(vertices);
         patch.anchor = vertices.front();
@@ -349,104 +414,282 @@ OcclusionSummary analyseOcclusion(const Mesh& mesh, const RunContext* context) {
     Vec3 lo(INFINITY), hi(-INFINITY);
     for (const Patch& p : patches) { lo = glm::min(lo, p.lo); hi = glm::max(hi, p.hi); }
     const double extent = std::max(glm::length(hi - lo), 1e-300);
-    const double eps = 1e-9 * extent;
+    eps = 1e-9 * extent;
     // A surface that reaches less than this across another's plane (the measured Cornell
     // box's red wall is 3.2 mm out of plane, split in two) only grazes: not a blocker.
-    const double graze = 5e-3 * extent;
+    graze = 5e-3 * extent;
     // Two polygons within this distance of each other (corner to corner) have no plane with
-    // them on both sides by more than graze (the distances differ by at most the diameter),
-    // so no third polygon can block them; the margin is far above the rounding of those distances.
-    const double no_blocker_diameter = 2.0 * graze * (1.0 - 1e-6);
+    // them on both sides by more than graze (the distances differ by at most the diameter);
+    // the margin is far above the rounding of those distances.
+    no_blocker_diameter = 2.0 * graze * (1.0 - 1e-6);
 
-    PatchTree tree(patches);
-    // The patches, and their corners in one array, in the tree's order: the rows below walk
-    // them in that order (memory in the order it is read).
+    tree = std::make_unique<PatchTree>(patches);
+    // The patches, and their corners in one array, in the tree's order: the rows walk them in
+    // that order (memory in the order it is read).
     {
         std::vector<Patch> sorted;
         sorted.reserve(patches.size());
-        for (const std::uint32_t k : tree.order()) sorted.push_back(patches[k]);
+        for (const std::uint32_t k : tree->order()) sorted.push_back(patches[k]);
         patches = std::move(sorted);
-        tree.renumber();
+        tree->renumber();
     }
     std::size_t corner_count = 0;
     for (const Patch& p : patches) corner_count += p.points.size();
-    std::vector<Vec3> corners;
     corners.reserve(corner_count);
     for (Patch& p : patches) {
         const Vec3* first = corners.data() + corners.size();
         corners.insert(corners.end(), p.points.begin(), p.points.end());
         p.points = {first, p.points.size()};
     }
-    const std::vector<std::uint32_t>& order = tree.order();
-    const std::size_t count = patches.size();
+    position.assign(mesh.polygons.size(), -1);
+    for (std::size_t k = 0; k < patches.size(); ++k) position[std::size_t(patches[k].polygon)] = int(k);
+    words = (patches.size() + 63) / 64;
+    row_once = std::make_unique<std::once_flag[]>(patches.size());
+    rows.resize(patches.size());
+}
+
+OcclusionAnalysis::Impl::Answer OcclusionAnalysis::Impl::test(std::size_t a, std::size_t b, Want want,
+                                                              RecentBlockers& recent,
+                                                              std::vector<std::uint32_t>& last) const {
+    const Patch& P = patches[a];
+    const Patch& Q = patches[b];
+    Answer out;
+    if (!facing(P, Q)) return out;
+    out.facing = true;
+    out.pairs = P.elements * Q.elements;
+    if (tooCloseToBlock(P, Q)) return out;
+    const PairTest pair(P, Q, eps, graze);
+    // forward: R blocks some segment P -> Q; backward: Q -> P. Candidates that pass the cheap
+    // rejections get the exact test in each direction still open (and wanted); `found` says
+    // whether R answered one.
+    bool forward = false, back = false;
+    const bool want_back = want != Want::Forward;
+    auto done = [&] {
+        if (want == Want::Forward) return forward;
+        if (want == Want::Either) return forward || back;
+        return forward && back;
+    };
+    auto found = [&](std::size_t c) {
+        if (c == a || c == b || !pair.mayBlockEitherWay(patches[c])) return false;
+        const bool now_forward = !forward && pair.blocksForward(patches[c]);
+        const bool now_back = want_back && !back && !(want == Want::Either && now_forward) && pair.blocksBackward(patches[c]);
+        forward |= now_forward;
+        back |= now_back;
+        if (now_forward || now_back) out.blocker = std::uint32_t(c);
+        return now_forward || now_back;
+    };
+    // The blockers of the last pairs, tried first: neighbours in the tree's order are
+    // neighbours in space, and any blocker gives the same answer.
+    recent.tryEach(found, done);
+    if (!done() && last[b] != kNone && found(last[b])) recent.add(last[b]);
+    // Only polygons whose boxes meet the pair's box, in front of both planes, can block.
+    if (!done())
+        tree->any(pair.box_lo, pair.box_hi, P.normal, pair.p_plane, Q.normal, pair.q_plane, eps, [&](std::uint32_t c) {
+            if (found(c)) recent.add(c), last[b] = c;
+            return done();
+        });
+    out.forward = forward;
+    out.back = back;
+    return out;
+}
+
+bool OcclusionAnalysis::Impl::confirms(std::size_t a, std::size_t b, std::size_t c) const {
+    if (a == b || c == a || c == b) return false;
+    const Patch& P = patches[a];
+    const Patch& Q = patches[b];
+    if (!facing(P, Q) || tooCloseToBlock(P, Q)) return false;
+    const PairTest pair(P, Q, eps, graze);
+    const Patch& R = patches[c];
+    return pair.mayBlockEitherWay(R) && (pair.blocksForward(R) || pair.blocksBackward(R));
+}
+
+const std::vector<std::uint64_t>& OcclusionAnalysis::Impl::row(std::size_t a) {
+    std::call_once(row_once[a], [&] {
+        std::vector<std::uint64_t> bits(words, 0);
+        std::vector<std::uint32_t>& last = lastBlockers();
+        RecentBlockers recent;
+        const Patch& P = patches[a];
+        // Every other patch, but those wholly behind P's plane (their boxes reach less than
+        // eps / 2 in front of it, so no corner reaches eps: the margin is far above the
+        // rounding of the two sums); the forward test alone, P -> Q, is this row's entry.
+        tree->forEachFrom(0, P.normal, P.anchor, 0.5 * eps, [&](std::size_t b) {
+            if (b != a && test(a, b, Want::Forward, recent, last).forward) bits[b / 64] |= std::uint64_t(1) << (b % 64);
+            return false;
+        });
+        rows[a] = std::move(bits);
+        rows_made.fetch_add(1, std::memory_order_relaxed);
+    });
+    return rows[a];
+}
+
+OcclusionAnalysis::OcclusionAnalysis(const Mesh& mesh) : impl_(std::make_unique<Impl>(mesh)) {}
+OcclusionAnalysis::~OcclusionAnalysis() = default;
+
+bool OcclusionAnalysis::mayBeBlocked(int polygon_a, int polygon_b) const {
+    const int a = impl_->position[std::size_t(polygon_a)], b = impl_->position[std::size_t(polygon_b)];
+    if (a < 0 || b < 0 || a == b) return false;
+    return (impl_->row(std::size_t(a))[std::size_t(b) / 64] >> (std::size_t(b) % 64)) & 1u;
+}
+
+bool OcclusionAnalysis::anyBlockedFrom(int polygon_a) const {
+    const int a = impl_->position[std::size_t(polygon_a)];
+    if (a < 0) return false;
+    const std::vector<std::uint64_t>& bits = impl_->row(std::size_t(a));
+    return std::any_of(bits.begin(), bits.end(), [](std::uint64_t w) { return w != 0; });
+}
+
+std::size_t OcclusionAnalysis::rowsComputed() const { return impl_->rows_made.load(); }
+
+double OcclusionAnalysis::bytes() const {
+    const Impl& m = *impl_;
+    double total = double(sizeof(Impl)) + double(m.patches.capacity() * sizeof(Patch)) +
+                   double(m.corners.capacity() * sizeof(Vec3)) + double(m.position.capacity() * sizeof(int)) +
+                   double(m.tree->nodeBytes()) + double(m.patches.size() * sizeof(std::once_flag)) +
+                   double(m.rows.capacity() * sizeof(std::vector<std::uint64_t>));
+    total += double(m.rows_made.load()) * double(m.words * sizeof(std::uint64_t));
+    for (const auto& last : m.last_blockers) total += double(last.capacity() * sizeof(std::uint32_t));
+    return total;
+}
+
+const SceneOcclusion& OcclusionAnalysis::sceneLevel(const RunContext* context, const EmbreeScene* rays) const {
+    std::call_once(impl_->scene_once, [&] { impl_->scene = impl_->firstBlocked(context, rays); });
+    return impl_->scene;
+}
+
+SceneOcclusion OcclusionAnalysis::Impl::firstBlocked(const RunContext* context, const EmbreeScene* rays) {
+    Impl& m = *this;
+    SceneOcclusion out;
+    const std::size_t count = m.patches.size();
+    if (context) context->report("occlusion", 0.0);
+    std::mutex first_mutex;
+    std::atomic<bool> found{false};
+    auto record = [&](std::size_t a, std::size_t b, std::size_t c, bool by_ray) {
+        std::lock_guard<std::mutex> lock(first_mutex);
+        if (found.load()) return;
+        out.polygon_a = m.patches[a].polygon;
+        out.polygon_b = m.patches[b].polygon;
+        out.blocker = m.patches[c].polygon;
+        out.found_by_ray = by_ray;
+        found = true;
+    };
+
+    // 1. Rays between the centroids of facing element pairs, both ends drawn by area (a fixed
+    //    sequence: the large surfaces that carry most of the light first): the first polygon hit
+    //    between them is a candidate blocker, and the pair's exact test decides. An unconfirmed
+    //    hit (a grazing neighbour) proves nothing; neither does a miss.
+    const std::size_t n = m.mesh.elements.size();
+    if (rays && n > 1 && count > 2) {
+        constexpr std::size_t kBatches = 64, kBatch = 256;
+        std::vector<double> cumulative(n);  // cumulative[i]: the area of elements 0..i
+        double area = 0.0;
+        for (std::size_t i = 0; i < n; ++i) cumulative[i] = area += m.mesh.elements[i].area;
+        auto byArea = [&](std::uint64_t bits) -> const Element& {
+            const double u = double(bits >> 11) * 0x1.0p-53 * area;  // uniform in [0, area)
+            const auto at = std::upper_bound(cumulative.begin(), cumulative.end(), u);
+            return m.mesh.elements[std::min<std::size_t>(std::size_t(at - cumulative.begin()), n - 1)];
+        };
+        std::atomic<std::size_t> cast{0};
+        tbb::parallel_for(std::size_t(0), kBatches, [&](std::size_t batch) {
+            if (found.load(std::memory_order_relaxed)) return;
+            if (context) context->throwIfCancelled();
+            const FlushDenormalsGuard guard;
+            RTCIntersectContext ray_context;
+            rtcInitIntersectContext(&ray_context);
+            std::size_t here = 0;
+            for (std::size_t k = 0; k < kBatch && !found.load(std::memory_order_relaxed); ++k) {
+                const std::uint64_t key = 2 * (batch * kBatch + k);
+                const Element& from = byArea(mix(key));
+                const Element& to = byArea(mix(key + 1));
+                const int a = m.position[std::size_t(from.polygon)], b = m.position[std::size_t(to.polygon)];
+                if (a < 0 || b < 0 || a == b) continue;
+                const Vec3 d = to.centroid - from.centroid;
+                if (glm::dot(from.normal, d) <= 0.0 || glm::dot(to.normal, d) >= 0.0) continue;  // they face away
+                const Vec3 origin = from.centroid + from.normal * rays->offset();
+                const Vec3 target = to.centroid + to.normal * rays->offset();
+                const std::array<float, 3> o = rays->toLocal(origin), t = rays->toLocal(target);
+                RTCRayHit hit{};
+                hit.ray.org_x = o[0], hit.ray.org_y = o[1], hit.ray.org_z = o[2];
+                hit.ray.dir_x = t[0] - o[0], hit.ray.dir_y = t[1] - o[1], hit.ray.dir_z = t[2] - o[2];
+                hit.ray.tnear = 0.0f;
+                hit.ray.tfar = 0.999f;  // short of the target's own surface
+                hit.ray.mask = 0xFFFFFFFFu;
+                hit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+                rtcIntersect1(rays->handle(), &ray_context, &hit);
+                ++here;
+                if (hit.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+                const int c = m.position[std::size_t(m.mesh.elements[std::size_t(rays->elementOf(hit.hit.primID))].polygon)];
+                if (c >= 0 && m.confirms(std::size_t(a), std::size_t(b), std::size_t(c)))
+                    record(std::size_t(a), std::size_t(b), std::size_t(c), true);
+            }
+            cast += here;
+        });
+        out.rays = cast.load();
+    }
+
+    // 2. The rows, each unordered pair once, until one pair is blocked either way.
+    if (!found.load()) {
+        std::atomic<std::size_t> facing_pairs{0}, rows_done{0};
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 8), [&](const tbb::blocked_range<std::size_t>& rows) {
+            std::vector<std::uint32_t>& last = m.lastBlockers();
+            std::size_t facing = 0;
+            for (std::size_t a = rows.begin(); a != rows.end() && !found.load(std::memory_order_relaxed); ++a) {
+                if (context) context->throwIfCancelled();
+                RecentBlockers recent;
+                const Patch& P = m.patches[a];
+                m.tree->forEachFrom(a + 1, P.normal, P.anchor, 0.5 * m.eps, [&](std::size_t b) {
+                    const Impl::Answer answer = m.test(a, b, Impl::Want::Either, recent, last);
+                    if (answer.facing) facing += 2 * answer.pairs;
+                    if (answer.forward || answer.back) record(a, b, answer.blocker, false);
+                    return found.load(std::memory_order_relaxed);
+                });
+            }
+            facing_pairs += facing;
+            const std::size_t done = rows_done += rows.size();
+            if (context) context->report("occlusion", 0.95 * double(done) / double(std::max<std::size_t>(count, 1)));
+        });
+        if (!found.load()) {
+            out.complete = true;
+            out.facing_pairs = facing_pairs.load();
+        }
+    }
+    out.possibly_blocked = found.load();
+    if (context) context->report("occlusion", 1.0);
+    return out;
+}
+
+OcclusionSummary OcclusionAnalysis::summary(const RunContext* context) const {
+    Impl& m = *impl_;
+    const std::size_t count = m.patches.size();
     OcclusionSummary summary;
-    summary.polygon_pair_blocked.assign(mesh.polygons.size(), std::vector<bool>(mesh.polygons.size(), false));
+    summary.polygon_pair_blocked.assign(m.mesh.polygons.size(), std::vector<bool>(m.mesh.polygons.size(), false));
     // Each unordered pair {P, Q} is looked at once, by the row of whichever comes first in the
     // tree's order; the answer for (Q, P) is kept in P's row of `behind` (by position in that
     // order) and moved to Q's row at the end, so that each task writes only its own rows.
     BitMatrix behind(count);
     std::atomic<std::size_t> facing_pairs{0}, possibly_blocked{0}, rows_done{0};
     if (context) context->report("occlusion", 0.0);
-    // Per thread, the blocker last found by a search for each Q: the rows a thread takes come
-    // in runs of neighbours, and what blocked (P', Q) often blocks (P, Q).
-    constexpr std::uint32_t kNone = ~std::uint32_t(0);
-    tbb::enumerable_thread_specific<std::vector<std::uint32_t>> searched_blockers(
-        [&] { return std::vector<std::uint32_t>(count, kNone); });
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 8), [&](const tbb::blocked_range<std::size_t>& rows) {
-        std::vector<std::uint32_t>& last_blocker = searched_blockers.local();
+        std::vector<std::uint32_t>& last = m.lastBlockers();
         std::size_t facing = 0, blocked = 0;
-        for (std::size_t r = rows.begin(); r != rows.end(); ++r) {
+        for (std::size_t a = rows.begin(); a != rows.end(); ++a) {
             if (context) context->throwIfCancelled();
-            const std::size_t a = order[r];
-            const Patch& P = patches[a];
+            const Patch& P = m.patches[a];
             std::vector<bool>& row = summary.polygon_pair_blocked[std::size_t(P.polygon)];
-            // The blockers of the last pairs, tried first: neighbours in the tree's order are
-            // neighbours in space, and any blocker gives the same answer.
             RecentBlockers recent;
-            // The patches after P in the tree's order; subtrees wholly behind P's plane are
-            // skipped (their boxes reach less than eps / 2 in front of it, so no corner reaches
-            // eps: the margin is far above the rounding of the two sums).
-            tree.forEachAfter(r, P.normal, P.anchor, 0.5 * eps, [&](std::size_t s) {
-                const std::size_t b = order[s];
-                const Patch& Q = patches[b];
-                // Do their front sides face each other at all? (The same test both ways.)
-                if (!someInFront(Q.points, P.normal, P.anchor, eps) || !someInFront(P.points, Q.normal, Q.anchor, eps))
-                    return;
-                const std::size_t pairs = P.elements * Q.elements;
-                facing += 2 * pairs;
-                if (glm::distance(glm::min(P.lo, Q.lo), glm::max(P.hi, Q.hi)) <= std::sqrt(3.0) * no_blocker_diameter &&
-                    jointDiameter(P, Q) <= no_blocker_diameter)
-                    return;  // (a box's diagonal is at most sqrt(3) times the diameter of what it bounds)
-                const PairTest pair(P, Q, eps, graze);
-                // forward: R blocks some segment P -> Q; backward: Q -> P. Candidates that pass the
-                // cheap rejections get the exact test in each direction still open; `found`
-                // says whether R answered one.
-                bool forward = false, back = false;
-                auto found = [&](std::size_t c) {
-                    if (c == a || c == b || !pair.mayBlockEitherWay(patches[c])) return false;
-                    const bool now_forward = !forward && pair.blocksForward(patches[c]);
-                    const bool now_back = !back && pair.blocksBackward(patches[c]);
-                    forward |= now_forward;
-                    back |= now_back;
-                    return now_forward || now_back;
-                };
-                recent.tryEach(found, [&] { return forward && back; });
-                if ((!forward || !back) && last_blocker[b] != kNone && found(last_blocker[b])) recent.add(last_blocker[b]);
-                // Only polygons whose boxes meet the pair's box, in front of both planes, can block.
-                if (!forward || !back)
-                    tree.any(pair.box_lo, pair.box_hi, P.normal, pair.p_plane, Q.normal, pair.q_plane, eps,
-                             [&](std::uint32_t c) {
-                                 if (found(c)) recent.add(c), last_blocker[b] = c;
-                                 return forward && back;
-                             });
-                if (forward) {
-                    blocked += pairs;
-                    row[std::size_t(Q.polygon)] = true;
+            // The patches after P in the tree's order; subtrees wholly behind P's plane skipped.
+            m.tree->forEachFrom(a + 1, P.normal, P.anchor, 0.5 * m.eps, [&](std::size_t b) {
+                const Impl::Answer answer = m.test(a, b, Impl::Want::Both, recent, last);
+                if (!answer.facing) return false;
+                facing += 2 * answer.pairs;
+                if (answer.forward) {
+                    blocked += answer.pairs;
+                    row[std::size_t(m.patches[b].polygon)] = true;
                 }
-                if (back) {
-                    blocked += pairs;
+                if (answer.back) {
+                    blocked += answer.pairs;
                     behind.set(a, b);
                 }
+                return false;
             });
         }
         facing_pairs += facing;
@@ -458,14 +701,18 @@ OcclusionSummary analyseOcclusion(const Mesh& mesh, const RunContext* context) {
     behind.transpose();
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 64), [&](const tbb::blocked_range<std::size_t>& rows) {
         for (std::size_t b = rows.begin(); b != rows.end(); ++b) {
-            std::vector<bool>& row = summary.polygon_pair_blocked[std::size_t(patches[b].polygon)];
-            behind.forEachInRow(b, [&](std::size_t a) { row[std::size_t(patches[a].polygon)] = true; });
+            std::vector<bool>& row = summary.polygon_pair_blocked[std::size_t(m.patches[b].polygon)];
+            behind.forEachInRow(b, [&](std::size_t a) { row[std::size_t(m.patches[a].polygon)] = true; });
         }
     });
     summary.facing_pairs = facing_pairs;
     summary.possibly_blocked = possibly_blocked;
     if (context) context->report("occlusion", 1.0);
     return summary;
+}
+
+OcclusionSummary analyseOcclusion(const Mesh& mesh, const RunContext* context) {
+    return OcclusionAnalysis(mesh).summary(context);
 }
 
 }  // namespace rad

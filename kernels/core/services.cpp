@@ -12,9 +12,13 @@ const EmbreeScene& SceneServices::rays() {
     return *rays_;
 }
 
-const OcclusionSummary& SceneServices::occlusion(const RunContext* context) {
-    std::call_once(occlusion_once_, [&] { occlusion_ = std::make_unique<OcclusionSummary>(analyseOcclusion(mesh_, context)); });
+const OcclusionAnalysis& SceneServices::occlusion() {
+    std::call_once(occlusion_once_, [&] { occlusion_ = std::make_unique<OcclusionAnalysis>(mesh_); });
     return *occlusion_;
+}
+
+const SceneOcclusion& SceneServices::sceneOcclusion(const RunContext* context) {
+    return occlusion().sceneLevel(context, mesh_.size() >= kRaysFrom ? &rays() : nullptr);  // kept by the analysis
 }
 
 }  // namespace rad

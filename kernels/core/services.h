@@ -4,7 +4,9 @@
 // gathering use it.
 //
 //   rays():      one Embree scene of the mesh's elements (formfactors/embree_scene.h)
-//   occlusion(): the conservative occlusion analysis (core/occlusion.h)
+//   occlusion(): the conservative occlusion analysis (core/occlusion.h), set up once; its
+//                rows of the pair table are made as kernels read them
+//   sceneOcclusion(): its scene-level answer (is any pair possibly blocked?), once
 //
 // Both are thread-safe: the first caller builds, the others wait and share. The mesh must
 // outlive the services (the driver keeps them together).
@@ -30,15 +32,20 @@ public:
 
     const Mesh& mesh() const { return mesh_; }
     const EmbreeScene& rays();
-    // `context` (optional): progress ("occlusion") and cancellation for the first caller, who builds it.
-    const OcclusionSummary& occlusion(const RunContext* context = nullptr);
+    const OcclusionAnalysis& occlusion();
+    // `context` (optional): progress ("occlusion") and cancellation for the first caller, who
+    // computes it. On meshes of kRaysFrom elements or more it tries rays first (the shared
+    // Embree scene, which the ray-based kernels use too).
+    const SceneOcclusion& sceneOcclusion(const RunContext* context = nullptr);
+    bool hasOcclusion() const { return occlusion_ != nullptr; }  // set up already (statistics, tests)
+    static constexpr std::size_t kRaysFrom = 2000;
     bool hasRays() const { return rays_ != nullptr; }  // built already (statistics, tests)
 
 private:
     const Mesh& mesh_;
     std::once_flag rays_once_, occlusion_once_;
     std::unique_ptr<EmbreeScene> rays_;
-    std::unique_ptr<OcclusionSummary> occlusion_;
+    std::unique_ptr<OcclusionAnalysis> occlusion_;
 };
 
 }  // namespace rad

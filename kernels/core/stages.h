@@ -56,9 +56,25 @@ public:
 };
 
 // ---------------------------------------------------------------------------------------
+// What a kernel asks of the scene's occlusion analysis (core/occlusion.h), as registry data
+// (a form-factor kernel's and a solver's traits): the driver makes only what is asked for.
+enum class OcclusionUse {
+    Nothing,     // reads none of it (rays of its own, or no visibility at all)
+    SceneLevel,  // only whether anything can block at all: the driver answers, early
+                 // (e.g. its warning that an occlusion-blind kernel meets occluders)
+    Pairs,       // reads the per-pair table: the driver hands it the analysis (RunContext::
+                 // occlusion, RadiositySystem::occlusion), whose rows are made as they are read
+};
+
+// ---------------------------------------------------------------------------------------
 // 2. Form factors
+struct FormFactorTraits {
+    OcclusionUse occlusion = OcclusionUse::Nothing;
+};
+
 class FormFactorKernel {
 public:
+    using Traits = FormFactorTraits;  // a kernel declares `static constexpr FormFactorTraits kTraits{...}`
     static constexpr const char* kStage = "form-factor";
     static constexpr const char* kReference = "exact";
     virtual ~FormFactorKernel() = default;
@@ -145,12 +161,14 @@ struct SolverTraits {
     // change of the residual to the unshot radiosity dB (and B), which may make dB negative, and
     // calls Solver::resume(). false: the driver warm-starts (warm_start) or restarts the solve.
     bool incremental = false;
+    OcclusionUse occlusion = OcclusionUse::Nothing;  // what it reads of the occlusion analysis
 };
 
 // The system B = E + diag(rho) F B, channel by channel (r, g, b), and what a solver may use
 // to solve it: the form-factor matrix when its traits ask for one, the run's context (seed,
 // threads, cancel) and the scene's shared services (rays, occlusion: core/services.h).
 class SceneServices;
+class OcclusionAnalysis;
 struct RadiositySystem {
     const Mesh& mesh;
     FormFactorMatrix* matrix = nullptr;  // null when the solver's traits say FormFactorAccess::None
@@ -158,6 +176,8 @@ struct RadiositySystem {
     bool grey = false;              // every rho and E grey: one channel is computed, then copied
     const RunContext* context = nullptr;
     SceneServices* services = nullptr;
+    // The occlusion analysis' pair table, for a solver whose traits say OcclusionUse::Pairs.
+    const OcclusionAnalysis* occlusion = nullptr;
     std::size_t size() const { return mesh.size(); }
     double area(std::size_t i) const { return mesh.elements[i].area; }
     const Rgb& emission(std::size_t i) const { return mesh.elements[i].emission; }

@@ -7,7 +7,9 @@
 // A convex room is thus solved with exact form factors only; the Cornell box uses the
 // visibility kernel for the rows of elements that have a possible blocker, with the
 // unblocked pairs of those rows replaced by exact values. With `--effects all` every
-// pair goes through the visibility kernel.
+// pair goes through the visibility kernel. It reads the occlusion analysis' pair table
+// (traits: OcclusionUse::Pairs), whose row for a polygon is made when the first row of one of
+// its elements is computed: a solver that asks for few rows makes few table rows.
 // Parameters: visibility (hemicube | montecarlo), resolution (hemicube), samples
 // (montecarlo). statistics() reports how many pairs each method computed.
 #include <atomic>
@@ -19,6 +21,8 @@ namespace rad {
 
 class AutoFormFactors final : public FormFactorKernel {
 public:
+    static constexpr FormFactorTraits kTraits{.occlusion = OcclusionUse::Pairs};
+
     explicit AutoFormFactors(const Params& params) {
         const std::string visibility = params.word("visibility");
         const std::string spec = visibility == "hemicube"
@@ -33,23 +37,20 @@ public:
 
     void prepare(const Mesh& mesh, const RunContext& context) override {
         mesh_ = &mesh;
-        occlusion_ = context.occlusion ? *context.occlusion : analyseOcclusion(mesh);
+        owned_occlusion_.reset();
+        if (!context.occlusion) owned_occlusion_ = std::make_unique<OcclusionAnalysis>(mesh);
+        occlusion_ = context.occlusion ? context.occlusion : owned_occlusion_.get();
         full_ = context.full_computation;
         exact_->prepare(mesh, context);
-        // Polygons with at least one possibly blocked partner need the visibility kernel.
-        const std::size_t polygons = mesh.polygons.size();
-        needs_visibility_.assign(polygons, full_);
-        for (std::size_t p = 0; p < polygons; ++p)
-            for (std::size_t q = 0; q < polygons && !needs_visibility_[p]; ++q)
-                needs_visibility_[p] = occlusion_.mayBeBlocked(int(p), int(q));
-        any_visibility_ = false;
-        for (bool b : needs_visibility_) any_visibility_ = any_visibility_ || b;
+        // The visibility kernel only where something may block at all (the scene-level answer).
+        any_visibility_ = full_ || occlusion_->sceneLevel(&context).possibly_blocked;
         if (any_visibility_) visibility_->prepare(mesh, context);
     }
 
     void computeRow(std::size_t i, std::span<double> row, const RunContext& context) const override {
         const int polygon = mesh_->elements[i].polygon;
-        if (!needs_visibility_[std::size_t(polygon)]) {
+        // A polygon with at least one possibly blocked partner needs the visibility kernel.
+        if (!full_ && (!any_visibility_ || !occlusion_->anyBlockedFrom(polygon))) {
             exact_->computeRow(i, row, context);
             exact_pairs_.fetch_add(row.size(), std::memory_order_relaxed);
             return;
@@ -64,7 +65,7 @@ public:
         exact_->computeRow(i, exact, context);
         std::size_t replaced = 0;
         for (std::size_t j = 0; j < row.size(); ++j) {
-            if (!occlusion_.mayBeBlocked(polygon, mesh_->elements[j].polygon) && j != i) {
+            if (!occlusion_->mayBeBlocked(polygon, mesh_->elements[j].polygon) && j != i) {
                 row[j] = exact[j];
                 ++replaced;
             }
@@ -88,8 +89,8 @@ private:
     std::unique_ptr<FormFactorKernel> exact_, visibility_;
     std::string visibility_name_;
     const Mesh* mesh_ = nullptr;
-    OcclusionSummary occlusion_;
-    std::vector<bool> needs_visibility_;
+    const OcclusionAnalysis* occlusion_ = nullptr;  // the driver's, or owned_occlusion_
+    std::unique_ptr<OcclusionAnalysis> owned_occlusion_;
     bool any_visibility_ = false, full_ = false;
     mutable std::atomic<std::size_t> exact_pairs_{0}, visibility_pairs_{0};
 };

@@ -16,6 +16,9 @@ namespace rad {
 
 class ExactFormFactors final : public FormFactorKernel {
 public:
+    // Blind to occluders: the driver asks the scene-level question for it (and warns).
+    static constexpr FormFactorTraits kTraits{.occlusion = OcclusionUse::SceneLevel};
+
     explicit ExactFormFactors(const Params&) {}
 
     void prepare(const Mesh& mesh, const RunContext&) override {

@@ -102,6 +102,9 @@ inline double uniform32(Rng& rng) { return double(rng.nextUint()) * 0x1.0p-32; }
 
 class MonteCarloFormFactors final : public FormFactorKernel {
 public:
+    // strategy=pairs reads the pair table (hemisphere rays do not: they are handed it unread).
+    static constexpr FormFactorTraits kTraits{.occlusion = OcclusionUse::Pairs};
+
     enum class Strategy { Pairs, Hemisphere };
 
     explicit MonteCarloFormFactors(const Params& params)
@@ -130,17 +133,15 @@ public:
                                  upper, polygonDiameter(polygon)});
         }
         polygon_count_ = mesh.polygons.size();
-        blocked_.clear();
-        may_be_blocked_.clear();
+        occlusion_ = nullptr;
+        owned_occlusion_.reset();
         if (strategy_ == Strategy::Pairs) {
             // Which input-polygon pairs might a third polygon block? The others need no rays
-            // (unless --effects all asks for them), and their touching pairs are exact.
-            const OcclusionSummary occlusion = context.occlusion ? *context.occlusion : analyseOcclusion(mesh);
-            may_be_blocked_.assign(polygon_count_ * polygon_count_, 0);
-            for (std::size_t p = 0; p < polygon_count_; ++p)
-                for (std::size_t q = 0; q < polygon_count_; ++q)
-                    may_be_blocked_[p * polygon_count_ + q] = occlusion.mayBeBlocked(int(p), int(q));
-            if (!context.full_computation) blocked_ = may_be_blocked_;
+            // (unless --effects all asks for them), and their touching pairs are exact. The
+            // table's rows are made as the rows of F read them.
+            if (!context.occlusion) owned_occlusion_ = std::make_unique<OcclusionAnalysis>(mesh);
+            occlusion_ = context.occlusion ? context.occlusion : owned_occlusion_.get();
+            trace_every_pair_ = context.full_computation;
         }
         for (auto* counter : {&rays_, &back_hits_, &escaped_, &shadow_rays_, &shadow_blocked_, &point_pairs_, &exact_pairs_,
                              &controlled_pairs_})
@@ -267,15 +268,15 @@ private:
             if (!anyVertexInFront(b.polygon, a.polygon.front(), a.normal) ||
                 !anyVertexInFront(a.polygon, b.polygon.front(), b.normal))
                 continue;  // they face away: exactly 0
-            const std::size_t polygon_pair = std::size_t(a.polygon_id) * polygon_count_ + std::size_t(b.polygon_id);
+            const bool may_be_blocked = occlusion_->mayBeBlocked(a.polygon_id, b.polygon_id);
             const bool touch = touching(a, b);
             const double unoccluded = touch ? exactFormFactor(a.polygon, b.polygon) : 0.0;
-            if (touch && !may_be_blocked_[polygon_pair]) {
+            if (touch && !may_be_blocked) {
                 row[j] = unoccluded;  // nothing can block: F is the exact one, no rays
                 ++exact;
                 continue;
             }
-            const bool need_rays = blocked_.empty() || blocked_[polygon_pair];
+            const bool need_rays = trace_every_pair_ || may_be_blocked;
             const Vec3 shift_b = b.normal * scene_->offset() - scene_->centre();
             Rng rng(seed, i, j);
             double visible = 0.0, hidden = 0.0;  // sum_k V_k w_k and sum_k (1 - V_k) w_k
@@ -380,8 +381,10 @@ private:
     const EmbreeScene* scene_ = nullptr;
     std::unique_ptr<EmbreeScene> owned_scene_;
     std::vector<ElementData> elements_;
-    std::vector<std::uint8_t> may_be_blocked_;  // polygons x polygons: may a third polygon block? (pairs)
-    std::vector<std::uint8_t> blocked_;         // the same where rays are skipped; empty: every pair traces
+    // (pairs) May a third polygon block a pair of polygons? The driver's analysis, or our own.
+    const OcclusionAnalysis* occlusion_ = nullptr;
+    std::unique_ptr<OcclusionAnalysis> owned_occlusion_;
+    bool trace_every_pair_ = false;  // --effects all: rays for the pairs nothing can block too
     std::size_t polygon_count_ = 0;
     mutable std::atomic<std::uint64_t> rays_{0}, back_hits_{0}, escaped_{0}, shadow_rays_{0}, shadow_blocked_{0},
         point_pairs_{0}, exact_pairs_{0}, controlled_pairs_{0};

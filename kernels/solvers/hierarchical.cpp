@@ -168,7 +168,8 @@ std::vector<std::vector<Vec3>> splitPolygon(const std::vector<Vec3>& p) {
 
 class Hierarchical final : public Solver {
 public:
-    static constexpr SolverTraits kTraits{.form_factors = FormFactorAccess::None};
+    // Its visibility oracle reads the occlusion analysis' pair table (rows made as links ask).
+    static constexpr SolverTraits kTraits{.form_factors = FormFactorAccess::None, .occlusion = OcclusionUse::Pairs};
     // The variation oracle's factor on the embedded quadrature estimate |Q_n - Q_1| (measured on
     // the Cornell box: 2 to 4 give the same errors per link; 1 refines too little near corners).
     static constexpr double kQuadratureSafety = 3.0;
@@ -187,7 +188,7 @@ public:
             checkInitialLinks(mesh, system.run());  // before anything is built
         seed_ = stochasticSeed(system.run(), seed_parameter_);
         rays_ = &sharedRays(system, own_rays_);
-        occlusion_ = system.services ? &system.services->occlusion(system.context) : nullptr;
+        occlusion_ = system.occlusion;  // the driver's pair table (traits: OcclusionUse::Pairs); null: rays everywhere
         nodes_.clear();
         samplers_.clear();
         double scene_area = 0.0;
@@ -741,7 +742,7 @@ private:
     std::uint64_t seed_ = 1;
     const EmbreeScene* rays_ = nullptr;
     std::unique_ptr<EmbreeScene> own_rays_;
-    const OcclusionSummary* occlusion_ = nullptr;
+    const OcclusionAnalysis* occlusion_ = nullptr;
     double min_area_ = 0.0, power_ = 0.0;
     std::vector<Node> nodes_;
     std::vector<ElementSampler> samplers_;  // per node: uniform points on its polygon (visibility rays)

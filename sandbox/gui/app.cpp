@@ -264,22 +264,19 @@ int App::run() {
         glClearColor(0.08f, 0.08f, 0.09f, 1.0f);
         glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+        if (first_scene_frame_s_ < 0 && sides_[0].view->mesh()) {
+            // The first frame that shows the scene: how long it took, and on request its picture.
+            first_scene_frame_s_ = std::chrono::duration<double>(Clock::now() - created_).count();
+            if (!options_.first_scene_screenshot.empty()) writeShot(options_.first_scene_screenshot, w, h);
+        }
         if (screenshot_now_ && !options_.screenshot.empty()) {
             screenshot_now_ = false;
-            glFinish();
-            try {
-                // --then-scrub-to's shots beside the first: FILE_1.png, FILE_2.png, ...
-                fs::path shot = options_.screenshot;
-                if (then_scrubbed_ > 0)
-                    shot = shot.parent_path() / (shot.stem().string() + "_" + std::to_string(then_scrubbed_) +
-                                                 shot.extension().string());
-                std::error_code ignored;
-                if (shot.has_parent_path()) fs::create_directories(shot.parent_path(), ignored);
-                writePng(shot.string(), readWindow(w, h));
-                writeState(fs::path(shot).replace_extension(".json").string());
-            } catch (const rad::UserError& e) {
-                script_error_ = e.what();
-            }
+            // --then-scrub-to's shots beside the first: FILE_1.png, FILE_2.png, ...
+            fs::path shot = options_.screenshot;
+            if (then_scrubbed_ > 0)
+                shot = shot.parent_path() /
+                       (shot.stem().string() + "_" + std::to_string(then_scrubbed_) + shot.extension().string());
+            writeShot(shot, w, h);
         }
         glfwSwapBuffers(window_);
         ++frame_count_;
@@ -292,6 +289,18 @@ int App::run() {
     for (Side& side : sides_) side.pipeline.reset();
     closeWindow();
     return status;
+}
+
+void App::writeShot(const fs::path& shot, int w, int h) {
+    glFinish();
+    try {
+        std::error_code ignored;
+        if (shot.has_parent_path()) fs::create_directories(shot.parent_path(), ignored);
+        writePng(shot.string(), readWindow(w, h));
+        writeState(fs::path(shot).replace_extension(".json").string());
+    } catch (const rad::UserError& e) {
+        script_error_ = e.what();
+    }
 }
 
 // ---- Polling --------------------------------------------------------------------------

@@ -41,6 +41,7 @@
 
 #include <array>
 #include <chrono>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -154,6 +155,8 @@ private:
     void exportAll(const std::string& dir);
     void saveViewPng(const std::string& dir, const std::string& name);
     void writeState(const std::string& path);
+    // The window as FILE.png (+ writeState beside it, FILE.json); a failure becomes the script's error.
+    void writeShot(const std::filesystem::path& shot, int w, int h);
     // The form-factor view is shown (the study plot takes its place while it is).
     bool formFactorsShown() const { return show_ff_ && !(show_study_ && study_.loaded()) && !show_gather_ && !lessonChartShown(); }
     // The final-gather view (final_gather_view.h) takes the form-factor view's place while shown.
@@ -235,6 +238,9 @@ private:
     EditPanel edit_panel_;         // the live-edit panel (edit_panel.h)
     long settle_frames_ = 0, frame_count_ = 0;
     std::chrono::steady_clock::time_point start_time_;
+    // From the App's construction (the scene loaded there) to the first frame showing the mesh.
+    std::chrono::steady_clock::time_point created_ = std::chrono::steady_clock::now();
+    double first_scene_frame_s_ = -1.0;
     bool screenshot_now_ = false;
     std::size_t then_scrubbed_ = 0;  // --then-scrub-to iterations scrubbed to so far
     std::string script_error_;

@@ -26,6 +26,7 @@ void App::writeState(const std::string& path) {
     state["window"] = {w, h};
     state["compare"] = compare_;
     state["font_scale"] = font_scale_;
+    state["first_scene_frame_s"] = first_scene_frame_s_;  // since the App was made (scene loaded there); -1: none yet
     nlohmann::json views = nlohmann::json::object();
     if (show_scene_ && !show_figure_) views["scene"] = rectJson(sides_[0].view->rect());
     if (show_scene_ && !show_figure_ && compare_) views["scene_b"] = rectJson(sides_[1].view->rect());
@@ -80,6 +81,9 @@ void App::writeState(const std::string& path) {
                             {"snapshots", side.history.size()},
                             {"residual", s.residual},
                             {"finished", s.finished},
+                            {"running", s.running},
+                            {"stage", s.stage},
+                            {"effects_known", !s.effects.empty()},
                             {"converged", s.summary.converged},
                             {"solves", s.solves},
                             {"mesh_generation", s.mesh_generation},

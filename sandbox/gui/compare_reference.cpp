@@ -53,7 +53,7 @@ std::string defaultReference(int stage, const rad::Scene& scene) {
     // Can a third surface block any pair of the scene's polygons? One element per polygon.
     const auto none = rad::chooseKernel<rad::Mesher>("none", "the reference form factors");
     const rad::Mesh polygons = none.entry->create(none.params)->build(scene, rad::RunContext{});
-    return rad::analyseOcclusion(polygons).possibly_blocked == 0 ? rad::FormFactorKernel::kReference : "hemicube";
+    return rad::OcclusionAnalysis(polygons).sceneLevel().possibly_blocked ? "hemicube" : rad::FormFactorKernel::kReference;
 }
 
 std::array<std::string, kStages> referenceKernels(const PipelineSpec& spec, const std::string& given,

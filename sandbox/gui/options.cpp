@@ -69,6 +69,9 @@ int parseCommandLine(int argc, char** argv, Options& o) {
                    "write FILE_1.png, FILE_2.png, ... (+ .json) beside it")
         ->delimiter(',');
     app.add_option("--screenshot", o.screenshot, "scripted: PNG of the whole window at the end (+ FILE.json)");
+    app.add_option("--first-scene-screenshot", o.first_scene_screenshot,
+                   "scripted: PNG of the first frame that shows the scene's mesh (+ FILE.json: its stage, the seconds "
+                   "since start)");
     app.add_option("--export", o.export_dir, "scripted: export the snapshot series into this folder at the end");
     app.add_option("--timeout", o.timeout_s, "scripted: give up after this many seconds (default 600)");
     app.add_option("--width", o.width, "window width")->check(CLI::Range(320, 8192));

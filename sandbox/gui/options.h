@@ -6,7 +6,7 @@
 //                     [--compare-reference [SPEC]]
 //                     [--stop-at N,N,...] [--pick ID] [--switch-solver SPEC] [--switch-form-factors SPEC]
 //                     [--then-edit SURFACE:emission=r,g,b|reflectance=r,g,b|move=x,y,z ...]
-//                     [--frames N] [--scrub-to N] [--then-scrub-to N,N,...] [--screenshot FILE] [--export DIR] [--timeout S]
+//                     [--frames N] [--scrub-to N] [--then-scrub-to N,N,...] [--screenshot FILE] [--first-scene-screenshot FILE] [--export DIR] [--timeout S]
 //                     [--width W] [--height H] [--font-scale F] [--figure] [--benchmark-fps [--benchmark-target FPS]] [--no-run] [--edges] [--final-gather]
 //                     [--colouring WORD] [--reference FILE] [--show-error | --no-error] [--study DIR]
 //                     [--lesson lessons/NN_slug] [--lesson-step K] [--lang en|cs]
@@ -86,6 +86,9 @@ struct Options {
     std::vector<std::string> then_edit;  // --then-edit SURFACE:emission=r,g,b ...: live edits after the first solve (edit_panel.h)
     std::vector<long> then_scrub_to;  // after the screenshot: more, FILE_1.png, ... (-1: the newest)
     std::string screenshot, export_dir;
+    // PNG (+ FILE.json) of the first frame whose scene view shows the mesh, however far the
+    // pipeline is then (its stage is in the JSON, with the seconds since the sandbox started).
+    std::string first_scene_screenshot;
     double timeout_s = 600;
     int width = 1600, height = 900;
     double font_scale = 1.0;
@@ -112,7 +115,9 @@ struct Options {
     long lesson_step = 0;            // --lesson-step K: walk steps 1..K (0: none run)
     std::string lang = "en";         // --lang en|cs
 
-    bool scripted() const { return frames >= 0 || !screenshot.empty() || !export_dir.empty() || benchmark_fps; }
+    bool scripted() const {
+        return frames >= 0 || !screenshot.empty() || !export_dir.empty() || benchmark_fps || !first_scene_screenshot.empty();
+    }
 };
 
 // Parses argv (CLI11). Returns an exit code to end with (help: 0, bad usage: 2), or -1 to go on.

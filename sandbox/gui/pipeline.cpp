@@ -431,14 +431,21 @@ void Pipeline::work(long steps, bool complete_matrix) {
         std::shared_ptr<const rad::Mesh> built = driver_->sharedMesh();
         const rad::Mesh& mesh = *built;
         if (built != this->mesh()) {
+            // The mesh is shown at once; the scene analysis (its occlusion answer) comes after,
+            // and the solve starts when it ends.
+            {
+                std::lock_guard<std::mutex> lock(mutex_);
+                mesh_ = built;
+                status_.effects.clear();
+                status_.elements = mesh.size();
+                status_.times = driver_->times();
+                ++status_.mesh_generation;
+            }
+            setStage("occlusion");
             const rad::Effects& effects = driver_->effects();
             std::lock_guard<std::mutex> lock(mutex_);
-            mesh_ = built;
             status_.effects = {{"visibility", effects.visibility}, {"color", effects.color},
                                {"interreflection", effects.interreflection}, {"emitters", effects.emitters}};
-            status_.elements = mesh.size();
-            status_.times = driver_->times();
-            ++status_.mesh_generation;
         }
         // A method that stores no F (its traits say FormFactorAccess::None: hierarchical, a toy
         // that makes its rows per sweep) gets none: the matrix is made only when asked for.

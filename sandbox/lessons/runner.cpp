@@ -507,7 +507,7 @@ double LessonRunner::measureRun(const Node& c, const std::string& where) {
         return worst;
     }
     // form_factor_error, missed_pairs: against the exact kernel on the same mesh.
-    if (driver.occlusion().possibly_blocked > 0)
+    if (driver.sceneOcclusion().possibly_blocked)
         throw UserError(where + ": " + f + "() compares with the exact kernel, which ignores occlusion, and " +
                         driver.scene().path + " has pairs that may be blocked: use a scene nothing blocks");
     const std::string key = driver.scene().path + "|" + driver.mesher().spec();
