@@ -18,7 +18,7 @@
 // First `radiosity info` on both scenes (loading and the whole scene analysis): target 20 s on
 // Lucy's box; measured 17.6 s wall (32.5 s cpu) at load 1.6, 2026-12-16.
 //
-//   bench_real_scenes [--threads N] [--limit S] [--only info|stochastic_jacobi|hierarchical|...|memory|fps]
+//   bench_real_scenes [--threads N] [--limit S] [--only info|stochastic_jacobi|hierarchical|...|memory|first-frame|fps]
 //
 // Measured 2026-12-16, --threads 2 on the shared 2-core machine (4 engineers building; cpu is the
 // load-free figure): stochastic_jacobi 78.5 s wall, 41.8 s cpu, 324 MB, worst surface 0.59%, mean
@@ -98,6 +98,7 @@ constexpr double kInfoTarget = 2.0;    // s: `radiosity info` (the scene analysi
 constexpr double kAnalysisMemoryTarget = 100e6;  // bytes: the scene-level analysis of ~100k triangles (issue 28)
 constexpr double kMemoryTarget = 4e9;  // bytes
 constexpr double kFpsTarget = 20.0;    // the sandbox's frames per second while solving Lucy's box
+constexpr double kFirstFrameTarget = 2.0;  // s: the sandbox's first frame showing Lucy's box (issue 28)
 
 using Run = bench::Process;
 
@@ -207,6 +208,47 @@ bool sandboxFrameRate(const char* argv0, const fs::path& lucy, double limit) {
     std::printf("  lucy_box: %.1f fps while solving (target >= %.0f), idle %.1f fps in the same run, ratio %.2f; %.1f s "
                 "whole run %s\n  (%s)\n",
                 fps, kFpsTarget, idle, ratio, run.wall, ok ? "PASS" : "FAIL", details.c_str());
+    return ok;
+}
+
+// The sandbox's first frame showing Lucy's box (issue 28): seconds from its start (the scene
+// loaded) to the first frame whose scene view has the mesh, --first-scene-screenshot's JSON;
+// the scene analysis and the solve go on after it. True when within the target, or skipped.
+bool sandboxFirstFrame(const char* argv0, const fs::path& lucy, double limit) {
+    const auto sandbox = bench::programBeside(argv0, "radiosity-sandbox");
+    const auto xvfb = onPath("xvfb-run");
+    if (!sandbox || !xvfb) {
+        std::printf("  skipped: %s not found\n", sandbox ? "xvfb-run (on PATH)" : "radiosity-sandbox (beside this program)");
+        return true;
+    }
+    const fs::path folder = fs::temp_directory_path() / ("bench_real_scenes_first." + std::to_string(getpid()));
+    fs::create_directories(folder);
+    // Its script times out once the first frame is written (the PNG is all this needs).
+    const bench::Process run = bench::runProgram(
+        *xvfb,
+        {"-a", "-s", "-screen 0 1600x1000x24", sandbox->string(), "--scene", lucy.string(), "--solver",
+         "stochastic_jacobi", "--no-error", "--first-scene-screenshot", (folder / "first.png").string(), "--frames", "0",
+         "--timeout", "20"},
+        folder / "log.txt", limit);
+    nlohmann::json state;
+    try {
+        std::ifstream in(folder / "first.json");
+        state = nlohmann::json::parse(in);
+    } catch (const std::exception&) {
+        std::printf("  lucy_box: FAILED after %.1f s, no first-frame state: %s\n", run.wall,
+                    run.failure.empty() ? "(no output)" : run.failure.c_str());
+        fs::remove_all(folder);
+        return false;
+    }
+    fs::remove_all(folder);
+    const double first = state.value("first_scene_frame_s", -1.0);
+    const nlohmann::json& a = state["pipelines"][0];
+    const bool ok = first >= 0 && first <= kFirstFrameTarget;
+    std::printf("  lucy_box: first frame showing the scene (%ld elements) %.2f s after the sandbox started (target <= "
+                "%.0f s) %s; then: stage '%s', iteration %ld, effects known: %s\n",
+                a.value("scene_view_elements", 0L), first, kFirstFrameTarget, ok ? "PASS" : "FAIL",
+                a.value("stage", std::string()).c_str(), a.value("iteration", 0L),
+                a.value("effects_known", false) ? "yes" : "no");
     return ok;
 }
 
@@ -390,6 +432,10 @@ int main(int argc, char** argv) {
         if (only.empty() || only == "memory") {
             std::printf("== the scene analysis' memory on ~100k triangles\n");
             pass &= analysisMemory(*radiosity, limit);
+        }
+        if (only.empty() || only == "first-frame") {
+            std::printf("== radiosity-sandbox: the first frame\n");
+            pass &= sandboxFirstFrame(argv[0], lucy, 120.0);
         }
         if (only.empty() || only == "fps") {
             std::printf("== radiosity-sandbox --benchmark-fps\n");

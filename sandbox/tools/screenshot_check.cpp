@@ -5,7 +5,7 @@
 //       [--expect-solver PREFIX] [--expect-picked ID] [--expect-solves N]
 //       [--expect-form-factor-generation N] [--expect-view NAME]...
 //       [--expect-figure-tiles N] [--expect-figure-png FILE]
-//       [--expect-probe-moved ID X Y PIXELS]
+//       [--expect-probe-moved ID X Y PIXELS] [--expect-scene-shown-within S]
 //   sandbox-screenshot-check SHOT.png SHOT.json --print-central-probe
 //
 // SHOT.json is what the sandbox writes beside its screenshot in scripted mode: each view's
@@ -24,6 +24,8 @@
 //   * with --expect-figure-png FILE: the exported figure is a PNG of the tiles' grid;
 //   * with --expect-probe-moved ID X Y PIXELS: element ID is no longer drawn at window pixel
 //     (X, Y): at least PIXELS away, or out of sight (the camera was orbited).
+//   * with --expect-scene-shown-within S: the first frame that showed the mesh came at most S
+//     seconds after the sandbox started (SHOT.json's first_scene_frame_s).
 // --print-central-probe prints "ID X Y" of the visible element nearest the middle of scene
 // view A, and checks nothing (the mouse test clicks there).
 // Prints one line per check; exit 0 when all pass, 1 otherwise, 2 for unreadable input.
@@ -151,6 +153,7 @@ int main(int argc, char** argv) {
     bool print_central_probe = false;
     long moved_probe = -1;
     double moved_from_x = 0, moved_from_y = 0, moved_pixels = 0;
+    double expect_scene_within = -1;
     for (int i = 3; i < argc; ++i) {
         const std::string a = argv[i];
         auto next = [&]() -> std::string {
@@ -172,6 +175,7 @@ int main(int argc, char** argv) {
         else if (a == "--expect-figure-tiles") expect_figure_tiles = std::stol(next());
         else if (a == "--expect-figure-png") expect_figure_png = next();
         else if (a == "--print-central-probe") print_central_probe = true;
+        else if (a == "--expect-scene-shown-within") expect_scene_within = std::stod(next());
         else if (a == "--expect-probe-moved") {
             moved_probe = std::stol(next());
             moved_from_x = std::stod(next());
@@ -290,6 +294,12 @@ int main(int argc, char** argv) {
             report(a["picked"].get<long>() == expect_picked, fmt("A's picked element is %.0f, expected %.0f", double(a["picked"].get<long>()), double(expect_picked)));
         if (expect_solves >= 0)
             report(a["solves"].get<long>() >= expect_solves, fmt("A solved %.0f times, expected >= %.0f", double(a["solves"].get<long>()), double(expect_solves)));
+        if (expect_scene_within >= 0) {
+            const double first = state.value("first_scene_frame_s", -1.0);
+            report(first >= 0 && first <= expect_scene_within,
+                   fmt("the first frame showing the scene came %.2f s after the start, expected <= %.1f s", first,
+                       expect_scene_within));
+        }
         if (expect_ffgen >= 0)
             report(a["form_factor_generation"].get<long>() == expect_ffgen,
                    fmt("A's form-factor matrix was built %.0f time(s), expected %.0f", double(a["form_factor_generation"].get<long>()), double(expect_ffgen)));

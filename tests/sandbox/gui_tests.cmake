@@ -16,6 +16,15 @@ add_test(NAME gui_cornell_box_views
           --expect-view scene --expect-view form_factor_scene --expect-view form_factor_matrix
           --expect-view hemicube --expect-view convergence)
 
+# The scene is shown before its analysis ends (issue 28): the first frame with the mesh is
+# written (--first-scene-screenshot) and comes within a few seconds of the start (Lucy's box
+# is measured by bench_real_scenes --only first-frame: 2 s).
+add_test(NAME gui_first_scene_frame
+  COMMAND ${RAD_GUI_RUN} $<TARGET_FILE:radiosity-sandbox> $<TARGET_FILE:sandbox-screenshot-check>
+          ${RAD_GUI_OUT}/first_scene_frame ${RAD_GUI_COARSE} --solver stochastic_jacobi
+          --first-scene-screenshot ${RAD_GUI_OUT}/first_scene_frame/first.png --frames 1
+          -- --expect-scene-shown-within 10 --expect-view scene)
+
 # Picking from the script, then switching the solver: the form factors are reused
 # (built once) and the second solve is the one shown.
 add_test(NAME gui_pick_and_switch_solver
@@ -73,7 +82,7 @@ add_test(NAME gui_bad_scene_status
   COMMAND ${PROJECT_SOURCE_DIR}/tests/sandbox/expect_status.sh 2 $<TARGET_FILE:radiosity-sandbox>
           /nonexistent/scene.json)
 
-set_tests_properties(gui_cornell_box_views gui_pick_and_switch_solver gui_switch_form_factors
+set_tests_properties(gui_cornell_box_views gui_first_scene_frame gui_pick_and_switch_solver gui_switch_form_factors
   gui_preset_compare gui_lecture_figure gui_no_display gui_no_display_message gui_bad_preset gui_bad_preset_status
   gui_bad_scene_status
   PROPERTIES LABELS gui TIMEOUT 300)
