@@ -173,19 +173,25 @@ std::optional<fs::path> onPath(const char* name) {
     return std::nullopt;
 }
 
+// radiosity-sandbox beside this program and xvfb-run on PATH; else nothing, and it says which is missing.
+std::optional<std::pair<fs::path, fs::path>> sandboxUnderXvfb(const char* argv0) {
+    const auto sandbox = bench::programBeside(argv0, "radiosity-sandbox");
+    const auto xvfb = onPath("xvfb-run");
+    if (sandbox && xvfb) return std::pair{*sandbox, *xvfb};
+    std::printf("  skipped: %s not found\n", sandbox ? "xvfb-run (on PATH)" : "radiosity-sandbox (beside this program)");
+    return std::nullopt;
+}
+
 // The sandbox's frame rate on Lucy's box while stochastic Jacobi runs (see the top of this
 // file); true when at or above the target, or skipped.
 bool sandboxFrameRate(const char* argv0, const fs::path& lucy, double limit) {
-    const auto sandbox = bench::programBeside(argv0, "radiosity-sandbox");
-    const auto xvfb = onPath("xvfb-run");
-    if (!sandbox || !xvfb) {
-        std::printf("  skipped: %s not found\n", sandbox ? "xvfb-run (on PATH)" : "radiosity-sandbox (beside this program)");
-        return true;
-    }
+    const auto tools = sandboxUnderXvfb(argv0);
+    if (!tools) return true;
+    const auto& [sandbox, xvfb] = *tools;
     const fs::path log = fs::temp_directory_path() / ("bench_real_scenes_fps." + std::to_string(getpid()) + ".txt");
     const bench::Process run = bench::runProgram(
-        *xvfb,
-        {"-a", "-s", "-screen 0 1600x1000x24", sandbox->string(), "--scene", lucy.string(), "--mesher",
+        xvfb,
+        {"-a", "-s", "-screen 0 1600x1000x24", sandbox.string(), "--scene", lucy.string(), "--mesher",
          "uniform:max_edge=0.2", "--solver", "stochastic_jacobi:tolerance=0,max_iterations=3000", "--benchmark-fps",
          "--benchmark-target", "20", "--frames", "300"},
         log, limit);
@@ -215,18 +221,15 @@ bool sandboxFrameRate(const char* argv0, const fs::path& lucy, double limit) {
 // loaded) to the first frame whose scene view has the mesh, --first-scene-screenshot's JSON;
 // the scene analysis and the solve go on after it. True when within the target, or skipped.
 bool sandboxFirstFrame(const char* argv0, const fs::path& lucy, double limit) {
-    const auto sandbox = bench::programBeside(argv0, "radiosity-sandbox");
-    const auto xvfb = onPath("xvfb-run");
-    if (!sandbox || !xvfb) {
-        std::printf("  skipped: %s not found\n", sandbox ? "xvfb-run (on PATH)" : "radiosity-sandbox (beside this program)");
-        return true;
-    }
+    const auto tools = sandboxUnderXvfb(argv0);
+    if (!tools) return true;
+    const auto& [sandbox, xvfb] = *tools;
     const fs::path folder = fs::temp_directory_path() / ("bench_real_scenes_first." + std::to_string(getpid()));
     fs::create_directories(folder);
     // Its script times out once the first frame is written (the PNG is all this needs).
     const bench::Process run = bench::runProgram(
-        *xvfb,
-        {"-a", "-s", "-screen 0 1600x1000x24", sandbox->string(), "--scene", lucy.string(), "--solver",
+        xvfb,
+        {"-a", "-s", "-screen 0 1600x1000x24", sandbox.string(), "--scene", lucy.string(), "--solver",
          "stochastic_jacobi", "--no-error", "--first-scene-screenshot", (folder / "first.png").string(), "--frames", "0",
          "--timeout", "20"},
         folder / "log.txt", limit);

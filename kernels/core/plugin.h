@@ -24,7 +24,9 @@ namespace rad {
 // breaks a compiled plug-in: a virtual function added or removed, a member of Mesh, Element,
 // SolverState or RadiositySystem added or moved, a support function's signature changed.
 // 2: SolverState::mesh and Solver::statistics() (hierarchical solvers, 2026-12-16).
-inline constexpr int kPluginAbi = 3;  // 3: Solver::checkFits
+// 3: Solver::checkFits. 4: OcclusionUse traits (FormFactorTraits, SolverTraits::occlusion),
+// RadiositySystem::occlusion, RunContext::occlusion an OcclusionAnalysis (issue 28).
+inline constexpr int kPluginAbi = 4;
 
 // What a loaded plug-in added.
 struct LoadedPlugin {
