@@ -15,7 +15,7 @@
 // the target with the time it had used. Peak memory is the child's maximum resident set
 // (wait4's ru_maxrss), also for a run that was killed.
 //
-// First `radiosity info` on both scenes (loading and the whole scene analysis): target 20 s on
+// First `radiosity info` on both scenes (loading and the whole scene analysis): target 20 s (2 s since issue 28) on
 // Lucy's box; measured 17.6 s wall (32.5 s cpu) at load 1.6, 2026-12-16.
 //
 //   bench_real_scenes [--threads N] [--limit S] [--only info|stochastic_jacobi|hierarchical|...|memory|first-frame|fps]
@@ -62,7 +62,12 @@
 // analysis above the resident size before it, in this process (an upper bound: the Embree scene
 // it casts its rays in is counted too), beside `radiosity info`'s whole-process peak. Before
 // (the N x N table for every solver): 1.26 GB for the table alone at 100,506 polygons.
-// Measured 2026-12-24 on the shared 2-core machine (load 6-10): see docs/ and the commit.
+// Measured 2026-12-24 on the shared 2-core machine, two runs each at load 11-12: info on Lucy's
+// box 0.36 / 0.26 s (was 40.1 s); stochastic_jacobi on it 1.87 / 1.19 s whole (was 42.4-45.4 s),
+// analysis 0.068 / 0.039 s = 5.7 / 5.4% of its solve; teapot analysis 0.007 / 0.014 s; the sphere
+// box 0.19 / 0.13 s, +36.4 MB (`radiosity info` on it 13.35 s and 2.59 GB peak before, 0.56-0.79 s
+// and 160 MB after); the sandbox's first frame on Lucy's box 1.20 / 1.05 s (before: after the
+// 40 s analysis).
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
