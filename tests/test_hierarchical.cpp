@@ -59,6 +59,43 @@ TEST(Hierarchical, ErrorFallsAsEpsilonFalls) {
     EXPECT_LT(runs.back().mean, 0.005);
 }
 
+// gather=leaf: every leaf gathers through its own and its ancestors' links at its own F, so in
+// the closed furnace (B = E / (1 - rho) on every element, REFERENCE.md) each leaf's row sums to 1
+// up to the Gauss rule's error (about 1e-5) whatever the roots. Measured: 0.00% at rho 0.5 and at
+// most 0.04% at rho 0.99 on every element, every mesher. gather=node on the same roots gathered
+// up to 1.39 in a corner leaf: 19.6% (none) and 27% (adaptive) off at rho 0.5, 2.3x to 20x at 0.99.
+TEST(Hierarchical, LeafGatheringHoldsTheFurnaceOnEveryElement) {
+    for (const double rho : {0.5, 0.99}) {
+        const double expected = 1.0 / (1.0 - rho);
+        for (const char* mesher : {"none", "uniform:max_edge=0.25", "adaptive", "discontinuity"}) {
+            if (rho > 0.9 && std::string(mesher) != "none") continue;  // rho 0.99: the coarsest roots (the hardest case), for time
+            auto driver = test::makeDriver(test::boxRoom(rho, 1.0, 1.0), mesher, "exact",
+                                           "hierarchical:gather=leaf,tolerance=" + test::num(1e-4 * (1.0 - rho)));
+            ASSERT_TRUE(driver->solve().converged) << mesher;
+            for (const Rgb& b : driver->latest()->radiosity)
+                ASSERT_NEAR(b.r, expected, 0.01 * expected) << mesher << " rho " << rho;
+            const nlohmann::json sums = driver->solverStatistics().at("gathered_form_factor");
+            EXPECT_NEAR(sums.at("max").get<double>(), 1.0, 1e-4) << mesher;
+            EXPECT_NEAR(sums.at("min").get<double>(), 1.0, 1e-4) << mesher;
+        }
+    }
+}
+
+// gather=node creates energy on the furnace's coarse roots, and says so (never silently).
+TEST(Hierarchical, NodeGatheringWarnsThatItCreatesEnergy) {
+    std::vector<std::string> warnings;
+    RunContext context;
+    context.warn = [&](const std::string& message) { warnings.push_back(message); };
+    Driver driver(std::make_shared<Scene>(test::boxRoom(0.5, 1.0, 1.0)), DriverOptions{}, context);
+    driver.setMesher(chooseKernel<Mesher>("none", "test"));
+    driver.setFormFactors(chooseKernel<FormFactorKernel>("exact", "test"));
+    driver.setSolver(chooseKernel<Solver>("hierarchical:gather=node", "test"));
+    driver.solve();
+    EXPECT_GT(driver.solverStatistics().at("gathered_form_factor").at("max").get<double>(), 1.2);  // measured 1.30
+    ASSERT_EQ(warnings.size(), 1u);
+    EXPECT_NE(warnings.front().find("create energy"), std::string::npos) << warnings.front();
+}
+
 // bench_hierarchical's configuration (issue 11): the variation oracle at epsilon 4e-5 with 32 visibility rays.
 constexpr const char* kVariation = "oracle=variation,epsilon=4e-5,visibility_rays=32";
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 
 #include "scene_builders.h"
 #include "solvers/solver_support.h"
@@ -260,6 +261,49 @@ TEST_P(EverySolver, ClosedRoomEnergyIdentity) {
     for (const Element& e : driver->mesh().elements) emission.push_back(e.emission);
     const double emitted = power(system, emission);
     EXPECT_NEAR(power(system, driver->latest()->radiosity), emitted / (1.0 - 0.7), 1e-7 * emitted / 0.3) << spec;
+}
+
+// No solver creates energy silently: in the closed furnace at rho 0.9, sum A B may exceed
+// sum A E / (1 - rho) by no more than the solver's stated error (deterministic: the residual's
+// bound r sum A E / (1 - rho); stochastic: 5 standard errors of the total power plus the unshot
+// bias, as in ClosedRoomEnergyIdentity), unless the solve warned about it.
+TEST_P(EverySolver, CreatesNoEnergyUnlessItWarns) {
+    const double rho = 0.9;
+    std::string spec = GetParam();
+    const auto choice = chooseKernel<Solver>(spec, "test");
+    if (isStochastic(spec)) {
+        spec = stochasticSpec(spec, rho);
+    } else if (choice.params.values().count("tolerance")) {
+        spec = choice.entry->name + ":tolerance=1e-8,max_iterations=10000000";
+        if (choice.params.values().count("step")) spec += ",step=" + choice.params.word("step");
+    }
+    std::mutex mutex;
+    std::vector<std::string> warnings;
+    RunContext context;
+    context.warn = [&](const std::string& message) {
+        std::lock_guard<std::mutex> lock(mutex);
+        warnings.push_back(message);
+    };
+    Driver driver(std::make_shared<Scene>(test::boxRoom(rho, 1.0, 1.0)), DriverOptions{}, context);
+    driver.setMesher(chooseKernel<Mesher>("none", "test"));
+    driver.setFormFactors(chooseKernel<FormFactorKernel>("exact", "test"));
+    driver.setSolver(chooseKernel<Solver>(spec, "test"));
+    const SolveSummary summary = driver.solve();
+    const auto latest = driver.latest();
+    const Mesh& mesh = latest->mesh ? *latest->mesh : driver.mesh();
+    RadiositySystem system{mesh};
+    std::vector<Rgb> emission;
+    for (const Element& e : mesh.elements) emission.push_back(e.emission);
+    const double bound = power(system, emission) / (1.0 - rho);
+    double allowed = 1.01 * summary.residual * bound + 1e-9 * bound;
+    if (isStochastic(spec)) {
+        double variance = 0.0;
+        for (std::size_t i = 0; i < mesh.size(); ++i)
+            for (int c = 0; c < 3; ++c) variance += std::pow(mesh.elements[i].area * latest->standard_error[i][c], 2);
+        allowed = 5.0 * std::sqrt(variance) + stochasticBias(driver, summary, rho, 0) * mesh.elements[0].area * 3.0;
+    }
+    const double got = power(system, latest->radiosity);
+    if (got > bound + allowed) EXPECT_FALSE(warnings.empty()) << spec << ": sum A B " << got << " exceeds " << bound << " + " << allowed << " silently";
 }
 
 TEST_P(EverySolver, IterationZeroIsEmissionAndResidualFalls) {

@@ -10,12 +10,14 @@
 // interaction is one link between two large nodes and only bright, near ones go down to
 // small nodes. At a fixed epsilon the links number O(N) for N leaves, not the N^2 entries of F.
 //
-//   Form factor of a link: F_pq = V_pq * F_pq^unoccluded, the mean of Lambert's exact
-//     point-to-polygon form factor F_dA(x_k) -> q at points x_k = (c + v_k) / 2 of the part of p in
-//     front of q's plane (c its centre, v_k its vertices), times that part's share of A_p (the
-//     exact double integral for near pairs was tried: 3x the time, no gain on the Cornell box or
-//     the furnace, the oracle refining near links anyway). V_pq: `visibility_rays` stratified point pairs
-//     between p and q, each weighted by the point-pair kernel cos cos / (pi r^2), V = sum of the
+//   Form factor of a link: F_pq = V_pq * F_pq^unoccluded, Lambert's exact point-to-polygon form
+//     factor F_dA(x) -> q integrated over p. gather=node (default): the mean at the points
+//     x_k = (c + v_k) / 2 of the part of p in front of q's plane (c its centre, v_k its vertices),
+//     times that part's share of A_p. gather=leaf: a Gauss rule over p (2 x 2 points of a
+//     quadrilateral's bilinear map, the degree-2 three-point rule of a triangle), or the exact double
+//     integral (core/form_factor_math.h) where p straddles q's plane. On the closed furnace the
+//     leaves' row sums average 1 - 5.7e-4 with the first rule, 1 - 9e-6 with the second.
+//     V_pq: `visibility_rays` stratified point pairs between p and q, each weighted by the point-pair kernel cos cos / (pi r^2), V = sum of the
 //     open pairs' weights / sum of all weights; V = 1 without rays where the occlusion analysis
 //     shows no third surface can block the two roots' polygons.
 //   BF refinement: a link is split while  max_c(rho_p,c B_q,c) F A_p > epsilon * Phi,  the power
@@ -36,9 +38,24 @@
 //     hidden (V = 0) is not stored. On the Cornell box (bench_hierarchical, epsilon 4e-5, 32 rays):
 //     9.87 links per leaf, worst 0.88%, mean 0.456%; with U the point range of F (max - min of the
 //     n values), the larger end always split and hidden links kept: 13.9, 1.31%, 0.490% (16 rays).
-//   Gathering:  g_p = rho_p * sum_{links p <- q} F_pq B_q         (every node)
-//   Push-pull:  B_leaf = E + sum of g over the leaf and its ancestors;
-//               B_node = sum_children A_c B_c / A_node (its children's area mean).
+//   Gathering, gather=node (Hanrahan et al.):
+//               g_p = rho_p * sum_{links p <- q} F_pq B_q         (every node)
+//               B_leaf = E + sum of g over the leaf and its ancestors
+//     Every leaf of a node gathers the node's mean F_pq: near an edge or a corner, where F_dA(x)->q
+//     varies across p, a leaf's form factors sum to more or less than 1 (0.90 to 1.30 on the furnace
+//     with --mesher none): per element 19.6% off at rho 0.5 (adaptive 27%), and at rho 0.99 the
+//     excess leaves' feedback creates energy (B 206 to 374 instead of 100). The solve warns when a
+//     leaf's form factors sum to more than 1.01.
+//   Gathering, gather=leaf: each leaf p gathers through its own links and its ancestors' links at
+//     its own form factor,  B_leaf = E + rho_p sum_{links a <- q, a = p or an ancestor} F_pq V_aq B_q,
+//     with V_aq the link's visibility: a leaf's row is its own F to a partition of the scene, so it
+//     sums to 1 in a closed scene and the furnace holds on every element (0.00% at rho 0.5, at most
+//     0.04% at rho 0.99, every mesher; tests/test_hierarchical.cpp). The source stays the node
+//     (B_q its leaves' area mean); the price is one F per leaf and ancestor link: on the Cornell box
+//     at its defaults 2.5x the time of gather=node, worst surface
+//     1.54% and mean 0.69% against gather=node's 1.42% and 0.50%, whose links partly make up for the
+//     light the coarse sources lose by the energy they create.
+//   Pull:       B_node = sum_children A_c B_c / A_node (its children's area mean).
 //   One iteration is one sweep of gathering and push-pull: Jacobi (every node from the
 //   previous sweep's B) or Gauss-Seidel (root by root, each root's tree from the B the
 //   sweep has already updated). The residual is that of the hierarchical system,
@@ -56,9 +73,9 @@
 // Roots: a root's hidden part (the floor under a block) drags down its mean B, which coarse links
 // from it then carry: cut such parts off with `--mesher discontinuity:max_edge=1,vertex_edge=false,
 // edge_vertex=false` (the blocks' contact lines only). On the Cornell box so: worst 1.3%, mean 0.47%
-// (with --mesher none: 2.2%, 1.0%). Its own F errs by about 1% in a closed room's row sums, so its
-// operator's spectral radius is about rho (1.01): near rho = 1 (0.999) it diverges, which the driver
-// reports. Links per leaf grow as 1 / epsilon (each node links to one distance shell of nodes);
+// (with --mesher none: 2.2%, 1.0%). With gather=node its leaves' row sums stray from 1 (above), so
+// its operator's spectral radius exceeds rho: near rho = 1 the solution creates energy (warned) or
+// diverges (0.999; the driver reports it); with gather=leaf it is at most rho. Links per leaf grow as 1 / epsilon (each node links to one distance shell of nodes);
 // at a fixed epsilon they grow linearly with the leaves (tests/test_hierarchical.cpp).
 //
 // Size: the roots start with one link per pair that face each other, N^2 in the roots (no
@@ -69,8 +86,8 @@
 // stores none. (Measured: the Cornell box's 3,409 uniform elements, 7.4e6 initial links, solve in
 // 31 s on 2 cores at load 5; the teapot box's 6,325 roots start with 3.1e6.)
 //
-// Parameters: epsilon, min_area, visibility_rays, iteration (jacobi | gauss_seidel),
-// max_refinements, seed (0: the run's), max_root_links, tolerance, max_iterations.
+// Parameters: epsilon, min_area, visibility_rays, iteration (jacobi | gauss_seidel), oracle,
+// gather (node | leaf), max_refinements, seed (0: the run's), max_root_links, tolerance, max_iterations.
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -114,6 +131,10 @@ std::vector<ParamSpec> hierarchicalParams() {
     specs.push_back(ParamSpec::word("oracle", "bf", {"bf", "variation"},
                                     "bf: split by the power a link brings; variation: by the power it may bring wrongly "
                                     "(F's quadrature error over the receiver, visibility's uncertainty, the source's spread of B)"));
+    specs.push_back(ParamSpec::word("gather", "node", {"node", "leaf"},
+                                    "node: each node gathers at its own F and pushes it down to its leaves (Hanrahan et al.); "
+                                    "leaf: each leaf gathers through its own and its ancestors' links at its own F (conserves "
+                                    "per element: the furnace holds on every element)"));
     specs.push_back(ParamSpec::integer("max_refinements", 12, 1, 1000,
                                        "link refinement passes (the first with B = E, then after each convergence)"));
     specs.push_back(ParamSpec::integer("seed", 0, 0, std::numeric_limits<std::int64_t>::max(),
@@ -135,6 +156,12 @@ struct Link {
     // quadrature's estimated error (3 |Q_n - Q_1|) plus, where rays were traced, the visibility's
     // uncertainty (2 min(V, 1 - V) F_unoccluded; F_unoccluded / rays when V is 0 or 1).
     float uncertainty = 0.0f;
+    double form_factor = 0.0;
+};
+
+// One term of a leaf's gathering: F from the leaf to `source` (a node at any level).
+struct Gather {
+    int source = 0;
     double form_factor = 0.0;
 };
 
@@ -172,12 +199,15 @@ public:
     // The variation oracle's factor on the embedded quadrature estimate |Q_n - Q_1| (measured on
     // the Cornell box: 2 to 4 give the same errors per link; 1 refines too little near corners).
     static constexpr double kQuadratureSafety = 3.0;
+    // How far above 1 a leaf's gathered form factors may sum before the solve warns (visibility
+    // estimated from a few rays lets a row sum stray a little).
+    static constexpr double kEnergyTolerance = 0.01;
 
     explicit Hierarchical(const Params& params)
         : epsilon_(params.real("epsilon")), min_area_fraction_(params.real("min_area")),
           visibility_rays_(int(params.integer("visibility_rays"))), gauss_seidel_(params.word("iteration") == "gauss_seidel"),
           max_refinements_(int(params.integer("max_refinements"))), tolerance_(params.real("tolerance")),
-          variation_oracle_(params.word("oracle") == "variation"),
+          variation_oracle_(params.word("oracle") == "variation"), leaf_rows_(params.word("gather") == "leaf"),
           seed_parameter_(params.integer("seed")), max_root_links_(params.integer("max_root_links")) {}
 
     void init(RadiositySystem& system, SolverState& state) override {
@@ -190,6 +220,9 @@ public:
         occlusion_ = system.services ? &system.services->occlusion(system.context) : nullptr;
         nodes_.clear();
         samplers_.clear();
+        changed_.clear();
+        rows_.clear();
+        warned_ = false;
         double scene_area = 0.0;
         power_ = 0.0;
         for (std::size_t i = 0; i < mesh.size(); ++i) {
@@ -200,9 +233,11 @@ public:
             root.root = int(i);
             samplers_.emplace_back(root.polygon);
             nodes_.push_back(std::move(root));
+            changed_.push_back(1);
             scene_area += e.area;
         }
         min_area_ = min_area_fraction_ * scene_area;
+        scene_area_ = scene_area;
         radiosity_.assign(nodes_.size(), Rgb(0.0));
         for (std::size_t i = 0; i < nodes_.size(); ++i) radiosity_[i] = mesh.elements[i].emission;  // B = E
         power_ = scenePower(mesh.elements.size());
@@ -258,6 +293,7 @@ public:
     }
 
     nlohmann::json statistics() const override {
+        const LinkSums sums = linkSums();
         std::size_t links = 0, hidden = 0;
         std::vector<std::size_t> per_level;
         for (const Node& node : nodes_) {
@@ -280,9 +316,12 @@ public:
                 {"hidden_links", hidden},  // stored with F = 0 (BF only: the variation oracle drops them)
                 {"link_bytes", links * sizeof(Link)},
                 {"node_bytes", nodes_.size() * (sizeof(Node) + sizeof(ElementSampler))},
+                {"gathered_form_factor", {{"min", sums.gathered_min}, {"max", sums.gathered_max}, {"area_mean", sums.gathered_mean}}},
+                {"sent_fraction_max", sums.sent_max},
                 {"refinement_passes", passes_},
                 {"refinement_s", refinement_s_},
                 {"form_factor_evaluations", evaluations_.load()},
+                {"leaf_row_entries", leaf_evaluations_.load()},
                 {"visibility_rays", visibility_traced_.load()}};
     }
 
@@ -298,6 +337,45 @@ public:
     }
 
 private:
+    // What the links move, per leaf: S_p = sum over p and its ancestors a of sum_{links a <- q} F_aq,
+    // the form factors p gathers through (1 in a closed scene, below 1 in an open one), and
+    // T_l = sum over l and its ancestors s of sum_{links a <- s} A_a F_as / A_s, the fraction of
+    // l's power the links deliver (at most 1: above 1, they create energy).
+    struct LinkSums {
+        double gathered_min = 0.0, gathered_max = 0.0, gathered_mean = 0.0, sent_max = 0.0;
+    };
+    LinkSums linkSums() const {
+        LinkSums out;
+        if (leaves_.empty()) return out;
+        std::vector<double> gathered(nodes_.size(), 0.0), sent(nodes_.size(), 0.0);
+        auto add = [&](std::size_t p, int source, double f) {
+            gathered[p] += f;
+            sent[std::size_t(source)] += nodes_[p].area * f / nodes_[std::size_t(source)].area;
+        };
+        for (std::size_t p = 0; p < nodes_.size(); ++p) {
+            if (!leaf_rows_)
+                for (const Link& link : nodes_[p].links) add(p, link.source, link.form_factor);
+            for (const Gather& g : rows_[p]) add(p, g.source, g.form_factor);
+        }
+        // Parents come before their children: what a node gathers (gather=node), each of its leaves
+        // gathers; what a source node sends, each of its leaves sends.
+        for (std::size_t a = 0; a < nodes_.size(); ++a)
+            if (nodes_[a].parent >= 0) {
+                gathered[a] += gathered[std::size_t(nodes_[a].parent)];
+                sent[a] += sent[std::size_t(nodes_[a].parent)];
+            }
+        out.gathered_min = INFINITY;
+        double area = 0.0;
+        for (int p : leaves_) {
+            const double g = gathered[std::size_t(p)];
+            out.gathered_min = std::min(out.gathered_min, g), out.gathered_max = std::max(out.gathered_max, g);
+            out.gathered_mean += nodes_[std::size_t(p)].area * g, area += nodes_[std::size_t(p)].area;
+            out.sent_max = std::max(out.sent_max, sent[std::size_t(p)]);
+        }
+        out.gathered_mean /= area;
+        return out;
+    }
+
     // Issue 14: the roots start with one link per pair of them that face each other (some vertex
     // of each strictly in front of the other's plane: F = 0 otherwise), N^2 in the roots, for this
     // solver has no clustering. Predicted from a deterministic sample of receivers (every k-th
@@ -365,35 +443,93 @@ private:
         const Node& a = nodes_[std::size_t(p)];
         const Node& b = nodes_[std::size_t(q)];
         if ((evaluations_.fetch_add(1, std::memory_order_relaxed) & 1023) == 1023) system_->run().throwIfCancelled();
-        // Only the part of p in front of q's plane receives from q: the quadrature points go there
-        // (points of all of p could all lie behind q's plane while a part of p sees q).
-        bool inside = true;
-        for (const Vec3& v : a.polygon) inside = inside && glm::dot(b.normal, v - b.centroid) >= 0.0;
-        std::vector<Vec3> clipped;  // allocated only for a receiver that straddles q's plane
-        if (!inside) clipped = clipToHalfSpace(a.polygon, b.centroid, b.normal);
-        const std::vector<Vec3>& part = inside ? a.polygon : clipped;
-        if (part.size() < 3) return {q, 0.0f, 0.0f, 0.0};
-        const double part_area = inside ? a.area : polygonArea(part);
-        if (!(part_area > 0.0)) return {q, 0.0f, 0.0f, 0.0};
-        const Vec3 centre = inside ? a.centroid : polygonCentroid(part);
-        double unoccluded = 0.0;
-        for (const Vec3& v : part)
-            unoccluded += pointToPolygonFormFactor(0.5 * (centre + v), a.normal, b.polygon.data(), b.polygon.size(), b.normal, b.centroid);
-        // The variation oracle's quadrature error: the embedded estimate |Q_n - Q_1| (Q_n: the mean
-        // over the n points (c + v_k) / 2, Q_1: F at the centre alone), times kQuadratureSafety.
-        const double quadrature =
-            variation_oracle_ ? kQuadratureSafety * std::abs(unoccluded / double(part.size()) -
-                                                             pointToPolygonFormFactor(centre, a.normal, b.polygon.data(),
-                                                                                      b.polygon.size(), b.normal, b.centroid))
-                              : 0.0;
-        const double share = part_area / a.area;  // of p, in front of q
-        unoccluded *= share / double(part.size());
+        const double unoccluded = unoccludedFormFactor(a, b);
         if (!(unoccluded > 0.0)) return {q, 0.0f, 0.0f, 0.0};
+        // The variation oracle's uncertainty of F as one number over p: the embedded estimate
+        // kQuadratureSafety |F - F_1| (F_1: F_dA->q at p's centre alone), plus F itself where p
+        // straddles q's plane (a horizon across the receiver).
+        double uncertainty = 0.0;
+        if (variation_oracle_) {
+            // Over the part of p in front of q's plane (all of p, or a share of it): the part's mean F
+            // against F at the part's centre.
+            double share = 1.0;
+            Vec3 centre = a.centroid;
+            if (!inFront(a, b)) {
+                const std::vector<Vec3> part = clipToHalfSpace(a.polygon, b.centroid, b.normal);
+                share = polygonArea(part) / a.area, centre = polygonCentroid(part);
+            }
+            const double at_centre = pointToPolygonFormFactor(centre, a.normal, b.polygon.data(), b.polygon.size(), b.normal, b.centroid);
+            uncertainty = kQuadratureSafety * std::abs(unoccluded / share - at_centre) * share + (share < 1.0 ? unoccluded : 0.0);
+        }
         bool traced = false;
         const double v = visibility(p, q, traced);
-        double uncertainty = quadrature * share + (share < 1.0 ? unoccluded : 0.0);  // a clipped p: a horizon inside it
         if (traced) uncertainty += v > 0.0 && v < 1.0 ? 2.0 * std::min(v, 1.0 - v) * unoccluded : unoccluded / visibility_rays_;
         return {q, float(unoccluded), float(uncertainty), unoccluded * v};
+    }
+
+    // Every vertex of a on or in front of b's plane.
+    static bool inFront(const Node& a, const Node& b) {
+        for (const Vec3& v : a.polygon)
+            if (glm::dot(b.normal, v - b.centroid) < 0.0) return false;
+        return true;
+    }
+
+    // The unoccluded F_ab = (1/A_a) int_a F_dA(x)->b dA_x, Lambert's exact point-to-polygon F
+    // integrated over a. gather=leaf: a Gauss rule over a (receiverCubature), or the exact double
+    // integral (core/form_factor_math.h, to about 1e-10) where a straddles b's plane. gather=node:
+    // the mean at the points (c + v_k) / 2 of a's part in front of b's plane (c its centre, v_k its
+    // vertices), times that part's share of A_a: a rule that integrates only linear F exactly, off
+    // by 5.7e-4 in the furnace's mean row sum (the Gauss rule: 9e-6).
+    double unoccludedFormFactor(const Node& a, const Node& b) const {
+        if (leaf_rows_) return inFront(a, b) ? receiverCubature(a, b) : exactFormFactor(a.polygon, b.polygon);
+        const bool inside = inFront(a, b);
+        std::vector<Vec3> clipped;  // allocated only for a receiver that straddles b's plane
+        if (!inside) clipped = clipToHalfSpace(a.polygon, b.centroid, b.normal);
+        const std::vector<Vec3>& part = inside ? a.polygon : clipped;
+        if (part.size() < 3) return 0.0;
+        const double part_area = inside ? a.area : polygonArea(part);
+        if (!(part_area > 0.0)) return 0.0;
+        const Vec3 centre = inside ? a.centroid : polygonCentroid(part);
+        double sum = 0.0;
+        for (const Vec3& v : part)
+            sum += pointToPolygonFormFactor(0.5 * (centre + v), a.normal, b.polygon.data(), b.polygon.size(), b.normal, b.centroid);
+        return sum * (part_area / a.area) / double(part.size());
+    }
+
+    // (1/A_p) int_p F_dA(x)->q dA_x by a rule over p (wholly in front of q's plane): a quadrilateral
+    // by 2 x 2 Gauss-Legendre points of its bilinear map (weights times the map's Jacobian), a
+    // triangle by the degree-2 rule at barycentric (2/3, 1/6, 1/6) and its permutations, any other
+    // polygon as the triangles of a fan from its centroid.
+    double receiverCubature(const Node& a, const Node& b) const {
+        auto at = [&](const Vec3& x) {
+            return pointToPolygonFormFactor(x, a.normal, b.polygon.data(), b.polygon.size(), b.normal, b.centroid);
+        };
+        const std::vector<Vec3>& v = a.polygon;
+        double sum = 0.0, weights = 0.0;
+        auto triangle = [&](const Vec3& x0, const Vec3& x1, const Vec3& x2) {
+            const double w = 0.5 * glm::length(glm::cross(x1 - x0, x2 - x0));
+            for (int k = 0; k < 3; ++k) {
+                const Vec3& major = k == 0 ? x0 : k == 1 ? x1 : x2;
+                sum += w * at((2.0 / 3.0 - 1.0 / 6.0) * major + (1.0 / 6.0) * (x0 + x1 + x2));  // (2/3, 1/6, 1/6)
+            }
+            weights += 3.0 * w;
+        };
+        if (v.size() == 3) {
+            triangle(v[0], v[1], v[2]);
+        } else if (v.size() == 4) {
+            constexpr double g = 0.21132486540518711775;  // (1 - 1/sqrt(3)) / 2
+            for (const double s : {g, 1.0 - g})
+                for (const double t : {g, 1.0 - g}) {
+                    const Vec3 x = (1.0 - s) * (1.0 - t) * v[0] + s * (1.0 - t) * v[1] + s * t * v[2] + (1.0 - s) * t * v[3];
+                    const Vec3 du = (1.0 - t) * (v[1] - v[0]) + t * (v[2] - v[3]);
+                    const Vec3 dv = (1.0 - s) * (v[3] - v[0]) + s * (v[2] - v[1]);
+                    const double w = glm::length(glm::cross(du, dv));  // the map's Jacobian
+                    sum += w * at(x), weights += w;
+                }
+        } else {
+            for (std::size_t k = 0; k < v.size(); ++k) triangle(a.centroid, v[k], v[(k + 1) % v.size()]);
+        }
+        return weights > 0.0 ? sum / weights : 0.0;
     }
 
     // The fraction of rays between random points of p and q that nothing blocks.
@@ -506,6 +642,7 @@ private:
             child.level = nodes_[std::size_t(node)].level + 1;
             samplers_.emplace_back(child.polygon);
             nodes_.push_back(std::move(child));
+            changed_.push_back(1);
             radiosity_.push_back(radiosity_[std::size_t(node)]);  // a child starts at its parent's B
         }
         nodes_[std::size_t(node)].first_child = first;
@@ -549,6 +686,7 @@ private:
                     // Kept; with the variation oracle a link the rays saw wholly hidden is not stored
                     // (it carries nothing; BF keeps it for a later pass, which may refine it by its unoccluded F).
                     if (!(variation_oracle_ && c.link.form_factor == 0.0)) nodes_[std::size_t(p)].links.push_back(c.link);
+                    changed_[std::size_t(p)] = 1;
                     continue;
                 }
                 const bool split_receiver = node == p;
@@ -569,7 +707,7 @@ private:
             std::vector<Link> links = std::move(nodes_[p].links);
             nodes_[p].links.clear();
             for (const Link& link : links) {
-                if (splitChoice(int(p), link) >= 0) split_now.push_back({int(p), link});
+                if (splitChoice(int(p), link) >= 0) split_now.push_back({int(p), link}), changed_[p] = 1;
                 else nodes_[p].links.push_back(link);
             }
         }
@@ -588,10 +726,51 @@ private:
             for (int c = node.first_child; c < node.first_child + node.children; ++c) stack.push_back(c);
         }
     }
+    // gather=leaf: a leaf gathers through its row (its own links and its ancestors', at its own F);
+    // an inner node gathers nothing itself.
     void gatherNode(int p, const std::vector<Rgb>& radiosity) {
         Rgb sum(0.0);
-        for (const Link& link : nodes_[std::size_t(p)].links) sum += link.form_factor * radiosity[std::size_t(link.source)];
+        if (!leaf_rows_)  // gather=node: every node through its own links, pushed down to its leaves
+            for (const Link& link : nodes_[std::size_t(p)].links) sum += link.form_factor * radiosity[std::size_t(link.source)];
+        for (const Gather& g : rows_[std::size_t(p)]) sum += g.form_factor * radiosity[std::size_t(g.source)];
         gathered_[std::size_t(p)] = reflectance(p) * sum;
+    }
+
+    // The leaves' rows: each link a <- q of a leaf p or of one of its ancestors a, at p's own
+    // F_pq = F_pq^unoccluded V_aq (the link's visibility): S_p = sum of the row's F is then p's own
+    // unoccluded row sum to the sources linked, a partition of the scene: exactly 1 in a closed
+    // scene, so no leaf gathers more than its hemisphere. Pushing the parent's F_aq down instead
+    // gives every leaf of a the mean over a: leaves in a corner gathered up to 1.3 on the furnace.
+    // Only the rows of leaves whose links or ancestors' links changed since are built again.
+    void buildRows() {
+        rows_.resize(nodes_.size());
+        if (!leaf_rows_) return;
+        for (std::size_t a = 0; a < nodes_.size(); ++a)
+            if (nodes_[a].children > 0) std::vector<Gather>().swap(rows_[a]);
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves_.size(), 16), [&](const tbb::blocked_range<std::size_t>& r) {
+            FlushDenormalsGuard denormals;
+            for (std::size_t k = r.begin(); k != r.end(); ++k) {
+                const int p = leaves_[k];
+                bool changed = false;
+                for (int a = p; a >= 0 && !changed; a = nodes_[std::size_t(a)].parent) changed = changed_[std::size_t(a)] != 0;
+                if (!changed) continue;
+                std::vector<Gather>& row = rows_[std::size_t(p)];
+                row.clear();
+                for (int a = p; a >= 0; a = nodes_[std::size_t(a)].parent)
+                    for (const Link& link : nodes_[std::size_t(a)].links) {
+                        if (!(link.form_factor > 0.0)) continue;
+                        if (a == p) {
+                            row.push_back({link.source, link.form_factor});
+                            continue;
+                        }
+                        const double visible = std::min(1.0, link.form_factor / double(link.unoccluded));  // V_aq
+                        const double f = unoccludedFormFactor(nodes_[std::size_t(p)], nodes_[std::size_t(link.source)]);
+                        if (f > 0.0) row.push_back({link.source, f * visible});
+                    }
+                leaf_evaluations_.fetch_add(row.size(), std::memory_order_relaxed);
+            }
+        });
+        std::fill(changed_.begin(), changed_.end(), 0);
     }
 
     // Push the gathered radiosity down (plus what the ancestors gathered), pull area means up.
@@ -717,6 +896,23 @@ private:
         std::stable_sort(anchors.begin(), anchors.end(), [](const auto& x, const auto& y) { return x.first > y.first; });  // coarsest first
         for (const auto& [length, anchor] : anchors) leaves->anchors.push_back(anchor);
         leaf_mesh_ = std::move(leaves);
+        buildRows();
+        warnIfCreatingEnergy();
+    }
+
+    // A leaf whose links gather through form factors summing to more than 1 gathers more than its
+    // hemisphere: the links create energy (B = E / (1 - rho S) near rho = 1). Said once per solve.
+    void warnIfCreatingEnergy() {
+        if (warned_) return;
+        const double most = linkSums().gathered_max;
+        if (!(most > 1.0 + kEnergyTolerance)) return;
+        warned_ = true;
+        std::ostringstream msg;
+        msg.precision(4);
+        msg << "hierarchical: some leaves gather through form factors that sum to " << most
+            << " (> 1): the links create energy, which 1 / (1 - rho) multiplies near rho = 1";
+        if (!leaf_rows_) msg << "; gather=leaf conserves it per element";
+        system_->run().warning(msg.str());
     }
     void collectLeaves(int p) {
         const Node& node = nodes_[std::size_t(p)];
@@ -732,7 +928,7 @@ private:
     bool gauss_seidel_;
     int max_refinements_;
     double tolerance_;
-    bool variation_oracle_;
+    bool variation_oracle_, leaf_rows_;
     std::int64_t seed_parameter_, max_root_links_;
     mutable const Mesh* fits_checked_ = nullptr;  // the mesh checkFits() passed (the driver's, before init)
     mutable std::size_t fits_checked_size_ = 0;
@@ -742,16 +938,19 @@ private:
     const EmbreeScene* rays_ = nullptr;
     std::unique_ptr<EmbreeScene> own_rays_;
     const OcclusionSummary* occlusion_ = nullptr;
-    double min_area_ = 0.0, power_ = 0.0;
+    double min_area_ = 0.0, power_ = 0.0, scene_area_ = 0.0;
     std::vector<Node> nodes_;
     std::vector<ElementSampler> samplers_;  // per node: uniform points on its polygon (visibility rays)
     std::vector<Rgb> radiosity_, gathered_, next_;  // per node: B, g, K(B)
+    std::vector<std::vector<Gather>> rows_;         // per node: a leaf's row (empty for inner nodes)
+    std::vector<char> changed_;                     // per node: links changed since the rows were built
     std::vector<int> leaves_;
     std::shared_ptr<const Mesh> leaf_mesh_;
     int passes_ = 0;
     bool refining_ = true;
+    bool warned_ = false;  // warnIfCreatingEnergy said it in this solve
     double refinement_s_ = 0.0;
-    std::atomic<std::uint64_t> evaluations_{0}, visibility_traced_{0};  // counted from the refinement's threads
+    std::atomic<std::uint64_t> evaluations_{0}, visibility_traced_{0}, leaf_evaluations_{0};  // counted from the refinement's threads
 };
 
 }  // namespace rad
