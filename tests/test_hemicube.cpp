@@ -343,3 +343,40 @@ TEST(HemicubeParameters, ResolutionMustBeEven) {
 
 }  // namespace
 }  // namespace rad
+
+namespace rad {
+namespace {
+
+// touching=exact: in the closed furnace (B = 2 at rho 0.5 on every element, REFERENCE.md)
+// shooting uses a row's entries as columns, F_ji = F_ij A_i / A_j, which only reciprocal rows
+// make right per element. The hemicube's centroid values are not reciprocal where they err most
+// (touching pairs, -5% for perpendicular squares sharing an edge): Southwell is off by 1.97% per
+// element on the default mesh (1,944 elements), 0.54% with touching=exact (0.86% on adaptive's
+// 150, 0.63% on discontinuity's 600). Gathering stays exact, as the rows keep their sums.
+TEST(HemicubeTouching, ExactTouchingPairsHoldTheFurnacePerElementForShootingAndGathering) {
+    const Scene scene = test::boxRoom(0.5, 1.0, 1.0);
+    double worst_plain = 0.0;
+    for (const char* form_factors : {"hemicube", "hemicube:touching=exact"}) {
+        for (const char* solver : {"southwell:tolerance=1e-9,max_iterations=10000000", "gauss_seidel:tolerance=1e-9"}) {
+            auto driver = test::makeDriver(scene, "uniform:max_edge=0.1", form_factors, solver);
+            ASSERT_TRUE(driver->solve().converged) << form_factors << " " << solver;
+            double worst = 0.0;
+            for (const Rgb& b : driver->latest()->radiosity) worst = std::max(worst, std::abs(b.r - 2.0) / 2.0);
+            if (std::string(form_factors) == "hemicube") {
+                if (std::string(solver).rfind("southwell", 0) == 0) worst_plain = worst;
+                continue;
+            }
+            EXPECT_LT(worst, 0.01) << form_factors << " " << solver;  // measured: 0.5% (southwell), 0.00% (gauss_seidel)
+            // Every row keeps the hemicube's sum: 1 in a closed room.
+            FormFactorMatrix& f = driver->formFactors();
+            for (std::size_t i = 0; i < f.size(); ++i) {
+                const auto row = f.row(i);
+                EXPECT_NEAR(std::accumulate(row.begin(), row.end(), 0.0), 1.0, 1e-6) << "row " << i;
+            }
+        }
+    }
+    EXPECT_GT(worst_plain, 0.015);  // the plain hemicube's shots: measured 1.9%
+}
+
+}  // namespace
+}  // namespace rad

@@ -5,9 +5,17 @@
 // What: row i of F, F_ij = the part of the hemisphere above element i's centroid, weighted
 // by cos(theta) / pi, in which element j is the nearest surface. Occluders are seen.
 //
-// Parameter: resolution N (even, [8, 4096], default 128): the top face has N x N pixels,
+// Parameters: resolution N (even, [8, 4096], default 128): the top face has N x N pixels,
 // each of the four side faces N x N/2 (3 N^2 pixels: 8 bytes each per row in flight, plus a
-// shared 4-byte delta form factor table).
+// shared 4-byte delta form factor table). touching (hemicube | exact, default hemicube): with
+// exact, the elements that share a vertex position with i, lie in another plane, and whose input
+// polygons no third polygon can come between (core/occlusion.h) take the exact F_ij
+// (core/form_factor_math.h), and the row's other entries are scaled by
+// (covered - sum F_exact) / (covered - sum F_hemicube), so the row keeps the hemicube's total.
+// Shooting uses a row as a column (F_ji = F_ij A_i / A_j), right per element only for reciprocal
+// rows; on the closed furnace (rho 0.5) Southwell is off per element by 1.97% on hemicube rows
+// (default mesh), 0.54% with touching=exact (adaptive 0.86%, discontinuity 0.63%; rho 0.99:
+// 5.3% -> 1.45-2.14%); gathering stays exact either way.
 //
 // Method, per row i:
 //  * a unit hemicube at the centroid c of i, aligned with its normal n and a stable tangent
@@ -63,6 +71,8 @@
 #include <mutex>
 
 #include "core/errors.h"
+#include "core/form_factor_math.h"
+#include "core/occlusion.h"
 
 namespace rad {
 
@@ -281,7 +291,10 @@ struct HemicubeFormFactors::Impl {
     mutable std::mutex pool_mutex;
     mutable std::vector<std::unique_ptr<Scratch>> pool;
 
-    mutable std::atomic<long> rows{0}, draws{0};
+    mutable std::atomic<long> rows{0}, draws{0}, exact_touching{0};
+    // touching=exact: per element, the elements that share a vertex position with it, do not lie
+    // in its plane, and that no third polygon can come between.
+    std::vector<std::vector<int>> touching;
     mutable std::atomic<double> back_face_fraction{0.0}, covered_fraction{0.0};
 
     int faceWidth(int) const { return n; }
@@ -555,15 +568,87 @@ HemicubeFormFactors::HemicubeFormFactors(int resolution) : resolution_(resolutio
 }
 
 HemicubeFormFactors::HemicubeFormFactors(const Params& params)
-    : HemicubeFormFactors(int(params.integer("resolution"))) {}
+    : HemicubeFormFactors(int(params.integer("resolution"))) {
+    exact_touching_ = params.word("touching") == "exact";
+}
+
+namespace {
+
+// Per element, the elements that share a vertex position with it (positions equal to 1e-9 of
+// the scene's extent), lie in another plane, and whose input polygons no third polygon can
+// come between (core/occlusion.h).
+std::vector<std::vector<int>> touchingPairs(const Mesh& mesh, const OcclusionSummary& occlusion) {
+    Vec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
+    for (const Vec3& p : mesh.points) lo = glm::min(lo, p), hi = glm::max(hi, p);
+    const double cell = 1e-9 * std::max(glm::length(hi - lo), 1e-300);
+    std::map<std::array<long long, 3>, std::vector<int>> at;  // quantised position -> elements
+    auto key = [&](const Vec3& p) {
+        return std::array<long long, 3>{std::llround((p.x - lo.x) / cell), std::llround((p.y - lo.y) / cell),
+                                        std::llround((p.z - lo.z) / cell)};
+    };
+    for (std::size_t i = 0; i < mesh.size(); ++i)
+        for (int v : mesh.elements[i].vertex_ids) at[key(mesh.points[std::size_t(v)])].push_back(int(i));
+    std::vector<std::vector<int>> out(mesh.size());
+    for (std::size_t i = 0; i < mesh.size(); ++i) {
+        const Element& a = mesh.elements[i];
+        for (int v : a.vertex_ids)
+            for (int j : at[key(mesh.points[std::size_t(v)])]) {
+                const Element& b = mesh.elements[std::size_t(j)];
+                if (std::size_t(j) == i || glm::dot(a.normal, b.normal) > 1.0 - 1e-12) continue;  // itself, or its plane
+                if (occlusion.mayBeBlocked(a.polygon, b.polygon)) continue;
+                out[i].push_back(j);
+            }
+        std::sort(out[i].begin(), out[i].end());
+        out[i].erase(std::unique(out[i].begin(), out[i].end()), out[i].end());
+    }
+    return out;
+}
+
+}  // namespace
+
+// The exact F_ij replaces the hemicube's point-to-area value for each touching j (where the
+// proximity assumption errs most: -5% for perpendicular unit squares sharing an edge, and the
+// exact values are reciprocal); the other entries are scaled so that the row keeps the hemicube's
+// covered total, the cosine-weighted solid angle the scene fills above the centroid:
+//   F_ij <- F_ij (covered - sum_touching F_exact) / (covered - sum_touching F_hemicube).
+void HemicubeFormFactors::takeTouchingPairsExactly(std::size_t i, std::span<double> row, double covered) const {
+    const Impl& m = *impl_;
+    const std::vector<int>& near = m.touching[i];
+    if (near.empty()) return;
+    auto polygon = [&](std::size_t k) {
+        std::vector<Vec3> out;
+        for (int v = m.vertex_offset[k]; v < m.vertex_offset[k + 1]; ++v) out.push_back(m.points[std::size_t(m.vertex_ids[std::size_t(v)])]);
+        return out;
+    };
+    const std::vector<Vec3> own = polygon(i);
+    double hemicube = 0.0, exact = 0.0;
+    for (int j : near) {
+        hemicube += row[std::size_t(j)];
+        row[std::size_t(j)] = exactFormFactor(own, polygon(std::size_t(j)));
+        exact += row[std::size_t(j)];
+    }
+    const double rest = covered - hemicube;
+    const double scale = rest > 0.0 ? std::max(0.0, covered - exact) / rest : 1.0;
+    std::size_t k = 0;  // near is sorted
+    for (std::size_t j = 0; j < row.size(); ++j) {
+        if (k < near.size() && std::size_t(near[k]) == j) {
+            ++k;
+            continue;
+        }
+        row[j] *= scale;
+    }
+    m.exact_touching.fetch_add(long(near.size()), std::memory_order_relaxed);
+}
 
 HemicubeFormFactors::~HemicubeFormFactors() = default;
 
-void HemicubeFormFactors::prepare(const Mesh& mesh, const RunContext&) {
+void HemicubeFormFactors::prepare(const Mesh& mesh, const RunContext& context) {
     const int n = impl_->n;
     impl_ = std::make_unique<Impl>();
     impl_->n = n;
     impl_->prepare(mesh);
+    if (exact_touching_)
+        impl_->touching = touchingPairs(mesh, context.occlusion ? *context.occlusion : analyseOcclusion(mesh, &context));
 }
 
 void HemicubeFormFactors::computeRow(std::size_t i, std::span<double> row, const RunContext&) const {
@@ -590,6 +675,7 @@ void HemicubeFormFactors::computeRow(std::size_t i, std::span<double> row, const
         }
     }
     m.release(std::move(scratch));
+    if (exact_touching_) takeTouchingPairsExactly(i, row, covered);
     m.rows.fetch_add(1, std::memory_order_relaxed);
     m.back_face_fraction.fetch_add(back, std::memory_order_relaxed);
     m.covered_fraction.fetch_add(covered, std::memory_order_relaxed);
@@ -624,6 +710,7 @@ nlohmann::json HemicubeFormFactors::statistics() const {
         out["polygons_drawn_per_row"] = double(m.draws.load()) / double(rows);
         out["mean_row_sum"] = m.covered_fraction.load() / double(rows);
         out["mean_back_face_fraction"] = m.back_face_fraction.load() / double(rows);
+        if (exact_touching_) out["exact_touching_pairs"] = m.exact_touching.load();
     }
     return out;
 }
@@ -638,6 +725,10 @@ HemicubeView renderHemicube(const Mesh& mesh, std::size_t i, int resolution) {
 
 RAD_REGISTER_FORM_FACTORS(rad::HemicubeFormFactors, "hemicube",
                           "hemicube z-buffer rasteriser at each centroid (occlusion, Cohen & Greenberg 1985)",
-                          std::vector<rad::ParamSpec>{rad::ParamSpec::integer(
-                              "resolution", 128, 8, 4096,
-                              "pixels across the top face (even); side faces are N x N/2")})
+                          std::vector<rad::ParamSpec>{
+                              rad::ParamSpec::integer("resolution", 128, 8, 4096,
+                                                      "pixels across the top face (even); side faces are N x N/2"),
+                              rad::ParamSpec::word("touching", "hemicube", {"hemicube", "exact"},
+                                                   "exact: elements sharing a vertex that nothing can come between take the exact "
+                                                   "F, the rest of the row scaled to the hemicube's covered total (reciprocal "
+                                                   "where the proximity error is largest: shooting holds the furnace per element)")})

@@ -69,7 +69,12 @@ public:
     struct Impl;  // prepared geometry and scratch buffers (hemicube.cpp)
 
 private:
+    // touching=exact: a row's entries for the elements that share a vertex with it and that no
+    // third polygon can come between take the exact area-to-area F (hemicube.cpp).
+    void takeTouchingPairsExactly(std::size_t i, std::span<double> row, double covered) const;
+
     int resolution_;
+    bool exact_touching_ = false;
     std::unique_ptr<Impl> impl_;
 };
 
