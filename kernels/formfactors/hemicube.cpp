@@ -577,7 +577,7 @@ namespace {
 // Per element, the elements that share a vertex position with it (positions equal to 1e-9 of
 // the scene's extent), lie in another plane, and whose input polygons no third polygon can
 // come between (core/occlusion.h).
-std::vector<std::vector<int>> touchingPairs(const Mesh& mesh, const OcclusionSummary& occlusion) {
+std::vector<std::vector<int>> touchingPairs(const Mesh& mesh, const OcclusionAnalysis& occlusion) {
     Vec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
     for (const Vec3& p : mesh.points) lo = glm::min(lo, p), hi = glm::max(hi, p);
     const double cell = 1e-9 * std::max(glm::length(hi - lo), 1e-300);
@@ -647,8 +647,13 @@ void HemicubeFormFactors::prepare(const Mesh& mesh, const RunContext& context) {
     impl_ = std::make_unique<Impl>();
     impl_->n = n;
     impl_->prepare(mesh);
-    if (exact_touching_)
-        impl_->touching = touchingPairs(mesh, context.occlusion ? *context.occlusion : analyseOcclusion(mesh, &context));
+    if (exact_touching_) {
+        // The pair rows of the polygons with touching elements, made on demand (the driver's
+        // analysis where it has one, else this kernel's own: OcclusionUse::Nothing hands none).
+        std::unique_ptr<OcclusionAnalysis> own;
+        if (!context.occlusion) own = std::make_unique<OcclusionAnalysis>(mesh);
+        impl_->touching = touchingPairs(mesh, context.occlusion ? *context.occlusion : *own);
+    }
 }
 
 void HemicubeFormFactors::computeRow(std::size_t i, std::span<double> row, const RunContext&) const {
