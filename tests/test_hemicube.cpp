@@ -331,6 +331,59 @@ TEST(HemicubeItemBuffer, AnalyticTableAndMidpointSums) {
     }
 }
 
+// A small light (0.2 x 0.2 at height 1, facing down) over a 2 x 2 floor of 64 elements, at a
+// coarse resolution (16) where the floor's hemicubes see the light with a handful of pixels.
+// With reciprocal_emitters the light's column comes from its own row, A_i F_ie = A_e F_ei
+// exactly, and the direct light's form factors are nearer the exact area-to-area values.
+TEST(HemicubeReciprocalEmitters, SmallLightColumnComesFromTheLightsRow) {
+    const Scene scene = sceneOf({rectangle(0.9, 1.1, 0.9, 1.1, 1.0, false), rectangle(0, 2, 0, 2, 0, true)}, 0.5, 1.0);
+    std::vector<double> errors;
+    for (const char* reciprocal : {"false", "true"}) {
+        auto driver = test::makeDriver(scene, "uniform:max_edge=0.25",
+                                       std::string("hemicube:resolution=16,reciprocal_emitters=") + reciprocal, "direct");
+        const Mesh& mesh = driver->mesh();
+        ASSERT_EQ(mesh.size(), 65u);
+        ASSERT_EQ(mesh.elements[0].polygon, 0);  // the light, one element
+        FormFactorMatrix& f = driver->formFactors();
+        const double light_area = mesh.elements[0].area;
+        double error = 0.0, total = 0.0, worst_reciprocity = 0.0;
+        for (std::size_t i = 1; i < mesh.size(); ++i) {
+            const Element& e = mesh.elements[i];
+            std::vector<Vec3> receiver, light;
+            for (int v : e.vertex_ids) receiver.push_back(mesh.points[std::size_t(v)]);
+            for (int v : mesh.elements[0].vertex_ids) light.push_back(mesh.points[std::size_t(v)]);
+            const double exact = exactFormFactor(receiver, light);  // area-to-area F_ie
+            error += e.area * std::abs(f.at(i, 0) - exact);
+            total += e.area * exact;
+            worst_reciprocity = std::max(worst_reciprocity, std::abs(e.area * f.at(i, 0) - light_area * f.at(0, i)));
+        }
+        errors.push_back(error / total);
+        std::printf("    reciprocal_emitters=%s: area-weighted |F_ie - exact| / F = %.4f, worst |A_i F_ie - A_e F_ei| = %.2e\n",
+                    reciprocal, error / total, worst_reciprocity);
+        if (std::string(reciprocal) == "true") EXPECT_LT(worst_reciprocity, 1e-15);
+    }
+    EXPECT_LT(errors[1], 0.5 * errors[0]);
+}
+
+// Emitters that are not small (the floor of a box: 1/6 of its area) keep the gathered rows,
+// which sum to 1 in a closed scene (what makes gathering exact in a furnace).
+TEST(HemicubeReciprocalEmitters, LargeEmittersKeepTheGatheredRows) {
+    const Mesh mesh = meshOf(test::boxRoom(0.5, 1.0, 0.0), "uniform:max_edge=0.25");
+    const auto& entry = registry<FormFactorKernel>().get("hemicube", "test");
+    std::vector<std::unique_ptr<FormFactorKernel>> kernels;
+    for (bool reciprocal : {false, true}) {
+        kernels.push_back(entry.create(Params(entry.params, {{"resolution", ParamValue(std::int64_t(32))},
+                                                             {"reciprocal_emitters", ParamValue(reciprocal)}})));
+        kernels.back()->prepare(mesh, RunContext{});
+    }
+    for (std::size_t i = 0; i < mesh.size(); ++i) {
+        std::vector<double> gathered(mesh.size(), 0.0), reciprocal(mesh.size(), 0.0);
+        kernels[0]->computeRow(i, gathered, RunContext{});
+        kernels[1]->computeRow(i, reciprocal, RunContext{});
+        EXPECT_EQ(gathered, reciprocal) << "row " << i;
+    }
+}
+
 TEST(HemicubeParameters, ResolutionMustBeEven) {
     EXPECT_THROW(HemicubeFormFactors(127), UserError);
     EXPECT_THROW(HemicubeFormFactors(4), UserError);

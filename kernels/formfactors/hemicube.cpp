@@ -5,9 +5,20 @@
 // What: row i of F, F_ij = the part of the hemisphere above element i's centroid, weighted
 // by cos(theta) / pi, in which element j is the nearest surface. Occluders are seen.
 //
-// Parameter: resolution N (even, [8, 4096], default 128): the top face has N x N pixels,
+// Parameters: resolution N (even, [8, 4096], default 128): the top face has N x N pixels,
 // each of the four side faces N x N/2 (3 N^2 pixels: 8 bytes each per row in flight, plus a
-// shared 4-byte delta form factor table).
+// shared 4-byte delta form factor table). reciprocal_emitters (default true): where the lights
+// are small (at most 10% of the scene's area), F_ij to an emitting element j is A_j F_ji / A_i
+// from j's own row (section "Reciprocal emitter columns" below), so that gathering receives the
+// direct light a light's own hemicube sees, as shooting does.
+//
+// What the defaults give (Cornell box, block faces apart, against its path-traced reference,
+// `bench_methods --short --scenes cornell_box`): uniform mesher (1,988 elements) + Gauss-Seidel
+// worst face 10.4% (short_block/-z), mean face error 0.85% (1.01% gathering the light);
+// + Southwell 7.7%, 0.68%. Discontinuity (803) + Gauss-Seidel 9.1%, 0.90% (1.74% gathering the
+// light); + Southwell 3.4%, 0.62%. The worst face is the short block's dark front face, which
+// sees the floor's contact shadow at grazing angles; at N = 512 it is 4.7% (discontinuity).
+// A furnace (every element emits) keeps the gathered rows: gathering exact to 1e-7.
 //
 // Method, per row i:
 //  * a unit hemicube at the centroid c of i, aligned with its normal n and a stable tangent
@@ -63,6 +74,8 @@
 #include <mutex>
 
 #include "core/errors.h"
+
+#include <tbb/parallel_for.h>
 
 namespace rad {
 
@@ -281,6 +294,13 @@ struct HemicubeFormFactors::Impl {
     mutable std::mutex pool_mutex;
     mutable std::vector<std::unique_ptr<Scratch>> pool;
 
+    // Reciprocal emitter columns (prepareEmitterRows): the emitting elements, their areas
+    // and rows, and every element's area.
+    bool reciprocal_emitters = true;
+    std::vector<std::size_t> emitters;
+    std::vector<std::vector<double>> emitter_rows;
+    std::vector<double> areas;
+
     mutable std::atomic<long> rows{0}, draws{0};
     mutable std::atomic<double> back_face_fraction{0.0}, covered_fraction{0.0};
 
@@ -452,6 +472,29 @@ struct HemicubeFormFactors::Impl {
         }
     }
 
+    // F_ij for every j: the delta form factors of the pixels showing j, summed into row
+    // (row[j] += sum); `back` and `covered` get the parts on back faces and on elements.
+    void accumulate(const Scratch& s, std::span<double> row, double& back, double& covered) const {
+        for (int f = 0; f < 5; ++f) {
+            const int* item = s.item[f].data();
+            const float* delta = table->face[f].data();
+            const std::size_t pixels = s.item[f].size();
+            // Runs of one id are summed in a register (neighbouring pixels mostly show one element).
+            std::size_t p = 0;
+            while (p < pixels) {
+                const int id = item[p];
+                double sum = 0.0;
+                for (; p < pixels && item[p] == id; ++p) sum += delta[p];
+                if (id >= 0) {
+                    row[std::size_t(id)] += sum;
+                    covered += sum;
+                } else if (id == kHemicubeBackFace) {
+                    back += sum;
+                }
+            }
+        }
+    }
+
     // Fills s.depth / s.item for element i.
     void rasterise(std::size_t i, Scratch& s) const {
         for (int f = 0; f < 5; ++f) {
@@ -555,7 +598,9 @@ HemicubeFormFactors::HemicubeFormFactors(int resolution) : resolution_(resolutio
 }
 
 HemicubeFormFactors::HemicubeFormFactors(const Params& params)
-    : HemicubeFormFactors(int(params.integer("resolution"))) {}
+    : HemicubeFormFactors(int(params.integer("resolution"))) {
+    reciprocal_emitters_ = params.boolean("reciprocal_emitters");
+}
 
 HemicubeFormFactors::~HemicubeFormFactors() = default;
 
@@ -564,6 +609,7 @@ void HemicubeFormFactors::prepare(const Mesh& mesh, const RunContext&) {
     impl_ = std::make_unique<Impl>();
     impl_->n = n;
     impl_->prepare(mesh);
+    prepareReciprocalEmitters(mesh);
 }
 
 void HemicubeFormFactors::computeRow(std::size_t i, std::span<double> row, const RunContext&) const {
@@ -571,25 +617,9 @@ void HemicubeFormFactors::computeRow(std::size_t i, std::span<double> row, const
     auto scratch = m.acquire();
     m.rasterise(i, *scratch);
     double back = 0.0, covered = 0.0;
-    for (int f = 0; f < 5; ++f) {
-        const int* item = scratch->item[f].data();
-        const float* delta = m.table->face[f].data();
-        const std::size_t pixels = scratch->item[f].size();
-        // Runs of one id are summed in a register (neighbouring pixels mostly show one element).
-        std::size_t p = 0;
-        while (p < pixels) {
-            const int id = item[p];
-            double sum = 0.0;
-            for (; p < pixels && item[p] == id; ++p) sum += delta[p];
-            if (id >= 0) {
-                row[std::size_t(id)] += sum;
-                covered += sum;
-            } else if (id == kHemicubeBackFace) {
-                back += sum;
-            }
-        }
-    }
+    m.accumulate(*scratch, row, back, covered);
     m.release(std::move(scratch));
+    applyReciprocalEmitters(i, row);
     m.rows.fetch_add(1, std::memory_order_relaxed);
     m.back_face_fraction.fetch_add(back, std::memory_order_relaxed);
     m.covered_fraction.fetch_add(covered, std::memory_order_relaxed);
@@ -628,6 +658,66 @@ nlohmann::json HemicubeFormFactors::statistics() const {
     return out;
 }
 
+// ------------------------------------------------------------------------------------------
+// Reciprocal emitter columns. A light is small: seen from a receiver's hemicube it covers few
+// pixels (at grazing angles fewer), so the gathered F_ij of the direct light aliases, while the
+// light's own hemicube sees the receiver with its own pixels and every light element with a
+// hemicube of its own. With reciprocal_emitters, F_ij for an emitting element j is taken from
+// j's row by reciprocity, F_ij = A_j F_ji / A_i (Cohen & Wallace eq. 2.5), which is the value a
+// shooting solver uses when the light shoots: gathering and shooting then receive the same
+// direct light. Only for small lights (emitting area at most kSmallLightsFraction of the
+// scene's): emitter rows are computed once in prepare() (dense, in parallel), and skipped when
+// they would take more than kEmitterRowBytes. A row i then sums to 1 only up to the
+// reciprocity error of its emitter columns (Southwell's light shots have the same).
+namespace {
+constexpr double kEmitterRowBytes = 256.0 * 1024.0 * 1024.0;
+constexpr double kSmallLightsFraction = 0.1;  // emitting area / total area, at most
+}
+
+void HemicubeFormFactors::prepareReciprocalEmitters(const Mesh& mesh) {
+    Impl& m = *impl_;
+    m.reciprocal_emitters = reciprocal_emitters_;
+    m.emitters.clear();
+    m.emitter_rows.clear();
+    m.areas.clear();
+    if (!reciprocal_emitters_) return;
+    double total_area = 0.0, emitting_area = 0.0;
+    for (std::size_t j = 0; j < mesh.size(); ++j) {
+        const Element& element = mesh.elements[j];
+        total_area += std::max(element.area, 0.0);
+        if (std::max({element.emission.r, element.emission.g, element.emission.b}) > 0.0 && element.area > 0.0) {
+            m.emitters.push_back(j);
+            emitting_area += element.area;
+        }
+    }
+    // Only small lights: where emitters cover much of the scene (a furnace, whose every element
+    // emits) they are seen with as many pixels as anything else, and swapping their columns
+    // would only break the rows' sum to 1 that makes gathering exact there.
+    if (emitting_area > kSmallLightsFraction * total_area ||
+        double(m.emitters.size()) * double(mesh.size()) * sizeof(double) > kEmitterRowBytes) {
+        m.emitters.clear();
+        return;
+    }
+    for (const Element& e : mesh.elements) m.areas.push_back(e.area);
+    m.emitter_rows.assign(m.emitters.size(), std::vector<double>(mesh.size(), 0.0));
+    tbb::parallel_for(std::size_t(0), m.emitters.size(), [&](std::size_t k) {
+        auto scratch = m.acquire();
+        m.rasterise(m.emitters[k], *scratch);
+        double back = 0.0, covered = 0.0;
+        m.accumulate(*scratch, m.emitter_rows[k], back, covered);
+        m.release(std::move(scratch));
+    });
+}
+
+void HemicubeFormFactors::applyReciprocalEmitters(std::size_t i, std::span<double> row) const {
+    const Impl& m = *impl_;
+    if (m.emitters.empty() || !(m.areas[i] > 0.0)) return;
+    for (std::size_t k = 0; k < m.emitters.size(); ++k) {
+        const std::size_t j = m.emitters[k];
+        if (j != i) row[j] = m.areas[j] * m.emitter_rows[k][i] / m.areas[i];  // F_ij = A_j F_ji / A_i
+    }
+}
+
 HemicubeView renderHemicube(const Mesh& mesh, std::size_t i, int resolution) {
     HemicubeFormFactors kernel(resolution);
     kernel.prepare(mesh, RunContext{});
@@ -638,6 +728,8 @@ HemicubeView renderHemicube(const Mesh& mesh, std::size_t i, int resolution) {
 
 RAD_REGISTER_FORM_FACTORS(rad::HemicubeFormFactors, "hemicube",
                           "hemicube z-buffer rasteriser at each centroid (occlusion, Cohen & Greenberg 1985)",
-                          std::vector<rad::ParamSpec>{rad::ParamSpec::integer(
-                              "resolution", 128, 8, 4096,
-                              "pixels across the top face (even); side faces are N x N/2")})
+                          std::vector<rad::ParamSpec>{
+                              rad::ParamSpec::integer("resolution", 128, 8, 4096,
+                                                      "pixels across the top face (even); side faces are N x N/2"),
+                              rad::ParamSpec::boolean("reciprocal_emitters", true,
+                                                      "F_ij to an emitting element j from j's own row: A_j F_ji / A_i")})

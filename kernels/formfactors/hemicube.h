@@ -69,7 +69,12 @@ public:
     struct Impl;  // prepared geometry and scratch buffers (hemicube.cpp)
 
 private:
+    // F_ij to emitting elements j by reciprocity from their own rows (hemicube.cpp).
+    void prepareReciprocalEmitters(const Mesh& mesh);
+    void applyReciprocalEmitters(std::size_t i, std::span<double> row) const;
+
     int resolution_;
+    bool reciprocal_emitters_ = true;
     std::unique_ptr<Impl> impl_;
 };
 
