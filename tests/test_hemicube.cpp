@@ -365,6 +365,23 @@ TEST(HemicubeReciprocalEmitters, SmallLightColumnComesFromTheLightsRow) {
     EXPECT_LT(errors[1], 0.5 * errors[0]);
 }
 
+// A receiver much smaller than the light (0.05 x 0.05 under a 0.5 x 0.5 light, one element
+// each) keeps its own row: there the light is the larger image, and the light's hemicube would
+// see the receiver with a few pixels.
+TEST(HemicubeReciprocalEmitters, AReceiverSmallerThanTheLightKeepsItsOwnRow) {
+    const Scene scene = sceneOf({rectangle(0.75, 1.25, 0.75, 1.25, 1.0, false), rectangle(0.975, 1.025, 0.975, 1.025, 0, true),
+                                 rectangle(3, 5, 0, 2, 0, true)},
+                                0.5, 1.0);
+    std::vector<double> values;
+    for (const char* reciprocal : {"false", "true"}) {
+        auto driver = test::makeDriver(scene, "none", std::string("hemicube:resolution=16,reciprocal_emitters=") + reciprocal,
+                                       "direct");
+        values.push_back(driver->formFactors().at(1, 0));
+    }
+    EXPECT_GT(values[0], 0.0);
+    EXPECT_EQ(values[0], values[1]);
+}
+
 // Emitters that are not small (the floor of a box: 1/6 of its area) keep the gathered rows,
 // which sum to 1 in a closed scene (what makes gathering exact in a furnace).
 TEST(HemicubeReciprocalEmitters, LargeEmittersKeepTheGatheredRows) {

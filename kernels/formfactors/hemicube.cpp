@@ -9,17 +9,18 @@
 // each of the four side faces N x N/2 (3 N^2 pixels: 8 bytes each per row in flight, plus a
 // shared 4-byte delta form factor table). reciprocal_emitters (default true): where the lights
 // are small (at most 10% of the scene's area), F_ij to an emitting element j is A_j F_ji / A_i
-// from j's own row (section "Reciprocal emitter columns" below), so that gathering receives the
-// direct light a light's own hemicube sees, as shooting does.
+// from j's own row when j, projected towards i, is the smaller of the two (section "Reciprocal
+// emitter columns" below), so that gathering receives the direct light as shooting does.
 //
 // What the defaults give (Cornell box, block faces apart, against its path-traced reference,
 // `bench_methods --short --scenes cornell_box`): uniform mesher (1,988 elements) + Gauss-Seidel
-// worst face 10.4% (short_block/-z), mean face error 0.85% (1.01% gathering the light);
-// + Southwell 7.7%, 0.68%. Discontinuity (803) + Gauss-Seidel 9.1%, 0.90% (1.74% gathering the
-// light); + Southwell 3.4%, 0.62%. The worst face is the short block's dark front face, which
-// sees the floor's contact shadow at grazing angles; at N = 512 it is 4.7% (discontinuity).
-// A furnace (every element emits) keeps the gathered rows: gathering exact to 1e-7.
-//
+// worst face 10.5% (short_block/-z), mean face error 0.77% (1.01% gathering the light);
+// + Southwell 7.7%, 0.68%. Discontinuity (803) + Gauss-Seidel 6.4%, 0.76% (1.74% gathering the
+// light); + Southwell 3.4%, 0.62%. Adaptive (3,182) + Gauss-Seidel 3.0%, 0.44%. The worst face
+// is the short block's dark front face, whose bottom row touches the floor's contact shadow; at
+// N = 512 it is 4.7% (discontinuity). A furnace (every element emits) keeps the gathered rows:
+// gathering exact to 1e-7.
+
 // Method, per row i:
 //  * a unit hemicube at the centroid c of i, aligned with its normal n and a stable tangent
 //    frame (u = the normalised cross product of n with the coordinate axis least aligned
@@ -294,9 +295,8 @@ struct HemicubeFormFactors::Impl {
     mutable std::mutex pool_mutex;
     mutable std::vector<std::unique_ptr<Scratch>> pool;
 
-    // Reciprocal emitter columns (prepareEmitterRows): the emitting elements, their areas
-    // and rows, and every element's area.
-    bool reciprocal_emitters = true;
+    // Reciprocal emitter columns (prepareReciprocalEmitters): the emitting elements, their
+    // rows, and every element's area.
     std::vector<std::size_t> emitters;
     std::vector<std::vector<double>> emitter_rows;
     std::vector<double> areas;
@@ -664,8 +664,10 @@ nlohmann::json HemicubeFormFactors::statistics() const {
 // light's own hemicube sees the receiver with its own pixels and every light element with a
 // hemicube of its own. With reciprocal_emitters, F_ij for an emitting element j is taken from
 // j's row by reciprocity, F_ij = A_j F_ji / A_i (Cohen & Wallace eq. 2.5), which is the value a
-// shooting solver uses when the light shoots: gathering and shooting then receive the same
-// direct light. Only for small lights (emitting area at most kSmallLightsFraction of the
+// shooting solver uses when the light shoots. Per pair, the row that sees the pair with more
+// pixels is used: j's when A_j |n_j . d| < A_i |n_i . d| (d between the centroids), so a receiver
+// much smaller than a light element (an adaptive mesh's) keeps its own row, where the light is
+// the larger image. Only for small lights (emitting area at most kSmallLightsFraction of the
 // scene's): emitter rows are computed once in prepare() (dense, in parallel), and skipped when
 // they would take more than kEmitterRowBytes. A row i then sums to 1 only up to the
 // reciprocity error of its emitter columns (Southwell's light shots have the same).
@@ -676,7 +678,6 @@ constexpr double kSmallLightsFraction = 0.1;  // emitting area / total area, at 
 
 void HemicubeFormFactors::prepareReciprocalEmitters(const Mesh& mesh) {
     Impl& m = *impl_;
-    m.reciprocal_emitters = reciprocal_emitters_;
     m.emitters.clear();
     m.emitter_rows.clear();
     m.areas.clear();
@@ -714,7 +715,12 @@ void HemicubeFormFactors::applyReciprocalEmitters(std::size_t i, std::span<doubl
     if (m.emitters.empty() || !(m.areas[i] > 0.0)) return;
     for (std::size_t k = 0; k < m.emitters.size(); ++k) {
         const std::size_t j = m.emitters[k];
-        if (j != i) row[j] = m.areas[j] * m.emitter_rows[k][i] / m.areas[i];  // F_ij = A_j F_ji / A_i
+        if (j == i) continue;
+        // The side that sees the pair with more pixels: j's row when j's area projected towards i
+        // is the smaller (a receiver smaller than the light keeps its own row).
+        const Vec3 d = m.centroids[j] - m.centroids[i];
+        if (m.areas[j] * std::abs(glm::dot(m.normals[j], d)) >= m.areas[i] * std::abs(glm::dot(m.normals[i], d))) continue;
+        row[j] = m.areas[j] * m.emitter_rows[k][i] / m.areas[i];  // F_ij = A_j F_ji / A_i
     }
 }
 
