@@ -111,6 +111,62 @@ TEST(Adaptive, WarmStartAfterARefinementTakesFewerIterationsThanACold) {
     EXPECT_LT(warm, cold) << "warm " << warm << ", cold " << cold;
 }
 
+// A 0.3 m box standing on a 1 m floor under a light, its footprint [0.37, 0.67] x [0.41, 0.71]
+// off the start grid (0.25): with the estimate switched off (threshold 1e6) only the contact
+// lines (D0) split elements, each round halving the floor elements they cross; with contact=false
+// nothing is refined.
+Scene boxOnFloor() {
+    Scene scene;
+    scene.name = "box_on_floor";
+    scene.path = "box_on_floor.json";
+    scene.surfaces = {{"floor", Rgb(0.5), Rgb(0.0)}, {"box", Rgb(0.5), Rgb(0.0)}, {"light", Rgb(0.0), Rgb(1.0)}};
+    scene.polygons.push_back(test::quad({0, 0, 0}, {0, 0, 1}, {1, 0, 0}, 0));                // floor, facing +y
+    const Vec3 o(0.37, 0.0, 0.41);
+    const double s = 0.3;
+    scene.polygons.push_back(test::quad(o, {s, 0, 0}, {0, s, 0}, 1));                       // z = 0.41, facing -z
+    scene.polygons.push_back(test::quad(o + Vec3(0, 0, s), {0, s, 0}, {s, 0, 0}, 1));       // z = 0.71, facing +z
+    scene.polygons.push_back(test::quad(o, {0, s, 0}, {0, 0, s}, 1));                       // x = 0.37, facing -x
+    scene.polygons.push_back(test::quad(o + Vec3(s, 0, 0), {0, 0, s}, {0, s, 0}, 1));       // x = 0.67, facing +x
+    scene.polygons.push_back(test::quad(o + Vec3(0, s, 0), {0, 0, s}, {s, 0, 0}, 1));       // top, facing +y
+    scene.polygons.push_back(test::quad({0.4, 1.0, 0.4}, {0.2, 0, 0}, {0, 0, 0.2}, 2));     // light, facing -y
+    return scene;
+}
+
+TEST(Adaptive, ContactLinesAreRefinedEvenWhereTheEstimateSeesNothing) {
+    const std::string start = "adaptive:max_edge=0.25,min_edge=0.01,threshold=1e6,refinements=2";
+    auto driver = test::makeDriver(boxOnFloor(), start, "hemicube:resolution=64", "gauss_seidel");
+    driver->solve();
+    ASSERT_EQ(driver->refinements().size(), 2u);
+    const Mesh& mesh = driver->mesh();
+    // Every floor element the footprint's edges run through has been halved twice (edge 0.0625),
+    // and the floor elements away from them are the start mesh's (0.25).
+    std::size_t crossed = 0, whole = 0;
+    for (const Element& e : mesh.elements) {
+        if (e.polygon != 0) continue;
+        double x0 = 1e9, x1 = -1e9, z0 = 1e9, z1 = -1e9;
+        for (int v : e.vertex_ids) {
+            const Vec3& p = mesh.points[std::size_t(v)];
+            x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), z0 = std::min(z0, p.z), z1 = std::max(z1, p.z);
+        }
+        const auto through = [](double a, double b, double line) { return a < line - 1e-9 && line + 1e-9 < b; };
+        const auto overlaps = [](double a, double b, double lo, double hi) { return a < hi - 1e-9 && lo + 1e-9 < b; };
+        const bool cut = ((through(x0, x1, 0.37) || through(x0, x1, 0.67)) && overlaps(z0, z1, 0.41, 0.71)) ||
+                         ((through(z0, z1, 0.41) || through(z0, z1, 0.71)) && overlaps(x0, x1, 0.37, 0.67));
+        if (cut) {
+            ++crossed;
+            EXPECT_NEAR(x1 - x0, 0.0625, 1e-9);
+            EXPECT_NEAR(z1 - z0, 0.0625, 1e-9);
+        }
+        if (std::abs(x1 - x0 - 0.25) < 1e-9) ++whole;
+    }
+    EXPECT_GT(crossed, 0u);
+    EXPECT_GT(whole, 0u);
+
+    auto blind = test::makeDriver(boxOnFloor(), start + ",contact=false", "hemicube:resolution=64", "gauss_seidel");
+    blind->solve();
+    EXPECT_TRUE(blind->refinements().empty());
+}
+
 TEST(Adaptive, ReachesAUniformMeshsErrorWithFewerElements) {
     const Reference reference = readReference(std::string(RAD_SOURCE_DIR) + "/scenes/cornell_box/reference.json");
     // The shipped form factors (hemicube 128), the study's uniform mesh of 1,287 elements, and an
