@@ -22,7 +22,10 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 const char* kMesher = "uniform:max_edge=0.1";
-const char* kFormFactors = "hemicube:resolution=64";
+// Gathered rows only: with reciprocal_emitters (the default) the light's columns are chosen at
+// prepare() from the elements that emit then, which an emission edit does not redo, so a cold
+// solve of the edited scene (the floor glowing: no longer small lights) has other form factors.
+const char* kFormFactors = "hemicube:resolution=64,reciprocal_emitters=false";
 const double kTolerance = 1e-6;
 
 Scene cornellScene(const char* name = "cornell_box") {

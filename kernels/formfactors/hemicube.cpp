@@ -670,7 +670,10 @@ nlohmann::json HemicubeFormFactors::statistics() const {
 // the larger image. Only for small lights (emitting area at most kSmallLightsFraction of the
 // scene's): emitter rows are computed once in prepare() (dense, in parallel), and skipped when
 // they would take more than kEmitterRowBytes. A row i then sums to 1 only up to the
-// reciprocity error of its emitter columns (Southwell's light shots have the same).
+// reciprocity error of its emitter columns (Southwell's light shots have the same). The emitters
+// are those of the mesh prepare() was given: a live emission edit (Driver::editSurface) keeps
+// the rows, so making a wall glow there gives other form factors than a cold solve of the edited
+// scene would (reciprocal_emitters=false: F depends on the geometry alone).
 namespace {
 constexpr double kEmitterRowBytes = 256.0 * 1024.0 * 1024.0;
 constexpr double kSmallLightsFraction = 0.1;  // emitting area / total area, at most
