@@ -171,7 +171,8 @@ TEST(Adaptive, ReachesAUniformMeshsErrorWithFewerElements) {
     const Reference reference = readReference(std::string(RAD_SOURCE_DIR) + "/scenes/cornell_box/reference.json");
     // The shipped form factors (hemicube 128), the study's uniform mesh of 1,287 elements, and an
     // adaptive mesh that starts at twice its edge and may not exceed its element count.
-    // Measured: uniform worst 1.59%, mean 0.68%; adaptive (1,250 elements) worst 0.83%, mean 0.47%.
+    // Measured: uniform worst 1.01%, mean 0.332%; adaptive (1,250 elements) worst 0.54%, mean 0.326%
+    // (the hemicube's reciprocal emitter columns; gathering the light: 1.59%, 0.68% and 0.83%, 0.47%).
     auto uniform = solveCornell("uniform:max_edge=0.05", "gauss_seidel:tolerance=1e-7", "hemicube");
     auto adaptive = solveCornell("adaptive:max_edge=0.1,threshold=0.03,refinements=2,max_elements=1250",
                                  "gauss_seidel:tolerance=1e-7", "hemicube");
