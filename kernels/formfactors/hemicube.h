@@ -72,9 +72,13 @@ private:
     // touching=exact: a row's entries for the elements that share a vertex with it and that no
     // third polygon can come between take the exact area-to-area F (hemicube.cpp).
     void takeTouchingPairsExactly(std::size_t i, std::span<double> row, double covered) const;
+    // F_ij to emitting elements j by reciprocity from their own rows (hemicube.cpp).
+    void prepareReciprocalEmitters(const Mesh& mesh);
+    void applyReciprocalEmitters(std::size_t i, std::span<double> row) const;
 
     int resolution_;
     bool exact_touching_ = false;
+    bool reciprocal_emitters_ = true;
     std::unique_ptr<Impl> impl_;
 };
 
