@@ -7,7 +7,7 @@
 //
 // Parameters: resolution N (even, [8, 4096], default 128): the top face has N x N pixels,
 // each of the four side faces N x N/2 (3 N^2 pixels: 8 bytes each per row in flight, plus a
-// shared 4-byte delta form factor table). touching (hemicube | exact, default hemicube): with
+// shared 4-byte delta form factor table). touching (hemicube | exact, default exact): with
 // exact, the elements that share a vertex position with i, lie in another plane, and whose input
 // polygons no third polygon can come between (core/occlusion.h) take the exact F_ij
 // (core/form_factor_math.h), and the row's other entries are scaled by
@@ -831,7 +831,7 @@ RAD_REGISTER_FORM_FACTORS(rad::HemicubeFormFactors, "hemicube",
                           std::vector<rad::ParamSpec>{
                               rad::ParamSpec::integer("resolution", 128, 8, 4096,
                                                       "pixels across the top face (even); side faces are N x N/2"),
-                              rad::ParamSpec::word("touching", "hemicube", {"hemicube", "exact"},
+                              rad::ParamSpec::word("touching", "exact", {"hemicube", "exact"},
                                                    "exact: elements sharing a vertex that nothing can come between take the exact "
                                                    "F, the rest of the row scaled to the hemicube's covered total (reciprocal "
                                                    "where the proximity error is largest: shooting holds the furnace per element)"),
