@@ -12,6 +12,9 @@ find_package(CLI11 REQUIRED)
 file(GLOB RAD_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(radiosity radiosity_main.cpp ${RAD_CLI_SOURCES})
 target_link_libraries(radiosity PRIVATE rad_kernels CLI11::CLI11)
+# glTF export (cli/gltf_bake.cpp): Debian's libtinygltf-dev, a shared library.
+find_package(TinyGLTF REQUIRED)
+target_link_libraries(radiosity PRIVATE TinyGLTF::TinyGLTF)
 target_link_libraries(radiosity PRIVATE rad_figures)
 target_include_directories(radiosity PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Plug-ins (kernels/core/plugin.h) resolve the registries and the kernels' support functions to

@@ -7,6 +7,7 @@
 //   radiosity reference SCENE [--out FILE] [--seed N] [--probes N] [--paths-per-probe N] ...
 //   radiosity study STUDY.json [--out DIR]   (or a quick grid: --scene S --mesher ... --solver ...)
 //   radiosity render OUT_DIR [--display SPEC] [--camera ...] [--size WxH] [--out FILE.png]
+//   radiosity export OUT_DIR FILE.glb|FILE.gltf [--display SPEC] [--iterations K,K,...|all]
 //   radiosity kernels
 //   radiosity info SCENE [--mesher SPEC]
 //   radiosity new-kernel STAGE NAME [--dir DIR]   (a starter for a student's kernel: cli/new_kernel.h)
@@ -32,6 +33,7 @@
 #include "accuracy/error_measure.h"
 #include "accuracy/path_tracer.h"
 #include "cli/check_command.h"
+#include "cli/export_command.h"
 #include "cli/interrupt.h"
 #include "cli/lesson_command.h"
 #include "cli/new_kernel.h"
@@ -570,6 +572,9 @@ int main(int argc, char** argv) {
     cli::RenderOptions render_options;
     auto* render_cmd = app.add_subcommand("render", "a solve output folder as a PNG, by rays, through a display kernel");
     cli::addRenderOptions(*render_cmd, render_options);
+    cli::ExportOptions export_options;
+    auto* export_cmd = app.add_subcommand("export", "a solve output folder as a glTF 2.0 bake (.glb, .gltf)");
+    cli::addExportOptions(*export_cmd, export_options);
     app.add_subcommand("kernels", "list every kernel with its parameters");
     std::string info_scene, info_mesher;
     auto* info_cmd = app.add_subcommand("info", "surfaces, elements, areas, emitters, materials, warnings");
@@ -596,6 +601,7 @@ int main(int argc, char** argv) {
         if (*study_cmd) return cli::runStudy(study_options, argv[0]);
         if (*lesson_cmd) return cli::runLessonCommand(lesson_options);
         if (*render_cmd) return cli::runRenderCommand(render_options);
+        if (*export_cmd) return cli::runExportCommand(export_options);
         if (app.got_subcommand("kernels")) return listKernels();
         if (*info_cmd) return info(info_scene, info_mesher);
         if (*new_kernel_cmd) return cli::runNewKernelCommand(new_kernel_options);

@@ -32,3 +32,5 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/lessons/lessons.cmake)
 
 # Students' kernels as plug-ins, end to end (new-kernel, build, check, refusals).
 include(${CMAKE_CURRENT_SOURCE_DIR}/plugins/plugins.cmake)
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/export/export.cmake)

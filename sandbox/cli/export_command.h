@@ -1,0 +1,31 @@
+// `radiosity export`: a solve output folder taken out of the sandbox.
+//   radiosity export OUT_DIR FILE.glb|FILE.gltf [--display SPEC] [--iterations K,K,...|all]
+//                    [--seed N] [--threads N] [--quiet]
+// FILE.glb / FILE.gltf (+ FILE.bin): the glTF 2.0 bake of cli/gltf_bake.h (COLOR_0 is what
+// `radiosity render` shows at each vertex, with its exposure and tone map).
+// --iterations needs the solve's snapshots (`radiosity solve --snapshots` or
+// --snapshot-every K). Exit status: 0 success, 2 bad input (one line naming the file; nothing
+// is left half-written).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace rad::cli {
+
+struct ExportOptions {
+    std::string folder;               // the solve output folder
+    std::string file;                 // .glb, .gltf
+    std::string display = "gouraud";  // NAME[:key=value,...]
+    std::string iterations;           // "" (the final solution), "all" or "K,K,..."
+    std::uint64_t seed = 1;
+    int threads = 0;
+    bool quiet = false;
+};
+
+void addExportOptions(CLI::App& command, ExportOptions& options);
+int runExportCommand(const ExportOptions& options);
+
+}  // namespace rad::cli
