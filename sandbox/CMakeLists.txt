@@ -15,6 +15,8 @@ target_link_libraries(radiosity PRIVATE rad_kernels CLI11::CLI11)
 # glTF export (cli/gltf_bake.cpp): Debian's libtinygltf-dev, a shared library.
 find_package(TinyGLTF REQUIRED)
 target_link_libraries(radiosity PRIVATE TinyGLTF::TinyGLTF)
+# The exported page inlines sandbox/web's pinned three.js (cli/web_page.h), read at export time.
+target_compile_definitions(radiosity PRIVATE RAD_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web")
 target_link_libraries(radiosity PRIVATE rad_figures)
 target_include_directories(radiosity PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Plug-ins (kernels/core/plugin.h) resolve the registries and the kernels' support functions to

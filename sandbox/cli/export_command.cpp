@@ -14,6 +14,7 @@
 #include "cli/interrupt.h"
 #include "cli/progress.h"
 #include "cli/solve_folder.h"
+#include "cli/web_page.h"
 #include "core/display.h"
 
 namespace fs = std::filesystem;
@@ -58,11 +59,12 @@ std::vector<SnapshotFile> chooseSnapshots(const std::string& spec, const fs::pat
 
 void addExportOptions(CLI::App& command, ExportOptions& options) {
     command.add_option("folder", options.folder, "a `radiosity solve` output folder")->required();
-    command.add_option("file", options.file, "FILE.glb or FILE.gltf (with FILE.bin beside it)")->required();
+    command.add_option("file", options.file, "FILE.glb, FILE.gltf (with FILE.bin beside it) or FILE.html (one self-contained page)")->required();
     command.add_option("--display", options.display,
                        "display kernel NAME[:key=value,...] for the vertex colours: gouraud (default), flat, final_gather");
     command.add_option("--iterations", options.iterations,
                        "K,K,...|all: one node per snapshot (hidden but the last), from the solve's snapshots/");
+    command.add_option("--lang", options.lang, "the page's language: en (default) or cs");
     command.add_option("--seed", options.seed, "seed of a random display (the same seed gives the same file)");
     command.add_option("--threads", options.threads, "threads (default: every core)")->check(CLI::Range(0, 1024));
     command.add_flag("--quiet", options.quiet, "no progress or summary on stderr");
@@ -72,8 +74,12 @@ int runExportCommand(const ExportOptions& options) {
     const auto start = std::chrono::steady_clock::now();
     const fs::path folder = options.folder, file = options.file;
     const std::string extension = file.extension().string();
-    if (extension != ".glb" && extension != ".gltf")
-        throw UserError(file.string() + ": unknown export format '" + extension + "' (expected .glb or .gltf)");
+    const bool page = extension == ".html";
+    if (extension != ".glb" && extension != ".gltf" && !page)
+        throw UserError(file.string() + ": unknown export format '" + extension + "' (expected .glb, .gltf or .html)");
+    if (options.lang != "en" && options.lang != "cs")
+        throw UserError("--lang: '" + options.lang + "' is not a language of the page (en, cs)");
+    if (page) threeJsFile();  // missing three.js is an error before any work
     if (file.has_parent_path() && !fs::is_directory(file.parent_path()))
         throw UserError(file.parent_path().string() + ": no such folder for " + file.filename().string());
     if (fs::is_directory(file)) throw UserError(file.string() + ": is a folder");
@@ -89,16 +95,30 @@ int runExportCommand(const ExportOptions& options) {
         const SolveFolder solved = loadSolveFolder(folder, context, options.seed, options.threads);
         elements = solved.mesh.size();
         std::vector<BakeFrame> frames;
-        if (options.iterations.empty()) {
+        const bool every_snapshot = page && options.iterations.empty() && !listSnapshots(folder).empty();
+        if (options.iterations.empty() && !every_snapshot) {
             frames.push_back({"solution", solved.run.value("iterations", -1L), solved.radiosity});
         } else {
-            for (const SnapshotFile& snapshot : chooseSnapshots(options.iterations, folder))
+            for (const SnapshotFile& snapshot : chooseSnapshots(every_snapshot ? "all" : options.iterations, folder))
                 frames.push_back({"iteration " + std::to_string(snapshot.iteration), snapshot.iteration,
                                   readSnapshotRadiosity(snapshot, solved.mesh)});
         }
-        bakeGltf(model, solved, display, frames, context, statistics);
+        if (page) {
+            const Baked baked = bakeScene(solved, display, frames, context);
+            writeWebPage(file, solved, baked, frames, options.lang);
+            statistics.frames = frames.size();
+            for (const BakedSurface& s : baked.surfaces) {
+                statistics.vertices += s.positions.size() / 3;
+                statistics.triangles += s.indices.size() / 3;
+                statistics.geometry_bytes += (s.positions.size() + s.normals.size()) * sizeof(float) + s.indices.size() * 4;
+                for (const auto& c : s.colours) statistics.colour_bytes += c.size() * sizeof(std::uint16_t);
+            }
+            statistics.meshes = baked.surfaces.size();
+        } else {
+            bakeGltf(model, solved, display, frames, context, statistics);
+        }
     });
-    writeGltf(model, file);
+    if (!page) writeGltf(model, file);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (!options.quiet) {
         char line[512];

@@ -1,8 +1,11 @@
 // `radiosity export`: a solve output folder taken out of the sandbox.
-//   radiosity export OUT_DIR FILE.glb|FILE.gltf [--display SPEC] [--iterations K,K,...|all]
-//                    [--seed N] [--threads N] [--quiet]
+//   radiosity export OUT_DIR FILE.glb|FILE.gltf|FILE.html [--display SPEC]
+//                    [--iterations K,K,...|all] [--lang en|cs] [--seed N] [--threads N] [--quiet]
 // FILE.glb / FILE.gltf (+ FILE.bin): the glTF 2.0 bake of cli/gltf_bake.h (COLOR_0 is what
-// `radiosity render` shows at each vertex, with its exposure and tone map).
+// `radiosity render` shows at each vertex, with its exposure and tone map); the final solution,
+// or with --iterations one node per snapshot.
+// FILE.html: the self-contained page of cli/web_page.h, over every snapshot (or those
+// --iterations names; the final solution alone when the solve wrote none), text in --lang.
 // --iterations needs the solve's snapshots (`radiosity solve --snapshots` or
 // --snapshot-every K). Exit status: 0 success, 2 bad input (one line naming the file; nothing
 // is left half-written).
@@ -19,7 +22,8 @@ struct ExportOptions {
     std::string folder;               // the solve output folder
     std::string file;                 // .glb, .gltf
     std::string display = "gouraud";  // NAME[:key=value,...]
-    std::string iterations;           // "" (the final solution), "all" or "K,K,..."
+    std::string iterations;           // "" (the final solution; a page: every snapshot), "all" or "K,K,..."
+    std::string lang = "en";          // the page's language: en, cs
     std::uint64_t seed = 1;
     int threads = 0;
     bool quiet = false;

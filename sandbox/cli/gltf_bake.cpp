@@ -50,13 +50,6 @@ int addAccessor(tinygltf::Model& model, int view, int component, int type, std::
 tinygltf::Value number(double v) { return tinygltf::Value(v); }
 tinygltf::Value text(const std::string& s) { return tinygltf::Value(s); }
 
-// One surface's vertices (corners merged as the header says) and triangles.
-struct SurfaceGeometry {
-    std::vector<float> positions, normals;                // 3 per vertex
-    std::vector<std::vector<std::uint16_t>> colours;      // per frame, 4 per vertex
-    std::vector<std::uint32_t> indices;
-};
-
 std::uint16_t toUnorm16(double linear) {
     return std::uint16_t(std::lround(std::clamp(linear, 0.0, 1.0) * 65535.0));
 }
@@ -73,11 +66,14 @@ double srgbEncode(double l) {
     return l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1.0 / 2.4) - 0.055;
 }
 
-void bakeGltf(tinygltf::Model& model, const SolveFolder& solved, const DisplayChoice& display_choice,
-              const std::vector<BakeFrame>& frames, const RunContext& context, BakeStatistics& statistics) {
+Baked bakeScene(const SolveFolder& solved, const DisplayChoice& display_choice, const std::vector<BakeFrame>& frames,
+                const RunContext& context) {
     const Mesh& mesh = solved.mesh;
     const std::size_t n_frames = frames.size();
-    const double exposure = lessons::automaticExposure(mesh);
+    Baked baked;
+    baked.exposure = lessons::automaticExposure(mesh);
+    baked.display = display_choice.entry->name;
+    const double exposure = baked.exposure;
 
     // The display colour of every element corner in every frame: colour[frame][corner], the
     // corners numbered element by element.
@@ -102,14 +98,14 @@ void bakeGltf(tinygltf::Model& model, const SolveFolder& solved, const DisplayCh
     }
 
     // Per surface: merge corners (same point, same normal, same colour in every frame).
-    std::vector<SurfaceGeometry> geometry(mesh.surfaces.size());
+    std::vector<BakedSurface> geometry(mesh.surfaces.size());
     for (auto& g : geometry) g.colours.resize(n_frames);
     std::vector<std::unordered_map<int, std::vector<std::uint32_t>>> at_point(mesh.surfaces.size());
     std::vector<std::uint32_t> corner_vertex;
     for (std::size_t i = 0; i < mesh.size(); ++i) {
         const Element& e = mesh.elements[i];
         const std::size_t s = std::size_t(e.surface);
-        SurfaceGeometry& g = geometry[s];
+        BakedSurface& g = geometry[s];
         const glm::vec3 normal = glm::normalize(glm::vec3(e.normal));
         corner_vertex.clear();
         for (std::size_t k = 0; k < e.vertex_ids.size(); ++k) {
@@ -136,9 +132,33 @@ void bakeGltf(tinygltf::Model& model, const SolveFolder& solved, const DisplayCh
             }
             corner_vertex.push_back(vertex);
         }
-        for (std::size_t k = 1; k + 1 < corner_vertex.size(); ++k)
+        for (std::size_t k = 1; k + 1 < corner_vertex.size(); ++k) {
             g.indices.insert(g.indices.end(), {corner_vertex[0], corner_vertex[k], corner_vertex[k + 1]});
+            g.triangle_element.push_back(std::uint32_t(i));
+        }
     }
+    for (std::size_t s = 0; s < mesh.surfaces.size(); ++s) {
+        geometry[s].name = mesh.surfaces[s].name;
+        if (!geometry[s].indices.empty()) baked.surfaces.push_back(std::move(geometry[s]));  // no element: nothing to draw
+    }
+
+    // The camera, and clipping planes around the scene seen from it (glTF forbids zfar 0,
+    // which tinygltf writes for "infinite").
+    baked.camera = solved.scene->camera ? *solved.scene->camera : lessons::defaultCamera(mesh);
+    double diameter = 0.0, farthest = 0.0;
+    for (const Vec3& p : mesh.points) {
+        diameter = std::max(diameter, glm::length(p - mesh.points.front()));
+        farthest = std::max(farthest, glm::length(p - baked.camera.position));
+    }
+    baked.near = std::max(1e-3 * diameter, 1e-6);
+    baked.far = std::max(10.0 * farthest, 1e3 * baked.near);
+    return baked;
+}
+
+void bakeGltf(tinygltf::Model& model, const SolveFolder& solved, const DisplayChoice& display_choice,
+              const std::vector<BakeFrame>& frames, const RunContext& context, BakeStatistics& statistics) {
+    const Baked baked = bakeScene(solved, display_choice, frames, context);
+    const std::size_t n_frames = frames.size();
 
     // The model.
     model = tinygltf::Model();
@@ -161,10 +181,9 @@ void bakeGltf(tinygltf::Model& model, const SolveFolder& solved, const DisplayCh
         int position = -1, normal = -1, indices = -1;
         std::vector<int> colour;
     };
-    std::vector<SurfaceAccessors> accessors(mesh.surfaces.size());
-    for (std::size_t s = 0; s < mesh.surfaces.size(); ++s) {
-        SurfaceGeometry& g = geometry[s];
-        if (g.indices.empty()) continue;  // a surface with no element (nothing to draw)
+    std::vector<SurfaceAccessors> accessors(baked.surfaces.size());
+    for (std::size_t s = 0; s < baked.surfaces.size(); ++s) {
+        const BakedSurface& g = baked.surfaces[s];
         const std::size_t vertices = g.positions.size() / 3;
         auto& a = accessors[s];
         a.position = addAccessor(model, addView(model, g.positions.data(), g.positions.size() * sizeof(float), kArrayBuffer),
@@ -201,8 +220,7 @@ void bakeGltf(tinygltf::Model& model, const SolveFolder& solved, const DisplayCh
         if (n_frames > 1)
             frame.extensions["KHR_node_visibility"] =
                 tinygltf::Value(tinygltf::Value::Object{{"visible", tinygltf::Value(f + 1 == n_frames)}});
-        for (std::size_t s = 0; s < mesh.surfaces.size(); ++s) {
-            if (accessors[s].position < 0) continue;
+        for (std::size_t s = 0; s < baked.surfaces.size(); ++s) {
             tinygltf::Primitive primitive;
             primitive.attributes["POSITION"] = accessors[s].position;
             primitive.attributes["NORMAL"] = accessors[s].normal;
@@ -211,11 +229,11 @@ void bakeGltf(tinygltf::Model& model, const SolveFolder& solved, const DisplayCh
             primitive.material = 0;
             primitive.mode = TINYGLTF_MODE_TRIANGLES;
             tinygltf::Mesh m;
-            m.name = mesh.surfaces[s].name;
+            m.name = baked.surfaces[s].name;
             m.primitives.push_back(primitive);
             model.meshes.push_back(m);
             tinygltf::Node node;
-            node.name = mesh.surfaces[s].name;
+            node.name = baked.surfaces[s].name;
             node.mesh = int(model.meshes.size()) - 1;
             model.nodes.push_back(node);
             frame.children.push_back(int(model.nodes.size()) - 1);
@@ -224,25 +242,19 @@ void bakeGltf(tinygltf::Model& model, const SolveFolder& solved, const DisplayCh
         scene.nodes.push_back(int(model.nodes.size()) - 1);
     }
 
-    // The camera: the scene's, else the one `radiosity render` picks. A glTF camera looks down
-    // its node's -Z with +Y up: the node's rotation takes (x, y, z) to (right, up, -forward).
-    const Camera camera = solved.scene->camera ? *solved.scene->camera : lessons::defaultCamera(mesh);
+    // The camera. A glTF camera looks down its node's -Z with +Y up: the node's rotation takes
+    // (x, y, z) to (right, up, -forward).
+    const Camera& camera = baked.camera;
     const glm::dvec3 forward = glm::normalize(camera.look_at - camera.position);
     const glm::dvec3 right = glm::normalize(glm::cross(forward, glm::dvec3(camera.up)));
     const glm::dvec3 up = glm::cross(right, forward);
     const glm::dquat rotation = glm::normalize(glm::quat_cast(glm::dmat3(right, up, -forward)));
-    double diameter = 0.0;
-    for (const Vec3& p : mesh.points) diameter = std::max(diameter, glm::length(p - mesh.points.front()));
     tinygltf::Camera gltf_camera;
     gltf_camera.name = "camera";
     gltf_camera.type = "perspective";
     gltf_camera.perspective.yfov = camera.vertical_fov_degrees * M_PI / 180.0;
-    gltf_camera.perspective.znear = std::max(1e-3 * diameter, 1e-6);
-    // tinygltf writes zfar even when it is 0 (infinite), which glTF forbids: a finite far plane
-    // well beyond the scene seen from the camera.
-    double farthest = 0.0;
-    for (const Vec3& p : mesh.points) farthest = std::max(farthest, glm::length(p - camera.position));
-    gltf_camera.perspective.zfar = std::max(10.0 * farthest, 1e3 * gltf_camera.perspective.znear);
+    gltf_camera.perspective.znear = baked.near;
+    gltf_camera.perspective.zfar = baked.far;
     model.cameras.push_back(gltf_camera);
     tinygltf::Node camera_node;
     camera_node.name = "camera";
@@ -268,9 +280,9 @@ void bakeGltf(tinygltf::Model& model, const SolveFolder& solved, const DisplayCh
         {"mesher", text(kernel("mesher"))},
         {"form_factors", text(kernel("form_factors"))},
         {"solver", text(kernel("solver"))},
-        {"elements", tinygltf::Value(int(mesh.size()))},
+        {"elements", tinygltf::Value(int(solved.mesh.size()))},
         {"display", text(display_choice.entry->name)},
-        {"exposure", number(exposure)},
+        {"exposure", number(baked.exposure)},
         {"tone_map", text("COLOR_0 = sRGB decoding of d = (v / (1 + v))^(1/2.2), v = exposure * B, B (W/m^2) the display "
                           "kernel's radiosity at the vertex: `radiosity render`'s pixel value d, stored linear")},
         {"frames", tinygltf::Value(iterations)},

@@ -43,6 +43,25 @@ struct BakeStatistics {
     std::size_t colour_bytes = 0;    // COLOR_0 of every frame
 };
 
+// The bake before it is a file: per surface its vertices and triangles, per frame the
+// colours. Shared by the glTF and the web page.
+struct BakedSurface {
+    std::string name;
+    std::vector<float> positions, normals;            // 3 per vertex
+    std::vector<std::vector<std::uint16_t>> colours;  // per frame, 4 per vertex (linear, 16-bit, A = 65535)
+    std::vector<std::uint32_t> indices;               // 3 per triangle
+    std::vector<std::uint32_t> triangle_element;      // the mesh element each triangle belongs to
+};
+struct Baked {
+    double exposure = 1.0;
+    std::string display;                // the display kernel's name
+    Camera camera;                      // the scene's, else the one `radiosity render` picks
+    double near = 1e-3, far = 1e3;      // clipping planes that hold the scene
+    std::vector<BakedSurface> surfaces; // those with elements, in scene order
+};
+Baked bakeScene(const SolveFolder& solved, const DisplayChoice& display, const std::vector<BakeFrame>& frames,
+                const RunContext& context);
+
 // sRGB's decoding of a display value in [0, 1] to linear (IEC 61966-2-1), and its encoding.
 double srgbDecode(double encoded);
 double srgbEncode(double linear);

@@ -2,7 +2,9 @@
 // with VTK (solution.vtp, snapshots/*.vtp): every vertex's COLOR_0 is what `radiosity render`
 // shows there (the display kernel's B, the render's exposure and tone map) within one 8-bit
 // step; the frames of --iterations are the snapshots; bad input exits 2 with one line naming
-// the file and leaves nothing behind.
+// the file and leaves nothing behind. And the web page (FILE.html) in headless Chromium: the
+// slider at iteration 1 and at the last, the screenshots checked (lit pixels, the red and the
+// green wall, the first darker than the last) and kept in build/tests/export_page/.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -19,6 +21,8 @@
 #include <sstream>
 
 #include <glm/gtc/quaternion.hpp>
+#define STB_IMAGE_IMPLEMENTATION
+#include <stb_image.h>
 #include <tiny_gltf.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
@@ -387,6 +391,108 @@ TEST_F(GltfExport, BadInputIsOneLineAndLeavesNothing) {
     refused("export " + plain.string() + " " + (bad / "taken.glb").string(), "taken.glb");
     fs::remove(bad / "taken.glb");
     EXPECT_TRUE(fs::is_empty(bad));
+}
+
+// ---- The web page (FILE.html) in headless Chromium --------------------------------------------
+
+// Chromium, headless, on the page at URL fragment `fragment`: a screenshot (WxH 1000x640) or, with
+// dump_dom, the DOM after the scripts ran (on stdout). Returns the exit status.
+int chromium(const fs::path& page, const std::string& fragment, const fs::path& screenshot, const fs::path& dom = {}) {
+    std::string command = "timeout 120 chromium --headless --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader "
+                          "--window-size=1000,640 --virtual-time-budget=3000 --hide-scrollbars ";
+    command += dom.empty() ? "--screenshot=" + screenshot.string() : std::string("--dump-dom");
+    command += " 'file://" + fs::absolute(page).string() + "#" + fragment + "'";
+    command += dom.empty() ? " >/dev/null 2>&1" : " 2>/dev/null >" + dom.string();
+    const int raw = std::system(command.c_str());
+    return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
+
+struct Shot {
+    int width = 0, height = 0;
+    std::vector<unsigned char> rgb;
+};
+Shot readShot(const fs::path& file) {
+    Shot s;
+    int channels = 0;
+    unsigned char* data = stbi_load(file.c_str(), &s.width, &s.height, &channels, 3);
+    if (data) {
+        s.rgb.assign(data, data + std::size_t(s.width) * std::size_t(s.height) * 3);
+        stbi_image_free(data);
+    }
+    return s;
+}
+
+// What the scene view (the page's left part: the side panel is 360 px wide) shows.
+struct ViewPixels {
+    double lit = 0.0, red = 0.0, green = 0.0;  // fractions of the view's pixels
+    double mean_luminance = 0.0;               // 0..255
+};
+ViewPixels viewPixels(const Shot& s) {
+    ViewPixels out;
+    const int width = s.width - 360;
+    std::size_t n = 0;
+    for (int y = 0; y < s.height; ++y)
+        for (int x = 0; x < width; ++x) {
+            const unsigned char* p = &s.rgb[3 * (std::size_t(y) * std::size_t(s.width) + std::size_t(x))];
+            const double r = p[0], g = p[1], b = p[2], luminance = 0.2126 * r + 0.7152 * g + 0.0722 * b;
+            out.lit += luminance > 40.0;
+            out.red += r > 60.0 && r > 1.6 * g && r > 1.6 * b;
+            out.green += g > 50.0 && g > 1.3 * r && g > 1.3 * b;
+            out.mean_luminance += luminance;
+            ++n;
+        }
+    out.lit /= double(n), out.red /= double(n), out.green /= double(n), out.mean_luminance /= double(n);
+    return out;
+}
+
+TEST_F(GltfExport, WebPageSliderInHeadlessChromium) {
+    ASSERT_EQ(std::system("command -v chromium >/dev/null"), 0) << "chromium is not installed (.ci/install-deps installs it)";
+    const fs::path shots = fs::path(RAD_BINARY_DIR) / "tests" / "export_page";  // kept, to be looked at
+    fs::create_directories(shots);
+    for (const std::string lang : {"en", "cs"}) {
+        const fs::path page = shots / ("cornell_box_" + lang + ".html");
+        const Result r = radiosity("export " + solved_.string() + " " + page.string() + " --lang " + lang);
+        ASSERT_EQ(r.status, 0) << r.output;
+        // Self-contained: no URL the page would load (three.js is inlined).
+        std::ifstream in(page);
+        std::stringstream text;
+        text << in.rdbuf();
+        const std::string html = text.str();
+        EXPECT_EQ(html.find("<script src"), std::string::npos);
+        EXPECT_EQ(html.find("<link"), std::string::npos);
+        EXPECT_NE(html.find("REVISION = '170'"), std::string::npos) << "three.js r170 inlined";
+        // The screenshots in English (Chromium takes seconds to start: the Czech page's text is
+        // checked in its DOM, and its screenshots are the docs').
+        if (lang == "en") {
+            const fs::path first = shots / ("cornell_box_" + lang + "_iteration_1.png");
+            const fs::path last = shots / ("cornell_box_" + lang + "_iteration_last.png");
+            ASSERT_EQ(chromium(page, "iteration=1", first), 0);
+            ASSERT_EQ(chromium(page, "iteration=last", last), 0);
+            const ViewPixels a = viewPixels(readShot(first)), b = viewPixels(readShot(last));
+            std::cout << "[ page " << lang << " ] iteration 1: lit " << a.lit << ", red " << a.red << ", green " << a.green
+                      << ", mean luminance " << a.mean_luminance << "; last: lit " << b.lit << ", red " << b.red << ", green "
+                      << b.green << ", mean luminance " << b.mean_luminance << "\n";
+            EXPECT_GT(a.lit, 0.3);
+            EXPECT_GT(b.lit, 0.6);
+            for (const ViewPixels& v : {a, b}) {
+                EXPECT_GT(v.red, 0.05) << "the red wall shows";
+                EXPECT_GT(v.green, 0.05) << "the green wall shows";
+            }
+            EXPECT_LT(a.mean_luminance, b.mean_luminance - 10.0) << "iteration 1 is darker than the last";
+        }
+        // The DOM after the scripts: the slider is where the fragment put it, and the text is the language's.
+        const fs::path dom = shots / ("cornell_box_" + lang + "_dom.html");
+        ASSERT_EQ(chromium(page, "iteration=1", {}, dom), 0);
+        std::ifstream dom_in(dom);
+        std::stringstream dom_text;
+        dom_text << dom_in.rdbuf();
+        EXPECT_NE(dom_text.str().find("data-ready=\"1\""), std::string::npos) << "a frame was drawn";
+        EXPECT_NE(dom_text.str().find("data-iteration=\"1\""), std::string::npos);
+        EXPECT_NE(dom_text.str().find(lang == "cs" ? "Iterace 1 (2 z " : "Iteration 1 (2 of "), std::string::npos);
+        const std::size_t at = dom_text.str().find("data-first-frame-ms=\"");
+        ASSERT_NE(at, std::string::npos);
+        std::cout << "[ page " << lang << " ] first frame " << std::stol(dom_text.str().substr(at + 21)) << " ms after the script started\n";
+    }
 }
 
 }  // namespace
