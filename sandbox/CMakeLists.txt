@@ -9,14 +9,22 @@ target_include_directories(rad_figures SYSTEM PUBLIC /usr/include/stb)
 
 # The command-line front end `radiosity` (headless: no VTK, no window).
 find_package(CLI11 REQUIRED)
-file(GLOB RAD_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
-add_executable(radiosity radiosity_main.cpp ${RAD_CLI_SOURCES})
-target_link_libraries(radiosity PRIVATE rad_kernels CLI11::CLI11)
-# glTF export (cli/gltf_bake.cpp): Debian's libtinygltf-dev, a shared library.
+# The exports (`radiosity export`, and the sandbox's Export): a solve folder read back, the glTF
+# bake (Debian's libtinygltf-dev, a shared library) and the web page, which inlines sandbox/web's
+# pinned three.js, read at export time. No VTK. Like rad_figures, only the kernels' include
+# directory (the programs that link it link rad_kernels themselves).
+set(RAD_EXPORT_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/gltf_bake.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/web_page.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/cli/solve_folder.cpp)
 find_package(TinyGLTF REQUIRED)
-target_link_libraries(radiosity PRIVATE TinyGLTF::TinyGLTF)
-# The exported page inlines sandbox/web's pinned three.js (cli/web_page.h), read at export time.
-target_compile_definitions(radiosity PRIVATE RAD_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web")
+add_library(rad_export STATIC ${RAD_EXPORT_SOURCES})
+target_include_directories(rad_export PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/kernels)
+target_link_libraries(rad_export PUBLIC TinyGLTF::TinyGLTF rad_lessons)
+target_compile_definitions(rad_export PRIVATE RAD_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web")
+
+file(GLOB RAD_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+list(REMOVE_ITEM RAD_CLI_SOURCES ${RAD_EXPORT_SOURCES})
+add_executable(radiosity radiosity_main.cpp ${RAD_CLI_SOURCES})
+target_link_libraries(radiosity PRIVATE rad_kernels CLI11::CLI11 rad_export)
 target_link_libraries(radiosity PRIVATE rad_figures)
 target_include_directories(radiosity PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Plug-ins (kernels/core/plugin.h) resolve the registries and the kernels' support functions to
@@ -43,7 +51,7 @@ if(RAD_BUILD_SANDBOX)
   add_executable(radiosity-sandbox ${RAD_SANDBOX_SOURCES})
   target_include_directories(radiosity-sandbox PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/gui /usr/include/imgui/backends)
   target_link_libraries(radiosity-sandbox PRIVATE rad_kernels CLI11::CLI11 ${VTK_LIBRARIES}
-    PkgConfig::IMGUI glfw GLEW::GLEW OpenGL::GL rad_lessons)
+    PkgConfig::IMGUI glfw GLEW::GLEW OpenGL::GL rad_lessons rad_export)
   target_compile_definitions(radiosity-sandbox PRIVATE RAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   vtk_module_autoinit(TARGETS radiosity-sandbox MODULES ${VTK_LIBRARIES})
   set_target_properties(radiosity-sandbox PROPERTIES ENABLE_EXPORTS ON)  # plug-ins, as for radiosity

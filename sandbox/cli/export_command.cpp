@@ -8,7 +8,6 @@
 #include <sstream>
 
 #include <tbb/task_arena.h>
-#include <tiny_gltf.h>
 
 #include "cli/gltf_bake.h"
 #include "cli/interrupt.h"
@@ -89,7 +88,6 @@ int runExportCommand(const ExportOptions& options) {
     const RunContext context = commandContext(progress, options.seed, options.threads, options.quiet);
     tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
     BakeStatistics statistics;
-    tinygltf::Model model;
     std::size_t elements = 0;
     arena.execute([&] {
         const SolveFolder solved = loadSolveFolder(folder, context, options.seed, options.threads);
@@ -115,10 +113,9 @@ int runExportCommand(const ExportOptions& options) {
             }
             statistics.meshes = baked.surfaces.size();
         } else {
-            bakeGltf(model, solved, display, frames, context, statistics);
+            exportGltf(file, solved, display, frames, context, statistics);
         }
     });
-    if (!page) writeGltf(model, file);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (!options.quiet) {
         char line[512];

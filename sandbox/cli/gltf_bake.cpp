@@ -315,4 +315,11 @@ void writeGltf(tinygltf::Model& model, const fs::path& file) {
     if (error) throw UserError(file.string() + ": cannot be written (" + error.message() + ")");
 }
 
+void exportGltf(const fs::path& file, const SolveFolder& solved, const DisplayChoice& display,
+                const std::vector<BakeFrame>& frames, const RunContext& context, BakeStatistics& statistics) {
+    tinygltf::Model model;
+    bakeGltf(model, solved, display, frames, context, statistics);
+    writeGltf(model, file);
+}
+
 }  // namespace rad::cli

@@ -75,4 +75,8 @@ void bakeGltf(tinygltf::Model& model, const SolveFolder& solved, const DisplayCh
 // nothing half-written. Throws UserError naming the file.
 void writeGltf(tinygltf::Model& model, const std::filesystem::path& file);
 
+// bakeGltf, then writeGltf.
+void exportGltf(const std::filesystem::path& file, const SolveFolder& solved, const DisplayChoice& display,
+                const std::vector<BakeFrame>& frames, const RunContext& context, BakeStatistics& statistics);
+
 }  // namespace rad::cli

@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <iostream>
+
+#include "cli/interrupt.h"
 
 namespace rad::cli {
 
@@ -40,6 +43,18 @@ void ProgressLine::operator()(const std::string& stage, double fraction) {
     stage_ = stage;
     percent_ = percent;
     last_ = now;
+}
+
+RunContext commandContext(ProgressLine& progress, std::uint64_t seed, int threads, bool quiet) {
+    RunContext context;
+    context.cancel = interruptToken();
+    context.seed = seed;
+    context.threads = threads;
+    context.progress = [&progress](const std::string& stage, double fraction) { progress(stage, fraction); };
+    context.warn = [quiet](const std::string& message) {
+        if (!quiet) std::cerr << "warning: " << message << '\n';
+    };
+    return context;
 }
 
 }  // namespace rad::cli

@@ -2,8 +2,11 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <mutex>
 #include <string>
+
+#include "core/context.h"
 
 namespace rad::cli {
 
@@ -21,5 +24,9 @@ private:
     int percent_ = -1;
     std::chrono::steady_clock::time_point last_{}, started_{};
 };
+
+// The run context of a command: Ctrl-C cancels it (cli/interrupt.h), progress goes to
+// `progress`, warnings to stderr (none when quiet).
+RunContext commandContext(ProgressLine& progress, std::uint64_t seed, int threads, bool quiet);
 
 }  // namespace rad::cli

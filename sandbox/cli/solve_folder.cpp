@@ -5,13 +5,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <iostream>
 #include <map>
 #include <optional>
 #include <sstream>
 
-#include "cli/interrupt.h"
-#include "cli/progress.h"
 #include "core/driver.h"
 #include "core/random.h"
 #include "io/output.h"
@@ -23,13 +20,6 @@ namespace rad::cli {
 
 namespace {
 
-std::string slurp(const fs::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    if (!in) throw UserError(file.string() + ": cannot be read");
-    std::stringstream buffer;
-    buffer << in.rdbuf();
-    return buffer.str();
-}
 
 double parseNumber(const std::map<std::string, std::string>& row, const char* column, const fs::path& file) {
     const auto it = row.find(column);
@@ -216,16 +206,12 @@ Mesh readFinalMesh(const fs::path& folder, const Mesh& first) {
 
 }  // namespace
 
-RunContext commandContext(ProgressLine& progress, std::uint64_t seed, int threads, bool quiet) {
-    RunContext context;
-    context.cancel = interruptToken();
-    context.seed = seed;
-    context.threads = threads;
-    context.progress = [&progress](const std::string& stage, double fraction) { progress(stage, fraction); };
-    context.warn = [quiet](const std::string& message) {
-        if (!quiet) std::cerr << "warning: " << message << '\n';
-    };
-    return context;
+std::string readWholeFile(const fs::path& file) {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw UserError(file.string() + ": cannot be read");
+    std::stringstream buffer;
+    buffer << in.rdbuf();
+    return buffer.str();
 }
 
 SolveFolder loadSolveFolder(const fs::path& folder, const RunContext& context, std::uint64_t seed, int threads) {
@@ -285,7 +271,7 @@ std::vector<SnapshotFile> listSnapshots(const fs::path& folder) {
 }
 
 std::vector<Rgb> readSnapshotRadiosity(const SnapshotFile& snapshot, const Mesh& mesh) {
-    const std::string text = slurp(snapshot.file);
+    const std::string text = readWholeFile(snapshot.file);
     const std::vector<double> offsets = vtpArray(text, "Polys", "offsets", snapshot.file);
     if (offsets.size() != mesh.size())
         throw UserError(snapshot.file.string() + ": " + std::to_string(offsets.size()) + " polygons, but the final mesh has " +

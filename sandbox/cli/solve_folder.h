@@ -21,11 +21,8 @@
 
 namespace rad::cli {
 
-class ProgressLine;
-
-// The run context of a command that reads a solve folder: Ctrl-C cancels it, progress goes to
-// `progress`, warnings to stderr (none when quiet).
-RunContext commandContext(ProgressLine& progress, std::uint64_t seed, int threads, bool quiet);
+// A file's whole contents, or a UserError naming it.
+std::string readWholeFile(const std::filesystem::path& file);
 
 struct SolveFolder {
     std::filesystem::path folder;

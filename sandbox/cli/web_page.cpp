@@ -38,13 +38,6 @@ std::string base64(const std::vector<T>& values) {
     return base64(values.data(), values.size() * sizeof(T));
 }
 
-std::string slurp(const fs::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    if (!in) throw UserError(file.string() + ": cannot be read");
-    std::stringstream buffer;
-    buffer << in.rdbuf();
-    return buffer.str();
-}
 
 // Text inside <script>: a "</" would end the element; JSON and JS allow "<\/" for it.
 std::string scriptSafe(std::string text) {
@@ -343,7 +336,7 @@ void writeWebPage(const fs::path& file, const SolveFolder& solved, const Baked& 
                   const std::string& lang) {
     const nlohmann::json strings = nlohmann::json::parse(kStrings);
     if (!strings.contains(lang)) throw UserError("--lang: '" + lang + "' is not a language of the page (en, cs)");
-    const std::string three = slurp(threeJsFile());
+    const std::string three = readWholeFile(threeJsFile());
 
     nlohmann::json data;
     data["strings"] = strings[lang];

@@ -1,4 +1,5 @@
-// The sandbox application: Export (every view as a PNG, the state, the snapshots).
+// The sandbox application: Export (every view as a PNG, the state, the snapshots, and per
+// pipeline the glTF bake scene.glb and the web page scene.html of `radiosity export`).
 #include "app.h"
 
 #include <algorithm>
@@ -6,13 +7,55 @@
 #include <filesystem>
 
 #include "app_internal.h"
+#include "cli/gltf_bake.h"
+#include "cli/web_page.h"
 #include "io/output.h"
+#include "lessons/lesson.h"
 
 namespace fs = std::filesystem;
 
 namespace sandbox {
 
 using namespace app_detail;
+
+namespace {
+
+// What `radiosity export` makes of a solve folder, from the pipeline's own state: OUT/scene.glb
+// (the shown solution) and OUT/scene.html (the frames `png` marks: the snapshots the export
+// draws as PNGs), both of the shown snapshot's mesh; snapshots of another mesh (before a
+// refinement) are left out of the page. OUT/convergence.csv must be written already (the page's chart).
+void writeBakes(const fs::path& out, const rad::Scene& scene, const Pipeline& pipeline, const rad::Mesh& mesh,
+                const std::vector<std::shared_ptr<const rad::Snapshot>>& history, const std::vector<bool>& png,
+                const std::shared_ptr<const rad::Snapshot>& shown, rad::lessons::Language language) {
+    if (!shown || shown->radiosity.size() != mesh.size()) return;
+    rad::cli::SolveFolder solved;
+    solved.folder = out;
+    solved.scene = std::make_shared<const rad::Scene>(scene);
+    solved.mesh = mesh;
+    solved.radiosity = shown->radiosity;
+    const PipelineSpec spec = pipeline.spec();
+    const rad::StageTimes times = pipeline.status().times;
+    solved.run = {{"kernels", {{"mesher", {{"spec", spec.mesher}}}, {"form_factors", {{"spec", spec.form_factors}}},
+                               {"solver", {{"spec", spec.solver}}}}},
+                  {"times_s", {{"mesh", times.mesh_s}, {"form_factors", times.form_factors_s}, {"solve", times.solve_s}}}};
+    const rad::DisplayChoice display = rad::chooseDisplay("gouraud", "export");
+    rad::RunContext context;
+    std::vector<rad::cli::BakeFrame> frames{{"solution", shown->iteration, shown->radiosity}};
+    rad::cli::BakeStatistics statistics;
+    rad::cli::exportGltf(out / "scene.glb", solved, display, frames, context, statistics);
+    frames.clear();
+    for (std::size_t i = 0; i < history.size(); ++i) {
+        const auto& snap = history[i];
+        const bool same_mesh = !snap->mesh || snap->mesh.get() == &mesh || snap->mesh->size() == mesh.size();
+        if (png[i] && same_mesh && snap->radiosity.size() == mesh.size())
+            frames.push_back({"iteration " + std::to_string(snap->iteration), snap->iteration, snap->radiosity});
+    }
+    if (frames.empty()) frames.push_back({"solution", shown->iteration, shown->radiosity});
+    rad::cli::writeWebPage(out / "scene.html", solved, rad::cli::bakeScene(solved, display, frames, context), frames,
+                           rad::lessons::code(language));
+}
+
+}  // namespace
 
 void App::saveViewPng(const std::string& dir, const std::string& name) {
     try {
@@ -84,6 +127,7 @@ void App::exportAll(const std::string& dir) {
             if (shown && shown->radiosity.size() == mesh->size()) {
                 rad::writeElementsCsv(out / "elements.csv", *mesh, shown->radiosity);
                 rad::writeVtp(out / "solution.vtp", *mesh, *shown);
+                writeBakes(out, side.pipeline->scene(), *side.pipeline, *mesh, history, png, shown, lessons_.language());
             }
             writePng((out / (k == 0 ? "scene.png" : "scene_b.png")).string(), side.view->capture());
         }

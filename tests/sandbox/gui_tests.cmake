@@ -244,3 +244,13 @@ set_tests_properties(gui_compare_reference_without_plugin PROPERTIES
   PASS_REGULAR_EXPRESSION "--compare-reference: pipeline A runs no plug-in's kernel")
 set_tests_properties(gui_plugin_compare_reference gui_compare_reference_without_plugin
   gui_compare_reference_without_plugin_status PROPERTIES LABELS gui TIMEOUT 300)
+
+# The Export in compare mode also writes each pipeline's glTF bake and web page (`radiosity
+# export`'s, issue 27): both glbs pass the Khronos validator, each page holds its frames.
+add_test(NAME gui_export_gltf_and_page_compare
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/export/run_gui_export.sh $<TARGET_FILE:radiosity-sandbox>
+          $<TARGET_FILE:sandbox-screenshot-check> ${RAD_GUI_OUT}/export_gltf_and_page ${RAD_GUI_COARSE}
+          --form-factors hemicube:resolution=64 --solver gauss_seidel:step=row --compare --compare-solver southwell
+          --stop-at 1,2,24,100 --frames 2
+          -- --expect-compare --expect-pipelines 2 --expect-iteration 100)
+set_tests_properties(gui_export_gltf_and_page_compare PROPERTIES LABELS "gui;export")
