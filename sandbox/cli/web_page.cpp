@@ -74,7 +74,7 @@ const char* kPage = R"PAGE(<!DOCTYPE html>
   #layout { display: flex; height: 100%; }
   #view { flex: 1; position: relative; min-width: 0; }
   #view canvas { display: block; width: 100%; height: 100%; }
-  #help { position: absolute; left: 8px; bottom: 6px; color: #aaa; font-size: 12px; }
+  #help { position: absolute; left: 8px; bottom: 6px; color: #ccc; font-size: 12px; background: rgba(0, 0, 0, 0.6); padding: 2px 6px; border-radius: 3px; }
   #side { width: 360px; padding: 10px 12px; box-sizing: border-box; overflow-y: auto; overflow-x: hidden; background: #272a31; }
   h1 { font-size: 17px; margin: 0 0 8px; }
   h2 { font-size: 14px; margin: 12px 0 4px; color: #cfd6e6; }
@@ -159,6 +159,7 @@ const char* kPage = R"PAGE(<!DOCTYPE html>
     camera.position.copy(target).add(o);
     camera.up.copy(up);
     camera.lookAt(target);
+    camera.updateMatrixWorld();
   }
   let dragging = null;
   const canvas = renderer.domElement;
@@ -297,13 +298,19 @@ const char* kPage = R"PAGE(<!DOCTYPE html>
   }
   window.addEventListener('resize', () => { resize(); requestDraw(); });
   // #iteration=K or #iteration=last moves the slider there, as a user would.
+  // #pick=X,Y (fractions of the view's width and height) puts the mouse there.
   function fromHash() {
     const m = /iteration=(\w+)/.exec(location.hash);
-    if (!m) return;
-    let k = m[1] === 'last' ? data.frames.length - 1 : data.frames.findIndex((f) => String(f.iteration) === m[1]);
-    if (k < 0) return;
-    slider.value = String(k);
-    slider.dispatchEvent(new Event('input'));
+    if (m) {
+      const k = m[1] === 'last' ? data.frames.length - 1 : data.frames.findIndex((f) => String(f.iteration) === m[1]);
+      if (k >= 0) { slider.value = String(k); slider.dispatchEvent(new Event('input')); }
+    }
+    const p = /pick=([\d.]+),([\d.]+)/.exec(location.hash);
+    if (p) {
+      const r = canvas.getBoundingClientRect();
+      placeCamera();
+      hover({ clientX: r.left + Number(p[1]) * r.width, clientY: r.top + Number(p[2]) * r.height });
+    }
   }
   window.addEventListener('hashchange', fromHash);
   window.radiosityPage = { frames: data.frames.length, show: (k) => { slider.value = String(k); slider.dispatchEvent(new Event('input')); } };

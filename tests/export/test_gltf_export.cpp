@@ -482,13 +482,21 @@ TEST_F(GltfExport, WebPageSliderInHeadlessChromium) {
         }
         // The DOM after the scripts: the slider is where the fragment put it, and the text is the language's.
         const fs::path dom = shots / ("cornell_box_" + lang + "_dom.html");
-        ASSERT_EQ(chromium(page, "iteration=1", {}, dom), 0);
+        // The mouse left of the middle, halfway up: the red wall, its B red.
+        ASSERT_EQ(chromium(page, "iteration=1&pick=0.15,0.5", {}, dom), 0);
         std::ifstream dom_in(dom);
         std::stringstream dom_text;
         dom_text << dom_in.rdbuf();
         EXPECT_NE(dom_text.str().find("data-ready=\"1\""), std::string::npos) << "a frame was drawn";
         EXPECT_NE(dom_text.str().find("data-iteration=\"1\""), std::string::npos);
         EXPECT_NE(dom_text.str().find(lang == "cs" ? "Iterace 1 (2 z " : "Iteration 1 (2 of "), std::string::npos);
+        const std::string shown = dom_text.str();
+        const std::size_t hover = shown.find("<b>red_wall</b>)<br>B = (");
+        ASSERT_NE(hover, std::string::npos) << "the element under the mouse, on the red wall, with its B";
+        double red = 0, green = 0, blue = 0;
+        ASSERT_EQ(std::sscanf(shown.c_str() + hover + 25, "%lf, %lf, %lf", &red, &green, &blue), 3);
+        EXPECT_GT(red, 1.5 * green) << "the red wall's B is red";
+        std::cout << "[ page " << lang << " ] under the mouse: " << shown.substr(hover + 3, shown.find(')', hover + 25) - hover - 2) << "\n";
         const std::size_t at = dom_text.str().find("data-first-frame-ms=\"");
         ASSERT_NE(at, std::string::npos);
         std::cout << "[ page " << lang << " ] first frame " << std::stol(dom_text.str().substr(at + 21)) << " ms after the script started\n";
