@@ -7,7 +7,7 @@
 //   radiosity reference SCENE [--out FILE] [--seed N] [--probes N] [--paths-per-probe N] ...
 //   radiosity study STUDY.json [--out DIR]   (or a quick grid: --scene S --mesher ... --solver ...)
 //   radiosity render OUT_DIR [--display SPEC] [--camera ...] [--size WxH] [--out FILE.png]
-//   radiosity export OUT_DIR FILE.glb|FILE.gltf [--display SPEC] [--iterations K,K,...|all]
+//   radiosity export OUT_DIR FILE.glb|FILE.gltf|FILE.html [--display SPEC] [--iterations K,K,...|all] [--lang en|cs]
 //   radiosity kernels
 //   radiosity info SCENE [--mesher SPEC]
 //   radiosity new-kernel STAGE NAME [--dir DIR]   (a starter for a student's kernel: cli/new_kernel.h)
@@ -573,7 +573,7 @@ int main(int argc, char** argv) {
     auto* render_cmd = app.add_subcommand("render", "a solve output folder as a PNG, by rays, through a display kernel");
     cli::addRenderOptions(*render_cmd, render_options);
     cli::ExportOptions export_options;
-    auto* export_cmd = app.add_subcommand("export", "a solve output folder as a glTF 2.0 bake (.glb, .gltf)");
+    auto* export_cmd = app.add_subcommand("export", "a solve output folder as a glTF 2.0 bake (.glb, .gltf) or one web page (.html)");
     cli::addExportOptions(*export_cmd, export_options);
     app.add_subcommand("kernels", "list every kernel with its parameters");
     std::string info_scene, info_mesher;
