@@ -54,6 +54,26 @@ std::vector<SnapshotFile> chooseSnapshots(const std::string& spec, const fs::pat
     return out;
 }
 
+// The frames of an export: the final solution, or the snapshots --iterations names (a page
+// without --iterations: every snapshot, when there are any).
+std::vector<BakeFrame> chooseFrames(const SolveFolder& solved, const std::string& iterations, bool page) {
+    std::vector<BakeFrame> frames;
+    const bool every_snapshot = page && iterations.empty() && !listSnapshots(solved.folder).empty();
+    if (iterations.empty() && !every_snapshot) {
+        frames.push_back({"solution", solved.run.value("iterations", -1L), solved.radiosity});
+        return frames;
+    }
+    for (const SnapshotFile& snapshot : chooseSnapshots(every_snapshot ? "all" : iterations, solved.folder))
+        frames.push_back({"iteration " + std::to_string(snapshot.iteration), snapshot.iteration,
+                          readSnapshotRadiosity(snapshot, solved.mesh)});
+    return frames;
+}
+
+std::string solverSpec(const SolveFolder& solved) {
+    const nlohmann::json& run = solved.run;
+    return run.contains("kernels") && run["kernels"].contains("solver") ? run["kernels"]["solver"].value("spec", "") : "";
+}
+
 }  // namespace
 
 void addExportOptions(CLI::App& command, ExportOptions& options) {
@@ -64,6 +84,8 @@ void addExportOptions(CLI::App& command, ExportOptions& options) {
     command.add_option("--iterations", options.iterations,
                        "K,K,...|all: one node per snapshot (hidden but the last), from the solve's snapshots/");
     command.add_option("--lang", options.lang, "the page's language: en (default) or cs");
+    command.add_option("--compare", options.compare,
+                       "B_DIR: a page of two solutions side by side (OUT_DIR as A, B_DIR as B), linked cameras and slider");
     command.add_option("--seed", options.seed, "seed of a random display (the same seed gives the same file)");
     command.add_option("--threads", options.threads, "threads (default: every core)")->check(CLI::Range(0, 1024));
     command.add_flag("--quiet", options.quiet, "no progress or summary on stderr");
@@ -79,6 +101,8 @@ int runExportCommand(const ExportOptions& options) {
     if (options.lang != "en" && options.lang != "cs")
         throw UserError("--lang: '" + options.lang + "' is not a language of the page (en, cs)");
     if (page) threeJsFile();  // missing three.js is an error before any work
+    if (!options.compare.empty() && !page)
+        throw UserError("--compare " + options.compare + ": only a page (FILE.html) shows two solutions side by side");
     if (file.has_parent_path() && !fs::is_directory(file.parent_path()))
         throw UserError(file.parent_path().string() + ": no such folder for " + file.filename().string());
     if (fs::is_directory(file)) throw UserError(file.string() + ": is a folder");
@@ -92,18 +116,20 @@ int runExportCommand(const ExportOptions& options) {
     arena.execute([&] {
         const SolveFolder solved = loadSolveFolder(folder, context, options.seed, options.threads);
         elements = solved.mesh.size();
-        std::vector<BakeFrame> frames;
-        const bool every_snapshot = page && options.iterations.empty() && !listSnapshots(folder).empty();
-        if (options.iterations.empty() && !every_snapshot) {
-            frames.push_back({"solution", solved.run.value("iterations", -1L), solved.radiosity});
-        } else {
-            for (const SnapshotFile& snapshot : chooseSnapshots(every_snapshot ? "all" : options.iterations, folder))
-                frames.push_back({"iteration " + std::to_string(snapshot.iteration), snapshot.iteration,
-                                  readSnapshotRadiosity(snapshot, solved.mesh)});
-        }
+        const std::vector<BakeFrame> frames = chooseFrames(solved, options.iterations, page);
         if (page) {
             const Baked baked = bakeScene(solved, display, frames, context);
-            writeWebPage(file, solved, baked, frames, options.lang);
+            if (options.compare.empty()) {
+                writeWebPage(file, solved, baked, frames, options.lang);
+            } else {
+                const SolveFolder other = loadSolveFolder(options.compare, context, options.seed, options.threads);
+                const std::vector<BakeFrame> other_frames = chooseFrames(other, options.iterations, page);
+                const Baked other_baked = bakeScene(other, display, other_frames, context);
+                writeWebPage(file,
+                             {PageSide{&solved, &baked, &frames, "A: " + solverSpec(solved)},
+                              PageSide{&other, &other_baked, &other_frames, "B: " + solverSpec(other)}},
+                             options.lang);
+            }
             statistics.frames = frames.size();
             for (const BakedSurface& s : baked.surfaces) {
                 statistics.vertices += s.positions.size() / 3;

@@ -73,7 +73,11 @@ const char* kPage = R"PAGE(<!DOCTYPE html>
   html, body { margin: 0; height: 100%; font: 14px/1.35 "DejaVu Sans", Arial, sans-serif; background: #1d1f24; color: #e6e6e6; }
   #layout { display: flex; height: 100%; }
   #view { flex: 1; position: relative; min-width: 0; }
-  #view canvas { display: block; width: 100%; height: 100%; }
+  #panes { display: flex; width: 100%; height: 100%; gap: 4px; }
+  .pane { flex: 1; position: relative; min-width: 0; }
+  .pane canvas { display: block; width: 100%; height: 100%; }
+  .caption { position: absolute; left: 8px; top: 6px; max-width: 85%; overflow: hidden; white-space: nowrap; text-overflow: ellipsis;
+             background: rgba(0, 0, 0, 0.6); padding: 2px 8px; border-left: 4px solid; font-size: 13px; }
   #help { position: absolute; left: 8px; bottom: 6px; color: #ccc; font-size: 12px; background: rgba(0, 0, 0, 0.6); padding: 2px 6px; border-radius: 3px; }
   #side { width: 360px; padding: 10px 12px; box-sizing: border-box; overflow-y: auto; overflow-x: hidden; background: #272a31; }
   h1 { font-size: 17px; margin: 0 0 8px; }
@@ -92,7 +96,7 @@ const char* kPage = R"PAGE(<!DOCTYPE html>
 </head>
 <body data-ready="0">
 <div id="layout">
-  <div id="view"><div id="help"></div></div>
+  <div id="view"><div id="panes"></div><div id="help"></div></div>
   <div id="side">
     <h1 id="title"></h1>
     <div id="controls"><button id="play"></button><input id="slider" type="range" min="0" value="0" step="1"></div>
@@ -123,92 +127,117 @@ const char* kPage = R"PAGE(<!DOCTYPE html>
     return out.buffer;
   }
   const fmt = (v) => (Math.abs(v) >= 1e4 || (Math.abs(v) < 1e-2 && v !== 0)) ? v.toExponential(3) : v.toPrecision(4);
+  function escape(s) { return s.replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' })[c]); }
+  const colours = ['#1f5fbf', '#d07a10'];
 
-  // The scene: one mesh per surface, the colours of the shown frame (linear, as in the glb).
-  const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
-  renderer.setPixelRatio(window.devicePixelRatio || 1);
-  $('view').insertBefore(renderer.domElement, $('help'));
-  const scene = new THREE.Scene();
-  scene.background = new THREE.Color(0x101114);
-  const cam = data.camera;
-  const camera = new THREE.PerspectiveCamera(cam.fov, 1, cam.near, cam.far);
-  const material = new THREE.MeshBasicMaterial({ vertexColors: true, side: THREE.FrontSide });
-  const surfaces = data.surfaces.map((s) => {
-    const geometry = new THREE.BufferGeometry();
-    geometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array(bytes(s.positions)), 3));
-    geometry.setIndex(new THREE.BufferAttribute(new Uint32Array(bytes(s.indices)), 1));
-    const colours = s.colours.map((c) => new Uint16Array(bytes(c)));
-    const colour = new THREE.BufferAttribute(new Float32Array(colours[0].length / 4 * 3), 3);
-    geometry.setAttribute('color', colour);
-    const mesh = new THREE.Mesh(geometry, material);
-    mesh.userData = { name: s.name, colours: colours, colour: colour, elements: new Uint32Array(bytes(s.triangle_element)) };
-    scene.add(mesh);
-    return mesh;
-  });
-  const radiosity = data.frames.map((f) => new Float32Array(bytes(f.radiosity)));
-  const elementSurface = new Uint32Array(bytes(data.element_surface));
+  // The timeline: every side's frame iterations; a side shows its last frame at or before the
+  // slider's iteration (its first before that).
+  const timeline = [...new Set(data.sides.flatMap((d) => d.frames.map((f) => f.iteration)))].sort((a, b) => a - b);
 
-  // Orbit camera: around the scene camera's look-at point, drag to turn, wheel to zoom.
+  // The orbit, shared by the sides (linked cameras): around the first side's camera's
+  // look-at point, drag to turn, wheel to zoom.
+  const cam = data.sides[0].camera;
   const target = new THREE.Vector3().fromArray(cam.look_at);
-  const offset = new THREE.Vector3().fromArray(cam.position).sub(target);
   const up = new THREE.Vector3().fromArray(cam.up).normalize();
   const toYUp = new THREE.Quaternion().setFromUnitVectors(up, new THREE.Vector3(0, 1, 0));
-  const spherical = new THREE.Spherical().setFromVector3(offset.clone().applyQuaternion(toYUp));
-  function placeCamera() {
+  const spherical = new THREE.Spherical().setFromVector3(new THREE.Vector3().fromArray(cam.position).sub(target).applyQuaternion(toYUp));
+
+  // One side: its pane (renderer, camera, one mesh per surface) and its data.
+  function makeSide(d, index) {
+    const pane = document.createElement('div');
+    pane.className = 'pane';
+    $('panes').appendChild(pane);
+    const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    renderer.setPixelRatio(window.devicePixelRatio || 1);
+    pane.appendChild(renderer.domElement);
+    if (data.sides.length > 1) {
+      const caption = document.createElement('div');
+      caption.className = 'caption';
+      caption.style.borderColor = colours[index];
+      caption.textContent = d.label;
+      pane.appendChild(caption);
+    }
+    const scene = new THREE.Scene();
+    scene.background = new THREE.Color(0x101114);
+    const camera = new THREE.PerspectiveCamera(d.camera.fov, 1, d.camera.near, d.camera.far);
+    const material = new THREE.MeshBasicMaterial({ vertexColors: true, side: THREE.FrontSide });
+    const meshes = d.surfaces.map((s) => {
+      const geometry = new THREE.BufferGeometry();
+      geometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array(bytes(s.positions)), 3));
+      geometry.setIndex(new THREE.BufferAttribute(new Uint32Array(bytes(s.indices)), 1));
+      const frameColours = s.colours.map((c) => new Uint16Array(bytes(c)));
+      const colour = new THREE.BufferAttribute(new Float32Array(frameColours[0].length / 4 * 3), 3);
+      geometry.setAttribute('color', colour);
+      const mesh = new THREE.Mesh(geometry, material);
+      mesh.userData = { colours: frameColours, colour: colour, elements: new Uint32Array(bytes(s.triangle_element)) };
+      scene.add(mesh);
+      return mesh;
+    });
+    return { d, index, pane, renderer, scene, camera, meshes, shown: -1,
+             radiosity: d.frames.map((f) => new Float32Array(bytes(f.radiosity))),
+             elementSurface: new Uint32Array(bytes(d.element_surface)),
+             conv: d.convergence.filter((c) => c[1] > 0) };
+  }
+  const sides = data.sides.map(makeSide);
+
+  function placeCameras() {
     const o = new THREE.Vector3().setFromSpherical(spherical).applyQuaternion(toYUp.clone().invert());
-    camera.position.copy(target).add(o);
-    camera.up.copy(up);
-    camera.lookAt(target);
-    camera.updateMatrixWorld();
+    for (const s of sides) {
+      s.camera.position.copy(target).add(o);
+      s.camera.up.copy(up);
+      s.camera.lookAt(target);
+      s.camera.updateMatrixWorld();
+    }
   }
   let dragging = null;
-  const canvas = renderer.domElement;
-  canvas.addEventListener('pointerdown', (e) => { dragging = { x: e.clientX, y: e.clientY }; canvas.setPointerCapture(e.pointerId); });
-  canvas.addEventListener('pointerup', (e) => { dragging = null; canvas.releasePointerCapture(e.pointerId); });
-  canvas.addEventListener('pointermove', (e) => {
-    if (dragging) {
-      spherical.theta -= 0.008 * (e.clientX - dragging.x);
-      spherical.phi = Math.min(Math.PI - 0.05, Math.max(0.05, spherical.phi - 0.008 * (e.clientY - dragging.y)));
-      dragging = { x: e.clientX, y: e.clientY };
+  for (const s of sides) {
+    const canvas = s.renderer.domElement;
+    canvas.addEventListener('pointerdown', (e) => { dragging = { x: e.clientX, y: e.clientY }; canvas.setPointerCapture(e.pointerId); });
+    canvas.addEventListener('pointerup', (e) => { dragging = null; canvas.releasePointerCapture(e.pointerId); });
+    canvas.addEventListener('pointermove', (e) => {
+      if (dragging) {
+        spherical.theta -= 0.008 * (e.clientX - dragging.x);
+        spherical.phi = Math.min(Math.PI - 0.05, Math.max(0.05, spherical.phi - 0.008 * (e.clientY - dragging.y)));
+        dragging = { x: e.clientX, y: e.clientY };
+        requestDraw();
+      }
+      hover(s, e);
+    });
+    canvas.addEventListener('wheel', (e) => {
+      e.preventDefault();
+      spherical.radius *= Math.pow(1.1, Math.sign(e.deltaY));
       requestDraw();
-    }
-    hover(e);
-  });
-  canvas.addEventListener('wheel', (e) => {
-    e.preventDefault();
-    spherical.radius *= Math.pow(1.1, Math.sign(e.deltaY));
-    requestDraw();
-  }, { passive: false });
+    }, { passive: false });
+  }
 
   // The element under the mouse, with its B in the shown frame.
   const raycaster = new THREE.Raycaster();
-  function hover(e) {
-    const r = canvas.getBoundingClientRect();
+  function hover(s, e) {
+    const r = s.renderer.domElement.getBoundingClientRect();
     const p = new THREE.Vector2(((e.clientX - r.left) / r.width) * 2 - 1, -((e.clientY - r.top) / r.height) * 2 + 1);
-    raycaster.setFromCamera(p, camera);
-    const hit = raycaster.intersectObjects(surfaces, false)[0];
+    raycaster.setFromCamera(p, s.camera);
+    const hit = raycaster.intersectObjects(s.meshes, false)[0];
     if (!hit) { $('hover').textContent = text.hover_none; return; }
     const element = hit.object.userData.elements[hit.faceIndex];
-    const b = radiosity[shown].subarray(3 * element, 3 * element + 3);
-    $('hover').innerHTML = text.hover + ' ' + element + ' (' + text.surface + ' <b>' + escape(data.surface_names[elementSurface[element]]) +
-      '</b>)<br>B = (' + fmt(b[0]) + ', ' + fmt(b[1]) + ', ' + fmt(b[2]) + ') W/m&sup2;';
+    const b = s.radiosity[s.shown].subarray(3 * element, 3 * element + 3);
+    $('hover').innerHTML = (sides.length > 1 ? escape(s.d.label) + ': ' : '') + text.hover + ' ' + element + ' (' + text.surface +
+      ' <b>' + escape(s.d.surface_names[s.elementSurface[element]]) + '</b>)<br>B = (' + fmt(b[0]) + ', ' + fmt(b[1]) + ', ' +
+      fmt(b[2]) + ') W/m&sup2;';
   }
-  function escape(s) { return s.replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' })[c]); }
 
-  // The convergence chart, with a marker at the shown iteration.
+  // The convergence chart (each side's curve), with a marker at the shown iteration.
   const chart = $('chart'), g = chart.getContext('2d');
-  const conv = data.convergence.filter((c) => c[1] > 0);
-  function drawChart() {
+  function drawChart(iteration) {
     const W = chart.width, H = chart.height, L = 70, R = 14, T = 14, B = 44;
-    g.clearRect(0, 0, W, H);
     g.fillStyle = '#fff'; g.fillRect(0, 0, W, H);
-    if (!conv.length) return;
-    const maxIt = Math.max(1, conv[conv.length - 1][0]);
+    const all = sides.flatMap((s) => s.conv);
+    if (!all.length) return;
+    const maxIt = Math.max(1, ...all.map((c) => c[0]));
     // Many iterations (a shooting solver's shots): a log axis of iteration + 1, so that the
     // early snapshots (1, 2, 4, ...) are apart.
     const logX = maxIt > 100, sx = (it) => (logX ? Math.log10(it + 1) / Math.log10(maxIt + 1) : it / maxIt);
     let lo = Infinity, hi = -Infinity;
-    for (const c of conv) { lo = Math.min(lo, Math.log10(c[1])); hi = Math.max(hi, Math.log10(c[1])); }
+    for (const c of all) { lo = Math.min(lo, Math.log10(c[1])); hi = Math.max(hi, Math.log10(c[1])); }
     lo = Math.floor(lo); hi = Math.ceil(hi); if (hi === lo) hi = lo + 1;
     const x = (it) => L + (W - L - R) * sx(it), y = (v) => T + (H - T - B) * (hi - Math.log10(v)) / (hi - lo);
     g.strokeStyle = '#ccc'; g.lineWidth = 1; g.fillStyle = '#333'; g.font = '20px DejaVu Sans, Arial, sans-serif';
@@ -218,41 +247,53 @@ const char* kPage = R"PAGE(<!DOCTYPE html>
     }
     g.fillText('0', L - 6, H - 14); g.fillText(String(maxIt), W - R - 12 * String(maxIt).length, H - 14);
     if (logX) for (const t of [10, 100, 1000, 10000, 100000]) if (t < maxIt / 2) g.fillText(String(t), x(t) - 6 * String(t).length, H - 14);
-    g.strokeStyle = '#1f5fbf'; g.lineWidth = 3; g.beginPath();
-    conv.forEach((c, i) => (i ? g.lineTo(x(c[0]), y(c[1])) : g.moveTo(x(c[0]), y(c[1]))));
-    g.stroke();
-    const it = data.frames[shown].iteration;
-    g.strokeStyle = '#d03030'; g.lineWidth = 2; g.beginPath(); g.moveTo(x(it), T); g.lineTo(x(it), H - B); g.stroke();
-    const at = conv.find((c) => c[0] >= it);
-    if (at) { g.fillStyle = '#d03030'; g.beginPath(); g.arc(x(at[0]), y(at[1]), 7, 0, 2 * Math.PI); g.fill(); }
+    g.strokeStyle = '#d03030'; g.lineWidth = 2; g.beginPath(); g.moveTo(x(iteration), T); g.lineTo(x(iteration), H - B); g.stroke();
+    for (const s of sides) {
+      g.strokeStyle = colours[s.index]; g.lineWidth = 3; g.beginPath();
+      s.conv.forEach((c, i) => (i ? g.lineTo(x(c[0]), y(c[1])) : g.moveTo(x(c[0]), y(c[1]))));
+      g.stroke();
+      const at = s.conv.find((c) => c[0] >= s.d.frames[s.shown].iteration);
+      if (at) { g.fillStyle = '#d03030'; g.beginPath(); g.arc(x(at[0]), y(at[1]), 7, 0, 2 * Math.PI); g.fill(); }
+    }
   }
 
-  // Frames: the slider, play/pause.
-  let shown = 0, playing = null;
+  // The slider (linked: one for every side), play/pause.
+  let position = 0, playing = null;
   const slider = $('slider');
-  slider.max = String(data.frames.length - 1);
-  function showFrame(k) {
-    shown = k;
-    for (const mesh of surfaces) {
-      const src = mesh.userData.colours[k], dst = mesh.userData.colour.array;
-      for (let v = 0, n = src.length / 4; v < n; ++v) {
-        dst[3 * v] = src[4 * v] / 65535; dst[3 * v + 1] = src[4 * v + 1] / 65535; dst[3 * v + 2] = src[4 * v + 2] / 65535;
+  slider.max = String(timeline.length - 1);
+  function show(k) {
+    position = k;
+    const iteration = timeline[k];
+    const parts = [];
+    for (const s of sides) {
+      let f = 0;
+      s.d.frames.forEach((frame, i) => { if (frame.iteration <= iteration) f = i; });
+      if (f !== s.shown) {
+        s.shown = f;
+        for (const mesh of s.meshes) {
+          const src = mesh.userData.colours[f], dst = mesh.userData.colour.array;
+          for (let v = 0, n = src.length / 4; v < n; ++v) {
+            dst[3 * v] = src[4 * v] / 65535; dst[3 * v + 1] = src[4 * v + 1] / 65535; dst[3 * v + 2] = src[4 * v + 2] / 65535;
+          }
+          mesh.userData.colour.needsUpdate = true;
+        }
       }
-      mesh.userData.colour.needsUpdate = true;
+      parts.push((sides.length > 1 ? s.d.label.split(':')[0] + ': ' : '') + text.iteration + ' ' + s.d.frames[f].iteration + ' (' + (f + 1) + ' ' +
+                 text.of + ' ' + s.d.frames.length + ')');
     }
-    $('iteration').textContent = text.iteration + ' ' + data.frames[k].iteration + ' (' + (k + 1) + ' ' + text.of + ' ' + data.frames.length + ')';
-    document.body.dataset.iteration = String(data.frames[k].iteration);
-    drawChart();
+    $('iteration').innerHTML = parts.map(escape).join('<br>');
+    document.body.dataset.iteration = String(iteration);
+    drawChart(iteration);
     requestDraw();
   }
-  slider.addEventListener('input', () => showFrame(Number(slider.value)));
+  slider.addEventListener('input', () => show(Number(slider.value)));
   function setPlaying(on) {
     if (playing) { clearInterval(playing); playing = null; }
     if (on) {
-      if (shown === data.frames.length - 1) { slider.value = '0'; slider.dispatchEvent(new Event('input')); }
+      if (position === timeline.length - 1) { slider.value = '0'; slider.dispatchEvent(new Event('input')); }
       playing = setInterval(() => {
-        if (shown >= data.frames.length - 1) { setPlaying(false); return; }
-        slider.value = String(shown + 1); slider.dispatchEvent(new Event('input'));
+        if (position >= timeline.length - 1) { setPlaying(false); return; }
+        slider.value = String(position + 1); slider.dispatchEvent(new Event('input'));
       }, 600);
     }
     $('play').textContent = playing ? text.pause : text.play;
@@ -260,64 +301,70 @@ const char* kPage = R"PAGE(<!DOCTYPE html>
   $('play').addEventListener('click', () => setPlaying(!playing));
 
   // Text.
-  document.title = text.title + ': ' + data.scene;
-  $('title').textContent = text.title + ': ' + data.scene;
+  document.title = text.title + ': ' + data.sides[0].scene;
+  $('title').textContent = text.title + ': ' + data.sides[0].scene;
   $('help').textContent = text.help;
   $('chart-title').textContent = text.chart;
   $('hover-title').textContent = text.hover;
   $('hover').textContent = text.hover_none;
   $('method-title').textContent = text.method;
   $('times-title').textContent = text.times;
-  $('tone').textContent = text.tone.replace('%E', fmt(data.exposure));
-  const row = (table, k, v) => { const tr = table.insertRow(); tr.insertCell().textContent = k; tr.insertCell().innerHTML = v; };
-  row($('method'), text.mesher, '<code>' + escape(data.kernels.mesher) + '</code>');
-  row($('method'), text.form_factors, '<code>' + escape(data.kernels.form_factors) + '</code>');
-  row($('method'), text.solver, '<code>' + escape(data.kernels.solver) + '</code>');
-  row($('method'), text.display, '<code>' + escape(data.display) + '</code>');
-  row($('method'), text.elements, String(data.elements));
-  for (const [k, label] of [['mesh', text.time_mesh], ['form_factors', text.time_form_factors], ['solve', text.time_solve], ['total_wall', text.time_total]])
-    if (data.times[k] !== undefined) row($('times'), label, fmt(data.times[k]) + ' s');
+  $('tone').textContent = text.tone.replace('%E', sides.map((s) => fmt(s.d.exposure)).join(' / '));
+  const row = (table, k, v) => { const tr = table.insertRow(); tr.insertCell().innerHTML = k; tr.insertCell().innerHTML = v; };
+  for (const s of sides) {
+    const d = s.d;
+    const mark = sides.length > 1 ? '<b style="color:' + colours[s.index] + '">' + escape(d.label.split(':')[0]) + '</b>' : '';
+    if (mark) { row($('method'), mark, ''); row($('times'), mark, ''); }
+    row($('method'), text.mesher, '<code>' + escape(d.kernels.mesher) + '</code>');
+    row($('method'), text.form_factors, '<code>' + escape(d.kernels.form_factors) + '</code>');
+    row($('method'), text.solver, '<code>' + escape(d.kernels.solver) + '</code>');
+    row($('method'), text.display, '<code>' + escape(d.display) + '</code>');
+    row($('method'), text.elements, String(d.elements));
+    for (const [k, label] of [['mesh', text.time_mesh], ['form_factors', text.time_form_factors], ['solve', text.time_solve], ['total_wall', text.time_total]])
+      if (d.times[k] !== undefined) row($('times'), escape(label), fmt(d.times[k]) + ' s');
+  }
 
   // Drawing: on demand; the first drawn frame's time goes on <body>.
   let pending = false;
   function requestDraw() { if (!pending) { pending = true; requestAnimationFrame(draw); } }
   function resize() {
-    const w = $('view').clientWidth, h = $('view').clientHeight;
-    renderer.setSize(w, h, false);
-    camera.aspect = w / Math.max(1, h);
-    camera.updateProjectionMatrix();
+    for (const s of sides) {
+      const w = s.pane.clientWidth, h = s.pane.clientHeight;
+      s.renderer.setSize(w, h, false);
+      s.camera.aspect = w / Math.max(1, h);
+      s.camera.updateProjectionMatrix();
+    }
   }
   function draw() {
     pending = false;
-    placeCamera();
-    renderer.render(scene, camera);
+    placeCameras();
+    for (const s of sides) s.renderer.render(s.scene, s.camera);
     if (document.body.dataset.ready !== '1') {
       document.body.dataset.firstFrameMs = String(Math.round(performance.now() - start));
       document.body.dataset.ready = '1';
     }
   }
   window.addEventListener('resize', () => { resize(); requestDraw(); });
-  // #iteration=K or #iteration=last moves the slider there, as a user would.
-  // #pick=X,Y (fractions of the view's width and height) puts the mouse there.
+  // #iteration=K or #iteration=last moves the slider there, as a user would; #pick=X,Y
+  // (fractions of the first pane's width and height) puts the mouse there.
   function fromHash() {
     const m = /iteration=(\w+)/.exec(location.hash);
     if (m) {
-      const k = m[1] === 'last' ? data.frames.length - 1 : data.frames.findIndex((f) => String(f.iteration) === m[1]);
+      const k = m[1] === 'last' ? timeline.length - 1 : timeline.indexOf(Number(m[1]));
       if (k >= 0) { slider.value = String(k); slider.dispatchEvent(new Event('input')); }
     }
     const p = /pick=([\d.]+),([\d.]+)/.exec(location.hash);
     if (p) {
-      const r = canvas.getBoundingClientRect();
-      placeCamera();
-      hover({ clientX: r.left + Number(p[1]) * r.width, clientY: r.top + Number(p[2]) * r.height });
+      const r = sides[0].renderer.domElement.getBoundingClientRect();
+      placeCameras();
+      hover(sides[0], { clientX: r.left + Number(p[1]) * r.width, clientY: r.top + Number(p[2]) * r.height });
     }
   }
   window.addEventListener('hashchange', fromHash);
-  window.radiosityPage = { frames: data.frames.length, show: (k) => { slider.value = String(k); slider.dispatchEvent(new Event('input')); } };
   resize();
   setPlaying(false);
-  showFrame(data.frames.length - 1);
-  slider.value = String(data.frames.length - 1);
+  slider.value = String(timeline.length - 1);
+  show(timeline.length - 1);
   fromHash();
 })();
 </script>
@@ -339,14 +386,15 @@ fs::path threeJsFile() {
     return file;
 }
 
-void writeWebPage(const fs::path& file, const SolveFolder& solved, const Baked& baked, const std::vector<BakeFrame>& frames,
-                  const std::string& lang) {
-    const nlohmann::json strings = nlohmann::json::parse(kStrings);
-    if (!strings.contains(lang)) throw UserError("--lang: '" + lang + "' is not a language of the page (en, cs)");
-    const std::string three = readWholeFile(threeJsFile());
+namespace {
 
+// One side's data for the page's script.
+nlohmann::json sideData(const PageSide& side) {
+    const SolveFolder& solved = *side.solved;
+    const Baked& baked = *side.baked;
+    const std::vector<BakeFrame>& frames = *side.frames;
     nlohmann::json data;
-    data["strings"] = strings[lang];
+    data["label"] = side.label;
     data["scene"] = solved.scene->name;
     data["elements"] = solved.mesh.size();
     data["exposure"] = baked.exposure;
@@ -386,6 +434,25 @@ void writeWebPage(const fs::path& file, const SolveFolder& solved, const Baked& 
         if (it == row.end() || r == row.end() || r->second.empty()) continue;
         data["convergence"].push_back({std::stol(it->second), std::stod(r->second)});
     }
+    return data;
+}
+
+}  // namespace
+
+void writeWebPage(const fs::path& file, const SolveFolder& solved, const Baked& baked, const std::vector<BakeFrame>& frames,
+                  const std::string& lang) {
+    writeWebPage(file, {PageSide{&solved, &baked, &frames, "A"}}, lang);
+}
+
+void writeWebPage(const fs::path& file, const std::vector<PageSide>& sides, const std::string& lang) {
+    const nlohmann::json strings = nlohmann::json::parse(kStrings);
+    if (!strings.contains(lang)) throw UserError("--lang: '" + lang + "' is not a language of the page (en, cs)");
+    if (sides.empty()) throw UserError(file.string() + ": a page of nothing");
+    const std::string three = readWholeFile(threeJsFile());
+    nlohmann::json data;
+    data["strings"] = strings[lang];
+    for (const PageSide& side : sides) data["sides"].push_back(sideData(side));
+    const SolveFolder& solved = *sides.front().solved;
 
     std::string page = kPage;
     replaceAll(page, "@LANG@", lang);

@@ -1,10 +1,12 @@
 // The sandbox application: Export (every view as a PNG, the state, the snapshots, and per
-// pipeline the glTF bake scene.glb and the web page scene.html of `radiosity export`).
+// pipeline the glTF bake scene.glb and the web page scene.html of `radiosity export`, and in
+// compare mode figure.html, both pipelines side by side).
 #include "app.h"
 
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include "app_internal.h"
 #include "cli/gltf_bake.h"
@@ -24,11 +26,18 @@ namespace {
 // (the shown solution) and OUT/scene.html (the frames `png` marks: the snapshots the export
 // draws as PNGs), both of the shown snapshot's mesh; snapshots of another mesh (before a
 // refinement) are left out of the page. OUT/convergence.csv must be written already (the page's chart).
-void writeBakes(const fs::path& out, const rad::Scene& scene, const Pipeline& pipeline, const rad::Mesh& mesh,
-                const std::vector<std::shared_ptr<const rad::Snapshot>>& history, const std::vector<bool>& png,
-                const std::shared_ptr<const rad::Snapshot>& shown, rad::lessons::Language language) {
-    if (!shown || shown->radiosity.size() != mesh.size()) return;
+struct Bake {
     rad::cli::SolveFolder solved;
+    std::vector<rad::cli::BakeFrame> frames;  // the page's
+    rad::cli::Baked baked;                    // the page's
+};
+
+std::optional<Bake> writeBakes(const fs::path& out, const rad::Scene& scene, const Pipeline& pipeline, const rad::Mesh& mesh,
+                               const std::vector<std::shared_ptr<const rad::Snapshot>>& history, const std::vector<bool>& png,
+                               const std::shared_ptr<const rad::Snapshot>& shown, rad::lessons::Language language) {
+    if (!shown || shown->radiosity.size() != mesh.size()) return std::nullopt;
+    Bake bake;
+    rad::cli::SolveFolder& solved = bake.solved;
     solved.folder = out;
     solved.scene = std::make_shared<const rad::Scene>(scene);
     solved.mesh = mesh;
@@ -51,8 +60,10 @@ void writeBakes(const fs::path& out, const rad::Scene& scene, const Pipeline& pi
             frames.push_back({"iteration " + std::to_string(snap->iteration), snap->iteration, snap->radiosity});
     }
     if (frames.empty()) frames.push_back({"solution", shown->iteration, shown->radiosity});
-    rad::cli::writeWebPage(out / "scene.html", solved, rad::cli::bakeScene(solved, display, frames, context), frames,
-                           rad::lessons::code(language));
+    bake.baked = rad::cli::bakeScene(solved, display, frames, context);
+    bake.frames = std::move(frames);
+    rad::cli::writeWebPage(out / "scene.html", solved, bake.baked, bake.frames, rad::lessons::code(language));
+    return bake;
 }
 
 }  // namespace
@@ -80,6 +91,7 @@ void App::exportAll(const std::string& dir) {
         std::error_code error;
         fs::create_directories(dir, error);
         if (error) throw rad::UserError(dir + ": cannot create the export folder (" + error.message() + ")");
+        std::vector<std::optional<Bake>> bakes(compare_ ? 2 : 1);
         for (int k = 0; k < (compare_ ? 2 : 1); ++k) {
             Side& side = sides_[std::size_t(k)];
             if (!side.pipeline->mesh()) continue;
@@ -127,9 +139,18 @@ void App::exportAll(const std::string& dir) {
             if (shown && shown->radiosity.size() == mesh->size()) {
                 rad::writeElementsCsv(out / "elements.csv", *mesh, shown->radiosity);
                 rad::writeVtp(out / "solution.vtp", *mesh, *shown);
-                writeBakes(out, side.pipeline->scene(), *side.pipeline, *mesh, history, png, shown, lessons_.language());
+                bakes[std::size_t(k)] =
+                    writeBakes(out, side.pipeline->scene(), *side.pipeline, *mesh, history, png, shown, lessons_.language());
             }
             writePng((out / (k == 0 ? "scene.png" : "scene_b.png")).string(), side.view->capture());
+        }
+        // Compare mode: the lecture figure's page, both pipelines side by side (linked cameras and slider).
+        if (compare_ && bakes[0] && bakes[1]) {
+            std::vector<rad::cli::PageSide> page_sides;
+            for (int k = 0; k < 2; ++k)
+                page_sides.push_back({&bakes[std::size_t(k)]->solved, &bakes[std::size_t(k)]->baked, &bakes[std::size_t(k)]->frames,
+                                      sides_[std::size_t(k)].pipeline->label() + ": " + sides_[std::size_t(k)].pipeline->spec().solver});
+            rad::cli::writeWebPage(fs::path(dir) / "figure.html", page_sides, rad::lessons::code(lessons_.language()));
         }
         if (formFactorsShown()) saveViewPng(dir, "form_factors");
         if (formFactorsShown() && ff_view_->heatMapReady()) saveViewPng(dir, "form_factor_matrix");

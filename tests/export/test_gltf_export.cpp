@@ -503,4 +503,40 @@ TEST_F(GltfExport, WebPageSliderInHeadlessChromium) {
     }
 }
 
+// The lecture figure's page: Gauss-Seidel one row at a time (A) beside Southwell (B), one slider
+// and one orbit for both; at iteration 2 Southwell's pane is the brighter (it has shot the
+// light; Gauss-Seidel has gathered into a few rows).
+TEST_F(GltfExport, ComparePageSideBySideInHeadlessChromium) {
+    const fs::path gauss_seidel = dir_ / "gauss_seidel";
+    ASSERT_EQ(radiosity("solve " + kSource + "/scenes/cornell_box/cornell_box.json --mesher uniform:max_edge=0.1 "
+                        "--solver gauss_seidel:step=row,max_iterations=8 --snapshot-every 1 --out " + gauss_seidel.string() + " --quiet")
+                  .status,
+              0);
+    const fs::path shots = fs::path(RAD_BINARY_DIR) / "tests" / "export_page";
+    fs::create_directories(shots);
+    const fs::path page = shots / "compare.html";
+    const Result r = radiosity("export " + gauss_seidel.string() + " " + page.string() + " --compare " + solved_.string() +
+                               " --iterations 1,2,4 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    const fs::path shot = shots / "compare_iteration_2.png";
+    ASSERT_EQ(chromium(page, "iteration=2", shot), 0);
+    const Shot s = readShot(shot);
+    ASSERT_GT(s.width, 400);
+    // The two panes share the view's width (the side panel is 360 px): A left, B right.
+    const int half = (s.width - 360) / 2;
+    double a = 0.0, b = 0.0;
+    for (int y = 0; y < s.height; ++y)
+        for (int x = 0; x < 2 * half; ++x) {
+            const unsigned char* p = &s.rgb[3 * (std::size_t(y) * std::size_t(s.width) + std::size_t(x))];
+            (x < half ? a : b) += 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+        }
+    a /= double(half) * s.height, b /= double(half) * s.height;
+    std::cout << "[ compare page ] iteration 2: mean luminance A (gauss_seidel row) " << a << ", B (southwell) " << b << "\n";
+    EXPECT_LT(a + 10.0, b) << "progressive radiosity is the brighter early";
+    EXPECT_GT(b, 30.0);
+    // Refused: --compare for a glb.
+    EXPECT_EQ(radiosity("export " + gauss_seidel.string() + " " + (dir_ / "x.glb").string() + " --compare " + solved_.string()).status, 2);
+    EXPECT_FALSE(fs::exists(dir_ / "x.glb"));
+}
+
 }  // namespace
