@@ -361,11 +361,26 @@ const char* kPage = R"PAGE(<!DOCTYPE html>
     }
   }
   window.addEventListener('hashchange', fromHash);
-  resize();
+  // #benchmark=N: N frames orbiting a full turn, each drawn and finished (a pixel read back),
+  // timed with the wall clock; the frame rate goes on <body> as data-fps.
+  function benchmark(frames) {
+    const gl = sides[0].renderer.getContext(), pixel = new Uint8Array(4);
+    const theta = spherical.theta, t0 = Date.now();
+    for (let k = 0; k < frames; ++k) {
+      spherical.theta = theta + 2 * Math.PI * k / frames;
+      placeCameras();
+      for (const s of sides) s.renderer.render(s.scene, s.camera);
+      gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+    }
+    spherical.theta = theta;
+    document.body.dataset.fps = String(Math.round(10 * frames / Math.max(1e-3, (Date.now() - t0) / 1000)) / 10);
+  }
   setPlaying(false);
   slider.value = String(timeline.length - 1);
   show(timeline.length - 1);
   fromHash();
+  const bench = /benchmark=(\d+)/.exec(location.hash);
+  if (bench) benchmark(Number(bench[1]));
 })();
 </script>
 </body>

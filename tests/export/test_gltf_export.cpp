@@ -21,6 +21,7 @@
 #include <sstream>
 
 #include <glm/gtc/quaternion.hpp>
+#include <nlohmann/json.hpp>
 #define STB_IMAGE_IMPLEMENTATION
 #include <stb_image.h>
 #include <tiny_gltf.h>
@@ -537,6 +538,33 @@ TEST_F(GltfExport, ComparePageSideBySideInHeadlessChromium) {
     // Refused: --compare for a glb.
     EXPECT_EQ(radiosity("export " + gauss_seidel.string() + " " + (dir_ / "x.glb").string() + " --compare " + solved_.string()).status, 2);
     EXPECT_FALSE(fs::exists(dir_ / "x.glb"));
+}
+
+// The page stays interactive (issue 27's target: >= 30 fps orbiting the Cornell box at 4k
+// elements, measured in the page): #benchmark=120 draws 120 frames of a full orbit, each
+// finished (a pixel read back), timed with the wall clock; Chromium's software WebGL here.
+TEST_F(GltfExport, WebPageOrbitFrameRateAt4kElements) {
+    const fs::path solved = dir_ / "four_k";
+    ASSERT_EQ(radiosity("solve " + kSource + "/scenes/cornell_box/cornell_box.json --mesher uniform:max_edge=0.027 "
+                        "--solver stochastic_jacobi --out " + solved.string() + " --quiet")
+                  .status,
+              0);
+    const fs::path page = dir_ / "four_k.html", dom = dir_ / "four_k_dom.html";
+    ASSERT_EQ(radiosity("export " + solved.string() + " " + page.string() + " --quiet").status, 0);
+    const std::string command = "timeout 120 chromium --headless --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader "
+                                "--window-size=1000,640 --dump-dom 'file://" + page.string() + "#benchmark=120' 2>/dev/null >" +
+                                dom.string();
+    ASSERT_EQ(std::system(command.c_str()), 0);
+    std::ifstream in(dom);
+    std::stringstream text;
+    text << in.rdbuf();
+    const std::size_t at = text.str().find("data-fps=\"");
+    ASSERT_NE(at, std::string::npos) << "the page measured no frame rate";
+    const double fps = std::stod(text.str().substr(at + 10));
+    const long elements = nlohmann::json::parse(std::ifstream(solved / "run.json")).value("elements", 0L);
+    std::cout << "[ page ] orbiting " << elements << " elements: " << fps << " fps\n";
+    EXPECT_GT(elements, 3900);
+    EXPECT_GE(fps, 30.0);
 }
 
 }  // namespace
