@@ -7,7 +7,8 @@
 //   radiosity reference SCENE [--out FILE] [--seed N] [--probes N] [--paths-per-probe N] ...
 //   radiosity study STUDY.json [--out DIR]   (or a quick grid: --scene S --mesher ... --solver ...)
 //   radiosity render OUT_DIR [--display SPEC] [--camera ...] [--size WxH] [--out FILE.png]
-//   radiosity export OUT_DIR FILE.glb|FILE.gltf|FILE.html [--display SPEC] [--iterations K,K,...|all] [--lang en|cs]
+//   radiosity export OUT_DIR FILE.glb|FILE.gltf|FILE.html [--display SPEC] [--iterations K,K,...|all]
+//                    [--lang en|cs] [--compare B_DIR]   (cli/export_command.h)
 //   radiosity kernels
 //   radiosity info SCENE [--mesher SPEC]
 //   radiosity new-kernel STAGE NAME [--dir DIR]   (a starter for a student's kernel: cli/new_kernel.h)

@@ -8,8 +8,10 @@
 // the element under the mouse with its B, and the method (kernels), mesh and times of run.json.
 // Text in English or Czech (lang "en" or "cs"). Several solutions side by side: below.
 // For scripts and tests: URL fragment #iteration=K (or #iteration=last) moves the slider there
-// as a user would; the page writes data-ready, data-iteration and data-first-frame-ms
-// (milliseconds from the start of the script to its first drawn frame) on <body>.
+// as a user would, &pick=X,Y puts the mouse at (X, Y), fractions of the (first) scene view,
+// and #benchmark=N draws N frames of a full orbit and writes their rate as data-fps; the page
+// writes data-ready, data-iteration and data-first-frame-ms (milliseconds from the start of
+// the script to its first drawn frame) on <body>.
 #pragma once
 
 #include <filesystem>
