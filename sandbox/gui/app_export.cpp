@@ -1,18 +1,72 @@
-// The sandbox application: Export (every view as a PNG, the state, the snapshots).
+// The sandbox application: Export (every view as a PNG, the state, the snapshots, and per
+// pipeline the glTF bake scene.glb and the web page scene.html of `radiosity export`, and in
+// compare mode figure.html, both pipelines side by side).
 #include "app.h"
 
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include "app_internal.h"
+#include "cli/gltf_bake.h"
+#include "cli/web_page.h"
 #include "io/output.h"
+#include "lessons/lesson.h"
 
 namespace fs = std::filesystem;
 
 namespace sandbox {
 
 using namespace app_detail;
+
+namespace {
+
+// What `radiosity export` makes of a solve folder, from the pipeline's own state: OUT/scene.glb
+// (the shown solution) and OUT/scene.html (the frames `png` marks: the snapshots the export
+// draws as PNGs), both of the shown snapshot's mesh; snapshots of another mesh (before a
+// refinement) are left out of the page. OUT/convergence.csv must be written already (the page's chart).
+struct Bake {
+    rad::cli::SolveFolder solved;
+    std::vector<rad::cli::BakeFrame> frames;  // the page's
+    rad::cli::Baked baked;                    // the page's
+};
+
+std::optional<Bake> writeBakes(const fs::path& out, const rad::Scene& scene, const Pipeline& pipeline, const rad::Mesh& mesh,
+                               const std::vector<std::shared_ptr<const rad::Snapshot>>& history, const std::vector<bool>& png,
+                               const std::shared_ptr<const rad::Snapshot>& shown, rad::lessons::Language language) {
+    if (!shown || shown->radiosity.size() != mesh.size()) return std::nullopt;
+    Bake bake;
+    rad::cli::SolveFolder& solved = bake.solved;
+    solved.folder = out;
+    solved.scene = std::make_shared<const rad::Scene>(scene);
+    solved.mesh = mesh;
+    solved.radiosity = shown->radiosity;
+    const PipelineSpec spec = pipeline.spec();
+    const rad::StageTimes times = pipeline.status().times;
+    solved.run = {{"kernels", {{"mesher", {{"spec", spec.mesher}}}, {"form_factors", {{"spec", spec.form_factors}}},
+                               {"solver", {{"spec", spec.solver}}}}},
+                  {"times_s", {{"mesh", times.mesh_s}, {"form_factors", times.form_factors_s}, {"solve", times.solve_s}}}};
+    const rad::DisplayChoice display = rad::chooseDisplay("gouraud", "export");
+    rad::RunContext context;
+    std::vector<rad::cli::BakeFrame> frames{{"solution", shown->iteration, shown->radiosity}};
+    rad::cli::BakeStatistics statistics;
+    rad::cli::exportGltf(out / "scene.glb", solved, display, frames, context, statistics);
+    frames.clear();
+    for (std::size_t i = 0; i < history.size(); ++i) {
+        const auto& snap = history[i];
+        const bool same_mesh = !snap->mesh || snap->mesh.get() == &mesh || snap->mesh->size() == mesh.size();
+        if (png[i] && same_mesh && snap->radiosity.size() == mesh.size())
+            frames.push_back({"iteration " + std::to_string(snap->iteration), snap->iteration, snap->radiosity});
+    }
+    if (frames.empty()) frames.push_back({"solution", shown->iteration, shown->radiosity});
+    bake.baked = rad::cli::bakeScene(solved, display, frames, context);
+    bake.frames = std::move(frames);
+    rad::cli::writeWebPage(out / "scene.html", solved, bake.baked, bake.frames, rad::lessons::code(language));
+    return bake;
+}
+
+}  // namespace
 
 void App::saveViewPng(const std::string& dir, const std::string& name) {
     try {
@@ -37,6 +91,7 @@ void App::exportAll(const std::string& dir) {
         std::error_code error;
         fs::create_directories(dir, error);
         if (error) throw rad::UserError(dir + ": cannot create the export folder (" + error.message() + ")");
+        std::vector<std::optional<Bake>> bakes(compare_ ? 2 : 1);
         for (int k = 0; k < (compare_ ? 2 : 1); ++k) {
             Side& side = sides_[std::size_t(k)];
             if (!side.pipeline->mesh()) continue;
@@ -84,8 +139,18 @@ void App::exportAll(const std::string& dir) {
             if (shown && shown->radiosity.size() == mesh->size()) {
                 rad::writeElementsCsv(out / "elements.csv", *mesh, shown->radiosity);
                 rad::writeVtp(out / "solution.vtp", *mesh, *shown);
+                bakes[std::size_t(k)] =
+                    writeBakes(out, side.pipeline->scene(), *side.pipeline, *mesh, history, png, shown, lessons_.language());
             }
             writePng((out / (k == 0 ? "scene.png" : "scene_b.png")).string(), side.view->capture());
+        }
+        // Compare mode: the lecture figure's page, both pipelines side by side (linked cameras and slider).
+        if (compare_ && bakes[0] && bakes[1]) {
+            std::vector<rad::cli::PageSide> page_sides;
+            for (int k = 0; k < 2; ++k)
+                page_sides.push_back({&bakes[std::size_t(k)]->solved, &bakes[std::size_t(k)]->baked, &bakes[std::size_t(k)]->frames,
+                                      sides_[std::size_t(k)].pipeline->label() + ": " + sides_[std::size_t(k)].pipeline->spec().solver});
+            rad::cli::writeWebPage(fs::path(dir) / "figure.html", page_sides, rad::lessons::code(lessons_.language()));
         }
         if (formFactorsShown()) saveViewPng(dir, "form_factors");
         if (formFactorsShown() && ff_view_->heatMapReady()) saveViewPng(dir, "form_factor_matrix");
