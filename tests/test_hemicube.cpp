@@ -426,13 +426,13 @@ namespace {
 TEST(HemicubeTouching, ExactTouchingPairsHoldTheFurnacePerElementForShootingAndGathering) {
     const Scene scene = test::boxRoom(0.5, 1.0, 1.0);
     double worst_plain = 0.0;
-    for (const char* form_factors : {"hemicube", "hemicube:touching=exact"}) {
+    for (const char* form_factors : {"hemicube:touching=hemicube", "hemicube:touching=exact"}) {
         for (const char* solver : {"southwell:tolerance=1e-9,max_iterations=10000000", "gauss_seidel:tolerance=1e-9"}) {
             auto driver = test::makeDriver(scene, "uniform:max_edge=0.1", form_factors, solver);
             ASSERT_TRUE(driver->solve().converged) << form_factors << " " << solver;
             double worst = 0.0;
             for (const Rgb& b : driver->latest()->radiosity) worst = std::max(worst, std::abs(b.r - 2.0) / 2.0);
-            if (std::string(form_factors) == "hemicube") {
+            if (std::string(form_factors) == "hemicube:touching=hemicube") {
                 if (std::string(solver).rfind("southwell", 0) == 0) worst_plain = worst;
                 continue;
             }

@@ -77,7 +77,7 @@ private:
     void applyReciprocalEmitters(std::size_t i, std::span<double> row) const;
 
     int resolution_;
-    bool exact_touching_ = true;
+    bool exact_touching_ = false;  // HemicubeFormFactors(N): the plain hemicube; the registry default is touching=exact
     bool reciprocal_emitters_ = true;
     std::unique_ptr<Impl> impl_;
 };

@@ -35,9 +35,10 @@ const std::vector<RunFunction>& runFunctions() {
         {"residual", {}, "residual()", "the relative residual sum_i A_i |E + rho F B - B|_i / sum_i A_i E_i now"},
         {"unshot", {}, "unshot()", "unshot power sum_i A_i dB_i relative to the emitted power (shooting solvers)"},
         {"time", {"mesh", "form_factors", "solve", "total"}, "time(STAGE)", "seconds the driver spent in a stage"},
-        {"error", {"worst_face", "worst_surface", "mean_surface", "probes", "probes_flat", "probes_max"}, "error(KIND)",
+        {"error", {"worst_face", "mean_face", "worst_surface", "mean_surface", "probes", "probes_flat", "probes_max"}, "error(KIND)",
          "the true error against the scene's reference (accuracy/error_measure.h): worst face (a surface's "
-         "connected set of coplanar polygons; the worst surface where the reference has no faces), worst surface, area-weighted "
+         "connected set of coplanar polygons; the worst surface where the reference has no faces), area-weighted mean "
+         "face error (the surfaces' where it has none), worst surface, area-weighted "
          "mean surface, mean probe error of the Gouraud (smooth; with the step's \"display\": that kernel's) or flat "
          "display, largest probe error (smooth or the step's display)"},
         {"surface_error", {}, "surface_error(SURFACE)",

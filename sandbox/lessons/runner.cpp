@@ -456,8 +456,8 @@ double LessonRunner::measureRun(const Node& c, const std::string& where) {
                 if (s.name == kind) return s.worst_channel;  // max_c |B_Sc - R_Sc| / R_Sc
             throw UserError(where + ": the reference of " + scene.path + " has no surface '" + kind + "'");
         }
-        if (st.display.empty() || kind == "worst_face" || kind == "worst_surface" || kind == "mean_surface" ||
-            kind == "probes_flat") {
+        if (st.display.empty() || kind == "worst_face" || kind == "mean_face" || kind == "worst_surface" ||
+            kind == "mean_surface" || kind == "probes_flat") {
             e = measureError(mesh, snapshot->radiosity, it->second);
         } else {
             // The probes as the step's display kernel reconstructs B(x) from this solution.
@@ -470,6 +470,7 @@ double LessonRunner::measureRun(const Node& c, const std::string& where) {
             e = measureError(mesh, snapshot->radiosity, it->second, *display);
         }
         if (kind == "worst_face") return e.worstError();
+        if (kind == "mean_face") return e.facesMeasured() ? e.face_mean : e.surface_mean;
         if (kind == "worst_surface") return e.surface_max;
         if (kind == "mean_surface") return e.surface_mean;
         if (kind == "probes") return e.probe_smooth_l1;

@@ -58,7 +58,10 @@ public:
         if (!context.services) own_scene_ = std::make_unique<EmbreeScene>(mesh);
         scene_ = context.services ? &context.services->rays() : own_scene_.get();
         // Which pairs of input polygons a third one might come between: the others need no shadow ray.
-        occlusion_ = context.occlusion ? *context.occlusion : analyseOcclusion(mesh);
+        // (The driver's analysis where it hands one, else our own; rows are made as they are read.)
+        own_occlusion_.reset();
+        if (!context.occlusion) own_occlusion_ = std::make_unique<OcclusionAnalysis>(mesh);
+        occlusion_ = context.occlusion ? context.occlusion : own_occlusion_.get();
     }
 
     // Row i: row[j] = F_ij (row arrives zeroed). Rows are computed in parallel.
@@ -68,7 +71,7 @@ public:
         for (std::size_t j = 0; j < row.size(); ++j) {
             if (j == i) continue;  // a planar element does not see itself
             const Element& b = mesh_->elements[j];
-            if (touching(polygons_[i], polygons_[j]) && !occlusion_.mayBeBlocked(a.polygon, b.polygon)) {
+            if (touching(polygons_[i], polygons_[j]) && !occlusion_->mayBeBlocked(a.polygon, b.polygon)) {
                 row[j] = exactFormFactor(polygons_[i], polygons_[j]);  // infinite variance: not estimated
                 continue;
             }
@@ -88,7 +91,7 @@ private:
     // V(x, y): 1 when no surface lies between x on element a and y on element b (a shadow ray
     // whose ends are lifted off both surfaces along their normals).
     bool visible(const Vec3& x, const Vec3& y, const Element& a, const Element& b) const {
-        if (!occlusion_.mayBeBlocked(a.polygon, b.polygon)) return true;  // nothing can come between
+        if (!occlusion_->mayBeBlocked(a.polygon, b.polygon)) return true;  // nothing can come between
         const auto from = scene_->toLocal(x + a.normal * scene_->offset());
         const auto to = scene_->toLocal(y + b.normal * scene_->offset());
         RTCIntersectContext ray_context;
@@ -119,7 +122,8 @@ private:
     std::vector<ElementSampler> samplers_;     // uniform-by-area points on each element
     const EmbreeScene* scene_ = nullptr;
     std::unique_ptr<EmbreeScene> own_scene_;
-    OcclusionSummary occlusion_;
+    const OcclusionAnalysis* occlusion_ = nullptr;
+    std::unique_ptr<OcclusionAnalysis> own_occlusion_;
 };
 
 std::vector<ParamSpec> parameters() {
