@@ -15,7 +15,12 @@
 // Shooting uses a row as a column (F_ji = F_ij A_i / A_j), right per element only for reciprocal
 // rows; on the closed furnace (rho 0.5) Southwell is off per element by 1.97% on hemicube rows
 // (default mesh), 0.54% with touching=exact (adaptive 0.86%, discontinuity 0.63%; rho 0.99:
-// 5.3% -> 1.45-2.14%); gathering stays exact either way.
+// 5.3% -> 1.45-2.14%); gathering stays exact either way; on the Cornell box's discontinuity
+// mesh Gauss-Seidel's worst face 6.4% -> 4.1%. Its cost: on the teapot box (6,729 elements) the
+// form factors take 10.4 s instead of 4.2 s (30,239 exact pairs, and the occlusion rows of every
+// polygon that has one) for the same error (worst face 0.72%); touching=hemicube is the fast
+// choice there. Neighbours folded by less than 10 degrees (a tessellated curved surface) keep
+// their hemicube F.
 // reciprocal_emitters (default true): where the lights
 // are small (at most 10% of the scene's area), F_ij to an emitting element j is A_j F_ji / A_i
 // from j's own row when j, projected towards i, is the smaller of the two (section "Reciprocal
@@ -621,6 +626,8 @@ namespace {
 // Per element, the elements that share a vertex position with it (positions equal to 1e-9 of
 // the scene's extent), lie in another plane, and whose input polygons no third polygon can
 // come between (core/occlusion.h).
+constexpr double kTouchingFoldCos = 0.98480775301220802;  // cos(10 degrees)
+
 std::vector<std::vector<int>> touchingPairs(const Mesh& mesh, const OcclusionAnalysis& occlusion) {
     Vec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
     for (const Vec3& p : mesh.points) lo = glm::min(lo, p), hi = glm::max(hi, p);
@@ -638,7 +645,10 @@ std::vector<std::vector<int>> touchingPairs(const Mesh& mesh, const OcclusionAna
         for (int v : a.vertex_ids)
             for (int j : at[key(mesh.points[std::size_t(v)])]) {
                 const Element& b = mesh.elements[std::size_t(j)];
-                if (std::size_t(j) == i || glm::dot(a.normal, b.normal) > 1.0 - 1e-12) continue;  // itself, or its plane
+                // Itself, or a neighbour folded by less than kTouchingFold: a tessellated curved
+                // surface's neighbours see each other at grazing angles (F near 0), where the
+                // hemicube's proximity error is small and an exact F per pair costs the most.
+                if (std::size_t(j) == i || glm::dot(a.normal, b.normal) > kTouchingFoldCos) continue;
                 if (occlusion.mayBeBlocked(a.polygon, b.polygon)) continue;
                 out[i].push_back(j);
             }
