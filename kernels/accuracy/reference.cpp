@@ -214,6 +214,13 @@ Reference Reference::fromJson(const nlohmann::json& json, const std::string& whe
         out.surfaces.push_back(std::move(s));
     }
 
+    // The index of the surface an entry's "surface" names.
+    auto surfaceNamed = [&](const nlohmann::json& entry, const std::string& key) {
+        const std::string surface = readText(entry, "surface", where, key);
+        const auto found = surface_index.find(surface);
+        if (found == surface_index.end()) fail(where, key + ".surface", "no surface named \"" + surface + "\"");
+        return found->second;
+    };
     if (has_faces) {
         const nlohmann::json& face_list = readArray(json, "faces", where);
         for (std::size_t k = 0; k < face_list.size(); ++k) {
@@ -222,10 +229,7 @@ Reference Reference::fromJson(const nlohmann::json& json, const std::string& whe
             if (!entry.is_object()) fail(where, key, "expected an object");
             ReferenceFace f;
             f.name = readText(entry, "name", where, key);
-            const std::string surface = readText(entry, "surface", where, key);
-            const auto found = surface_index.find(surface);
-            if (found == surface_index.end()) fail(where, key + ".surface", "no surface named \"" + surface + "\"");
-            f.surface = found->second;
+            f.surface = surfaceNamed(entry, key);
             f.area = readNumber(entry, "area", where, key);
             f.mean = readTriple(entry, "mean", where, key);
             f.standard_error = readTriple(entry, "standard_error", where, key);
@@ -240,10 +244,7 @@ Reference Reference::fromJson(const nlohmann::json& json, const std::string& whe
         const nlohmann::json& entry = probe_list[k];
         if (!entry.is_object()) fail(where, key, "expected an object");
         ReferenceProbe p;
-        const std::string surface = readText(entry, "surface", where, key);
-        const auto found = surface_index.find(surface);
-        if (found == surface_index.end()) fail(where, key + ".surface", "no surface named \"" + surface + "\"");
-        p.surface = found->second;
+        p.surface = surfaceNamed(entry, key);
         p.position = readTriple(entry, "position", where, key);
         p.normal = readTriple(entry, "normal", where, key);
         p.radiosity = readTriple(entry, "radiosity", where, key);
