@@ -227,20 +227,24 @@ ErrorReport measureErrorWith(const Mesh& mesh, const std::vector<Rgb>& radiosity
     for (std::size_t f = 0; one_face_per_surface && f < reference.faces.size(); ++f)
         one_face_per_surface = reference.faces[f].surface == int(f) && reference.faces[f].name == reference.surfaces[f].name;
     if (!reference.faces.empty()) {
-        SurfaceFaces faces;
+        // Each element's face: its surface's one face, or its input polygon's face (none when an
+        // element names no input polygon of the mesh, as a kernel outside the tree may leave it).
+        std::vector<int> face_of(mesh.size(), -1);
+        bool same_faces = true;
         if (one_face_per_surface) {
-            for (const ReferenceFace& r : reference.faces) faces.faces.push_back({r.name, r.surface, r.area, Vec3(0.0), {}});
-            for (const InputPolygon& p : mesh.polygons) faces.face_of_polygon.push_back(p.surface);
+            for (std::size_t i = 0; i < mesh.size(); ++i) face_of[i] = mesh.elements[i].surface;
         } else {
-            faces = findFaces(mesh.surfaces, mesh.polygons);
+            const SurfaceFaces faces = findFaces(mesh.surfaces, mesh.polygons);
+            same_faces = faces.faces.size() == reference.faces.size();
+            for (std::size_t f = 0; same_faces && f < faces.faces.size(); ++f)
+                same_faces = faces.faces[f].name == reference.faces[f].name;
+            for (std::size_t i = 0; same_faces && i < mesh.size(); ++i) {
+                const int polygon = mesh.elements[i].polygon;
+                same_faces = polygon >= 0 && std::size_t(polygon) < faces.face_of_polygon.size();
+                if (same_faces) face_of[i] = faces.face_of_polygon[std::size_t(polygon)];
+            }
         }
-        bool same_faces = faces.faces.size() == reference.faces.size();
-        for (std::size_t f = 0; same_faces && f < faces.faces.size(); ++f)
-            same_faces = faces.faces[f].name == reference.faces[f].name;
         if (same_faces) {
-            std::vector<int> face_of(mesh.size());
-            for (std::size_t i = 0; i < mesh.size(); ++i)
-                face_of[i] = faces.face_of_polygon[std::size_t(mesh.elements[i].polygon)];
             std::vector<RegionReference> face_references;
             for (const ReferenceFace& r : reference.faces) face_references.push_back({r.name, r.mean, r.standard_error});
             const RegionErrors by_face = regionErrors(mesh, radiosity, face_of, face_references, floor);
