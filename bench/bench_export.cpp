@@ -8,8 +8,15 @@
 // and the same to FILE.html. Prints the seconds, their ratio to the baseline, and the bytes per
 // element per snapshot beyond the geometry: (size with 20 frames - size with 1) / (elements x 19).
 // Targets: the 20-snapshot glb in <= 2 s, <= 40 bytes per element per snapshot. Exit 1 when missed.
+// Then the page's frame rate orbiting the Cornell box at about 4,000 elements (uniform max_edge
+// 0.027, stochastic_jacobi), as the page measures it (#benchmark=120: 120 frames of a full orbit,
+// each finished by a pixel read back) in headless Chromium with software WebGL: target >= 30 fps
+// (printed, not judged in the exit status when Chromium is not installed).
 //   bench_export [--work DIR]
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -72,6 +79,32 @@ int main(int argc, char** argv) {
                 per_element <= 40.0 ? "met" : "MISSED");
     std::printf("export html, %zu snapshots: %.3f s (%.2fx the baseline), %.0f bytes\n", snapshots, page, page / one,
                 double(fs::file_size(work / "all.html")));
+    // The page's frame rate at about 4,000 elements.
+    bool fps_met = true;
+    const fs::path four_k = work / "four_k";
+    fs::create_directories(four_k);
+    const rad::bench::Process small = rad::bench::runSolve(
+        *radiosity, {scene, "--mesher", "uniform:max_edge=0.027", "--solver", "stochastic_jacobi"}, four_k);
+    if (!small.ok || std::system("command -v chromium >/dev/null 2>&1") != 0) {
+        std::printf("page frame rate: not measured (%s)\n", small.ok ? "no chromium" : small.failure.c_str());
+    } else {
+        const fs::path page_file = work / "four_k.html", dom = work / "four_k_dom.html";
+        rad::bench::runProgram(*radiosity, {"export", (four_k / "out").string(), page_file.string(), "--quiet"},
+                               work / "export_log.txt");
+        const std::string command = "timeout 120 chromium --headless --no-sandbox --use-angle=swiftshader "
+                                    "--enable-unsafe-swiftshader --window-size=1000,640 --dump-dom 'file://" +
+                                    page_file.string() + "#benchmark=120' 2>/dev/null >" + dom.string();
+        double fps = 0.0;
+        if (std::system(command.c_str()) == 0) {
+            std::ifstream in(dom);
+            const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+            const std::size_t at = text.find("data-fps=\"");
+            if (at != std::string::npos) fps = std::strtod(text.c_str() + at + 10, nullptr);
+        }
+        fps_met = fps >= 30.0;
+        std::printf("page frame rate orbiting %ld elements: %.1f fps (target >= 30: %s)\n",
+                    small.report.value("elements", 0L), fps, fps_met ? "met" : "MISSED");
+    }
     fs::remove_all(work);
-    return all <= 2.0 && per_element <= 40.0 && snapshots >= 20 ? 0 : 1;
+    return all <= 2.0 && per_element <= 40.0 && snapshots >= 20 && fps_met ? 0 : 1;
 }
