@@ -358,6 +358,9 @@ struct OcclusionAnalysis::Impl {
     std::atomic<std::size_t> rows_made{0};
     std::once_flag scene_once;
     SceneOcclusion scene;  // sceneLevel()'s answer, once made
+    // Set once sceneLevel() has looked at every pair and found none possibly blocked: then every
+    // entry of the table is 0, and mayBeBlocked() answers without making a row.
+    std::atomic<bool> nothing_blocked{false};
     // Per thread, the blocker last found by a search for each Q: the rows a thread takes come
     // in runs of neighbours, and what blocked (P', Q) often blocks (P, Q).
     mutable tbb::enumerable_thread_specific<std::vector<std::uint32_t>> last_blockers;
@@ -527,13 +530,13 @@ OcclusionAnalysis::~OcclusionAnalysis() = default;
 
 bool OcclusionAnalysis::mayBeBlocked(int polygon_a, int polygon_b) const {
     const int a = impl_->position[std::size_t(polygon_a)], b = impl_->position[std::size_t(polygon_b)];
-    if (a < 0 || b < 0 || a == b) return false;
+    if (a < 0 || b < 0 || a == b || impl_->nothing_blocked.load(std::memory_order_acquire)) return false;
     return (impl_->row(std::size_t(a))[std::size_t(b) / 64] >> (std::size_t(b) % 64)) & 1u;
 }
 
 bool OcclusionAnalysis::anyBlockedFrom(int polygon_a) const {
     const int a = impl_->position[std::size_t(polygon_a)];
-    if (a < 0) return false;
+    if (a < 0 || impl_->nothing_blocked.load(std::memory_order_acquire)) return false;
     const std::vector<std::uint64_t>& bits = impl_->row(std::size_t(a));
     return std::any_of(bits.begin(), bits.end(), [](std::uint64_t w) { return w != 0; });
 }
@@ -552,7 +555,11 @@ double OcclusionAnalysis::bytes() const {
 }
 
 const SceneOcclusion& OcclusionAnalysis::sceneLevel(const RunContext* context, const EmbreeScene* rays) const {
-    std::call_once(impl_->scene_once, [&] { impl_->scene = impl_->firstBlocked(context, rays); });
+    std::call_once(impl_->scene_once, [&] {
+        impl_->scene = impl_->firstBlocked(context, rays);
+        if (impl_->scene.complete && !impl_->scene.possibly_blocked)
+            impl_->nothing_blocked.store(true, std::memory_order_release);
+    });
     return impl_->scene;
 }
 
